@@ -1,0 +1,344 @@
+//! The ASTERIX codec: CAT021 (ADS-B), CAT048 (monoradar target reports) and CAT034
+//! (monoradar service messages), decode and encode.
+//!
+//! Hand-written because no maintained Rust crate covers these three categories with typed
+//! items in SI units, byte-exact encoding and structured errors: `asterix-rs` covers CAT034
+//! and CAT048 with unitless fields and no CAT021; the C++ and Python decoders are not
+//! embeddable here. Definitions follow the asterix-specs texts (CAT021 2.6, CAT048 1.31,
+//! CAT034 1.29).
+//!
+//! Layers, all working on byte slices (sans-io):
+//! - [`framing`]: data blocks, records, FSPEC, the structure of every item of each UAP, so
+//!   any item is skipped correctly even when not decoded;
+//! - [`item`] and the category modules ([`cat021`], [`cat034`], [`cat048`]): one struct per
+//!   typed item, fields in SI units named with their unit;
+//! - [`Decoder`]: walks a datagram (or a whole file of concatenated blocks), hands out typed
+//!   records, counts records, skipped blocks and errors by kind.
+//!
+//! ```
+//! use survfuse::asterix::{Decoder, Record, write_block};
+//! use survfuse::asterix::cat034::{Cat034Record, MessageType};
+//! use survfuse::asterix::item::{DataSourceId, TimeOfDay};
+//!
+//! let marker = Cat034Record {
+//!     i010: Some(DataSourceId { sac: 1, sic: 2 }),
+//!     i000: Some(MessageType { message_type: MessageType::NORTH_MARKER }),
+//!     i030: Some(TimeOfDay { time_of_day_s: 3600.5 }),
+//!     ..Default::default()
+//! };
+//! let mut bytes = Vec::new();
+//! write_block(34, &mut bytes, |out| marker.encode(out)).unwrap();
+//!
+//! let mut decoder = Decoder::default();
+//! let mut seen = Vec::new();
+//! decoder.decode(&bytes, 0, |r| seen.push(r.record), |e| panic!("{e}"));
+//! assert_eq!(seen, vec![Record::Cat034(marker)]);
+//! assert_eq!(decoder.stats.records_total(), 1);
+//! ```
+
+pub mod cat021;
+pub mod cat034;
+pub mod cat048;
+pub mod error;
+pub mod framing;
+pub mod item;
+
+use std::collections::BTreeMap;
+
+pub use error::{DecodeError, EncodeError};
+use framing::{Blocks, RawRecord, Uap};
+
+/// The UAP of a category this codec knows, or `None`.
+pub fn uap_for(category: u8) -> Option<&'static Uap> {
+    match category {
+        21 => Some(cat021::uap()),
+        34 => Some(cat034::uap()),
+        48 => Some(cat048::uap()),
+        _ => None,
+    }
+}
+
+/// A typed record of one of the supported categories.
+#[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
+pub enum Record {
+    /// ADS-B target report.
+    Cat021(cat021::Cat021Record),
+    /// Monoradar service message.
+    Cat034(cat034::Cat034Record),
+    /// Monoradar target report.
+    Cat048(cat048::Cat048Record),
+}
+
+impl Record {
+    /// Decodes a checked raw record.
+    pub fn decode(raw: &RawRecord<'_>) -> Result<Self, DecodeError> {
+        match raw.category {
+            21 => cat021::Cat021Record::decode(raw).map(Record::Cat021),
+            34 => cat034::Cat034Record::decode(raw).map(Record::Cat034),
+            48 => cat048::Cat048Record::decode(raw).map(Record::Cat048),
+            category => Err(DecodeError::InvalidItem {
+                offset: raw.offset,
+                category,
+                frn: 0,
+                item: "record",
+                reason: "category not supported",
+            }),
+        }
+    }
+
+    /// The category number.
+    pub fn category(&self) -> u8 {
+        match self {
+            Record::Cat021(_) => 21,
+            Record::Cat034(_) => 34,
+            Record::Cat048(_) => 48,
+        }
+    }
+
+    /// The data source identifier, if the record carries one.
+    pub fn data_source(&self) -> Option<item::DataSourceId> {
+        match self {
+            Record::Cat021(r) => r.i010,
+            Record::Cat034(r) => r.i010,
+            Record::Cat048(r) => r.i010,
+        }
+    }
+
+    /// Appends the record's bytes (FSPEC and items).
+    pub fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
+        match self {
+            Record::Cat021(r) => r.encode(out),
+            Record::Cat034(r) => r.encode(out),
+            Record::Cat048(r) => r.encode(out),
+        }
+    }
+}
+
+impl Record {
+    /// Writes the record's items as entries of an enclosing map.
+    pub fn serialize_entries<M: serde::ser::SerializeMap>(
+        &self,
+        m: &mut M,
+    ) -> Result<(), M::Error> {
+        match self {
+            Record::Cat021(r) => r.serialize_entries(m),
+            Record::Cat034(r) => r.serialize_entries(m),
+            Record::Cat048(r) => r.serialize_entries(m),
+        }
+    }
+}
+
+impl serde::Serialize for Record {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Record::Cat021(r) => r.serialize(s),
+            Record::Cat034(r) => r.serialize(s),
+            Record::Cat048(r) => r.serialize(s),
+        }
+    }
+}
+
+/// Writes one data block: the CAT/LEN header, then whatever `fill` appends, then patches LEN.
+/// On error `out` is left as it was.
+pub fn write_block<F>(category: u8, out: &mut Vec<u8>, fill: F) -> Result<(), EncodeError>
+where
+    F: FnOnce(&mut Vec<u8>) -> Result<(), EncodeError>,
+{
+    let start = out.len();
+    out.extend_from_slice(&[category, 0, 0]);
+    if let Err(e) = fill(out) {
+        out.truncate(start);
+        return Err(e);
+    }
+    let len = out.len() - start;
+    let Ok(len16) = u16::try_from(len) else {
+        out.truncate(start);
+        return Err(EncodeError::BlockTooLong { category, len });
+    };
+    out[start + 1..start + 3].copy_from_slice(&len16.to_be_bytes());
+    Ok(())
+}
+
+/// A decoded record with its place.
+#[derive(Debug, Clone)]
+pub struct DecodedRecord<'a> {
+    /// Offset of the record's first byte (from the decoder's base).
+    pub offset: usize,
+    /// The record's bytes.
+    pub bytes: &'a [u8],
+    /// The typed record.
+    pub record: Record,
+}
+
+/// Counters of a decoding run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DecodeStats {
+    /// Datagrams (or file chunks) given to the decoder.
+    pub datagrams: u64,
+    /// Data blocks framed.
+    pub blocks: u64,
+    /// Bytes given to the decoder.
+    pub bytes: u64,
+    /// Records decoded, by category.
+    pub records: [u64; 256],
+    /// Blocks of categories this codec does not decode, skipped by length, by category.
+    pub unknown_category_blocks: [u64; 256],
+    /// Blocks skipped because `--category` filtered them out.
+    pub filtered_blocks: u64,
+    /// Blocks (or datagram tails) abandoned after an error.
+    pub damaged_blocks: u64,
+    /// Errors by kind ([`DecodeError::kind`]).
+    pub errors: BTreeMap<&'static str, u64>,
+}
+
+impl Default for DecodeStats {
+    fn default() -> Self {
+        DecodeStats {
+            datagrams: 0,
+            blocks: 0,
+            bytes: 0,
+            records: [0; 256],
+            unknown_category_blocks: [0; 256],
+            filtered_blocks: 0,
+            damaged_blocks: 0,
+            errors: BTreeMap::new(),
+        }
+    }
+}
+
+impl DecodeStats {
+    /// Records decoded, all categories.
+    pub fn records_total(&self) -> u64 {
+        self.records.iter().sum()
+    }
+
+    /// Errors, all kinds.
+    pub fn errors_total(&self) -> u64 {
+        self.errors.values().sum()
+    }
+
+    /// Records by category, only the non-zero ones.
+    pub fn records_by_category(&self) -> BTreeMap<u8, u64> {
+        nonzero(&self.records)
+    }
+
+    /// Unknown-category blocks by category, only the non-zero ones.
+    pub fn unknown_by_category(&self) -> BTreeMap<u8, u64> {
+        nonzero(&self.unknown_category_blocks)
+    }
+
+    /// Adds another run's counters.
+    pub fn merge(&mut self, other: &DecodeStats) {
+        self.datagrams += other.datagrams;
+        self.blocks += other.blocks;
+        self.bytes += other.bytes;
+        for i in 0..256 {
+            self.records[i] += other.records[i];
+            self.unknown_category_blocks[i] += other.unknown_category_blocks[i];
+        }
+        self.filtered_blocks += other.filtered_blocks;
+        self.damaged_blocks += other.damaged_blocks;
+        for (k, v) in &other.errors {
+            *self.errors.entry(k).or_default() += v;
+        }
+    }
+}
+
+fn nonzero(counts: &[u64; 256]) -> BTreeMap<u8, u64> {
+    counts
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| **n > 0)
+        .map(|(c, n)| (c as u8, *n))
+        .collect()
+}
+
+/// Decoder over datagrams or files of concatenated blocks, with counters and an optional
+/// category filter.
+#[derive(Debug, Clone, Default)]
+pub struct Decoder {
+    /// Counters so far.
+    pub stats: DecodeStats,
+    /// If non-empty, only these categories are decoded; other blocks are skipped and counted.
+    pub categories: Vec<u8>,
+}
+
+impl Decoder {
+    /// A decoder of only `categories` (all supported ones if empty).
+    pub fn with_categories(categories: Vec<u8>) -> Self {
+        Decoder {
+            stats: DecodeStats::default(),
+            categories,
+        }
+    }
+
+    /// Decodes every block of `data`. Offsets handed out are `base + position in data`.
+    /// Each record goes to `on_record`; each error to `on_error`, after which the rest of its
+    /// block (or, for framing errors, of `data`) is skipped. Never panics.
+    pub fn decode<'a>(
+        &mut self,
+        data: &'a [u8],
+        base: usize,
+        mut on_record: impl FnMut(DecodedRecord<'a>),
+        mut on_error: impl FnMut(DecodeError),
+    ) {
+        self.stats.datagrams += 1;
+        self.stats.bytes += data.len() as u64;
+        for block in Blocks::with_base(data, base) {
+            let block = match block {
+                Ok(b) => b,
+                Err(e) => {
+                    self.count_error(&e);
+                    on_error(e);
+                    break;
+                }
+            };
+            self.stats.blocks += 1;
+            if !self.categories.is_empty() && !self.categories.contains(&block.category) {
+                self.stats.filtered_blocks += 1;
+                continue;
+            }
+            let Some(records) = block.records() else {
+                self.stats.unknown_category_blocks[block.category as usize] += 1;
+                continue;
+            };
+            for raw in records {
+                let decoded = raw.and_then(|raw| {
+                    Record::decode(&raw).map(|record| DecodedRecord {
+                        offset: raw.offset,
+                        bytes: raw.bytes,
+                        record,
+                    })
+                });
+                match decoded {
+                    Ok(rec) => {
+                        self.stats.records[block.category as usize] += 1;
+                        on_record(rec);
+                    }
+                    Err(e) => {
+                        self.count_error(&e);
+                        on_error(e);
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    fn count_error(&mut self, e: &DecodeError) {
+        self.stats.damaged_blocks += 1;
+        *self.stats.errors.entry(e.kind()).or_default() += 1;
+    }
+}
+
+/// Decodes a datagram with a fresh decoder: records and errors to the two callbacks.
+pub fn decode_datagram<'a>(
+    data: &'a [u8],
+    on_record: impl FnMut(DecodedRecord<'a>),
+    on_error: impl FnMut(DecodeError),
+) -> DecodeStats {
+    let mut d = Decoder::default();
+    d.decode(data, 0, on_record, on_error);
+    d.stats
+}

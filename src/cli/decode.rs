@@ -1,0 +1,214 @@
+//! `survfuse decode`: ASTERIX to JSON lines (one object per record) or a summary.
+
+use std::io::{BufWriter, Write};
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use serde::ser::{SerializeMap, Serializer};
+
+use super::Outcome;
+use survfuse::asterix::{DecodeError, Decoder, Record};
+use survfuse::source::{self, SourceOptions, SourceStats};
+
+/// Output format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// One JSON object per record on stdout.
+    Jsonl,
+    /// Only the summary (on stdout).
+    Summary,
+}
+
+/// Arguments of `survfuse decode`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Input: a file (raw ASTERIX, pcap or pcapng, detected from its content) or
+    /// `udp://[ADDR]:PORT[?iface=NAME]` (ADDR defaults to 127.0.0.1; a multicast group is
+    /// joined on the named interface).
+    pub input: String,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Jsonl)]
+    pub format: Format,
+    /// Decode only these categories (repeatable); other blocks are skipped and counted.
+    #[arg(long = "category", value_name = "N")]
+    pub categories: Vec<u8>,
+    /// pcap: keep only UDP datagrams to this destination port.
+    #[arg(long)]
+    pub port: Option<u16>,
+    /// UDP: stop after this many seconds without data.
+    #[arg(long, value_name = "S")]
+    pub idle_timeout: Option<f64>,
+    /// UDP: stop after this many datagrams.
+    #[arg(long, value_name = "N")]
+    pub count: Option<u64>,
+    /// Write the JSON lines here instead of stdout.
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
+}
+
+/// Errors listed verbatim in the summary.
+const MAX_LISTED_ERRORS: usize = 20;
+
+/// One output line: place, then the record's items.
+struct Line<'a> {
+    datagram: u64,
+    offset: u64,
+    time_s: Option<f64>,
+    source: Option<std::net::SocketAddr>,
+    record: &'a Record,
+}
+
+impl serde::Serialize for Line<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(None)?;
+        m.serialize_entry("datagram", &self.datagram)?;
+        m.serialize_entry("offset", &self.offset)?;
+        if let Some(t) = self.time_s {
+            m.serialize_entry("receive_time_s", &t)?;
+        }
+        if let Some(a) = &self.source {
+            m.serialize_entry("source", &a.to_string())?;
+        }
+        m.serialize_entry("category", &self.record.category())?;
+        self.record.serialize_entries(&mut m)?;
+        m.end()
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<Outcome> {
+    let options = SourceOptions {
+        port: args.port,
+        idle_timeout_s: args.idle_timeout,
+    };
+    let mut src = source::open(&args.input, &options)?;
+    let name = src.name().to_string();
+    let bar = super::progress_bar(src.size_hint().unwrap_or(0), 4 << 20, "decoding");
+    let mut out: Box<dyn Write> = match (&args.output, args.format) {
+        (_, Format::Summary) => Box::new(std::io::sink()),
+        (Some(p), _) => Box::new(BufWriter::with_capacity(
+            1 << 20,
+            std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?,
+        )),
+        (None, _) => Box::new(BufWriter::with_capacity(1 << 20, std::io::stdout().lock())),
+    };
+    let mut decoder = Decoder::with_categories(args.categories.clone());
+    let mut errors: Vec<String> = Vec::new();
+    let mut write_error: Option<std::io::Error> = None;
+    let mut seen = 0u64;
+    let stats = src.run(&mut |d| {
+        if d.payload.is_empty() {
+            return ControlFlow::Continue(());
+        }
+        let base = d.file_offset.unwrap_or(0) as usize;
+        let (index, time_s, source_addr) = (d.index, d.receive_time_s, d.source);
+        decoder.decode(
+            d.payload,
+            base,
+            |rec| {
+                if write_error.is_some() || args.format == Format::Summary {
+                    return;
+                }
+                let line = Line {
+                    datagram: index,
+                    offset: rec.offset as u64,
+                    time_s,
+                    source: source_addr,
+                    record: &rec.record,
+                };
+                let r = serde_json::to_writer(&mut out, &line)
+                    .map_err(std::io::Error::from)
+                    .and_then(|_| out.write_all(b"\n"));
+                if let Err(e) = r {
+                    write_error = Some(e);
+                }
+            },
+            |e: DecodeError| {
+                if errors.len() < MAX_LISTED_ERRORS {
+                    errors.push(format!("{name}: datagram {index}: {e}"));
+                }
+            },
+        );
+        seen += 1;
+        if let Some(off) = d.file_offset {
+            bar.set_position(off + d.payload.len() as u64);
+        }
+        if write_error.is_some() || args.count.is_some_and(|c| seen >= c) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })?;
+    bar.finish_and_clear();
+    if let Some(e) = write_error
+        && e.kind() != std::io::ErrorKind::BrokenPipe
+    {
+        return Err(e).context("writing output");
+    }
+    out.flush().or_else(|e| {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            Ok(())
+        } else {
+            Err(e)
+        }
+    })?;
+    drop(out);
+
+    let summary = summary_text(&name, &decoder, &stats, &errors);
+    if args.format == Format::Summary {
+        print!("{summary}");
+    } else {
+        eprint!("{summary}");
+    }
+    let lost = decoder.stats.errors_total() > 0 || stats.lost_data();
+    Ok(if lost { Outcome::LostData } else { Outcome::Ok })
+}
+
+fn summary_text(name: &str, decoder: &Decoder, src: &SourceStats, errors: &[String]) -> String {
+    use std::fmt::Write as _;
+    let s = &decoder.stats;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "{name}: {} datagrams, {} bytes, {} data blocks",
+        src.datagrams, src.bytes, s.blocks
+    );
+    for (cat, n) in s.records_by_category() {
+        let _ = writeln!(t, "  CAT{cat:03}: {n} records");
+    }
+    for (cat, n) in s.unknown_by_category() {
+        let _ = writeln!(
+            t,
+            "  CAT{cat:03}: {n} blocks skipped (category not decoded)"
+        );
+    }
+    if s.filtered_blocks > 0 {
+        let _ = writeln!(t, "  {} blocks skipped by --category", s.filtered_blocks);
+    }
+    if s.errors_total() > 0 {
+        let _ = writeln!(
+            t,
+            "  {} decode errors, rest of block skipped each time:",
+            s.errors_total()
+        );
+        for (kind, n) in &s.errors {
+            let _ = writeln!(t, "    {kind}: {n}");
+        }
+        for e in errors {
+            let _ = writeln!(t, "    {e}");
+        }
+        if (s.errors_total() as usize) > errors.len() {
+            let _ = writeln!(t, "    … {} more", s.errors_total() as usize - errors.len());
+        }
+    }
+    if src.issue_count > 0 || !src.skipped.is_empty() {
+        let _ = writeln!(t, "  input: {} bytes skipped", src.skipped_bytes);
+        for (kind, n) in &src.skipped {
+            let _ = writeln!(t, "    {kind}: {n}");
+        }
+        for i in &src.issues {
+            let _ = writeln!(t, "    {}", i.message);
+        }
+    }
+    t
+}

@@ -1,0 +1,86 @@
+//! Command-line interface: one module per verb.
+
+mod decode;
+
+use clap::{Parser, Subcommand};
+
+/// survfuse: air-traffic surveillance fusion (ASTERIX, radar bias, ADS-B latency).
+#[derive(Debug, Parser)]
+#[command(name = "survfuse", version, about, long_about = None)]
+pub struct Cli {
+    /// More log output (-v debug, -vv trace). RUST_LOG overrides.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    pub verbose: u8,
+    /// Only warnings and errors.
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The verbs.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Decode ASTERIX (raw file, pcap/pcapng, or live UDP) to JSON lines or a summary.
+    Decode(decode::Args),
+}
+
+/// What a command achieved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Everything went through.
+    Ok,
+    /// Ran to the end but skipped some input (exit code 3).
+    LostData,
+}
+
+/// Runs the chosen verb.
+pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
+    match cli.command {
+        Command::Decode(args) => decode::run(args),
+    }
+}
+
+/// Logs to stderr; `RUST_LOG` wins over the flags.
+pub fn init_logging(verbose: u8, quiet: bool) {
+    let default = match (quiet, verbose) {
+        (true, _) => "warn",
+        (false, 0) => "info",
+        (false, 1) => "debug",
+        _ => "trace",
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .try_init();
+}
+
+/// A progress bar on stderr for work of `total` units, hidden when stderr is not a terminal
+/// or the work is small.
+pub fn progress_bar(total: u64, min_total: u64, what: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if total < min_total || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    let style = indicatif::ProgressStyle::with_template(&format!(
+        "{what} {{bar:40}} {{bytes}}/{{total_bytes}} {{bytes_per_sec}} eta {{eta}}"
+    ))
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cli_is_consistent() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
+}

@@ -1,0 +1,211 @@
+//! Where ASTERIX bytes come from: raw files of concatenated blocks, pcap/pcapng captures, and
+//! live UDP. Each source yields datagrams — (receive time, source address, payload) — to a
+//! callback; the codec then decodes each payload.
+//!
+//! Raw files are framed here, block by block, so that one corrupt LEN loses only the bytes
+//! up to the next plausible block (resynchronisation), not the rest of the file.
+//!
+//! ```no_run
+//! use std::ops::ControlFlow;
+//! use survfuse::source::{open, SourceOptions};
+//! let mut src = open("recording.pcap", &SourceOptions::default()).unwrap();
+//! let stats = src.run(&mut |d| {
+//!     println!("{} bytes at {:?}", d.payload.len(), d.receive_time_s);
+//!     ControlFlow::Continue(())
+//! }).unwrap();
+//! println!("{} datagrams", stats.datagrams);
+//! ```
+
+mod pcap;
+mod raw;
+mod udp;
+
+use std::collections::BTreeMap;
+use std::net::SocketAddr;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+
+pub use pcap::PcapSource;
+pub use raw::RawFileSource;
+pub use udp::{UdpSource, UdpSpec};
+
+/// One datagram handed out by a source.
+#[derive(Debug, Clone, Copy)]
+pub struct DatagramRef<'a> {
+    /// 0-based index of the datagram (pcap packet, raw block, UDP datagram).
+    pub index: u64,
+    /// Offset in the file of the payload's first byte, for file sources.
+    pub file_offset: Option<u64>,
+    /// Receive (capture) time, seconds since the Unix epoch, when the source knows it.
+    pub receive_time_s: Option<f64>,
+    /// Sender address, when known.
+    pub source: Option<SocketAddr>,
+    /// Destination address, when known.
+    pub destination: Option<SocketAddr>,
+    /// The ASTERIX bytes.
+    pub payload: &'a [u8],
+}
+
+/// A problem a source met: what and where. The source skipped the affected bytes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SourceIssue {
+    /// Kind, for counting: `resync`, `truncated`, `non_udp`, `fragment`, …
+    pub kind: &'static str,
+    /// Human-readable text naming the place.
+    pub message: String,
+}
+
+/// Counters of a source run.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct SourceStats {
+    /// Datagrams handed out.
+    pub datagrams: u64,
+    /// Payload bytes handed out.
+    pub bytes: u64,
+    /// Input bytes skipped (resynchronisation, truncated tails, unusable packets).
+    pub skipped_bytes: u64,
+    /// Packets or frames that were not usable ASTERIX/UDP, by kind.
+    pub skipped: BTreeMap<&'static str, u64>,
+    /// The first issues, with their place (at most [`SourceStats::MAX_ISSUES`] kept).
+    pub issues: Vec<SourceIssue>,
+    /// Issues in all, including the ones not kept.
+    pub issue_count: u64,
+}
+
+impl SourceStats {
+    /// How many issues are kept verbatim.
+    pub const MAX_ISSUES: usize = 100;
+
+    pub(crate) fn issue(&mut self, kind: &'static str, message: String) {
+        *self.skipped.entry(kind).or_default() += 1;
+        self.issue_count += 1;
+        if self.issues.len() < Self::MAX_ISSUES {
+            self.issues.push(SourceIssue { kind, message });
+        }
+    }
+
+    /// Whether any input was lost (skipped bytes or unusable packets other than the ones
+    /// deliberately filtered out).
+    pub fn lost_data(&self) -> bool {
+        self.skipped_bytes > 0
+            || self
+                .skipped
+                .iter()
+                .any(|(k, n)| *n > 0 && !k.starts_with("filtered"))
+    }
+}
+
+/// Errors that stop a source.
+#[derive(Debug, thiserror::Error)]
+pub enum SourceError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The capture's global header is unusable.
+    #[error("{path}: not a readable capture: {reason}")]
+    BadCapture {
+        /// File.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Socket errors.
+    #[error("UDP {addr}: {source}")]
+    Socket {
+        /// Address.
+        addr: String,
+        /// Cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A malformed input specification.
+    #[error("bad input '{input}': {reason}")]
+    BadSpec {
+        /// The specification given.
+        input: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// Options shared by the sources.
+#[derive(Debug, Clone, Default)]
+pub struct SourceOptions {
+    /// Keep only UDP datagrams to this destination port (pcap).
+    pub port: Option<u16>,
+    /// For live UDP: stop after this long without data (None: run until stopped).
+    pub idle_timeout_s: Option<f64>,
+}
+
+/// A source of datagrams.
+pub trait DatagramSource: Send {
+    /// The input's name (file path or UDP address) for messages.
+    fn name(&self) -> &str;
+    /// Total size in bytes when known (files), for progress bars.
+    fn size_hint(&self) -> Option<u64> {
+        None
+    }
+    /// Hands every datagram to `f` until the input ends or `f` breaks.
+    /// `progress` (if any) gets the bytes consumed so far.
+    fn run(
+        &mut self,
+        f: &mut dyn FnMut(DatagramRef<'_>) -> ControlFlow<()>,
+    ) -> Result<SourceStats, SourceError>;
+}
+
+/// The kind of a file, from its first bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileKind {
+    /// Classic libpcap.
+    Pcap,
+    /// pcapng.
+    PcapNg,
+    /// Raw concatenated ASTERIX blocks.
+    Raw,
+}
+
+/// Detects pcap, pcapng or raw from the magic number.
+pub fn detect(head: &[u8]) -> FileKind {
+    match head {
+        [0xD4, 0xC3, 0xB2, 0xA1, ..]
+        | [0xA1, 0xB2, 0xC3, 0xD4, ..]
+        | [0x4D, 0x3C, 0xB2, 0xA1, ..]
+        | [0xA1, 0xB2, 0x3C, 0x4D, ..] => FileKind::Pcap,
+        [0x0A, 0x0D, 0x0D, 0x0A, ..] => FileKind::PcapNg,
+        _ => FileKind::Raw,
+    }
+}
+
+/// Opens `input`: `udp://ADDR:PORT[?iface=NAME_OR_ADDR]`, or a file path (pcap, pcapng or
+/// raw ASTERIX, detected from the content).
+pub fn open(input: &str, options: &SourceOptions) -> Result<Box<dyn DatagramSource>, SourceError> {
+    if let Some(rest) = input.strip_prefix("udp://") {
+        let spec = UdpSpec::parse(rest).map_err(|reason| SourceError::BadSpec {
+            input: input.to_string(),
+            reason,
+        })?;
+        return Ok(Box::new(UdpSource::bind(spec, options.idle_timeout_s)?));
+    }
+    open_file(Path::new(input), options)
+}
+
+/// Opens a file source, detecting its kind.
+pub fn open_file(
+    path: &Path,
+    options: &SourceOptions,
+) -> Result<Box<dyn DatagramSource>, SourceError> {
+    let data = std::fs::read(path).map_err(|source| SourceError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(match detect(&data) {
+        FileKind::Pcap | FileKind::PcapNg => Box::new(PcapSource::new(path, data, options.port)?),
+        FileKind::Raw => Box::new(RawFileSource::new(path, data)),
+    })
+}

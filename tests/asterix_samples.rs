@@ -1,0 +1,517 @@
+//! The codec against public recordings and an independent decoder's output
+//! (`../shared/asterix-samples`, see its README).
+
+mod common;
+
+use std::ops::ControlFlow;
+
+use serde_json::Value;
+use survfuse::asterix::item::{FL_M, FT_M, KT_MPS, NM_M};
+use survfuse::asterix::{Decoder, Record};
+use survfuse::source::{SourceOptions, open_file};
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// Every record of a file with its bytes.
+fn decode_all(path: &std::path::Path) -> (Vec<(Vec<u8>, Record)>, Decoder) {
+    let mut src = open_file(path, &SourceOptions::default()).unwrap();
+    let mut decoder = Decoder::default();
+    let mut out = Vec::new();
+    src.run(&mut |d| {
+        decoder.decode(
+            d.payload,
+            0,
+            |r| out.push((r.bytes.to_vec(), r.record)),
+            |e| panic!("{}: {e}", path.display()),
+        );
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    (out, decoder)
+}
+
+fn num(v: &Value, path: &[&str]) -> Option<f64> {
+    let mut v = v;
+    for p in path {
+        v = v.get(*p)?;
+    }
+    v.as_f64()
+}
+
+fn text<'a>(v: &'a Value, path: &[&str]) -> Option<&'a str> {
+    let mut v = v;
+    for p in path {
+        v = v.get(*p)?;
+    }
+    v.as_str()
+}
+
+/// Checks one expected value against ours; returns whether it was present in the expectation.
+fn check(what: &str, expected: Option<f64>, ours: Option<f64>, lsb: f64, record: usize) -> bool {
+    let Some(e) = expected else { return false };
+    let o = ours.unwrap_or_else(|| panic!("record {record}: {what} expected {e}, absent in ours"));
+    assert!(
+        (o - e).abs() <= lsb,
+        "record {record}: {what}: ours {o}, expected {e} (tolerance one LSB = {lsb})"
+    );
+    true
+}
+
+#[test]
+fn pcap_records_match_independent_decoder() {
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let dir = shared.join("asterix-samples");
+    let (records, decoder) = decode_all(&dir.join("cat_034_048.pcap"));
+    let expected: Vec<Value> = std::fs::read_to_string(dir.join("cat_034_048.expected.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(records.len(), 162);
+    assert_eq!(expected.len(), 162);
+    assert_eq!(decoder.stats.records[48], 128);
+    assert_eq!(decoder.stats.records[34], 34);
+    let mut compared = 0usize;
+    for (i, ((bytes, rec), exp)) in records.iter().zip(&expected).enumerate() {
+        let hex = survfuse::asterix::item::hex(bytes);
+        assert_eq!(
+            hex,
+            exp["hexdata"].as_str().unwrap(),
+            "record {i}: bytes differ"
+        );
+        match rec {
+            Record::Cat048(r) => {
+                let e = &exp["CAT048"];
+                let o = |x: Option<u8>| x.map(f64::from);
+                let n = std::cell::Cell::new(0usize);
+                let c = |what, exp_v, ours, lsb| {
+                    if check(what, exp_v, ours, lsb, i) {
+                        n.set(n.get() + 1);
+                    }
+                };
+                c(
+                    "I010/SAC",
+                    num(e, &["I010", "SAC"]),
+                    r.i010.map(|s| f64::from(s.sac)),
+                    0.0,
+                );
+                c(
+                    "I010/SIC",
+                    num(e, &["I010", "SIC"]),
+                    r.i010.map(|s| f64::from(s.sic)),
+                    0.0,
+                );
+                c(
+                    "I140/ToD",
+                    num(e, &["I140", "ToD"]),
+                    r.i140.map(|t| t.time_of_day_s),
+                    1.0 / 128.0,
+                );
+                let i020 = r.i020.as_ref();
+                c(
+                    "I020/TYP",
+                    num(e, &["I020", "TYP"]),
+                    o(i020.map(|x| x.typ)),
+                    0.0,
+                );
+                c(
+                    "I020/SIM",
+                    num(e, &["I020", "SIM"]),
+                    o(i020.map(|x| x.sim)),
+                    0.0,
+                );
+                c(
+                    "I020/RDP",
+                    num(e, &["I020", "RDP"]),
+                    o(i020.map(|x| x.rdp)),
+                    0.0,
+                );
+                c(
+                    "I020/SPI",
+                    num(e, &["I020", "SPI"]),
+                    o(i020.map(|x| x.spi)),
+                    0.0,
+                );
+                c(
+                    "I020/RAB",
+                    num(e, &["I020", "RAB"]),
+                    o(i020.map(|x| x.rab)),
+                    0.0,
+                );
+                c(
+                    "I040/RHO",
+                    num(e, &["I040", "RHO"]),
+                    r.i040.map(|p| p.rho_m / NM_M),
+                    1.0 / 256.0,
+                );
+                c(
+                    "I040/THETA",
+                    num(e, &["I040", "THETA"]),
+                    r.i040.map(|p| p.theta_rad * DEG),
+                    360.0 / 65536.0,
+                );
+                c(
+                    "I070/V",
+                    num(e, &["I070", "V"]),
+                    o(r.i070.map(|x| x.v)),
+                    0.0,
+                );
+                c(
+                    "I070/G",
+                    num(e, &["I070", "G"]),
+                    o(r.i070.map(|x| x.g)),
+                    0.0,
+                );
+                c(
+                    "I070/L",
+                    num(e, &["I070", "L"]),
+                    o(r.i070.map(|x| x.l)),
+                    0.0,
+                );
+                if let Some(code) = text(e, &["I070", "Mode3A"]) {
+                    assert_eq!(
+                        r.i070.unwrap().mode_3a.to_string(),
+                        code,
+                        "record {i}: Mode 3/A"
+                    );
+                    n.set(n.get() + 1);
+                }
+                c(
+                    "I090/V",
+                    num(e, &["I090", "V"]),
+                    o(r.i090.map(|x| x.v)),
+                    0.0,
+                );
+                c(
+                    "I090/G",
+                    num(e, &["I090", "G"]),
+                    o(r.i090.map(|x| x.g)),
+                    0.0,
+                );
+                // The independent decoder reads I090 unsigned; the README states the two
+                // records with raw 0x3FFC are FL −1 when read as signed, as we do.
+                let fl_expected =
+                    num(e, &["I090", "FL"]).map(|fl| if fl > 4000.0 { fl - 4096.0 } else { fl });
+                c(
+                    "I090/FL",
+                    fl_expected,
+                    r.i090.map(|x| x.pressure_altitude_m / FL_M),
+                    0.25,
+                );
+                let i130 = r.i130.as_ref();
+                c(
+                    "I130/SRL",
+                    num(e, &["I130", "SRLP", "SRL"]),
+                    i130.and_then(|x| x.srl_rad).map(|v| v * DEG),
+                    360.0 / 8192.0,
+                );
+                c(
+                    "I130/SRR",
+                    num(e, &["I130", "SRRP", "SRR"]),
+                    i130.and_then(|x| x.srr).map(f64::from),
+                    0.0,
+                );
+                c(
+                    "I130/SAM",
+                    num(e, &["I130", "SAMP", "SAM"]),
+                    i130.and_then(|x| x.sam_dbm).map(f64::from),
+                    0.0,
+                );
+                c(
+                    "I130/PRL",
+                    num(e, &["I130", "PRLP", "PRL"]),
+                    i130.and_then(|x| x.prl_rad).map(|v| v * DEG),
+                    360.0 / 8192.0,
+                );
+                if let Some(a) = text(e, &["I220", "ACAddr"]) {
+                    assert_eq!(r.i220.unwrap().to_string(), a, "record {i}: address");
+                    n.set(n.get() + 1);
+                }
+                if let Some(t) = text(e, &["I240", "TId"]) {
+                    assert_eq!(r.i240.unwrap().to_string(), t, "record {i}: identification");
+                    n.set(n.get() + 1);
+                }
+                if let Some(list) = e.get("I250").and_then(Value::as_array) {
+                    let ours = &r.i250.as_ref().unwrap().0;
+                    assert_eq!(ours.len(), list.len(), "record {i}: I250 count");
+                    for (reg, x) in ours.iter().zip(list) {
+                        assert_eq!(
+                            format!("{:X}{:X}", reg.bds1, reg.bds2),
+                            x["BDS"].as_str().unwrap()
+                        );
+                    }
+                    n.set(n.get() + 1);
+                }
+                c(
+                    "I161/Tn",
+                    num(e, &["I161", "Tn"]),
+                    r.i161.map(|t| f64::from(t.track_number)),
+                    0.0,
+                );
+                c(
+                    "I042/X",
+                    num(e, &["I042", "X"]),
+                    r.i042.map(|p| p.x_m / NM_M),
+                    1.0 / 128.0,
+                );
+                c(
+                    "I042/Y",
+                    num(e, &["I042", "Y"]),
+                    r.i042.map(|p| p.y_m / NM_M),
+                    1.0 / 128.0,
+                );
+                c(
+                    "I200/CGS",
+                    num(e, &["I200", "CGS"]),
+                    r.i200.map(|v| v.ground_speed_mps / KT_MPS),
+                    3600.0 / 16384.0,
+                );
+                c(
+                    "I200/CHdg",
+                    num(e, &["I200", "CHdg"]),
+                    r.i200.map(|v| v.heading_rad * DEG),
+                    360.0 / 65536.0,
+                );
+                let i170 = r.i170.as_ref();
+                for (k, v) in [
+                    ("CNF", i170.map(|x| x.cnf)),
+                    ("RAD", i170.map(|x| x.rad)),
+                    ("DOU", i170.map(|x| x.dou)),
+                    ("MAH", i170.map(|x| x.mah)),
+                    ("CDM", i170.map(|x| x.cdm)),
+                    ("TRE", i170.map(|x| x.tre)),
+                    ("GHO", i170.map(|x| x.gho)),
+                    ("SUP", i170.map(|x| x.sup)),
+                    ("TCC", i170.map(|x| x.tcc)),
+                ] {
+                    c("I170", num(e, &["I170", k]), o(v), 0.0);
+                }
+                let i230 = r.i230.as_ref();
+                for (k, v) in [
+                    ("COM", i230.map(|x| x.com)),
+                    ("STAT", i230.map(|x| x.stat)),
+                    ("SI", i230.map(|x| x.si)),
+                    ("ModeSSSC", i230.map(|x| x.mssc)),
+                    ("ARC", i230.map(|x| x.arc)),
+                    ("AIC", i230.map(|x| x.aic)),
+                    ("BDS16", i230.map(|x| x.b1a)),
+                    ("BDS37", i230.map(|x| x.b1b)),
+                ] {
+                    c("I230", num(e, &["I230", k]), o(v), 0.0);
+                }
+                c(
+                    "I110",
+                    num(e, &["I110", "3D_Height"]),
+                    r.i110.map(|h| h.height_m / FT_M),
+                    25.0,
+                );
+                assert!(n.get() > 0, "record {i}: nothing compared");
+                compared += n.get();
+            }
+            Record::Cat034(r) => {
+                let e = &exp["CAT034"];
+                let n = std::cell::Cell::new(0usize);
+                let c = |what, exp_v, ours, lsb| {
+                    if check(what, exp_v, ours, lsb, i) {
+                        n.set(n.get() + 1);
+                    }
+                };
+                c(
+                    "I010/SAC",
+                    num(e, &["I010", "SAC"]),
+                    r.i010.map(|s| f64::from(s.sac)),
+                    0.0,
+                );
+                c(
+                    "I010/SIC",
+                    num(e, &["I010", "SIC"]),
+                    r.i010.map(|s| f64::from(s.sic)),
+                    0.0,
+                );
+                c(
+                    "I000",
+                    num(e, &["I000", "MsgTyp"]),
+                    r.i000.map(|m| f64::from(m.message_type)),
+                    0.0,
+                );
+                c(
+                    "I030",
+                    num(e, &["I030", "ToD"]),
+                    r.i030.map(|t| t.time_of_day_s),
+                    1.0 / 128.0,
+                );
+                c(
+                    "I020",
+                    num(e, &["I020", "Azi"]),
+                    r.i020.map(|s| s.azimuth_rad * DEG),
+                    360.0 / 256.0,
+                );
+                c(
+                    "I041",
+                    num(e, &["I041", "RotS"]),
+                    r.i041.map(|p| p.period_s),
+                    1.0 / 128.0,
+                );
+                c(
+                    "I120/Height",
+                    num(e, &["I120", "Height"]),
+                    r.i120.map(|p| p.height_m),
+                    1.0,
+                );
+                c(
+                    "I120/LAT",
+                    num(e, &["I120", "LAT"]),
+                    r.i120.map(|p| p.latitude_deg),
+                    180.0 / 8_388_608.0,
+                );
+                c(
+                    "I120/Lon",
+                    num(e, &["I120", "Lon"]),
+                    r.i120.map(|p| p.longitude_deg),
+                    180.0 / 8_388_608.0,
+                );
+                // I050/I060 bits, through our JSON form
+                let ours = serde_json::to_value(r).unwrap();
+                for (item, sub, theirs, mine) in [
+                    ("I050", "COM", "NOGO", "nogo"),
+                    ("I050", "COM", "RDPC", "rdpc"),
+                    ("I050", "COM", "RDPR", "rdpr"),
+                    ("I050", "COM", "OVLRDP", "ovlrdp"),
+                    ("I050", "COM", "OVLXMT", "ovlxmt"),
+                    ("I050", "COM", "MSC", "msc"),
+                    ("I050", "COM", "TSV", "tsv"),
+                    ("I050", "PSR", "PSRANT", "ant"),
+                    ("I050", "PSR", "PSRCHAB", "chab"),
+                    ("I050", "PSR", "PSROVL", "ovl"),
+                    ("I050", "PSR", "PSRMSC", "msc"),
+                    ("I050", "SSR", "SSRANT", "ant"),
+                    ("I050", "SSR", "SSRCHAB", "chab"),
+                    ("I050", "SSR", "SSROVL", "ovl"),
+                    ("I050", "SSR", "SSRMSC", "msc"),
+                    ("I050", "MDS", "MDSANT", "ant"),
+                    ("I050", "MDS", "MDSCHAB", "chab"),
+                    ("I050", "MDS", "MDSOVLSUR", "ovlsur"),
+                    ("I050", "MDS", "MDSMSC", "msc"),
+                    ("I050", "MDS", "MDSSCF", "scf"),
+                    ("I050", "MDS", "MDSDLF", "dlf"),
+                    ("I050", "MDS", "MDSOVLSCF", "ovlscf"),
+                    ("I050", "MDS", "MDSOVLDLF", "ovldlf"),
+                    ("I060", "COM", "REDRDP", "redrdp"),
+                    ("I060", "COM", "REDXMT", "redxmt"),
+                    ("I060", "MDS", "MDSREDRAD", "redrad"),
+                    ("I060", "MDS", "CLU", "clu"),
+                ] {
+                    let lower = sub.to_lowercase();
+                    c(
+                        item,
+                        num(e, &[item, sub, theirs]),
+                        num(&ours, &[item, lower.as_str(), mine]),
+                        0.0,
+                    );
+                }
+                assert!(n.get() > 0, "record {i}: nothing compared");
+                compared += n.get();
+            }
+            Record::Cat021(_) => panic!("record {i}: unexpected CAT021"),
+        }
+    }
+    eprintln!("compared {compared} values in 162 records");
+    assert!(compared > 2500, "only {compared} values compared");
+}
+
+#[test]
+fn real_records_reencode_byte_exact() {
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let dir = shared.join("asterix-samples");
+    let mut n = 0;
+    for f in [
+        "cat_034_048.pcap",
+        "cat048.raw",
+        "cat034.raw",
+        "cat021ed2.1.bin",
+        "cat048ed1.15.bin",
+        "cat048ed1.23.bin",
+        "cat21_re.ast",
+    ] {
+        let (records, _) = decode_all(&dir.join(f));
+        for (bytes, rec) in records {
+            let mut out = Vec::new();
+            rec.encode(&mut out).unwrap();
+            assert_eq!(
+                survfuse::asterix::item::hex(&out),
+                survfuse::asterix::item::hex(&bytes),
+                "{f}"
+            );
+            n += 1;
+        }
+    }
+    assert_eq!(n, 162 + 1 + 1 + 1 + 1 + 1 + 2);
+}
+
+#[test]
+fn single_record_samples_give_published_values() {
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let dir = shared.join("asterix-samples");
+    let (r, _) = decode_all(&dir.join("cat048.raw"));
+    let Record::Cat048(c) = &r[0].1 else { panic!() };
+    let p = c.i040.unwrap();
+    assert!((p.rho_m / NM_M - 197.68359375).abs() < 1e-9);
+    assert!((p.theta_rad * DEG - 340.13671875).abs() < 1e-9);
+    assert_eq!(c.i140.unwrap().time_of_day_s, 27354.6015625);
+    assert_eq!(c.i220.unwrap().to_string(), "3C660C");
+    assert_eq!(c.i240.unwrap().to_string(), "DLH65A  ");
+    assert_eq!((c.i010.unwrap().sac, c.i010.unwrap().sic), (25, 201));
+    assert!((c.i090.unwrap().flight_level() - 330.0).abs() < 1e-9);
+    assert_eq!(c.i070.unwrap().mode_3a.to_string(), "1000");
+    assert_eq!(c.i161.unwrap().track_number, 3563);
+    assert!((c.i200.unwrap().ground_speed_mps / KT_MPS - 434.3994).abs() < 1e-4);
+    assert!((c.i200.unwrap().heading_rad * DEG - 124.0027).abs() < 1e-4);
+
+    let (r, _) = decode_all(&dir.join("cat021ed2.1.bin"));
+    let Record::Cat021(a) = &r[0].1 else { panic!() };
+    assert_eq!((a.i010.unwrap().sac, a.i010.unwrap().sic), (0, 3));
+    let pos = a.i130.unwrap();
+    assert!((pos.latitude_deg - 46.84420108795166).abs() < 1e-12);
+    assert!((pos.longitude_deg - 12.2985291481018).abs() < 1e-12);
+    assert_eq!(a.i073.unwrap().time_of_day_s, 33502.8828125);
+    assert_eq!(a.i075.unwrap().time_of_day_s, 33502.46875);
+    assert_eq!(a.i077.unwrap().time_of_day_s, 33503.1328125);
+    assert!((a.i140.unwrap().height_m / FT_M - 34750.0).abs() < 1e-6);
+    assert!((a.i145.unwrap().flight_level() - 350.0).abs() < 1e-9);
+    assert_eq!(a.i170.unwrap().to_string(), "EZS14ZH ");
+    assert_eq!(a.i080.unwrap().to_string(), "1A4B65");
+    assert_eq!(a.i161.unwrap().track_number, 1375);
+
+    for f in [
+        "cat048ed1.15.bin",
+        "cat048ed1.23.bin",
+        "cat034.raw",
+        "cat21_re.ast",
+    ] {
+        let (r, d) = decode_all(&dir.join(f));
+        assert!(!r.is_empty(), "{f}");
+        assert_eq!(d.stats.errors_total(), 0, "{f}");
+    }
+    // 1.23 carries RE, skipped by its length octet and kept raw
+    let (r, _) = decode_all(&dir.join("cat048ed1.23.bin"));
+    let Record::Cat048(c) = &r[0].1 else { panic!() };
+    assert!(c.raw_items.iter().any(|i| i.frn == 28), "RE kept raw");
+}
+
+#[test]
+fn unknown_categories_are_skipped_by_length() {
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let (r, d) = decode_all(&shared.join("asterix-samples/cat_062_065.pcap"));
+    assert!(r.is_empty());
+    assert_eq!(d.stats.unknown_category_blocks[62], 1);
+    assert_eq!(d.stats.unknown_category_blocks[65], 1);
+    assert_eq!(d.stats.errors_total(), 0);
+}
