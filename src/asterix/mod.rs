@@ -42,6 +42,7 @@ pub mod cat048;
 pub mod error;
 pub mod framing;
 pub mod item;
+pub mod synth;
 
 use std::collections::BTreeMap;
 
