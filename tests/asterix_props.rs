@@ -35,7 +35,7 @@ fn random_records(seed: u64, n: usize) -> Vec<Record> {
 fn decode_all(bytes: &[u8]) -> (Vec<Record>, u64) {
     let mut d = Decoder::default();
     let mut out = Vec::new();
-    d.decode(bytes, 0, |r| out.push(r.record), |_| {});
+    d.decode(bytes, 0, |r| out.push(r.record.clone()), |_| {});
     (out, d.stats.errors_total())
 }
 

@@ -21,7 +21,7 @@ fn decode_all(path: &std::path::Path) -> (Vec<(Vec<u8>, Record)>, Decoder) {
         decoder.decode(
             d.payload,
             0,
-            |r| out.push((r.bytes.to_vec(), r.record)),
+            |r| out.push((r.bytes.to_vec(), r.record.clone())),
             |e| panic!("{}: {e}", path.display()),
         );
         ControlFlow::Continue(())

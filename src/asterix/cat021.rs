@@ -18,8 +18,8 @@ use super::cat048::{FL_LSB_M, SPEED_LSB_MPS};
 use super::error::EncodeError;
 use super::framing::{Format, ItemDef, Uap};
 use super::item::{
-    AircraftAddress, Callsign, DataSourceId, Extents, FT_M, Item, KT_MPS, Mode3ACode, TURN_RAD,
-    TimeOfDay, TrackNumber, asterix_record, be, field, fixed, put_be, q_angle, q_signed,
+    AircraftAddress, Callsign, DataSourceId, Extents, FT_M, Further, Item, KT_MPS, Mode3ACode,
+    TURN_RAD, TimeOfDay, TrackNumber, asterix_record, be, field, fixed, put_be, q_angle, q_signed,
     q_unsigned, signed,
 };
 
@@ -157,7 +157,7 @@ asterix_record! {
 }
 
 /// I021/040 target report descriptor (extended; 5 extents typed).
-#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct TargetReportDescriptor {
     /// Number of octets received.
     pub extents: u8,
@@ -201,11 +201,12 @@ pub struct TargetReportDescriptor {
     #[serde(skip)]
     pub spare: u8,
     /// Further extents, raw.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub further: Vec<u8>,
+    #[serde(skip_serializing_if = "Further::is_empty")]
+    pub further: Further,
 }
 
 impl Item for TargetReportDescriptor {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let e = Extents::read(bytes)?;
         let (a, b, c) = (e.get(0), e.get(1), e.get(2));
@@ -230,7 +231,7 @@ impl Item for TargetReportDescriptor {
             rcf: field(c, 1, 1) as u8,
             tbc: field(e.get(3), 1, 7) as u8,
             mbc: field(e.get(4), 1, 7) as u8,
-            further: e.octets[5.min(e.len)..e.len].to_vec(),
+            further: Further::of(&e, 5),
         })
     }
     fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
@@ -252,7 +253,7 @@ impl Item for TargetReportDescriptor {
             (self.tbc & 0x7F) << 1,
             (self.mbc & 0x7F) << 1,
         ];
-        o.extend_from_slice(&self.further);
+        o.extend_from_slice(self.further.as_slice());
         Extents::write(&o, self.extents as usize, out);
         Ok(())
     }
@@ -266,6 +267,7 @@ pub struct ServiceId {
 }
 
 impl Item for ServiceId {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let [service_id] = fixed::<1>(bytes)?;
         Ok(ServiceId { service_id })
@@ -291,6 +293,7 @@ pub struct Position {
 }
 
 impl Item for Position {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<6>(bytes)?);
         Ok(Position {
@@ -328,6 +331,7 @@ pub struct HighResPosition {
 }
 
 impl Item for HighResPosition {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<8>(bytes)?);
         Ok(HighResPosition {
@@ -370,6 +374,7 @@ pub struct AirSpeed {
 }
 
 impl Item for AirSpeed {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         let im = field(v, 15, 1) as u8;
@@ -414,6 +419,7 @@ pub struct TrueAirspeed {
 }
 
 impl Item for TrueAirspeed {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         Ok(TrueAirspeed {
@@ -442,6 +448,7 @@ pub struct HighPrecisionTime {
 }
 
 impl Item for HighPrecisionTime {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<4>(bytes)?);
         Ok(HighPrecisionTime {
@@ -473,6 +480,7 @@ pub struct GeometricHeight {
 }
 
 impl Item for GeometricHeight {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         Ok(GeometricHeight {
@@ -496,7 +504,7 @@ impl Item for GeometricHeight {
 }
 
 /// I021/090 quality indicators (extended; 4 extents typed).
-#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct QualityIndicators {
     /// Number of octets received.
     pub extents: u8,
@@ -525,11 +533,12 @@ pub struct QualityIndicators {
     #[serde(skip)]
     pub spare: u8,
     /// Further extents (2.7 validation items), raw.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub further: Vec<u8>,
+    #[serde(skip_serializing_if = "Further::is_empty")]
+    pub further: Further,
 }
 
 impl Item for QualityIndicators {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let e = Extents::read(bytes)?;
         let (a, b, c, p) = (e.get(0), e.get(1), e.get(2), e.get(3));
@@ -546,7 +555,7 @@ impl Item for QualityIndicators {
             gva: field(c, 1, 2) as u8,
             pic: field(p, 4, 4) as u8,
             pic_low_bits: field(p, 1, 3) as u8,
-            further: e.octets[4.min(e.len)..e.len].to_vec(),
+            further: Further::of(&e, 4),
         })
     }
     fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
@@ -559,7 +568,7 @@ impl Item for QualityIndicators {
                 | (self.gva & 3) << 1,
             (self.pic & 0xF) << 4 | (self.pic_low_bits & 7) << 1,
         ];
-        o.extend_from_slice(&self.further);
+        o.extend_from_slice(self.further.as_slice());
         Extents::write(&o, self.extents as usize, out);
         Ok(())
     }
@@ -577,6 +586,7 @@ pub struct MopsVersion {
 }
 
 impl Item for MopsVersion {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = u64::from(fixed::<1>(bytes)?[0]);
         Ok(MopsVersion {
@@ -599,6 +609,7 @@ pub struct Mode3A {
 }
 
 impl Item for Mode3A {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         Ok(Mode3A {
@@ -626,6 +637,7 @@ impl FlightLevel {
 }
 
 impl Item for FlightLevel {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         Ok(FlightLevel {
@@ -661,6 +673,7 @@ pub struct TargetStatus {
 }
 
 impl Item for TargetStatus {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = u64::from(fixed::<1>(bytes)?[0]);
         Ok(TargetStatus {
@@ -696,6 +709,7 @@ pub struct VerticalRate {
 }
 
 impl Item for VerticalRate {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         Ok(VerticalRate {
@@ -728,6 +742,7 @@ pub struct GroundVector {
 }
 
 impl Item for GroundVector {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<4>(bytes)?);
         Ok(GroundVector {
@@ -764,6 +779,7 @@ pub struct ServiceManagement {
 }
 
 impl Item for ServiceManagement {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         Ok(ServiceManagement {
             report_period_s: f64::from(fixed::<1>(bytes)?[0]) * 0.5,
@@ -795,6 +811,7 @@ pub struct OperationalStatus {
 }
 
 impl Item for OperationalStatus {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = u64::from(fixed::<1>(bytes)?[0]);
         Ok(OperationalStatus {

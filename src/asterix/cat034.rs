@@ -109,6 +109,7 @@ impl MessageType {
 }
 
 impl Item for MessageType {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         Ok(MessageType {
             message_type: fixed::<1>(bytes)?[0],
@@ -131,6 +132,7 @@ pub struct SectorNumber {
 }
 
 impl Item for SectorNumber {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         Ok(SectorNumber {
             azimuth_rad: f64::from(fixed::<1>(bytes)?[0]) * SECTOR_LSB_RAD,
@@ -156,6 +158,7 @@ pub struct AntennaRotationPeriod {
 }
 
 impl Item for AntennaRotationPeriod {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         Ok(AntennaRotationPeriod {
             period_s: be(&fixed::<2>(bytes)?) as f64 / 128.0,
@@ -233,6 +236,7 @@ impl SystemConfiguration {
 }
 
 impl Item for SystemConfiguration {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let [com, psr, ssr, mds] = split_050_060(bytes, 2)?;
         Ok(SystemConfiguration {
@@ -343,6 +347,7 @@ pub struct SystemProcessingMode {
 }
 
 impl Item for SystemProcessingMode {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let [com, psr, ssr, mds] = split_050_060(bytes, 1)?;
         Ok(SystemProcessingMode {
@@ -418,6 +423,7 @@ pub struct MessageCount {
 pub struct MessageCounts(pub Vec<MessageCount>);
 
 impl Item for MessageCounts {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let (&rep, rest) = bytes.split_first().ok_or("empty repetitive item")?;
         if rest.len() != rep as usize * 2 {
@@ -464,6 +470,7 @@ pub struct Position3d {
 }
 
 impl Item for Position3d {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<8>(bytes)?);
         Ok(Position3d {
@@ -492,6 +499,7 @@ pub struct CollimationError {
 }
 
 impl Item for CollimationError {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let [r, a] = fixed::<2>(bytes)?;
         Ok(CollimationError {

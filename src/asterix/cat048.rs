@@ -14,7 +14,7 @@
 //!     0x58, 0x2E, 0x41, 0x00, 0x20, 0xF5,
 //! ];
 //! let mut records = Vec::new();
-//! decode_datagram(&block, |r| records.push(r.record), |e| panic!("{e}"));
+//! decode_datagram(&block, |r| records.push(r.record.clone()), |e| panic!("{e}"));
 //! let Record::Cat048(r) = &records[0] else { panic!() };
 //! let polar = r.i040.unwrap();
 //! assert!((polar.rho_m / 1852.0 - 197.68359375).abs() < 1e-9);
@@ -26,8 +26,8 @@ use serde::Serialize;
 use super::error::EncodeError;
 use super::framing::{Format, ItemDef, Uap};
 use super::item::{
-    AircraftAddress, Callsign, DataSourceId, Extents, FL_M, FT_M, Item, Mode3ACode, NM_M, TURN_RAD,
-    TimeOfDay, TrackNumber, asterix_record, be, field, fixed, put_be, q_angle, q_signed,
+    AircraftAddress, Callsign, DataSourceId, Extents, FL_M, FT_M, Further, Item, Mode3ACode, NM_M,
+    TURN_RAD, TimeOfDay, TrackNumber, asterix_record, be, field, fixed, put_be, q_angle, q_signed,
     q_unsigned, signed,
 };
 
@@ -116,7 +116,7 @@ asterix_record! {
 }
 
 /// I048/020 target report descriptor (extended; up to 3 extents are typed).
-#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct TargetReportDescriptor {
     /// Number of octets received (an encoder writes at least this many).
     pub extents: u8,
@@ -150,11 +150,12 @@ pub struct TargetReportDescriptor {
     /// PAI EP and VAL bits.
     pub pai: u8,
     /// Further extents not defined by edition 1.31, kept raw (FX cleared).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub further: Vec<u8>,
+    #[serde(skip_serializing_if = "Further::is_empty")]
+    pub further: Further,
 }
 
 impl Item for TargetReportDescriptor {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let e = Extents::read(bytes)?;
         let (a, b, c) = (e.get(0), e.get(1), e.get(2));
@@ -174,7 +175,7 @@ impl Item for TargetReportDescriptor {
             adsb: field(c, 6, 2) as u8,
             scn: field(c, 4, 2) as u8,
             pai: field(c, 2, 2) as u8,
-            further: e.octets[3.min(e.len)..e.len].to_vec(),
+            further: Further::of(&e, 3),
         })
     }
     fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
@@ -192,7 +193,7 @@ impl Item for TargetReportDescriptor {
                 | (self.foe_fri & 3) << 1,
             (self.adsb & 3) << 6 | (self.scn & 3) << 4 | (self.pai & 3) << 2,
         ];
-        o.extend_from_slice(&self.further);
+        o.extend_from_slice(self.further.as_slice());
         Extents::write(&o, self.extents as usize, out);
         Ok(())
     }
@@ -213,6 +214,7 @@ pub struct MeasuredPolar {
 }
 
 impl Item for MeasuredPolar {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<4>(bytes)?);
         Ok(MeasuredPolar {
@@ -242,6 +244,7 @@ pub struct Mode3A {
 }
 
 impl Item for Mode3A {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         Ok(Mode3A {
@@ -284,6 +287,7 @@ impl FlightLevel {
 }
 
 impl Item for FlightLevel {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         Ok(FlightLevel {
@@ -339,6 +343,7 @@ pub struct PlotCharacteristics {
 }
 
 impl Item for PlotCharacteristics {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let (&primary, rest) = bytes.split_first().ok_or("empty compound item")?;
         if primary & 1 != 0 {
@@ -438,6 +443,7 @@ impl Serialize for BdsRegister {
 pub struct BdsRegisters(pub Vec<BdsRegister>);
 
 impl Item for BdsRegisters {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let (&rep, rest) = bytes.split_first().ok_or("empty repetitive item")?;
         if rest.len() != rep as usize * 8 {
@@ -480,6 +486,7 @@ pub struct CartesianPosition {
 }
 
 impl Item for CartesianPosition {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<4>(bytes)?);
         Ok(CartesianPosition {
@@ -508,6 +515,7 @@ pub struct TrackVelocity {
 }
 
 impl Item for TrackVelocity {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<4>(bytes)?);
         Ok(TrackVelocity {
@@ -536,7 +544,7 @@ impl Item for TrackVelocity {
 }
 
 /// I048/170 track status (extended; 2 extents typed).
-#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct TrackStatus {
     /// Number of octets received.
     pub extents: u8,
@@ -559,11 +567,12 @@ pub struct TrackStatus {
     /// TCC: plot coordinate transformation mechanism.
     pub tcc: u8,
     /// Further extents, raw.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub further: Vec<u8>,
+    #[serde(skip_serializing_if = "Further::is_empty")]
+    pub further: Further,
 }
 
 impl Item for TrackStatus {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let e = Extents::read(bytes)?;
         let (a, b) = (e.get(0), e.get(1));
@@ -578,7 +587,7 @@ impl Item for TrackStatus {
             gho: field(b, 6, 1) as u8,
             sup: field(b, 5, 1) as u8,
             tcc: field(b, 4, 1) as u8,
-            further: e.octets[2.min(e.len)..e.len].to_vec(),
+            further: Further::of(&e, 2),
         })
     }
     fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
@@ -590,7 +599,7 @@ impl Item for TrackStatus {
                 | (self.cdm & 3) << 1,
             (self.tre & 1) << 7 | (self.gho & 1) << 6 | (self.sup & 1) << 5 | (self.tcc & 1) << 4,
         ];
-        o.extend_from_slice(&self.further);
+        o.extend_from_slice(self.further.as_slice());
         Extents::write(&o, self.extents as usize, out);
         Ok(())
     }
@@ -610,6 +619,7 @@ pub struct TrackQuality {
 }
 
 impl Item for TrackQuality {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let [a, b, c, e] = fixed::<4>(bytes)?;
         Ok(TrackQuality {
@@ -640,6 +650,7 @@ pub struct Height3d {
 }
 
 impl Item for Height3d {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         Ok(Height3d {
@@ -681,6 +692,7 @@ pub struct CommsAcas {
 }
 
 impl Item for CommsAcas {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         Ok(CommsAcas {

@@ -67,6 +67,7 @@ pub(crate) enum LenError {
 }
 
 /// Length in octets of an item of `format` at the start of `data`.
+#[inline]
 pub(crate) fn item_len(format: Format, data: &[u8]) -> Result<usize, LenError> {
     match format {
         Format::Fixed(n) => {
@@ -125,6 +126,7 @@ pub(crate) fn item_len(format: Format, data: &[u8]) -> Result<usize, LenError> {
 }
 
 /// Length of an FX-chained sequence of octets.
+#[inline]
 fn fx_chain_len(data: &[u8]) -> Result<usize, LenError> {
     for (i, b) in data.iter().enumerate() {
         if b & 1 == 0 {
@@ -314,60 +316,11 @@ impl<'a> RawRecord<'a> {
         data: &'a [u8],
         offset: usize,
     ) -> Result<Self, DecodeError> {
-        let fspec_len =
-            fx_chain_len(data).map_err(|_| DecodeError::FspecOverrun { offset, category })?;
-        let fspec = &data[..fspec_len];
-        if fspec.iter().all(|b| b & 0xFE == 0) {
-            return Err(DecodeError::EmptyRecord { offset, category });
-        }
-        let mut pos = fspec_len;
-        for frn in FspecBits::new(fspec) {
-            let def = match uap.get(frn - 1) {
-                Some(Some(def)) => def,
-                _ => {
-                    return Err(DecodeError::UndefinedFrn {
-                        offset,
-                        category,
-                        frn,
-                    });
-                }
-            };
-            let rest = &data[pos..];
-            match item_len(def.format, rest) {
-                Ok(n) => pos += n,
-                Err(LenError::Short(needed)) => {
-                    return Err(DecodeError::ItemOverrun {
-                        offset: offset + pos,
-                        category,
-                        frn,
-                        item: def.name,
-                        needed,
-                        available: rest.len(),
-                    });
-                }
-                Err(LenError::ZeroExplicit) => {
-                    return Err(DecodeError::ZeroExplicitLength {
-                        offset: offset + pos,
-                        category,
-                        frn,
-                        item: def.name,
-                    });
-                }
-                Err(LenError::UndefinedSubfield(subfield)) => {
-                    return Err(DecodeError::UndefinedSubfield {
-                        offset: offset + pos,
-                        category,
-                        frn,
-                        item: def.name,
-                        subfield,
-                    });
-                }
-            }
-        }
+        let (len, fspec_len) = walk_record(category, uap, data, offset, |_, _, _, _| Ok(()))?;
         Ok(RawRecord {
             category,
             offset,
-            bytes: &data[..pos],
+            bytes: &data[..len],
             fspec_len,
             uap,
         })
@@ -388,6 +341,80 @@ impl<'a> RawRecord<'a> {
             uap: self.uap,
         }
     }
+}
+
+/// Walks the record at the start of `data` once: checks the FSPEC and the structure of
+/// every present item, calling `item(frn, def, offset, bytes)` for each in FRN order.
+/// Returns the record's length and its FSPEC's length.
+#[inline]
+pub fn walk_record<'a>(
+    category: u8,
+    uap: &'static Uap,
+    data: &'a [u8],
+    offset: usize,
+    mut item: impl FnMut(usize, &'static ItemDef, usize, &'a [u8]) -> Result<(), DecodeError>,
+) -> Result<(usize, usize), DecodeError> {
+    let fspec_len =
+        fx_chain_len(data).map_err(|_| DecodeError::FspecOverrun { offset, category })?;
+    let fspec = &data[..fspec_len];
+    let mut pos = fspec_len;
+    let mut any = false;
+    for (octet_index, &octet) in fspec.iter().enumerate() {
+        let mut bits = octet & 0xFE;
+        while bits != 0 {
+            let lz = bits.leading_zeros() as usize;
+            bits &= !(0x80u8 >> lz);
+            let frn = octet_index * 7 + lz + 1;
+            any = true;
+            let Some(Some(def)) = uap.get(frn - 1) else {
+                return Err(DecodeError::UndefinedFrn {
+                    offset,
+                    category,
+                    frn,
+                });
+            };
+            let rest = &data[pos..];
+            let n = match def.format {
+                Format::Fixed(n) if rest.len() >= n => n,
+                format => match item_len(format, rest) {
+                    Ok(n) => n,
+                    Err(LenError::Short(needed)) => {
+                        return Err(DecodeError::ItemOverrun {
+                            offset: offset + pos,
+                            category,
+                            frn,
+                            item: def.name,
+                            needed,
+                            available: rest.len(),
+                        });
+                    }
+                    Err(LenError::ZeroExplicit) => {
+                        return Err(DecodeError::ZeroExplicitLength {
+                            offset: offset + pos,
+                            category,
+                            frn,
+                            item: def.name,
+                        });
+                    }
+                    Err(LenError::UndefinedSubfield(subfield)) => {
+                        return Err(DecodeError::UndefinedSubfield {
+                            offset: offset + pos,
+                            category,
+                            frn,
+                            item: def.name,
+                            subfield,
+                        });
+                    }
+                },
+            };
+            item(frn, def, offset + pos, &rest[..n])?;
+            pos += n;
+        }
+    }
+    if !any {
+        return Err(DecodeError::EmptyRecord { offset, category });
+    }
+    Ok((pos, fspec_len))
 }
 
 /// One present item of a [`RawRecord`].

@@ -132,41 +132,38 @@ pub(crate) fn q_angle(
     Ok(raw.rem_euclid(1i64 << bits) as u64)
 }
 
-/// Octets of an extended (FX-chained) item, with the FX bits stripped, up to 8 extents.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub(crate) struct Extents {
-    /// Data octets (FX bit cleared).
-    pub octets: [u8; 8],
+/// Most extents an extended item may have here.
+pub(crate) const MAX_EXTENTS: usize = 16;
+
+/// The octets of an extended (FX-chained) item, read with their FX bits stripped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Extents<'a> {
+    bytes: &'a [u8],
     /// Number of octets present.
     pub len: usize,
 }
 
-impl Extents {
-    /// Splits an FX chain into its octets. More than 8 extents is an error.
-    pub fn read(bytes: &[u8]) -> Result<Self, &'static str> {
-        if bytes.is_empty() || bytes.len() > 8 {
-            return Err("extended item with an unsupported number of extents");
+impl<'a> Extents<'a> {
+    /// A view of an FX chain; more than [`MAX_EXTENTS`] octets is an error.
+    #[inline]
+    pub fn read(bytes: &'a [u8]) -> Result<Self, &'static str> {
+        if bytes.is_empty() || bytes.len() > MAX_EXTENTS {
+            return Err("extended item with more than 16 extents");
         }
-        let mut e = Extents {
-            octets: [0; 8],
+        Ok(Extents {
+            bytes,
             len: bytes.len(),
-        };
-        for (o, b) in e.octets.iter_mut().zip(bytes) {
-            *o = b & 0xFE;
-        }
-        Ok(e)
+        })
     }
 
     /// Data octet `i` (FX cleared), zero if absent.
     #[inline]
     pub fn get(&self, i: usize) -> u64 {
-        if i < self.len {
-            u64::from(self.octets[i])
-        } else {
-            0
-        }
+        self.bytes.get(i).map_or(0, |b| u64::from(b & 0xFE))
     }
+}
 
+impl Extents<'_> {
     /// Writes `octets[..n]` with FX set on all but the last, where `n` is the larger of
     /// `min_len` and one past the last non-zero octet (at least 1).
     pub fn write(octets: &[u8], min_len: usize, out: &mut Vec<u8>) {
@@ -178,6 +175,45 @@ impl Extents {
         for (i, o) in octets.iter().take(n).enumerate() {
             out.push(if i + 1 < n { (o & 0xFE) | 1 } else { o & 0xFE });
         }
+    }
+}
+
+/// Extents of an extended item beyond the ones an edition defines, kept as received (FX
+/// cleared) so that round trips are exact. Inline, no allocation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Further {
+    len: u8,
+    octets: [u8; MAX_EXTENTS - 1],
+}
+
+impl Further {
+    /// The octets of `e` from index `from`.
+    #[inline]
+    pub(crate) fn of(e: &Extents<'_>, from: usize) -> Self {
+        let mut f = Further::default();
+        if e.len > from {
+            for (i, o) in e.bytes.iter().skip(from).enumerate() {
+                f.octets[i] = o & 0xFE;
+                f.len = (i + 1) as u8;
+            }
+        }
+        f
+    }
+
+    /// The octets.
+    pub fn as_slice(&self) -> &[u8] {
+        &self.octets[..self.len as usize]
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+impl Serialize for Further {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(&hex(self.as_slice()))
     }
 }
 
@@ -236,6 +272,7 @@ impl std::fmt::Display for DataSourceId {
 }
 
 impl Item for DataSourceId {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let [sac, sic] = fixed::<2>(bytes)?;
         Ok(DataSourceId { sac, sic })
@@ -259,6 +296,7 @@ pub struct TimeOfDay {
 }
 
 impl Item for TimeOfDay {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let b = fixed::<3>(bytes)?;
         Ok(TimeOfDay {
@@ -295,6 +333,7 @@ impl Serialize for AircraftAddress {
 }
 
 impl Item for AircraftAddress {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         Ok(AircraftAddress(be(&fixed::<3>(bytes)?) as u32))
     }
@@ -381,6 +420,7 @@ impl Serialize for Callsign {
 }
 
 impl Item for Callsign {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         Ok(Callsign(fixed::<6>(bytes)?))
     }
@@ -431,6 +471,7 @@ pub(crate) fn is_zero_u8(v: &u8) -> bool {
 }
 
 impl Item for TrackNumber {
+    #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
         let v = be(&fixed::<2>(bytes)?);
         Ok(TrackNumber {
@@ -489,29 +530,54 @@ macro_rules! asterix_record {
             pub fn decode(
                 record: &$crate::asterix::framing::RawRecord<'_>,
             ) -> Result<Self, $crate::asterix::DecodeError> {
+                Self::decode_bytes(record.bytes, record.offset).map(|(r, _)| r)
+            }
+
+            /// Checks and decodes the record at the start of `data` (the rest of a block) in
+            /// one pass; returns it and its length. `offset` is the place of `data[0]`.
+            pub fn decode_bytes(
+                data: &[u8],
+                offset: usize,
+            ) -> Result<(Self, usize), $crate::asterix::DecodeError> {
                 let mut out = Self::default();
-                for item in record.items() {
-                    match item.frn {
+                let len = out.decode_into(data, offset)?;
+                Ok((out, len))
+            }
+
+            /// As [`Self::decode_bytes`], into `self` (cleared first; its buffers are reused).
+            /// On error `self` holds the items before the failing one.
+            #[inline]
+            pub fn decode_into(
+                &mut self,
+                data: &[u8],
+                offset: usize,
+            ) -> Result<usize, $crate::asterix::DecodeError> {
+                $( self.$field = None; )*
+                self.raw_items.clear();
+                let out = self;
+                let (len, _) = $crate::asterix::framing::walk_record($cat, &$uap, data, offset, |frn, def, item_offset, bytes| {
+                    match frn {
                         $( $frn => {
                             out.$field = Some(
-                                <$ty as $crate::asterix::item::Item>::decode(item.bytes).map_err(
+                                <$ty as $crate::asterix::item::Item>::decode(bytes).map_err(
                                     |reason| $crate::asterix::DecodeError::InvalidItem {
-                                        offset: item.offset,
+                                        offset: item_offset,
                                         category: $cat,
-                                        frn: item.frn,
-                                        item: item.def.name,
+                                        frn,
+                                        item: def.name,
                                         reason,
                                     },
                                 )?,
                             );
                         } )*
                         _ => out.raw_items.push($crate::asterix::item::RawItem {
-                            frn: item.frn as u8,
-                            bytes: item.bytes.to_vec(),
+                            frn: frn as u8,
+                            bytes: bytes.to_vec(),
                         }),
                     }
-                }
-                Ok(out)
+                    Ok(())
+                })?;
+                Ok(len)
             }
 
             /// Appends the record (FSPEC and items, no block header).

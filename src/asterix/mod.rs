@@ -31,7 +31,7 @@
 //!
 //! let mut decoder = Decoder::default();
 //! let mut seen = Vec::new();
-//! decoder.decode(&bytes, 0, |r| seen.push(r.record), |e| panic!("{e}"));
+//! decoder.decode(&bytes, 0, |r| seen.push(r.record.clone()), |e| panic!("{e}"));
 //! assert_eq!(seen, vec![Record::Cat034(marker)]);
 //! assert_eq!(decoder.stats.records_total(), 1);
 //! ```
@@ -42,6 +42,7 @@ pub mod cat048;
 pub mod error;
 pub mod framing;
 pub mod item;
+pub mod json;
 pub mod synth;
 
 use std::collections::BTreeMap;
@@ -86,6 +87,51 @@ impl Record {
                 reason: "category not supported",
             }),
         }
+    }
+
+    /// Checks and decodes the record of `category` at the start of `data` in one pass;
+    /// returns it and its length.
+    #[inline]
+    pub fn decode_bytes(
+        category: u8,
+        data: &[u8],
+        offset: usize,
+    ) -> Result<(Self, usize), DecodeError> {
+        match category {
+            21 => cat021::Cat021Record::decode_bytes(data, offset)
+                .map(|(r, n)| (Record::Cat021(r), n)),
+            34 => cat034::Cat034Record::decode_bytes(data, offset)
+                .map(|(r, n)| (Record::Cat034(r), n)),
+            48 => cat048::Cat048Record::decode_bytes(data, offset)
+                .map(|(r, n)| (Record::Cat048(r), n)),
+            _ => Err(DecodeError::InvalidItem {
+                offset,
+                category,
+                frn: 0,
+                item: "record",
+                reason: "category not supported",
+            }),
+        }
+    }
+
+    /// As [`Record::decode_bytes`], into `self` (reusing its storage when it already holds
+    /// a record of `category`).
+    #[inline]
+    pub fn decode_into(
+        &mut self,
+        category: u8,
+        data: &[u8],
+        offset: usize,
+    ) -> Result<usize, DecodeError> {
+        match (category, &mut *self) {
+            (21, Record::Cat021(r)) => return r.decode_into(data, offset),
+            (34, Record::Cat034(r)) => return r.decode_into(data, offset),
+            (48, Record::Cat048(r)) => return r.decode_into(data, offset),
+            _ => {}
+        }
+        let (record, len) = Record::decode_bytes(category, data, offset)?;
+        *self = record;
+        Ok(len)
     }
 
     /// The category number.
@@ -161,15 +207,16 @@ where
     Ok(())
 }
 
-/// A decoded record with its place.
-#[derive(Debug, Clone)]
-pub struct DecodedRecord<'a> {
+/// A decoded record with its place. The record is the decoder's own, reused for the next
+/// one: clone it to keep it.
+#[derive(Debug, Clone, Copy)]
+pub struct DecodedRecord<'a, 'r> {
     /// Offset of the record's first byte (from the decoder's base).
     pub offset: usize,
     /// The record's bytes.
     pub bytes: &'a [u8],
     /// The typed record.
-    pub record: Record,
+    pub record: &'r Record,
 }
 
 /// Counters of a decoding run.
@@ -257,12 +304,19 @@ fn nonzero(counts: &[u64; 256]) -> BTreeMap<u8, u64> {
 
 /// Decoder over datagrams or files of concatenated blocks, with counters and an optional
 /// category filter.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Decoder {
     /// Counters so far.
     pub stats: DecodeStats,
     /// If non-empty, only these categories are decoded; other blocks are skipped and counted.
     pub categories: Vec<u8>,
+    scratch: Record,
+}
+
+impl Default for Decoder {
+    fn default() -> Self {
+        Decoder::with_categories(Vec::new())
+    }
 }
 
 impl Decoder {
@@ -271,6 +325,7 @@ impl Decoder {
         Decoder {
             stats: DecodeStats::default(),
             categories,
+            scratch: Record::Cat034(Default::default()),
         }
     }
 
@@ -281,7 +336,7 @@ impl Decoder {
         &mut self,
         data: &'a [u8],
         base: usize,
-        mut on_record: impl FnMut(DecodedRecord<'a>),
+        mut on_record: impl FnMut(DecodedRecord<'a, '_>),
         mut on_error: impl FnMut(DecodeError),
     ) {
         self.stats.datagrams += 1;
@@ -300,22 +355,26 @@ impl Decoder {
                 self.stats.filtered_blocks += 1;
                 continue;
             }
-            let Some(records) = block.records() else {
+            if uap_for(block.category).is_none() {
                 self.stats.unknown_category_blocks[block.category as usize] += 1;
                 continue;
-            };
-            for raw in records {
-                let decoded = raw.and_then(|raw| {
-                    Record::decode(&raw).map(|record| DecodedRecord {
-                        offset: raw.offset,
-                        bytes: raw.bytes,
-                        record,
-                    })
-                });
-                match decoded {
-                    Ok(rec) => {
+            }
+            let payload = block.payload();
+            let mut pos = 0;
+            while pos < payload.len() {
+                let rest = &payload[pos..];
+                match self
+                    .scratch
+                    .decode_into(block.category, rest, block.offset + 3 + pos)
+                {
+                    Ok(len) => {
                         self.stats.records[block.category as usize] += 1;
-                        on_record(rec);
+                        on_record(DecodedRecord {
+                            offset: block.offset + 3 + pos,
+                            bytes: &rest[..len],
+                            record: &self.scratch,
+                        });
+                        pos += len;
                     }
                     Err(e) => {
                         self.count_error(&e);
@@ -336,7 +395,7 @@ impl Decoder {
 /// Decodes a datagram with a fresh decoder: records and errors to the two callbacks.
 pub fn decode_datagram<'a>(
     data: &'a [u8],
-    on_record: impl FnMut(DecodedRecord<'a>),
+    on_record: impl FnMut(DecodedRecord<'a, '_>),
     on_error: impl FnMut(DecodeError),
 ) -> DecodeStats {
     let mut d = Decoder::default();

@@ -103,7 +103,7 @@ pub fn cat048(rng: &mut impl Rng, raw_items: bool) -> Cat048Record {
             adsb: in_ext(n, 2, u8b(c, 2)),
             scn: in_ext(n, 2, u8b(c >> 2, 2)),
             pai: in_ext(n, 2, u8b(c >> 4, 2)),
-            further: Vec::new(),
+            further: Default::default(),
         })
         .map(|mut t| {
             // the last present extent must carry a bit, or a shorter chain would be written
@@ -206,7 +206,7 @@ pub fn cat048(rng: &mut impl Rng, raw_items: bool) -> Cat048Record {
             gho: in_ext(n, 1, u8b(b >> 1, 1)),
             sup: in_ext(n, 1, u8b(b >> 2, 1)),
             tcc: in_ext(n, 1, u8b(b >> 3, 1)),
-            further: Vec::new(),
+            further: Default::default(),
         };
         if n == 2 && t.tre | t.gho | t.sup | t.tcc == 0 {
             t.gho = 1;
@@ -285,7 +285,7 @@ pub fn cat021(rng: &mut impl Rng, raw_items: bool) -> Cat021Record {
             tbc: in_ext(n, 3, u8b(e4, 7)),
             mbc: in_ext(n, 4, u8b(e5, 7)),
             spare: 0,
-            further: Vec::new(),
+            further: Default::default(),
         };
         match n {
             2 if t.dcr | t.gbs | t.sim | t.tst | t.saa | t.cl == 0 => t.gbs = 1,
@@ -373,7 +373,7 @@ pub fn cat021(rng: &mut impl Rng, raw_items: bool) -> Cat021Record {
             pic: in_ext(n, 3, u8b(e, 4)),
             pic_low_bits: 0,
             spare: 0,
-            further: Vec::new(),
+            further: Default::default(),
         };
         match n {
             2 if q.nic_baro | q.sil | q.nacp == 0 => q.nacp = 9,

@@ -5,10 +5,10 @@ use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use serde::ser::{SerializeMap, Serializer};
 
 use super::Outcome;
-use survfuse::asterix::{DecodeError, Decoder, Record};
+use survfuse::asterix::json::{Place, write_line};
+use survfuse::asterix::{DecodeError, Decoder};
 use survfuse::source::{self, SourceOptions, SourceStats};
 
 /// Output format.
@@ -50,32 +50,6 @@ pub struct Args {
 /// Errors listed verbatim in the summary.
 const MAX_LISTED_ERRORS: usize = 20;
 
-/// One output line: place, then the record's items.
-struct Line<'a> {
-    datagram: u64,
-    offset: u64,
-    time_s: Option<f64>,
-    source: Option<std::net::SocketAddr>,
-    record: &'a Record,
-}
-
-impl serde::Serialize for Line<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let mut m = s.serialize_map(None)?;
-        m.serialize_entry("datagram", &self.datagram)?;
-        m.serialize_entry("offset", &self.offset)?;
-        if let Some(t) = self.time_s {
-            m.serialize_entry("receive_time_s", &t)?;
-        }
-        if let Some(a) = &self.source {
-            m.serialize_entry("source", &a.to_string())?;
-        }
-        m.serialize_entry("category", &self.record.category())?;
-        self.record.serialize_entries(&mut m)?;
-        m.end()
-    }
-}
-
 pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let options = SourceOptions {
         port: args.port,
@@ -109,17 +83,13 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                 if write_error.is_some() || args.format == Format::Summary {
                     return;
                 }
-                let line = Line {
+                let place = Place {
                     datagram: index,
                     offset: rec.offset as u64,
-                    time_s,
+                    receive_time_s: time_s,
                     source: source_addr,
-                    record: &rec.record,
                 };
-                let r = serde_json::to_writer(&mut out, &line)
-                    .map_err(std::io::Error::from)
-                    .and_then(|_| out.write_all(b"\n"));
-                if let Err(e) = r {
+                if let Err(e) = write_line(&mut out, &place, rec.record) {
                     write_error = Some(e);
                 }
             },

@@ -25,7 +25,7 @@ use std::net::SocketAddr;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
-pub use pcap::PcapSource;
+pub use pcap::{PcapSource, ethernet_udp as pcap_udp_of_ethernet};
 pub use raw::RawFileSource;
 pub use udp::{UdpSource, UdpSpec};
 

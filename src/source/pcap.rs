@@ -65,6 +65,13 @@ pub(crate) enum Skip {
     LinkType,
 }
 
+/// The destination port and payload of an Ethernet/IPv4/UDP frame (for tests and tools).
+pub fn ethernet_udp(frame: &[u8]) -> Option<(u16, Vec<u8>)> {
+    udp_of_frame(DataLink::ETHERNET, frame)
+        .ok()
+        .map(|u| (u.dst.port(), u.payload.to_vec()))
+}
+
 impl Skip {
     fn kind(&self) -> &'static str {
         match self {
