@@ -6,4 +6,8 @@
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod asterix;
+pub mod geo;
+pub mod sensors;
+pub mod sim;
 pub mod source;
+pub mod time;

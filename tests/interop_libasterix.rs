@@ -471,3 +471,56 @@ fn libasterix_decodes_what_we_encode() {
         records.len()
     );
 }
+
+#[test]
+fn libasterix_decodes_the_simulated_feed_as_we_do() {
+    let python = common::venv("libasterix");
+    let dir = common::scratch("libasterix-sim");
+    let s = survfuse::sim::Scenario::load("smoke").unwrap();
+    let sim = survfuse::sim::Simulation::run(&s).unwrap();
+    let file = dir.join("asterix.ast");
+    std::fs::write(&file, sim.raw_bytes()).unwrap();
+    let mut ours = Vec::new();
+    let mut d = survfuse::asterix::Decoder::default();
+    let bytes = std::fs::read(&file).unwrap();
+    d.decode(
+        &bytes,
+        0,
+        |r| ours.push(r.record.clone()),
+        |e| panic!("{e}"),
+    );
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/interop/libasterix_dump.py"
+    );
+    let out = std::process::Command::new(&python)
+        .arg(script)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "libasterix: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let theirs: Vec<Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(theirs.len(), ours.len());
+    assert_eq!(
+        ours.len(),
+        sim.radar_reports.len() + sim.adsb_reports.len() + sim.north_markers.len()
+    );
+    let mut diffs = Vec::new();
+    for (i, (rec, t)) in ours.iter().zip(&theirs).enumerate() {
+        same(
+            &format!("record {i}"),
+            &expected(rec),
+            &t["items"],
+            &mut diffs,
+        );
+    }
+    assert!(diffs.is_empty(), "{:#?}", &diffs[..diffs.len().min(20)]);
+}

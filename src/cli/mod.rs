@@ -1,6 +1,7 @@
 //! Command-line interface: one module per verb.
 
 mod decode;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 
@@ -23,6 +24,8 @@ pub struct Cli {
 pub enum Command {
     /// Decode ASTERIX (raw file, pcap/pcapng, or live UDP) to JSON lines or a summary.
     Decode(decode::Args),
+    /// Simulate a scenario with ground truth: ASTERIX (raw, pcap), truth, sensors.
+    Simulate(simulate::Args),
 }
 
 /// What a command achieved.
@@ -38,6 +41,7 @@ pub enum Outcome {
 pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
     match cli.command {
         Command::Decode(args) => decode::run(args),
+        Command::Simulate(args) => simulate::run(args),
     }
 }
 

@@ -63,11 +63,17 @@ def rule(rv):
 
 def main(path):
     data = open(path, "rb").read()
-    blocks = RawDatablock.parse(Bits.from_bytes(data))
-    if isinstance(blocks, ValueError):
-        sys.exit(f"{path}: {blocks}")
     out = sys.stdout
-    for db in blocks:
+    pos = 0
+    # libasterix's RawDatablock.parse recurses once per block: frame the file here, one
+    # block at a time
+    while pos < len(data):
+        n = int.from_bytes(data[pos + 1:pos + 3], "big")
+        blocks = RawDatablock.parse(Bits.from_bytes(data[pos:pos + n]))
+        if isinstance(blocks, ValueError) or len(blocks) != 1:
+            sys.exit(f"{path}: byte {pos}: {blocks}")
+        pos += n
+        db = blocks[0]
         cat = db.get_category()
         records = SPECS[cat].cv_uap.parse(db.get_raw_records())
         if isinstance(records, ValueError):

@@ -1,0 +1,89 @@
+//! `survfuse simulate`: a scenario with ground truth, written as ASTERIX (raw and pcap),
+//! truth, sensor table and manifest.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+
+use super::Outcome;
+use survfuse::sim::{Scenario, Simulation, scenario::PRESETS};
+
+/// Arguments of `survfuse simulate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A preset (thesis, smoke, turn) or a scenario YAML file.
+    #[arg(long, default_value = "thesis")]
+    pub scenario: String,
+    /// Output directory (created).
+    #[arg(long, required_unless_present = "print_scenario")]
+    pub out: Option<PathBuf>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Print the scenario as YAML (a preset is a good start for a file) and exit.
+    #[arg(long)]
+    pub print_scenario: bool,
+}
+
+pub fn run(args: Args) -> anyhow::Result<Outcome> {
+    let mut scenario = Scenario::load(&args.scenario).with_context(|| {
+        format!(
+            "loading scenario (presets: {})",
+            PRESETS
+                .iter()
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    })?;
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    if args.print_scenario {
+        print!("{}", serde_yaml_ng::to_string(&scenario)?);
+        return Ok(Outcome::Ok);
+    }
+    let Some(out) = args.out else {
+        anyhow::bail!("--out is required")
+    };
+    let t0 = Instant::now();
+    let sim = Simulation::run(&scenario)?;
+    let t_sim = t0.elapsed();
+    sim.write(&out)?;
+    let t_all = t0.elapsed();
+    let with_adsb = sim.aircraft.iter().filter(|a| a.adsb).count();
+    eprintln!(
+        "scenario '{}' (seed {}): {} aircraft ({} with ADS-B), {} radars, {} ADS-B stations, {:.0} s",
+        scenario.name,
+        scenario.seed,
+        sim.aircraft.len(),
+        with_adsb,
+        scenario.radars.len(),
+        scenario.adsb_stations.len(),
+        scenario.duration_s
+    );
+    eprintln!(
+        "  {} radar reports, {} north markers, {} ADS-B reports, {} datagrams",
+        sim.radar_reports.len(),
+        sim.north_markers.len(),
+        sim.adsb_reports.len(),
+        sim.datagrams.len()
+    );
+    eprintln!(
+        "  simulated in {:.2} s, written in {:.2} s",
+        t_sim.as_secs_f64(),
+        (t_all - t_sim).as_secs_f64()
+    );
+    println!("{}", out.display());
+    for f in [
+        "asterix.ast",
+        "asterix.pcap",
+        "truth.jsonl",
+        "sensors.json",
+        "manifest.json",
+    ] {
+        println!("  {}", out.join(f).display());
+    }
+    Ok(Outcome::Ok)
+}
