@@ -3,10 +3,17 @@
 //!
 //! See the README for the tour; each module opens with its own primer.
 #![warn(missing_docs)]
+// Numeric code indexes several arrays by the same index; iterator chains would obscure it.
+#![allow(clippy::needless_range_loop)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod associate;
 pub mod asterix;
+pub mod estimate;
+pub mod eval;
 pub mod geo;
+pub mod pipeline;
+pub mod report;
 pub mod sensors;
 pub mod sim;
 pub mod source;

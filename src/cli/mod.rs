@@ -1,6 +1,8 @@
 //! Command-line interface: one module per verb.
 
 mod decode;
+mod estimate;
+mod input;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +28,8 @@ pub enum Command {
     Decode(decode::Args),
     /// Simulate a scenario with ground truth: ASTERIX (raw, pcap), truth, sensors.
     Simulate(simulate::Args),
+    /// Estimate radar noise and biases (range, gain, azimuth, eccentricity, time offset).
+    Estimate(estimate::Args),
 }
 
 /// What a command achieved.
@@ -42,6 +46,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
     match cli.command {
         Command::Decode(args) => decode::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Estimate(args) => estimate::run(args),
     }
 }
 

@@ -1,0 +1,226 @@
+//! Gross association and segmentation.
+//!
+//! Gross association ([`Associator`]) puts every report into a target track: by Mode S
+//! address when the report has one; otherwise by Mode 3/A code plus a time and position gate
+//! against the tracks already holding that code. Reports with neither are counted as
+//! unassociated, not dropped silently. A track holds the reports of every sensor.
+//!
+//! Segmentation ([`segment`]) cuts a track into straight, constant-velocity, constant-level
+//! sections where enough radars see the target: the material of the bias estimators.
+
+pub mod segment;
+
+use std::collections::BTreeMap;
+
+use crate::report::Report;
+
+pub use segment::{Segment, SegmentParams, segment};
+
+/// How a track was formed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum TrackKey {
+    /// By Mode S address.
+    Address(u32),
+    /// By Mode 3/A code and gating; the second number tells apart tracks sharing a code.
+    Mode3A(u16, u32),
+}
+
+impl std::fmt::Display for TrackKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TrackKey::Address(a) => write!(f, "{a:06X}"),
+            TrackKey::Mode3A(c, n) => write!(f, "A{c:04o}#{n}"),
+        }
+    }
+}
+
+/// A target track: all reports of one target, every sensor, in time order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Track {
+    /// The key.
+    pub key: TrackKey,
+    /// The reports, sorted by time (stable for equal times).
+    pub reports: Vec<Report>,
+}
+
+/// Parameters of gross association.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AssociationParams {
+    /// A Mode 3/A report joins a track with the same code if it is within this distance of
+    /// the track's predicted position, m …
+    pub gate_m: f64,
+    /// … plus this much per second since the track's last report (speed uncertainty), m/s.
+    pub gate_growth_mps: f64,
+    /// A Mode 3/A track not updated for this long is closed, s.
+    pub max_gap_s: f64,
+}
+
+impl Default for AssociationParams {
+    fn default() -> Self {
+        AssociationParams {
+            gate_m: 3_000.0,
+            gate_growth_mps: 60.0,
+            max_gap_s: 60.0,
+        }
+    }
+}
+
+/// Counters of association.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct AssociationStats {
+    /// Reports put into a track by address.
+    pub by_address: u64,
+    /// Reports put into a track by Mode 3/A and gating.
+    pub by_mode_3a: u64,
+    /// Reports with neither address nor Mode 3/A.
+    pub unassociated: u64,
+    /// Reports with non-finite values.
+    pub not_finite: u64,
+}
+
+#[derive(Debug, Clone)]
+struct Mode3ATrack {
+    index: u32,
+    last_t: f64,
+    last: crate::geo::PlanePoint,
+    velocity: [f64; 2],
+}
+
+/// Gross association, fed report by report (any order; tracks are sorted on output).
+#[derive(Debug, Clone, Default)]
+pub struct Associator {
+    params: AssociationParams,
+    tracks: BTreeMap<TrackKey, Vec<Report>>,
+    open_3a: BTreeMap<u16, Vec<Mode3ATrack>>,
+    next_index: u32,
+    /// Counters.
+    pub stats: AssociationStats,
+}
+
+impl Associator {
+    /// An associator with `params`.
+    pub fn new(params: AssociationParams) -> Self {
+        Associator {
+            params,
+            ..Default::default()
+        }
+    }
+
+    /// Adds a report; returns the key of the track it joined, or `None` if unassociated.
+    pub fn push(&mut self, r: Report) -> Option<TrackKey> {
+        if !r.is_finite() {
+            self.stats.not_finite += 1;
+            return None;
+        }
+        let key = if let Some(a) = r.address {
+            self.stats.by_address += 1;
+            TrackKey::Address(a)
+        } else if let Some(code) = r.mode_3a {
+            self.stats.by_mode_3a += 1;
+            TrackKey::Mode3A(code, self.gate(code, &r))
+        } else {
+            self.stats.unassociated += 1;
+            return None;
+        };
+        self.tracks.entry(key).or_default().push(r);
+        Some(key)
+    }
+
+    fn gate(&mut self, code: u16, r: &Report) -> u32 {
+        let p = self.params;
+        let candidates = self.open_3a.entry(code).or_default();
+        let mut best: Option<(usize, f64)> = None;
+        for (i, t) in candidates.iter().enumerate() {
+            let dt = r.t_s - t.last_t;
+            if dt.abs() > p.max_gap_s {
+                continue;
+            }
+            let pred = (
+                t.last.x_m + t.velocity[0] * dt,
+                t.last.y_m + t.velocity[1] * dt,
+            );
+            let d = (r.position.x_m - pred.0).hypot(r.position.y_m - pred.1);
+            if d <= p.gate_m + p.gate_growth_mps * dt.abs() && best.is_none_or(|(_, bd)| d < bd) {
+                best = Some((i, d));
+            }
+        }
+        match best {
+            Some((i, _)) => {
+                let t = &mut candidates[i];
+                let dt = r.t_s - t.last_t;
+                if dt > 1.0 {
+                    // a crude velocity for the gate only; the estimators never see it
+                    let v = [
+                        (r.position.x_m - t.last.x_m) / dt,
+                        (r.position.y_m - t.last.y_m) / dt,
+                    ];
+                    if v[0].hypot(v[1]) < 400.0 {
+                        t.velocity = [0.5 * (t.velocity[0] + v[0]), 0.5 * (t.velocity[1] + v[1])];
+                    }
+                }
+                if dt >= 0.0 {
+                    t.last_t = r.t_s;
+                    t.last = r.position;
+                }
+                t.index
+            }
+            None => {
+                let index = self.next_index;
+                self.next_index += 1;
+                candidates.retain(|t| (r.t_s - t.last_t).abs() <= p.max_gap_s);
+                candidates.push(Mode3ATrack {
+                    index,
+                    last_t: r.t_s,
+                    last: r.position,
+                    velocity: [0.0, 0.0],
+                });
+                index
+            }
+        }
+    }
+
+    /// Number of tracks so far.
+    pub fn track_count(&self) -> usize {
+        self.tracks.len()
+    }
+
+    /// Removes and returns the tracks whose last report is older than `before_s` (for
+    /// streaming use), sorted.
+    pub fn take_idle(&mut self, before_s: f64) -> Vec<Track> {
+        let idle: Vec<TrackKey> = self
+            .tracks
+            .iter()
+            .filter(|(_, r)| r.iter().map(|x| x.t_s).fold(f64::MIN, f64::max) < before_s)
+            .map(|(k, _)| *k)
+            .collect();
+        idle.into_iter()
+            .filter_map(|k| self.tracks.remove(&k).map(|r| make_track(k, r)))
+            .collect()
+    }
+
+    /// Every track, each sorted by time.
+    pub fn finish(self) -> Vec<Track> {
+        self.tracks
+            .into_iter()
+            .map(|(k, r)| make_track(k, r))
+            .collect()
+    }
+}
+
+fn make_track(key: TrackKey, mut reports: Vec<Report>) -> Track {
+    reports.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    Track { key, reports }
+}
+
+/// Associates a batch of reports.
+pub fn associate(
+    reports: impl IntoIterator<Item = Report>,
+    params: AssociationParams,
+) -> (Vec<Track>, AssociationStats) {
+    let mut a = Associator::new(params);
+    for r in reports {
+        a.push(r);
+    }
+    let stats = a.stats.clone();
+    (a.finish(), stats)
+}

@@ -1,0 +1,280 @@
+//! Straight-section segmentation: cut a track into straight, constant-velocity,
+//! constant-level sections, clipped to where enough radars see the target.
+//!
+//! On a time grid, a velocity is fitted (weighted least squares on every sensor's reports)
+//! over the window before and the window after each grid time. The grid time is straight if
+//! the heading rate between the two fits, the speed change and the height spread are within
+//! their thresholds (the rate threshold widened by twice its own noise, so that a
+//! radar-only track is not cut by noise). Runs of straight grid times make sections, which
+//! are trimmed at both ends, split at data gaps, and clipped to the interval where at least
+//! `min_radars` radars each have `min_reports_per_radar` reports.
+
+use std::collections::BTreeMap;
+
+use super::{Track, TrackKey};
+use crate::asterix::item::DataSourceId;
+use crate::report::{Observation, Report};
+
+/// Segmentation parameters (all with defaults).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentParams {
+    /// Half-window of the velocity fits, s.
+    pub window_s: f64,
+    /// Grid step, s.
+    pub step_s: f64,
+    /// Largest heading rate of a straight section, degrees per second.
+    pub max_heading_rate_deg_s: f64,
+    /// Largest speed change rate of a straight section, m/s².
+    pub max_speed_change_mps2: f64,
+    /// Largest height spread (about the median) of a level section, m.
+    pub level_tolerance_m: f64,
+    /// Trimmed from both ends of each section, s.
+    pub edge_margin_s: f64,
+    /// Shortest section kept, s.
+    pub min_duration_s: f64,
+    /// Reports each required radar must have in the section.
+    pub min_reports_per_radar: usize,
+    /// Radars that must see the section (the thesis' bias estimation needs 2).
+    pub min_radars: usize,
+    /// Slowest target kept, m/s (the along-track direction needs a speed).
+    pub min_speed_mps: f64,
+    /// A gap in the data longer than this splits a section, s.
+    pub max_gap_s: f64,
+}
+
+impl Default for SegmentParams {
+    fn default() -> Self {
+        SegmentParams {
+            window_s: 40.0,
+            step_s: 4.0,
+            max_heading_rate_deg_s: 0.1,
+            max_speed_change_mps2: 0.2,
+            level_tolerance_m: 60.0,
+            edge_margin_s: 15.0,
+            min_duration_s: 120.0,
+            min_reports_per_radar: 10,
+            min_radars: 2,
+            min_speed_mps: 30.0,
+            max_gap_s: 40.0,
+        }
+    }
+}
+
+/// A straight section of one target: every sensor's reports in it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// The target.
+    pub key: TrackKey,
+    /// Index of the section within its track.
+    pub index: u32,
+    /// Start, s.
+    pub t_start_s: f64,
+    /// End, s.
+    pub t_end_s: f64,
+    /// Radars seeing it (with enough reports).
+    pub radars: Vec<DataSourceId>,
+    /// Every report in [start, end], time-sorted.
+    pub reports: Vec<Report>,
+}
+
+impl Segment {
+    /// Duration, s.
+    pub fn duration_s(&self) -> f64 {
+        self.t_end_s - self.t_start_s
+    }
+}
+
+/// Rough position σ for weighting the fits only (the estimators use proper models).
+fn sigma_m(r: &Report) -> f64 {
+    match &r.obs {
+        Observation::Radar(o) => (60.0f64.powi(2) + (o.range_m * 1e-3).powi(2)).sqrt(),
+        Observation::Adsb(_) => 10.0,
+    }
+}
+
+/// Weighted LS velocity over `rs`: (vx, vy, σ_v) or None if too few or too short.
+fn fit(rs: &[Report], min_span_s: f64) -> Option<(f64, f64, f64)> {
+    if rs.len() < 3 {
+        return None;
+    }
+    let span = rs.last()?.t_s - rs.first()?.t_s;
+    if span < min_span_s {
+        return None;
+    }
+    let (mut sw, mut st, mut sx, mut sy) = (0.0, 0.0, 0.0, 0.0);
+    for r in rs {
+        let w = 1.0 / sigma_m(r).powi(2);
+        sw += w;
+        st += w * r.t_s;
+        sx += w * r.position.x_m;
+        sy += w * r.position.y_m;
+    }
+    let (tm, xm, ym) = (st / sw, sx / sw, sy / sw);
+    let (mut stt, mut stx, mut sty) = (0.0, 0.0, 0.0);
+    for r in rs {
+        let w = 1.0 / sigma_m(r).powi(2);
+        let dt = r.t_s - tm;
+        stt += w * dt * dt;
+        stx += w * dt * (r.position.x_m - xm);
+        sty += w * dt * (r.position.y_m - ym);
+    }
+    if stt <= 0.0 {
+        return None;
+    }
+    Some((stx / stt, sty / stt, (1.0 / stt).sqrt()))
+}
+
+/// Cuts `track` into straight sections.
+pub fn segment(track: &Track, p: &SegmentParams) -> Vec<Segment> {
+    let rs = &track.reports;
+    if rs.len() < 6 {
+        return Vec::new();
+    }
+    let (t0, t1) = (rs[0].t_s, rs[rs.len() - 1].t_s);
+    let w = p.window_s;
+    let max_rate = p.max_heading_rate_deg_s.to_radians();
+    // heights: radar Mode C if any, else what the ADS-B reports carry
+    let use_radar_height = rs.iter().any(Report::is_radar);
+    let mut straight: Vec<(f64, bool)> = Vec::new();
+    let (mut lo, mut mid, mut hi) = (0usize, 0usize, 0usize);
+    let mut t = t0 + w;
+    while t <= t1 - w {
+        while lo < rs.len() && rs[lo].t_s < t - w {
+            lo += 1;
+        }
+        while mid < rs.len() && rs[mid].t_s < t {
+            mid += 1;
+        }
+        while hi < rs.len() && rs[hi].t_s <= t + w {
+            hi += 1;
+        }
+        let ok = (|| {
+            let (ax, ay, asd) = fit(&rs[lo..mid], w / 3.0)?;
+            let (bx, by, bsd) = fit(&rs[mid..hi], w / 3.0)?;
+            let (va, vb) = (ax.hypot(ay), bx.hypot(by));
+            if va < p.min_speed_mps || vb < p.min_speed_mps {
+                return Some(false);
+            }
+            let dpsi = crate::geo::wrap_pi(bx.atan2(by) - ax.atan2(ay));
+            let sigma_rate = (asd * asd + bsd * bsd).sqrt() / va.min(vb) / w;
+            let rate = dpsi.abs() / w;
+            let accel = (vb - va).abs() / w;
+            let sigma_accel = (asd * asd + bsd * bsd).sqrt() / w;
+            let heights: Vec<f64> = rs[lo..hi]
+                .iter()
+                .filter(|r| r.is_radar() == use_radar_height)
+                .map(|r| r.height_m)
+                .collect();
+            let level = if heights.is_empty() {
+                true
+            } else {
+                let (mn, mx) = heights
+                    .iter()
+                    .fold((f64::MAX, f64::MIN), |(a, b), h| (a.min(*h), b.max(*h)));
+                mx - mn <= 2.0 * p.level_tolerance_m
+            };
+            Some(
+                rate <= max_rate + 2.0 * sigma_rate
+                    && accel <= p.max_speed_change_mps2 + 2.0 * sigma_accel
+                    && level,
+            )
+        })()
+        .unwrap_or(false);
+        straight.push((t, ok));
+        t += p.step_s;
+    }
+    // runs of straight grid times → candidate intervals (each grid time vouches for ±w)
+    let mut runs = Vec::new();
+    let mut start: Option<f64> = None;
+    let mut last = 0.0;
+    for &(t, ok) in &straight {
+        match (ok, start) {
+            (true, None) => start = Some(t),
+            (false, Some(s)) => {
+                runs.push((s - w, last + w));
+                start = None;
+            }
+            _ => {}
+        }
+        if ok {
+            last = t;
+        }
+    }
+    if let Some(s) = start {
+        runs.push((s - w, last + w));
+    }
+    let mut out = Vec::new();
+    for (a, b) in runs {
+        let (a, b) = (a + p.edge_margin_s, b - p.edge_margin_s);
+        // split at data gaps
+        let inside: Vec<&Report> = rs.iter().filter(|r| r.t_s >= a && r.t_s <= b).collect();
+        let mut pieces: Vec<(f64, f64)> = Vec::new();
+        let mut piece_start = None;
+        let mut prev = f64::NAN;
+        for r in &inside {
+            match piece_start {
+                None => piece_start = Some(r.t_s),
+                Some(s) if r.t_s - prev > p.max_gap_s => {
+                    pieces.push((s, prev));
+                    piece_start = Some(r.t_s);
+                }
+                _ => {}
+            }
+            prev = r.t_s;
+        }
+        if let Some(s) = piece_start {
+            pieces.push((s, prev));
+        }
+        for (a, b) in pieces {
+            // radar coverage: radars with enough reports, their common interval
+            let mut per_radar: BTreeMap<DataSourceId, (usize, f64, f64)> = BTreeMap::new();
+            for r in rs
+                .iter()
+                .filter(|r| r.is_radar() && r.t_s >= a && r.t_s <= b)
+            {
+                let e = per_radar.entry(r.sensor).or_insert((0, f64::MAX, f64::MIN));
+                e.0 += 1;
+                e.1 = e.1.min(r.t_s);
+                e.2 = e.2.max(r.t_s);
+            }
+            let seen: Vec<(DataSourceId, f64, f64)> = per_radar
+                .into_iter()
+                .filter(|(_, (n, _, _))| *n >= p.min_reports_per_radar)
+                .map(|(id, (_, s, e))| (id, s, e))
+                .collect();
+            if seen.len() < p.min_radars {
+                continue;
+            }
+            let (ca, cb) = if p.min_radars == 0 {
+                (a, b)
+            } else {
+                seen.iter()
+                    .fold((a, b), |(x, y), (_, s, e)| (x.max(*s), y.min(*e)))
+            };
+            if cb - ca < p.min_duration_s {
+                continue;
+            }
+            let reports: Vec<Report> = rs
+                .iter()
+                .filter(|r| r.t_s >= ca && r.t_s <= cb)
+                .copied()
+                .collect();
+            let radars: Vec<DataSourceId> = seen.iter().map(|(id, _, _)| *id).collect();
+            let ok_counts = radars.iter().all(|id| {
+                reports.iter().filter(|r| r.sensor == *id).count() >= p.min_reports_per_radar
+            });
+            if !ok_counts {
+                continue;
+            }
+            out.push(Segment {
+                key: track.key,
+                index: out.len() as u32,
+                t_start_s: ca,
+                t_end_s: cb,
+                radars,
+                reports,
+            });
+        }
+    }
+    out
+}

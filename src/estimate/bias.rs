@@ -1,0 +1,526 @@
+//! Radar bias estimation: the bias-augmented multi-sensor Kalman filter per trajectory
+//! (thesis 3.26–3.45, written as one plain augmented filter) and the sensor bias as the
+//! combination over trajectories (3.46).
+//!
+//! The radar bias model (3.5): a plot computed from the measured range, azimuth and Mode C
+//! height sits at z = p(t) + H_b·b + noise, with six terms per radar
+//! b = (range bias [m], range gain, azimuth bias, eccentricity a₁ (× sin θ), a₂ (× cos θ)
+//! [rad], time-stamp offset [s]) and the columns of H_b the derivatives of the plane
+//! position: ∂p/∂ρ, ρ·∂p/∂ρ, ∂p/∂θ, sin θ·∂p/∂θ, cos θ·∂p/∂θ and −v (the reported time is
+//! the true one plus the offset, so the plot shows where the aircraft was δ earlier). ∂p/∂ρ
+//! and ∂p/∂θ come from the exact radar-to-plane conversion, so earth curvature and the
+//! plane's convergence are in them (the thesis' R_incl/R_proj form is their flat-earth
+//! approximation). Inside the filter the terms are scaled (gain in ppm, angles in mrad,
+//! time in ms) for conditioning; everything outside is SI.
+//!
+//! Time is relative: shifting every sensor's clock by the same amount changes nothing in
+//! the data, so only differences of radar time offsets are observable. Offsets are reported
+//! under the convention that the radars' offsets have zero mean; compare truth in the same
+//! frame (truth offset minus the mean truth offset over the radars).
+//!
+//! Sensor bias: the thesis' per-term inverse-variance weighted mean,
+//! b = Σ(bᵢ/Pᵢ)/Σ(1/Pᵢ), σ² = 1/Σ(1/Pᵢ) ([`Combine::Thesis`]), and, beyond the thesis, the
+//! information-form fusion of the full per-trajectory covariances with each trajectory's
+//! prior taken out ([`Combine::Information`]), which does not shrink weakly observed terms
+//! toward the prior.
+//!
+//! Beyond the thesis as well, the same filter can take ADS-B reports as a reference (two
+//! bias terms per ADS-B sensor and trajectory), which makes the absolute radar biases
+//! observable; [`BiasParams::use_adsb`].
+
+use std::collections::BTreeMap;
+
+use nalgebra::{DMatrix, DVector};
+
+use super::adsb::LatencyModel;
+use super::cv;
+use super::kalman::{AugmentedKf, Row2, Update};
+use super::noise::RadarNoise;
+use crate::associate::{Segment, TrackKey};
+use crate::asterix::item::DataSourceId;
+use crate::report::Observation;
+
+/// Names of the six radar terms, in state order (SI units in the name).
+pub const RADAR_TERMS: [&str; 6] = [
+    "range_bias_m",
+    "range_gain",
+    "azimuth_bias_rad",
+    "eccentricity_sin_rad",
+    "eccentricity_cos_rad",
+    "time_offset_s",
+];
+/// SI value = internal value × SCALE.
+pub const RADAR_SCALE: [f64; 6] = [1.0, 1e-6, 1e-3, 1e-3, 1e-3, 1e-3];
+/// Index of the time offset term.
+pub const TIME_TERM: usize = 5;
+
+/// Parameters of the bias filter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BiasParams {
+    /// Acceleration σ of the trajectory model, m/s².
+    pub sigma_accel_mps2: f64,
+    /// Prior σ of the six radar terms, SI.
+    pub prior_sigma: [f64; 6],
+    /// Prior σ of an ADS-B bias term, m.
+    pub adsb_prior_sigma_m: f64,
+    /// Innovation gate (normalised innovation squared, 2 dof).
+    pub gate_chi2: f64,
+    /// Also use ADS-B reports, with a bias block per ADS-B sensor.
+    pub use_adsb: bool,
+    /// The ADS-B bias block: an x, y offset (the two terms) or a latency.
+    pub adsb_bias: AdsbBias,
+    /// The ADS-B model for the referenced variant (its P_q + P_nav).
+    pub adsb_model: LatencyModel,
+}
+
+impl Default for BiasParams {
+    fn default() -> Self {
+        BiasParams {
+            sigma_accel_mps2: 0.02,
+            prior_sigma: [200.0, 3e-4, 5e-3, 2e-3, 2e-3, 0.3],
+            adsb_prior_sigma_m: 300.0,
+            gate_chi2: 25.0,
+            use_adsb: false,
+            adsb_bias: AdsbBias::Offset,
+            adsb_model: LatencyModel::default(),
+        }
+    }
+}
+
+/// How the ADS-B bias of the referenced variant is modelled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AdsbBias {
+    /// Two terms, an x and a y offset (H_b = I₂).
+    #[default]
+    Offset,
+    /// One term, the uncompensated latency (H_b = −v): the reported position lies v·UL
+    /// behind, so the cross-track position is an absolute reference.
+    Latency,
+}
+
+impl AdsbBias {
+    /// Terms per ADS-B sensor.
+    pub fn terms(&self) -> usize {
+        match self {
+            AdsbBias::Offset => 2,
+            AdsbBias::Latency => 1,
+        }
+    }
+}
+
+/// The bias estimate of one trajectory (one straight section).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrajectoryBias {
+    /// The target.
+    pub key: TrackKey,
+    /// Section index in its track.
+    pub segment: u32,
+    /// Start, s.
+    pub t_start_s: f64,
+    /// End, s.
+    pub t_end_s: f64,
+    /// Radars, in the order of their blocks (6 terms each).
+    pub radars: Vec<DataSourceId>,
+    /// ADS-B sensors with a bias block (see [`AdsbBias`]), after the radars.
+    pub adsb: Vec<DataSourceId>,
+    /// Estimates, SI.
+    pub estimate: Vec<f64>,
+    /// Covariance of the estimates, SI, row-major.
+    pub covariance: Vec<f64>,
+    /// Prior σ of each term, SI.
+    pub prior_sigma: Vec<f64>,
+    /// Mean velocity of the section (x, y), m/s.
+    pub velocity_mps: [f64; 2],
+    /// Reports used.
+    pub used: usize,
+    /// Reports rejected by the gate.
+    pub gated: usize,
+}
+
+impl TrajectoryBias {
+    /// Number of terms.
+    pub fn len(&self) -> usize {
+        self.estimate.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.estimate.is_empty()
+    }
+
+    /// σ of term `i`.
+    pub fn sigma(&self, i: usize) -> f64 {
+        self.covariance[i * self.len() + i].max(0.0).sqrt()
+    }
+
+    /// Index of radar `id`'s term `term`.
+    pub fn radar_index(&self, id: DataSourceId, term: usize) -> Option<usize> {
+        self.radars
+            .iter()
+            .position(|r| *r == id)
+            .map(|b| b * 6 + term)
+    }
+}
+
+/// Mean velocity of a section from the 4-state CV filter on its radar plots.
+pub fn section_velocity(
+    seg: &Segment,
+    noise: &BTreeMap<DataSourceId, RadarNoise>,
+) -> Option<[f64; 2]> {
+    let ms: Vec<cv::Measurement> = seg
+        .reports
+        .iter()
+        .filter_map(|r| match &r.obs {
+            Observation::Radar(o) => noise.get(&r.sensor).map(|n| {
+                let c = n.plane_covariance(o);
+                cv::Measurement {
+                    t_s: r.t_s,
+                    z: nalgebra::Vector2::new(r.position.x_m, r.position.y_m),
+                    r: nalgebra::Matrix2::new(c[0][0], c[0][1], c[1][0], c[1][1]),
+                }
+            }),
+            Observation::Adsb(_) => None,
+        })
+        .collect();
+    if ms.len() < 4 {
+        return None;
+    }
+    let run = cv::run(
+        &ms,
+        &cv::CvOptions {
+            sigma_accel_mps2: 0.05,
+            ..Default::default()
+        },
+        None,
+    );
+    // the smoothed velocity averaged over the section is the best single velocity
+    let sm = cv::smooth(&run);
+    let n = sm.len() as f64;
+    let vx = sm.iter().map(|s| s.0[2]).sum::<f64>() / n;
+    let vy = sm.iter().map(|s| s.0[3]).sum::<f64>() / n;
+    (vx.is_finite() && vy.is_finite()).then_some([vx, vy])
+}
+
+/// Runs the augmented filter over one section.
+pub fn estimate_trajectory(
+    seg: &Segment,
+    noise: &BTreeMap<DataSourceId, RadarNoise>,
+    p: &BiasParams,
+) -> Option<TrajectoryBias> {
+    let radars: Vec<DataSourceId> = seg
+        .radars
+        .iter()
+        .copied()
+        .filter(|r| noise.contains_key(r))
+        .collect();
+    if radars.is_empty() {
+        return None;
+    }
+    let adsb: Vec<DataSourceId> = if p.use_adsb {
+        let mut v: Vec<DataSourceId> = seg
+            .reports
+            .iter()
+            .filter(|r| !r.is_radar())
+            .map(|r| r.sensor)
+            .collect();
+        v.sort();
+        v.dedup();
+        v
+    } else {
+        Vec::new()
+    };
+    let v = section_velocity(seg, noise)?;
+    let na = p.adsb_bias.terms();
+    let nb = radars.len() * 6 + adsb.len() * na;
+    let n = 4 + nb;
+    let first = seg
+        .reports
+        .iter()
+        .find(|r| r.is_radar() && radars.contains(&r.sensor))?;
+    let mut x0 = vec![0.0; n];
+    x0[0] = first.position.x_m;
+    x0[1] = first.position.y_m;
+    x0[2] = v[0];
+    x0[3] = v[1];
+    let mut var0 = vec![0.0; n];
+    var0[0] = 1000.0f64.powi(2);
+    var0[1] = 1000.0f64.powi(2);
+    var0[2] = 5.0f64.powi(2);
+    var0[3] = 5.0f64.powi(2);
+    let mut prior_sigma = Vec::with_capacity(nb);
+    for b in 0..radars.len() {
+        for k in 0..6 {
+            let s = p.prior_sigma[k] / RADAR_SCALE[k];
+            var0[4 + b * 6 + k] = s * s;
+            prior_sigma.push(p.prior_sigma[k]);
+        }
+    }
+    for a in 0..adsb.len() {
+        for k in 0..na {
+            let s = match p.adsb_bias {
+                AdsbBias::Offset => p.adsb_prior_sigma_m,
+                AdsbBias::Latency => 1.0,
+            };
+            var0[4 + radars.len() * 6 + a * na + k] = s * s;
+            prior_sigma.push(s);
+        }
+    }
+    let mut kf = AugmentedKf::new(x0, &var0);
+    let mut t_prev = first.t_s;
+    let (mut used, mut gated) = (0usize, 0usize);
+    let mut rows = Row2 {
+        h: [Vec::with_capacity(8), Vec::with_capacity(8)],
+    };
+    for r in &seg.reports {
+        let (r_cov, ok) = match &r.obs {
+            Observation::Radar(o) => {
+                let Some(b) = radars.iter().position(|id| *id == r.sensor) else {
+                    continue;
+                };
+                let Some(nz) = noise.get(&r.sensor) else {
+                    continue;
+                };
+                let off = 4 + b * 6;
+                let (s, c) = o.azimuth_rad.sin_cos();
+                for k in 0..2 {
+                    let row = &mut rows.h[k];
+                    row.clear();
+                    row.push((k, 1.0));
+                    row.push((off, o.d_range[k] * RADAR_SCALE[0]));
+                    row.push((off + 1, o.d_range[k] * o.range_m * RADAR_SCALE[1]));
+                    row.push((off + 2, o.d_azimuth[k] * RADAR_SCALE[2]));
+                    row.push((off + 3, o.d_azimuth[k] * s * RADAR_SCALE[3]));
+                    row.push((off + 4, o.d_azimuth[k] * c * RADAR_SCALE[4]));
+                    row.push((off + 5, -v[k] * RADAR_SCALE[5]));
+                }
+                (nz.plane_covariance(o), true)
+            }
+            Observation::Adsb(o) => {
+                let Some(a) = adsb.iter().position(|id| *id == r.sensor) else {
+                    continue;
+                };
+                let off = 4 + radars.len() * 6 + a * na;
+                for k in 0..2 {
+                    let row = &mut rows.h[k];
+                    row.clear();
+                    row.push((k, 1.0));
+                    match p.adsb_bias {
+                        AdsbBias::Offset => row.push((off + k, 1.0)),
+                        AdsbBias::Latency => row.push((off, -v[k])),
+                    }
+                }
+                (p.adsb_model.without_along_track(o), true)
+            }
+        };
+        if !ok {
+            continue;
+        }
+        kf.predict(r.t_s - t_prev, p.sigma_accel_mps2);
+        t_prev = t_prev.max(r.t_s);
+        match kf.update([r.position.x_m, r.position.y_m], &rows, r_cov, p.gate_chi2) {
+            Update::Used(_) => used += 1,
+            Update::Gated(_) | Update::Singular => gated += 1,
+        }
+    }
+    let scale: Vec<f64> = (0..nb)
+        .map(|i| {
+            if i < radars.len() * 6 {
+                RADAR_SCALE[i % 6]
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let estimate: Vec<f64> = (0..nb).map(|i| kf.x[4 + i] * scale[i]).collect();
+    let mut covariance = vec![0.0; nb * nb];
+    for i in 0..nb {
+        for j in 0..nb {
+            covariance[i * nb + j] = kf.cov(4 + i, 4 + j) * scale[i] * scale[j];
+        }
+    }
+    if estimate.iter().chain(&covariance).any(|v| !v.is_finite()) {
+        return None;
+    }
+    Some(TrajectoryBias {
+        key: seg.key,
+        segment: seg.index,
+        t_start_s: seg.t_start_s,
+        t_end_s: seg.t_end_s,
+        radars,
+        adsb,
+        estimate,
+        covariance,
+        prior_sigma,
+        velocity_mps: v,
+        used,
+        gated,
+    })
+}
+
+/// How per-trajectory biases are combined into sensor biases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Combine {
+    /// The thesis' per-term inverse-variance weighted mean (3.46, corrected).
+    Thesis,
+    /// Information-form fusion of the full covariances, priors removed.
+    #[default]
+    Information,
+}
+
+/// One radar's estimated biases.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorBias {
+    /// The radar.
+    pub sensor: DataSourceId,
+    /// Estimates of the six terms, SI (time offset: zero mean over the radars).
+    pub estimate: [f64; 6],
+    /// σ of each term.
+    pub sigma: [f64; 6],
+    /// Trajectories that contributed.
+    pub trajectories: usize,
+}
+
+/// Re-expresses the time offsets of `tb` with zero mean over its radars (estimate and
+/// covariance); returns estimate and covariance of the radar terms only.
+fn radar_part_zero_mean_time(tb: &TrajectoryBias) -> (Vec<f64>, DMatrix<f64>) {
+    let nr = tb.radars.len();
+    let m = nr * 6;
+    let n = tb.len();
+    let full = DMatrix::from_row_slice(n, n, &tb.covariance);
+    let mut t = DMatrix::<f64>::identity(m, n);
+    for a in 0..nr {
+        for b in 0..nr {
+            t[(a * 6 + TIME_TERM, b * 6 + TIME_TERM)] -= 1.0 / nr as f64;
+        }
+    }
+    let x = &t * DVector::from_column_slice(&tb.estimate);
+    let c = &t * full * t.transpose();
+    (x.iter().copied().collect(), c)
+}
+
+/// Combines trajectory biases into sensor biases (only trajectories whose radars all have
+/// a position in the result are used; time offsets end with zero mean over all radars).
+pub fn combine(trajectories: &[TrajectoryBias], method: Combine) -> Vec<SensorBias> {
+    let mut sensors: Vec<DataSourceId> = trajectories
+        .iter()
+        .flat_map(|t| t.radars.iter().copied())
+        .collect();
+    sensors.sort();
+    sensors.dedup();
+    let index = |id: DataSourceId| sensors.iter().position(|s| *s == id);
+    let m = sensors.len() * 6;
+    let mut count = vec![0usize; sensors.len()];
+    for t in trajectories {
+        for r in &t.radars {
+            if let Some(i) = index(*r) {
+                count[i] += 1;
+            }
+        }
+    }
+    let (est, sig): (Vec<f64>, Vec<f64>) = match method {
+        Combine::Thesis => {
+            let mut num = vec![0.0; m];
+            let mut den = vec![0.0; m];
+            for t in trajectories {
+                let (x, c) = radar_part_zero_mean_time(t);
+                for (b, id) in t.radars.iter().enumerate() {
+                    let Some(g) = index(*id) else { continue };
+                    for k in 0..6 {
+                        let var = c[(b * 6 + k, b * 6 + k)];
+                        if var > 0.0 && var.is_finite() {
+                            num[g * 6 + k] += x[b * 6 + k] / var;
+                            den[g * 6 + k] += 1.0 / var;
+                        }
+                    }
+                }
+            }
+            (0..m)
+                .map(|i| {
+                    if den[i] > 0.0 {
+                        (num[i] / den[i], (1.0 / den[i]).sqrt())
+                    } else {
+                        (0.0, f64::INFINITY)
+                    }
+                })
+                .unzip()
+        }
+        Combine::Information => {
+            let mut info = DMatrix::<f64>::zeros(m, m);
+            let mut y = DVector::<f64>::zeros(m);
+            // one prior for the whole, as a single trajectory would have
+            let mut prior_set = vec![false; m];
+            for t in trajectories {
+                let nr = t.radars.len();
+                let k = nr * 6;
+                let n = t.len();
+                let full = DMatrix::from_row_slice(n, n, &t.covariance);
+                let c = full.view((0, 0), (k, k)).into_owned();
+                let Some(ci) = c.clone().try_inverse() else {
+                    continue;
+                };
+                let x = DVector::from_column_slice(&t.estimate[..k]);
+                let mut ti = ci.clone();
+                for i in 0..k {
+                    ti[(i, i)] -= 1.0 / t.prior_sigma[i].powi(2);
+                }
+                let yi = &ci * x;
+                let map: Vec<Option<usize>> = (0..k)
+                    .map(|i| index(t.radars[i / 6]).map(|g| g * 6 + i % 6))
+                    .collect();
+                for i in 0..k {
+                    let Some(gi) = map[i] else { continue };
+                    y[gi] += yi[i];
+                    if !prior_set[gi] {
+                        info[(gi, gi)] += 1.0 / t.prior_sigma[i].powi(2);
+                        prior_set[gi] = true;
+                    }
+                    for j in 0..k {
+                        if let Some(gj) = map[j] {
+                            info[(gi, gj)] += ti[(i, j)];
+                        }
+                    }
+                }
+            }
+            // the common time offset is unobservable: constrain Σ δ = 0
+            let mut cvec = DVector::<f64>::zeros(m);
+            for g in 0..sensors.len() {
+                cvec[g * 6 + TIME_TERM] = 1.0;
+            }
+            let info_c = &info + &cvec * cvec.transpose() * 1e6;
+            match info_c.clone().try_inverse() {
+                Some(cov) => {
+                    let x = &cov * &y;
+                    (0..m).map(|i| (x[i], cov[(i, i)].max(0.0).sqrt())).unzip()
+                }
+                None => (vec![0.0; m], vec![f64::INFINITY; m]),
+            }
+        }
+    };
+    // zero mean time offsets over all radars
+    let mean_t = if sensors.is_empty() {
+        0.0
+    } else {
+        (0..sensors.len())
+            .map(|g| est[g * 6 + TIME_TERM])
+            .sum::<f64>()
+            / sensors.len() as f64
+    };
+    sensors
+        .iter()
+        .enumerate()
+        .map(|(g, id)| {
+            let mut e = [0.0; 6];
+            let mut s = [0.0; 6];
+            for k in 0..6 {
+                e[k] = est[g * 6 + k] - if k == TIME_TERM { mean_t } else { 0.0 };
+                s[k] = sig[g * 6 + k];
+            }
+            SensorBias {
+                sensor: *id,
+                estimate: e,
+                sigma: s,
+                trajectories: count[g],
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,457 @@
+//! Sensor-neutral target reports: ASTERIX records turned into positions in the system plane,
+//! with what each error model needs kept beside them (a radar's polar measurement and the
+//! Jacobian of the plane position with respect to it; an ADS-B report's NACp and position
+//! LSB).
+//!
+//! [`ReportBuilder`] does the conversion: it knows sensor positions from a sensor table or
+//! learns them from CAT034 I120, unwraps each sensor's time of day across midnight, and
+//! rejects (and counts, by reason) what it cannot place.
+//!
+//! ```
+//! use survfuse::report::{ReportBuilder, ReportOptions};
+//! use survfuse::sim::{Scenario, Simulation};
+//! let sim = Simulation::run(&Scenario::load("turn").unwrap()).unwrap();
+//! let mut b = ReportBuilder::new(ReportOptions::for_plane(sim.scenario.plane()));
+//! let mut n = 0;
+//! for d in &sim.datagrams {
+//!     b.push_datagram(&d.bytes, |_| n += 1);
+//! }
+//! b.finish(|_| n += 1);
+//! assert_eq!(n, sim.radar_reports.len() + sim.adsb_reports.len());
+//! ```
+
+use std::collections::BTreeMap;
+
+use crate::asterix::item::{Callsign, DataSourceId};
+use crate::asterix::{
+    Decoder, Record,
+    cat021::{HIGH_RES_POSITION_LSB_DEG, POSITION_LSB_DEG},
+};
+use crate::geo::{Geodetic, PlanePoint, RadarSite, SystemPlane, flight_level_to_height_m};
+use crate::sensors::{SensorInfo, SensorKind, Sensors};
+use crate::time::TodUnwrapper;
+
+/// What the radar measured, for the radar error models.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RadarObs {
+    /// Measured slant range, m.
+    pub range_m: f64,
+    /// Measured azimuth, rad.
+    pub azimuth_rad: f64,
+    /// ∂(x, y)/∂ρ in the system plane.
+    pub d_range: [f64; 2],
+    /// ∂(x, y)/∂θ in the system plane, m/rad.
+    pub d_azimuth: [f64; 2],
+    /// ∂(x, y)/∂h (height), for the height error's share of the covariance.
+    pub d_height: [f64; 2],
+}
+
+/// What an ADS-B report carries for the ADS-B error models.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdsbObs {
+    /// NACp (from I021/090), if sent.
+    pub nacp: Option<u8>,
+    /// LSB of the position item decoded, degrees (I130: 180/2²³, I131: 180/2³⁰).
+    pub position_lsb_deg: f64,
+    /// Latitude of the report, rad (converts the angular LSB to metres).
+    pub lat_rad: f64,
+    /// Ground speed (I021/160), m/s.
+    pub ground_speed_mps: Option<f64>,
+    /// Track angle (I021/160), rad.
+    pub track_rad: Option<f64>,
+}
+
+/// Sensor-specific part of a report.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Observation {
+    /// A radar plot.
+    Radar(RadarObs),
+    /// An ADS-B report.
+    Adsb(AdsbObs),
+}
+
+/// A target report in the system plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Report {
+    /// Time stamp on the sensor's clock, seconds since midnight of the recording date
+    /// (continuous across midnight).
+    pub t_s: f64,
+    /// The reporting sensor.
+    pub sensor: DataSourceId,
+    /// Mode S address.
+    pub address: Option<u32>,
+    /// Mode 3/A code.
+    pub mode_3a: Option<u16>,
+    /// Identification.
+    pub callsign: Option<Callsign>,
+    /// Position in the system plane (from the measurement as reported).
+    pub position: PlanePoint,
+    /// Height used (Mode C + offset for radar; geometric or barometric for ADS-B), m.
+    pub height_m: f64,
+    /// Sensor-specific data.
+    pub obs: Observation,
+}
+
+impl Report {
+    /// Whether a radar made it.
+    pub fn is_radar(&self) -> bool {
+        matches!(self.obs, Observation::Radar(_))
+    }
+
+    /// Whether every number in it is finite.
+    pub fn is_finite(&self) -> bool {
+        let base = self.t_s.is_finite()
+            && self.position.x_m.is_finite()
+            && self.position.y_m.is_finite()
+            && self.height_m.is_finite();
+        base && match &self.obs {
+            Observation::Radar(r) => [
+                r.range_m,
+                r.azimuth_rad,
+                r.d_range[0],
+                r.d_range[1],
+                r.d_azimuth[0],
+                r.d_azimuth[1],
+            ]
+            .iter()
+            .all(|v| v.is_finite()),
+            Observation::Adsb(a) => a.lat_rad.is_finite() && a.position_lsb_deg.is_finite(),
+        }
+    }
+}
+
+/// Why a record did not become a report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Reject {
+    /// No data source identifier.
+    NoSource,
+    /// No time item.
+    NoTime,
+    /// CAT048 without a measured polar position (I040).
+    NoPolarPosition,
+    /// CAT048 without Mode C (I090): the height is needed to place a plot.
+    NoModeC,
+    /// CAT021 without a position (I130/I131).
+    NoAdsbPosition,
+    /// The radar's position is unknown (not in the sensor table, no CAT034 I120 seen).
+    UnknownRadarPosition,
+    /// The geometry has no solution (range shorter than the height difference, …).
+    Geometry,
+    /// A value is NaN or infinite.
+    NotFinite,
+    /// CAT034 and other non-target messages (not an error).
+    ServiceMessage,
+}
+
+impl Reject {
+    /// A short name for tables and JSON.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Reject::NoSource => "no_data_source",
+            Reject::NoTime => "no_time",
+            Reject::NoPolarPosition => "no_polar_position",
+            Reject::NoModeC => "no_mode_c",
+            Reject::NoAdsbPosition => "no_adsb_position",
+            Reject::UnknownRadarPosition => "unknown_radar_position",
+            Reject::Geometry => "geometry",
+            Reject::NotFinite => "not_finite",
+            Reject::ServiceMessage => "service_message",
+        }
+    }
+}
+
+/// Options of the conversion.
+#[derive(Debug, Clone)]
+pub struct ReportOptions {
+    /// The system plane.
+    pub plane: SystemPlane,
+    /// Known sensors (others are learned from CAT034 I120).
+    pub sensors: Sensors,
+    /// Added to Mode C pressure altitude to get height above the ellipsoid, m.
+    pub mode_c_offset_m: f64,
+    /// Radar reports held while their radar's position is unknown, at most, per radar.
+    pub max_pending: usize,
+}
+
+impl ReportOptions {
+    /// Defaults for a plane, with no known sensors.
+    pub fn for_plane(plane: SystemPlane) -> Self {
+        ReportOptions {
+            plane,
+            sensors: Sensors::default(),
+            mode_c_offset_m: 0.0,
+            max_pending: 100_000,
+        }
+    }
+}
+
+/// Turns decoded records into reports.
+#[derive(Debug)]
+pub struct ReportBuilder {
+    options: ReportOptions,
+    decoder: Decoder,
+    sites: BTreeMap<DataSourceId, RadarSite>,
+    clocks: BTreeMap<DataSourceId, TodUnwrapper>,
+    pending: BTreeMap<DataSourceId, Vec<Record>>,
+    /// Rejected records by reason.
+    pub rejected: BTreeMap<Reject, u64>,
+    /// Radars whose position was learned from CAT034 I120.
+    pub learned: BTreeMap<DataSourceId, Geodetic>,
+    /// Reports produced.
+    pub reports: u64,
+}
+
+impl ReportBuilder {
+    /// A builder with `options`.
+    pub fn new(options: ReportOptions) -> Self {
+        let sites = options
+            .sensors
+            .iter()
+            .filter(|s| s.kind == SensorKind::Radar)
+            .map(|s| (s.id(), RadarSite::new(s.position())))
+            .collect();
+        ReportBuilder {
+            options,
+            decoder: Decoder::default(),
+            sites,
+            clocks: BTreeMap::new(),
+            pending: BTreeMap::new(),
+            rejected: BTreeMap::new(),
+            learned: BTreeMap::new(),
+            reports: 0,
+        }
+    }
+
+    /// The decoder's counters (records, errors).
+    pub fn decoder(&self) -> &Decoder {
+        &self.decoder
+    }
+
+    /// The sensor table, with learned radar positions added.
+    pub fn sensors(&self) -> Sensors {
+        let mut s = self.options.sensors.clone();
+        for (id, g) in &self.learned {
+            if s.get(*id).is_none() {
+                s.insert(SensorInfo {
+                    kind: SensorKind::Radar,
+                    sac: id.sac,
+                    sic: id.sic,
+                    lat_deg: g.lat_deg(),
+                    lon_deg: g.lon_deg(),
+                    height_m: g.height_m,
+                    name: None,
+                });
+            }
+        }
+        s
+    }
+
+    /// Decodes a datagram and converts its records; decode errors are counted by the
+    /// decoder (see [`ReportBuilder::decoder`]) and passed to `on_error`.
+    pub fn push_datagram_with_errors(
+        &mut self,
+        data: &[u8],
+        mut on_report: impl FnMut(Report),
+        mut on_error: impl FnMut(crate::asterix::DecodeError),
+    ) {
+        let mut records = Vec::new();
+        self.decoder
+            .decode(data, 0, |r| records.push(r.record.clone()), &mut on_error);
+        for r in records {
+            self.push_record(r, &mut on_report);
+        }
+    }
+
+    /// As [`ReportBuilder::push_datagram_with_errors`], ignoring errors beyond counting them.
+    pub fn push_datagram(&mut self, data: &[u8], on_report: impl FnMut(Report)) {
+        self.push_datagram_with_errors(data, on_report, |_| {});
+    }
+
+    fn reject(&mut self, r: Reject) {
+        *self.rejected.entry(r).or_default() += 1;
+    }
+
+    /// Converts one record.
+    pub fn push_record(&mut self, record: Record, on_report: &mut impl FnMut(Report)) {
+        match record {
+            Record::Cat034(r) => {
+                self.reject(Reject::ServiceMessage);
+                if let (Some(id), Some(p)) = (r.i010, r.i120) {
+                    let g = Geodetic::from_degrees(p.latitude_deg, p.longitude_deg, p.height_m);
+                    if g.is_valid() && !self.sites.contains_key(&id) {
+                        self.sites.insert(id, RadarSite::new(g));
+                        self.learned.insert(id, g);
+                        if let Some(held) = self.pending.remove(&id) {
+                            for rec in held {
+                                self.push_record(rec, on_report);
+                            }
+                        }
+                    }
+                }
+            }
+            Record::Cat048(ref r) => {
+                let Some(id) = r.i010 else {
+                    return self.reject(Reject::NoSource);
+                };
+                if !self.sites.contains_key(&id) {
+                    let held = self.pending.entry(id).or_default();
+                    if held.len() < self.options.max_pending {
+                        held.push(record);
+                    } else {
+                        self.reject(Reject::UnknownRadarPosition);
+                    }
+                    return;
+                }
+                match self.radar_report(r, id) {
+                    Ok(rep) => {
+                        self.reports += 1;
+                        on_report(rep)
+                    }
+                    Err(e) => self.reject(e),
+                }
+            }
+            Record::Cat021(ref r) => match self.adsb_report(r) {
+                Ok(rep) => {
+                    self.reports += 1;
+                    on_report(rep)
+                }
+                Err(e) => self.reject(e),
+            },
+        }
+    }
+
+    /// Ends the input: radar reports still waiting for a position are rejected.
+    pub fn finish(&mut self, _on_report: impl FnMut(Report)) {
+        let held: u64 = self.pending.values().map(|v| v.len() as u64).sum();
+        self.pending.clear();
+        if held > 0 {
+            *self
+                .rejected
+                .entry(Reject::UnknownRadarPosition)
+                .or_default() += held;
+        }
+    }
+
+    /// Radars whose reports are still held for lack of a position.
+    pub fn radars_without_position(&self) -> Vec<DataSourceId> {
+        self.pending.keys().copied().collect()
+    }
+
+    fn time(&mut self, id: DataSourceId, tod: f64) -> f64 {
+        self.clocks.entry(id).or_default().unwrap(tod)
+    }
+
+    fn radar_report(
+        &mut self,
+        r: &crate::asterix::cat048::Cat048Record,
+        id: DataSourceId,
+    ) -> Result<Report, Reject> {
+        let tod = r.i140.ok_or(Reject::NoTime)?.time_of_day_s;
+        let polar = r.i040.ok_or(Reject::NoPolarPosition)?;
+        let fl = r.i090.ok_or(Reject::NoModeC)?;
+        let h = flight_level_to_height_m(fl.pressure_altitude_m, self.options.mode_c_offset_m);
+        if !(tod.is_finite()
+            && polar.rho_m.is_finite()
+            && polar.theta_rad.is_finite()
+            && h.is_finite())
+        {
+            return Err(Reject::NotFinite);
+        }
+        let site = *self.sites.get(&id).ok_or(Reject::UnknownRadarPosition)?;
+        let plane = self.options.plane;
+        let at =
+            |rho: f64, theta: f64, h: f64| site.locate(rho, theta, h).map(|g| plane.project(&g));
+        let p = at(polar.rho_m, polar.theta_rad, h).ok_or(Reject::Geometry)?;
+        // Jacobian by central differences on the exact conversion
+        let (dr, da, dh) = (1.0, 1e-6, 1.0);
+        let (pr1, pr0) = (
+            at(polar.rho_m + dr, polar.theta_rad, h).ok_or(Reject::Geometry)?,
+            at(polar.rho_m - dr, polar.theta_rad, h).ok_or(Reject::Geometry)?,
+        );
+        let (pa1, pa0) = (
+            at(polar.rho_m, polar.theta_rad + da, h).ok_or(Reject::Geometry)?,
+            at(polar.rho_m, polar.theta_rad - da, h).ok_or(Reject::Geometry)?,
+        );
+        let (ph1, ph0) = (
+            at(polar.rho_m, polar.theta_rad, h + dh).ok_or(Reject::Geometry)?,
+            at(polar.rho_m, polar.theta_rad, h - dh).ok_or(Reject::Geometry)?,
+        );
+        let d = |a: PlanePoint, b: PlanePoint, step: f64| {
+            [
+                (a.x_m - b.x_m) / (2.0 * step),
+                (a.y_m - b.y_m) / (2.0 * step),
+            ]
+        };
+        let t = self.time(id, tod);
+        let rep = Report {
+            t_s: t,
+            sensor: id,
+            address: r.i220.map(|a| a.0),
+            mode_3a: r.i070.filter(|m| m.v == 0 && m.g == 0).map(|m| m.mode_3a.0),
+            callsign: r.i240,
+            position: p,
+            height_m: h,
+            obs: Observation::Radar(RadarObs {
+                range_m: polar.rho_m,
+                azimuth_rad: polar.theta_rad,
+                d_range: d(pr1, pr0, dr),
+                d_azimuth: d(pa1, pa0, da),
+                d_height: d(ph1, ph0, dh),
+            }),
+        };
+        if rep.is_finite() {
+            Ok(rep)
+        } else {
+            Err(Reject::NotFinite)
+        }
+    }
+
+    fn adsb_report(&mut self, r: &crate::asterix::cat021::Cat021Record) -> Result<Report, Reject> {
+        let id = r.i010.ok_or(Reject::NoSource)?;
+        let tod = r
+            .i071
+            .or(r.i073)
+            .or(r.i075)
+            .or(r.i077)
+            .ok_or(Reject::NoTime)?
+            .time_of_day_s;
+        let (lat, lon, lsb) = match (r.i131, r.i130) {
+            (Some(p), _) => (p.latitude_deg, p.longitude_deg, HIGH_RES_POSITION_LSB_DEG),
+            (None, Some(p)) => (p.latitude_deg, p.longitude_deg, POSITION_LSB_DEG),
+            (None, None) => return Err(Reject::NoAdsbPosition),
+        };
+        let h = r
+            .i140
+            .map(|h| h.height_m)
+            .or(r.i145.map(|f| {
+                flight_level_to_height_m(f.pressure_altitude_m, self.options.mode_c_offset_m)
+            }))
+            .unwrap_or(0.0);
+        let g = Geodetic::from_degrees(lat, lon, h);
+        if !(g.is_valid() && tod.is_finite()) {
+            return Err(Reject::NotFinite);
+        }
+        let t = self.time(id, tod);
+        let rep = Report {
+            t_s: t,
+            sensor: id,
+            address: r.i080.map(|a| a.0),
+            mode_3a: r.i070.map(|m| m.mode_3a.0),
+            callsign: r.i170,
+            position: self.options.plane.project(&g),
+            height_m: h,
+            obs: Observation::Adsb(AdsbObs {
+                nacp: r.i090.as_ref().filter(|q| q.extents >= 2).map(|q| q.nacp),
+                position_lsb_deg: lsb,
+                lat_rad: g.lat_rad,
+                ground_speed_mps: r.i160.map(|v| v.ground_speed_mps),
+                track_rad: r.i160.map(|v| v.track_angle_rad),
+            }),
+        };
+        if rep.is_finite() {
+            Ok(rep)
+        } else {
+            Err(Reject::NotFinite)
+        }
+    }
+}
