@@ -92,7 +92,40 @@ fn sigma_m(r: &Report) -> f64 {
     }
 }
 
-/// Weighted LS velocity over `rs`: (vx, vy, σ_v) or None if too few or too short.
+/// Weighted LS line over `rs` (skipping `skip`): (t̄, x̄, ȳ, vx, vy, Σw(t − t̄)²).
+fn line(rs: &[Report], skip: &[bool]) -> Option<(f64, f64, f64, f64, f64, f64)> {
+    let (mut sw, mut st, mut sx, mut sy) = (0.0, 0.0, 0.0, 0.0);
+    for (r, s) in rs.iter().zip(skip) {
+        if *s {
+            continue;
+        }
+        let w = 1.0 / sigma_m(r).powi(2);
+        sw += w;
+        st += w * r.t_s;
+        sx += w * r.position.x_m;
+        sy += w * r.position.y_m;
+    }
+    if sw == 0.0 {
+        return None;
+    }
+    let (tm, xm, ym) = (st / sw, sx / sw, sy / sw);
+    let (mut stt, mut stx, mut sty) = (0.0, 0.0, 0.0);
+    for (r, s) in rs.iter().zip(skip) {
+        if *s {
+            continue;
+        }
+        let w = 1.0 / sigma_m(r).powi(2);
+        let dt = r.t_s - tm;
+        stt += w * dt * dt;
+        stx += w * dt * (r.position.x_m - xm);
+        sty += w * dt * (r.position.y_m - ym);
+    }
+    (stt > 0.0).then(|| (tm, xm, ym, stx / stt, sty / stt, stt))
+}
+
+/// Weighted LS velocity over `rs`: (vx, vy, σ_v) or None if too few or too short. Reports
+/// more than 5 σ off the first fit are left out of a second one, so that gross outliers do
+/// not fake a turn.
 fn fit(rs: &[Report], min_span_s: f64) -> Option<(f64, f64, f64)> {
     if rs.len() < 3 {
         return None;
@@ -101,27 +134,23 @@ fn fit(rs: &[Report], min_span_s: f64) -> Option<(f64, f64, f64)> {
     if span < min_span_s {
         return None;
     }
-    let (mut sw, mut st, mut sx, mut sy) = (0.0, 0.0, 0.0, 0.0);
-    for r in rs {
-        let w = 1.0 / sigma_m(r).powi(2);
-        sw += w;
-        st += w * r.t_s;
-        sx += w * r.position.x_m;
-        sy += w * r.position.y_m;
-    }
-    let (tm, xm, ym) = (st / sw, sx / sw, sy / sw);
-    let (mut stt, mut stx, mut sty) = (0.0, 0.0, 0.0);
-    for r in rs {
-        let w = 1.0 / sigma_m(r).powi(2);
+    let mut skip = vec![false; rs.len()];
+    let (tm, xm, ym, vx, vy, stt) = line(rs, &skip)?;
+    let mut any = false;
+    for (r, s) in rs.iter().zip(skip.iter_mut()) {
         let dt = r.t_s - tm;
-        stt += w * dt * dt;
-        stx += w * dt * (r.position.x_m - xm);
-        sty += w * dt * (r.position.y_m - ym);
+        let e = (r.position.x_m - xm - vx * dt).hypot(r.position.y_m - ym - vy * dt);
+        if e > 5.0 * sigma_m(r) {
+            *s = true;
+            any = true;
+        }
     }
-    if stt <= 0.0 {
-        return None;
-    }
-    Some((stx / stt, sty / stt, (1.0 / stt).sqrt()))
+    let (_, _, _, vx, vy, stt) = if any && skip.iter().filter(|s| !**s).count() >= 3 {
+        line(rs, &skip)?
+    } else {
+        (tm, xm, ym, vx, vy, stt)
+    };
+    Some((vx, vy, (1.0 / stt).sqrt()))
 }
 
 /// Cuts `track` into straight sections.

@@ -41,7 +41,10 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     options.sensors = input.sensors.clone();
     let reps = pipeline::reports(input.datagrams.iter().map(|d| d.as_slice()), options);
     let truth = input.truth.as_ref();
-    let p = ChainParams { combine: Combine::Information, ..Default::default() };
+    let p = ChainParams {
+        combine: Combine::Information,
+        ..Default::default()
+    };
     let res = pipeline::radar_bias(&reps.reports, &p);
     let thesis_mean = bias::combine(&res.trajectories, Combine::Thesis);
     let mut pr = p.clone();

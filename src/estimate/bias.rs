@@ -201,6 +201,94 @@ pub fn section_velocity(
     (vx.is_finite() && vy.is_finite()).then_some([vx, vy])
 }
 
+/// Screens gross outliers before the filter: for each radar in turn, a straight line is
+/// fitted to its plots of the section (its biases are constant there, so they do not bend
+/// the line), and plots whose Mahalanobis distance to it exceeds `gate_chi2` are marked;
+/// three passes. Returns, per report, whether to keep it.
+pub fn screen_outliers(
+    seg: &Segment,
+    noise: &BTreeMap<DataSourceId, RadarNoise>,
+    gate_chi2: f64,
+) -> Vec<bool> {
+    let mut keep = vec![true; seg.reports.len()];
+    let mut by_radar: BTreeMap<DataSourceId, Vec<usize>> = BTreeMap::new();
+    for (i, r) in seg.reports.iter().enumerate() {
+        if r.is_radar() {
+            by_radar.entry(r.sensor).or_default().push(i);
+        }
+    }
+    for (id, idx) in by_radar {
+        let Some(nz) = noise.get(&id) else { continue };
+        let covs: Vec<[[f64; 2]; 2]> = idx
+            .iter()
+            .map(|&i| match &seg.reports[i].obs {
+                Observation::Radar(o) => nz.plane_covariance(o),
+                Observation::Adsb(_) => [[1.0, 0.0], [0.0, 1.0]],
+            })
+            .collect();
+        for _pass in 0..3 {
+            // weighted LS line per axis, weights 1/trace(R)
+            let (mut sw, mut st, mut sx, mut sy) = (0.0, 0.0, 0.0, 0.0);
+            for (k, &i) in idx.iter().enumerate() {
+                if !keep[i] {
+                    continue;
+                }
+                let w = 1.0 / (covs[k][0][0] + covs[k][1][1]);
+                let r = &seg.reports[i];
+                sw += w;
+                st += w * r.t_s;
+                sx += w * r.position.x_m;
+                sy += w * r.position.y_m;
+            }
+            if sw == 0.0 {
+                break;
+            }
+            let (tm, xm, ym) = (st / sw, sx / sw, sy / sw);
+            let (mut stt, mut stx, mut sty) = (0.0, 0.0, 0.0);
+            for (k, &i) in idx.iter().enumerate() {
+                if !keep[i] {
+                    continue;
+                }
+                let w = 1.0 / (covs[k][0][0] + covs[k][1][1]);
+                let r = &seg.reports[i];
+                let dt = r.t_s - tm;
+                stt += w * dt * dt;
+                stx += w * dt * (r.position.x_m - xm);
+                sty += w * dt * (r.position.y_m - ym);
+            }
+            if stt <= 0.0 {
+                break;
+            }
+            let (vx, vy) = (stx / stt, sty / stt);
+            let mut changed = false;
+            for (k, &i) in idx.iter().enumerate() {
+                let r = &seg.reports[i];
+                let dt = r.t_s - tm;
+                let (ex, ey) = (
+                    r.position.x_m - (xm + vx * dt),
+                    r.position.y_m - (ym + vy * dt),
+                );
+                let c = covs[k];
+                let det = c[0][0] * c[1][1] - c[0][1] * c[1][0];
+                if det <= 0.0 {
+                    continue;
+                }
+                let d2 = (ex * (c[1][1] * ex - c[0][1] * ey) + ey * (-c[1][0] * ex + c[0][0] * ey))
+                    / det;
+                let ok = d2 <= gate_chi2;
+                if ok != keep[i] {
+                    keep[i] = ok;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+    }
+    keep
+}
+
 /// Runs the augmented filter over one section.
 pub fn estimate_trajectory(
     seg: &Segment,

@@ -1,0 +1,80 @@
+//! Estimation throughput on the `thesis` preset: association + segmentation + noise +
+//! bias filter over all reports, and one step of the 18-state augmented filter.
+//!
+//! `cargo bench --bench estimate`
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+use survfuse::estimate::kalman::{AugmentedKf, Row2};
+use survfuse::pipeline::{self, ChainParams};
+use survfuse::report::ReportOptions;
+use survfuse::sim::{Scenario, Simulation};
+
+fn bench(c: &mut Criterion) {
+    let s = Scenario::load("thesis").expect("preset");
+    let sim = Simulation::run(&s).expect("simulation");
+    let mut o = ReportOptions::for_plane(s.plane());
+    o.sensors = sim.sensors();
+    let reports = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
+    let mut g = c.benchmark_group("chain");
+    g.throughput(Throughput::Elements(reports.len() as u64));
+    g.sample_size(20);
+    let p = ChainParams::default();
+    g.bench_function(
+        format!(
+            "association+segmentation+noise+bias filter ({} reports)",
+            reports.len()
+        ),
+        |b| b.iter(|| black_box(pipeline::radar_bias(&reports, &p).sensors.len())),
+    );
+    let mut pr = p.clone();
+    pr.bias.use_adsb = true;
+    g.bench_function("same, ADS-B referenced", |b| {
+        b.iter(|| black_box(pipeline::radar_bias(&reports, &pr).sensors.len()))
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("augmented filter");
+    g.throughput(Throughput::Elements(1));
+    let n = 4 + 12 + 2;
+    let rows = Row2 {
+        h: [
+            vec![
+                (0, 1.0),
+                (4, 0.7),
+                (5, 0.2),
+                (6, 150.0),
+                (7, 20.0),
+                (8, 140.0),
+                (9, -0.2),
+            ],
+            vec![
+                (1, 1.0),
+                (4, 0.7),
+                (5, 0.2),
+                (6, -120.0),
+                (7, -15.0),
+                (8, -100.0),
+                (9, -0.1),
+            ],
+        ],
+    };
+    g.bench_function("predict + update, 18 states", |b| {
+        let mut kf = AugmentedKf::new(vec![0.0; n], &vec![100.0; n]);
+        let mut t = 0.0;
+        b.iter(|| {
+            t += 1.0;
+            kf.predict(1.0, 0.02);
+            black_box(kf.update(
+                [t, -t],
+                &rows,
+                [[1600.0, 100.0], [100.0, 9000.0]],
+                f64::INFINITY,
+            ))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
