@@ -103,3 +103,53 @@ pub fn radar_bias(reports: &[Report], p: &ChainParams) -> BiasResult {
         sensors,
     }
 }
+
+/// Everything the chain produces.
+#[derive(Debug, Clone)]
+pub struct FullResult {
+    /// The radar-bias half.
+    pub bias: BiasResult,
+    /// UL per aircraft.
+    pub latency: Vec<crate::estimate::latency::LatencyEstimate>,
+    /// Reference trajectories: per aircraft, NACp and latency models, filtered and smoothed.
+    pub references: Vec<crate::estimate::reference::ReferenceTrajectory>,
+}
+
+/// Parameters of the ADS-B half.
+#[derive(Debug, Clone, Default)]
+pub struct AdsbParams {
+    /// UL estimation.
+    pub latency: crate::estimate::latency::LatencyParams,
+    /// Reference trajectories.
+    pub reference: crate::estimate::reference::ReferenceParams,
+}
+
+/// The whole chain: radar biases, then UL, then reference trajectories.
+pub fn full(reports: &[Report], p: &ChainParams, a: &AdsbParams) -> FullResult {
+    use crate::estimate::reference::{self, ErrorModel};
+    let bias = radar_bias(reports, p);
+    let latency =
+        crate::estimate::latency::estimate(&bias.segments, &bias.sensors, &bias.noise, &a.latency);
+    let by_key: BTreeMap<_, _> = latency.iter().map(|l| (l.key, l)).collect();
+    let mut references = Vec::new();
+    for t in &bias.tracks {
+        for m in [ErrorModel::Nacp, ErrorModel::Latency] {
+            if let Some((f, s)) = reference::build(
+                t,
+                &bias.sensors,
+                &bias.noise,
+                by_key.get(&t.key).copied(),
+                m,
+                &a.reference,
+            ) {
+                references.push(f);
+                references.push(s);
+            }
+        }
+    }
+    FullResult {
+        bias,
+        latency,
+        references,
+    }
+}

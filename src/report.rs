@@ -120,6 +120,60 @@ impl Report {
     }
 }
 
+/// A radar report from a polar measurement: the plane position and the Jacobians of the
+/// exact radar-to-plane conversion (central differences), without identity fields.
+pub fn radar_report(
+    site: &RadarSite,
+    plane: &SystemPlane,
+    sensor: DataSourceId,
+    t_s: f64,
+    range_m: f64,
+    azimuth_rad: f64,
+    height_m: f64,
+) -> Option<Report> {
+    let at = |rho: f64, theta: f64, h: f64| site.locate(rho, theta, h).map(|g| plane.project(&g));
+    let p = at(range_m, azimuth_rad, height_m)?;
+    let (dr, da, dh) = (1.0, 1e-6, 1.0);
+    let d = |a: PlanePoint, b: PlanePoint, step: f64| {
+        [
+            (a.x_m - b.x_m) / (2.0 * step),
+            (a.y_m - b.y_m) / (2.0 * step),
+        ]
+    };
+    let d_range = d(
+        at(range_m + dr, azimuth_rad, height_m)?,
+        at(range_m - dr, azimuth_rad, height_m)?,
+        dr,
+    );
+    let d_azimuth = d(
+        at(range_m, azimuth_rad + da, height_m)?,
+        at(range_m, azimuth_rad - da, height_m)?,
+        da,
+    );
+    let d_height = d(
+        at(range_m, azimuth_rad, height_m + dh)?,
+        at(range_m, azimuth_rad, height_m - dh)?,
+        dh,
+    );
+    let rep = Report {
+        t_s,
+        sensor,
+        address: None,
+        mode_3a: None,
+        callsign: None,
+        position: p,
+        height_m,
+        obs: Observation::Radar(RadarObs {
+            range_m,
+            azimuth_rad,
+            d_range,
+            d_azimuth,
+            d_height,
+        }),
+    };
+    rep.is_finite().then_some(rep)
+}
+
 /// Why a record did not become a report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Reject {
@@ -358,52 +412,21 @@ impl ReportBuilder {
             return Err(Reject::NotFinite);
         }
         let site = *self.sites.get(&id).ok_or(Reject::UnknownRadarPosition)?;
-        let plane = self.options.plane;
-        let at =
-            |rho: f64, theta: f64, h: f64| site.locate(rho, theta, h).map(|g| plane.project(&g));
-        let p = at(polar.rho_m, polar.theta_rad, h).ok_or(Reject::Geometry)?;
-        // Jacobian by central differences on the exact conversion
-        let (dr, da, dh) = (1.0, 1e-6, 1.0);
-        let (pr1, pr0) = (
-            at(polar.rho_m + dr, polar.theta_rad, h).ok_or(Reject::Geometry)?,
-            at(polar.rho_m - dr, polar.theta_rad, h).ok_or(Reject::Geometry)?,
-        );
-        let (pa1, pa0) = (
-            at(polar.rho_m, polar.theta_rad + da, h).ok_or(Reject::Geometry)?,
-            at(polar.rho_m, polar.theta_rad - da, h).ok_or(Reject::Geometry)?,
-        );
-        let (ph1, ph0) = (
-            at(polar.rho_m, polar.theta_rad, h + dh).ok_or(Reject::Geometry)?,
-            at(polar.rho_m, polar.theta_rad, h - dh).ok_or(Reject::Geometry)?,
-        );
-        let d = |a: PlanePoint, b: PlanePoint, step: f64| {
-            [
-                (a.x_m - b.x_m) / (2.0 * step),
-                (a.y_m - b.y_m) / (2.0 * step),
-            ]
-        };
         let t = self.time(id, tod);
-        let rep = Report {
-            t_s: t,
-            sensor: id,
-            address: r.i220.map(|a| a.0),
-            mode_3a: r.i070.filter(|m| m.v == 0 && m.g == 0).map(|m| m.mode_3a.0),
-            callsign: r.i240,
-            position: p,
-            height_m: h,
-            obs: Observation::Radar(RadarObs {
-                range_m: polar.rho_m,
-                azimuth_rad: polar.theta_rad,
-                d_range: d(pr1, pr0, dr),
-                d_azimuth: d(pa1, pa0, da),
-                d_height: d(ph1, ph0, dh),
-            }),
-        };
-        if rep.is_finite() {
-            Ok(rep)
-        } else {
-            Err(Reject::NotFinite)
-        }
+        let mut rep = radar_report(
+            &site,
+            &self.options.plane,
+            id,
+            t,
+            polar.rho_m,
+            polar.theta_rad,
+            h,
+        )
+        .ok_or(Reject::Geometry)?;
+        rep.address = r.i220.map(|a| a.0);
+        rep.mode_3a = r.i070.filter(|m| m.v == 0 && m.g == 0).map(|m| m.mode_3a.0);
+        rep.callsign = r.i240;
+        Ok(rep)
     }
 
     fn adsb_report(&mut self, r: &crate::asterix::cat021::Cat021Record) -> Result<Report, Reject> {

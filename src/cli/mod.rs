@@ -2,6 +2,7 @@
 
 mod decode;
 mod estimate;
+mod eval;
 mod input;
 mod simulate;
 
@@ -30,6 +31,8 @@ pub enum Command {
     Simulate(simulate::Args),
     /// Estimate radar noise and biases (range, gain, azimuth, eccentricity, time offset).
     Estimate(estimate::Args),
+    /// The whole chain: radar biases, ADS-B latency, reference trajectories, against truth.
+    Eval(eval::Args),
 }
 
 /// What a command achieved.
@@ -47,6 +50,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Decode(args) => decode::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Estimate(args) => estimate::run(args),
+        Command::Eval(args) => eval::run(args),
     }
 }
 

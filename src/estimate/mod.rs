@@ -5,4 +5,6 @@ pub mod alphabeta;
 pub mod bias;
 pub mod cv;
 pub mod kalman;
+pub mod latency;
 pub mod noise;
+pub mod reference;

@@ -1,5 +1,7 @@
 //! Evaluation against simulated truth, and the tables and JSON the commands print.
 
+pub mod plots;
+
 use serde::Serialize;
 
 use crate::estimate::bias::{RADAR_TERMS, SensorBias, TIME_TERM};
@@ -134,4 +136,198 @@ pub fn bias_table(title: &str, rows: &[BiasRow]) -> String {
         let _ = writeln!(t, "  {unit:<4}  {}", r.trajectories);
     }
     t
+}
+
+use std::collections::BTreeMap;
+
+use crate::associate::TrackKey;
+use crate::estimate::latency::LatencyEstimate;
+use crate::estimate::reference::{ErrorModel, ReferenceTrajectory};
+use crate::geo::{PlanePoint, SystemPlane};
+use crate::sim::truth::TruthTarget;
+
+/// Along, cross and horizontal error statistics.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct ErrorStats {
+    /// Points.
+    pub n: usize,
+    /// RMS along-track error, m.
+    pub rms_along_m: f64,
+    /// RMS cross-track error, m.
+    pub rms_cross_m: f64,
+    /// RMS horizontal error, m.
+    pub rms_horizontal_m: f64,
+    /// Mean along-track error, m (negative: behind the aircraft, i.e. lag).
+    pub mean_along_m: f64,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Acc {
+    n: usize,
+    sa: f64,
+    sc: f64,
+    sh: f64,
+    ma: f64,
+}
+
+impl Acc {
+    fn add(&mut self, along: f64, cross: f64) {
+        self.n += 1;
+        self.sa += along * along;
+        self.sc += cross * cross;
+        self.sh += along * along + cross * cross;
+        self.ma += along;
+    }
+    fn stats(&self) -> ErrorStats {
+        if self.n == 0 {
+            return ErrorStats::default();
+        }
+        let n = self.n as f64;
+        ErrorStats {
+            n: self.n,
+            rms_along_m: (self.sa / n).sqrt(),
+            rms_cross_m: (self.sc / n).sqrt(),
+            rms_horizontal_m: (self.sh / n).sqrt(),
+            mean_along_m: self.ma / n,
+        }
+    }
+}
+
+/// Errors of one kind of reference, split into straight and turning parts.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct ReferenceErrors {
+    /// Where the truth turns slower than the threshold.
+    pub straight: ErrorStats,
+    /// Where it turns faster.
+    pub turn: ErrorStats,
+    /// Everywhere.
+    pub all: ErrorStats,
+}
+
+/// Evaluation settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvalParams {
+    /// A truth turn rate above this is a turn, rad/s.
+    pub turn_threshold_rad_s: f64,
+}
+
+impl Default for EvalParams {
+    fn default() -> Self {
+        EvalParams {
+            turn_threshold_rad_s: 0.25f64.to_radians(),
+        }
+    }
+}
+
+/// The truth aircraft a track belongs to.
+pub fn truth_target<'a>(truth: &'a Truth, key: &TrackKey) -> Option<&'a TruthTarget> {
+    match key {
+        TrackKey::Address(a) => truth.by_address(*a),
+        TrackKey::Mode3A(code, _) => {
+            let c = format!("{code:04o}");
+            truth
+                .aircraft
+                .iter()
+                .find(|t| t.address.is_none() && t.info.mode_3a == c)
+        }
+    }
+}
+
+/// Maps truth plane points into the evaluation plane (identity when they agree).
+fn to_plane(truth_plane: &SystemPlane, plane: &SystemPlane, p: &PlanePoint) -> PlanePoint {
+    if truth_plane.reference == plane.reference {
+        *p
+    } else {
+        plane.project(&truth_plane.unproject(p, 0.0))
+    }
+}
+
+/// Reference errors against truth, by (model, smoothed), over the aircraft with ADS-B (for
+/// the others both models are the same radar-only filter). Reference times are on the
+/// radars' mean clock, so the truth is read at t − (mean radar time offset).
+pub fn reference_errors(
+    refs: &[ReferenceTrajectory],
+    truth: &Truth,
+    plane: &SystemPlane,
+    p: &EvalParams,
+) -> BTreeMap<(ErrorModel, bool), ReferenceErrors> {
+    let tplane = truth.plane();
+    let dt = truth.mean_radar_time_offset_s();
+    let mut acc: BTreeMap<(ErrorModel, bool), (Acc, Acc, Acc)> = BTreeMap::new();
+    for r in refs.iter().filter(|r| r.adsb_reports > 0) {
+        let Some(t) = truth_target(truth, &r.key) else {
+            continue;
+        };
+        let e = acc.entry((r.model, r.smoothed)).or_default();
+        for pt in &r.points {
+            let Some(st) = t.trajectory.state(pt.t_s - dt) else {
+                continue;
+            };
+            let tp = to_plane(&tplane, plane, &st.position);
+            let (ex, ey) = (pt.x_m - tp.x_m, pt.y_m - tp.y_m);
+            let (along, cross) = crate::estimate::cv::to_along_cross(st.track_rad, ex, ey);
+            if st.turn_rate_rad_s.abs() > p.turn_threshold_rad_s {
+                e.1.add(along, cross);
+            } else {
+                e.0.add(along, cross);
+            }
+            e.2.add(along, cross);
+        }
+    }
+    acc.into_iter()
+        .map(|(k, (s, t, a))| {
+            (
+                k,
+                ReferenceErrors {
+                    straight: s.stats(),
+                    turn: t.stats(),
+                    all: a.stats(),
+                },
+            )
+        })
+        .collect()
+}
+
+/// One aircraft's UL against truth.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LatencyRow {
+    /// Mode S address, 6 hex digits.
+    pub target_address: String,
+    /// Callsign.
+    pub callsign: Option<String>,
+    /// Estimate, s (> 0: reported position behind the aircraft).
+    pub estimate_s: f64,
+    /// σ, s.
+    pub sigma_s: f64,
+    /// Time covered by the pieces used, s.
+    pub coverage_s: f64,
+    /// Truth in the radars' mean-clock frame: UL_truth − mean radar truth time offset, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub truth_s: Option<f64>,
+    /// Estimate − truth, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error_s: Option<f64>,
+}
+
+/// UL rows, with truth when given.
+pub fn latency_rows(est: &[LatencyEstimate], truth: Option<&Truth>) -> Vec<LatencyRow> {
+    let dt = truth.map_or(0.0, |t| t.mean_radar_time_offset_s());
+    est.iter()
+        .map(|l| {
+            let tr = truth
+                .and_then(|t| truth_target(t, &l.key))
+                .map(|t| t.info.latency_s - dt);
+            LatencyRow {
+                target_address: l
+                    .address
+                    .map_or_else(|| l.key.to_string(), |a| format!("{a:06X}")),
+                callsign: l.callsign.clone(),
+                estimate_s: l.latency_s,
+                sigma_s: l.sigma_s,
+                coverage_s: l.pieces.iter().map(|p| p.t_end_s - p.t_start_s).sum(),
+                truth_s: tr,
+                error_s: tr.map(|t| l.latency_s - t),
+            }
+        })
+        .collect()
 }

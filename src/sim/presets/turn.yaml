@@ -1,7 +1,10 @@
 # One aircraft, one sharp turn: the picture of the thesis' chapter 4 (the NACp reference
 # lags in the turn, the latency reference follows it), with a large uncompensated latency.
+# Forty radar-only aircraft (no ADS-B) fly around it so that the radars' biases can be
+# estimated, as the thesis did from 25 trajectories; they have no ADS-B, so the latency
+# results concern the one aircraft alone.
 name: turn
-description: One aircraft with a 90 degree standard-rate turn and 0.35 s of uncompensated latency.
+description: One ADS-B aircraft with a 90 degree standard-rate turn and 0.35 s of uncompensated latency, plus 40 radar-only aircraft for the radar biases.
 seed: 3
 date: "2026-03-02"
 start_time_of_day_s: 36000.0
@@ -67,3 +70,30 @@ traffic:
           - {leg: straight, duration_s: 300.0}
           - {leg: turn, angle_deg: 90.0, rate_deg_s: 3.0}
           - {leg: straight, duration_s: 300.0}
+  random:
+    count: 40
+    centre: {x_m: 0.0, y_m: 10000.0}
+    radius_m: 120000.0
+    length_min_m: 110000.0
+    length_max_m: 130000.0
+    speed_min_mps: 200.0
+    speed_max_mps: 250.0
+    flight_level_min: 300.0
+    flight_level_max: 390.0
+    turns_min: 1
+    turns_max: 1
+    sharp_fraction: 0.5
+    sharp_rate_deg_s: 3.0
+    sharp_angle_min_deg: 60.0
+    sharp_angle_max_deg: 120.0
+    gentle_rate_min_deg_s: 0.5
+    gentle_rate_max_deg_s: 1.0
+    gentle_angle_min_deg: 15.0
+    gentle_angle_max_deg: 45.0
+    straight_min_s: 150.0
+    without_adsb_fraction: 1.0
+    mode_ac_only_fraction: 0.0
+    latency_min_s: 0.0
+    latency_max_s: 0.0
+    nacp_values: [9]
+    i130_fraction: 0.0
