@@ -4,6 +4,8 @@ mod decode;
 mod estimate;
 mod eval;
 mod input;
+mod launch;
+mod node;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +35,10 @@ pub enum Command {
     Estimate(estimate::Args),
     /// The whole chain: radar biases, ADS-B latency, reference trajectories, against truth.
     Eval(eval::Args),
+    /// Run one node (its own process, over DDS; loopback unless parameters say otherwise).
+    Node(node::Args),
+    /// Start the nodes of a launch file, as processes over DDS or in one process.
+    Launch(launch::Args),
 }
 
 /// What a command achieved.
@@ -51,15 +57,18 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Simulate(args) => simulate::run(args),
         Command::Estimate(args) => estimate::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Node(args) => node::run(args),
+        Command::Launch(args) => launch::run(args),
     }
 }
 
 /// Logs to stderr; `RUST_LOG` wins over the flags.
 pub fn init_logging(verbose: u8, quiet: bool) {
+    // the DDS stack logs its own housekeeping at info and warn; keep it to errors unless asked
     let default = match (quiet, verbose) {
-        (true, _) => "warn",
-        (false, 0) => "info",
-        (false, 1) => "debug",
+        (true, _) => "warn,rustdds=off,ros2_client=off",
+        (false, 0) => "info,rustdds=off,ros2_client=off",
+        (false, 1) => "debug,rustdds=warn,ros2_client=warn",
         _ => "trace",
     };
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()

@@ -27,7 +27,7 @@ use std::path::{Path, PathBuf};
 
 pub use pcap::{PcapSource, ethernet_udp as pcap_udp_of_ethernet};
 pub use raw::RawFileSource;
-pub use udp::{UdpSource, UdpSpec};
+pub use udp::{UdpSource, UdpSpec, interface_ipv4};
 
 /// One datagram handed out by a source.
 #[derive(Debug, Clone, Copy)]

@@ -1,0 +1,8 @@
+# Parameters of every node for the simulator's 'thesis' preset: its system reference point and
+# recording date (see `survfuse simulate --scenario thesis --print-scenario`).
+/**:
+  ros__parameters:
+    reference_lat_deg: 44.5
+    reference_lon_deg: 5.0
+    date: "2026-03-02"
+    domain_id: 0

@@ -1,0 +1,27 @@
+# A radar target report (ASTERIX CAT048) in the system plane.
+# header.stamp: the report time on the radar's clock (UTC); header.frame_id: "system_plane".
+std_msgs/Header header
+uint8 sac
+uint8 sic
+# Mode S address (24 bits); valid if has_target_address.
+uint32 target_address
+bool has_target_address
+# Mode 3/A code (12 bits, octal digits ABCD); valid if has_mode_3a.
+uint16 mode_3a
+bool has_mode_3a
+# Aircraft identification, trailing spaces removed; empty if none.
+string callsign
+# Report time on the radar's clock, seconds since midnight of the recording date.
+float64 time_s
+# Position in the system plane (x east, y north) from the measurement as reported.
+float64 x_m
+float64 y_m
+# Height used: Mode C pressure altitude plus the configured offset.
+float64 height_m
+# Measured slant range and azimuth (from north, clockwise).
+float64 range_m
+float64 azimuth_rad
+# Jacobians of the plane position: d(x, y)/d(range), d(x, y)/d(azimuth) [m/rad], d(x, y)/d(height).
+float64[2] d_range
+float64[2] d_azimuth_m
+float64[2] d_height

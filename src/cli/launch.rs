@@ -1,0 +1,224 @@
+//! `survfuse launch FILE.yaml`: starts the nodes of a launch file, each as its own process
+//! over DDS (default) or all in this process on the in-process bus (`--in-process`);
+//! forwards Ctrl-C, reports which node failed, exits non-zero if any did.
+
+use std::path::PathBuf;
+use std::process::Stdio;
+
+use anyhow::Context;
+use tokio::io::{AsyncBufReadExt, BufReader};
+
+use super::Outcome;
+use survfuse::launch::{NodeSpec, parse};
+use survfuse::nodes::bus::{Bus, LocalBus};
+use survfuse::nodes::runtime::{NodeContext, NodeReport};
+
+/// Arguments of `survfuse launch`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The launch file.
+    pub file: PathBuf,
+    /// Run every node in this process on the in-process bus (no DDS).
+    #[arg(long)]
+    pub in_process: bool,
+    /// Launch arguments, `NAME:=VALUE`.
+    #[arg(value_parser = parse_override)]
+    pub overrides: Vec<(String, String)>,
+}
+
+fn parse_override(s: &str) -> Result<(String, String), String> {
+    s.split_once(":=")
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .ok_or_else(|| format!("'{s}': expected NAME:=VALUE"))
+}
+
+/// Runs one node of any kind.
+pub async fn run_node(exec: &str, ctx: NodeContext) -> anyhow::Result<NodeReport> {
+    survfuse::nodes::run(exec, ctx).await
+}
+
+/// How the nodes of a launch ended.
+pub struct LaunchResult {
+    /// One line per node: name, outcome.
+    pub nodes: Vec<(String, Result<NodeReport, String>)>,
+}
+
+impl LaunchResult {
+    /// The outcome: an error if a node failed, lost data if one lost data.
+    pub fn outcome(&self) -> anyhow::Result<Outcome> {
+        let failed: Vec<&str> = self
+            .nodes
+            .iter()
+            .filter(|(_, r)| r.is_err())
+            .map(|(n, _)| n.as_str())
+            .collect();
+        if !failed.is_empty() {
+            anyhow::bail!("node(s) failed: {}", failed.join(", "));
+        }
+        Ok(
+            if self
+                .nodes
+                .iter()
+                .any(|(_, r)| r.as_ref().is_ok_and(|r| r.lost_data))
+            {
+                Outcome::LostData
+            } else {
+                Outcome::Ok
+            },
+        )
+    }
+}
+
+/// Runs the nodes in this process.
+pub async fn in_process(
+    specs: &[NodeSpec],
+    shutdown: tokio_util::sync::CancellationToken,
+) -> anyhow::Result<LaunchResult> {
+    let local = LocalBus::default();
+    let mut handles = Vec::new();
+    for s in specs {
+        let args = s
+            .node_args()
+            .with_context(|| format!("node {}", s.args.fqn()))?;
+        let bus = Bus::local(&local, args.remaps.clone());
+        let ctx = NodeContext {
+            args,
+            bus,
+            shutdown: shutdown.clone(),
+        };
+        let exec = s.exec.clone();
+        let name = s.args.fqn();
+        handles.push((
+            name,
+            tokio::spawn(async move { run_node(&exec, ctx).await }),
+        ));
+    }
+    let mut nodes = Vec::new();
+    for (name, h) in handles {
+        let r = match h.await {
+            Ok(Ok(r)) => Ok(r),
+            Ok(Err(e)) => Err(format!("{e:#}")),
+            Err(e) => Err(format!("task failed: {e}")),
+        };
+        if let Err(e) = &r {
+            tracing::error!("{name}: {e}");
+            shutdown.cancel();
+        }
+        nodes.push((name, r));
+    }
+    Ok(LaunchResult { nodes })
+}
+
+/// Runs each node as a child process of this executable; output lines are prefixed with the
+/// node's name.
+pub async fn processes(
+    specs: &[NodeSpec],
+    shutdown: tokio_util::sync::CancellationToken,
+) -> anyhow::Result<LaunchResult> {
+    let exe = std::env::current_exe().context("finding the survfuse executable")?;
+    let mut children = Vec::new();
+    for s in specs {
+        let mut cmd = tokio::process::Command::new(&exe);
+        cmd.arg("node")
+            .arg(&s.exec)
+            .args(s.ros_args())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .kill_on_drop(true);
+        let mut child = cmd
+            .spawn()
+            .with_context(|| format!("starting node {}", s.args.fqn()))?;
+        let name = s.args.fqn();
+        for stream in [
+            child
+                .stdout
+                .take()
+                .map(|o| Box::new(o) as Box<dyn tokio::io::AsyncRead + Unpin + Send>),
+            child
+                .stderr
+                .take()
+                .map(|e| Box::new(e) as Box<dyn tokio::io::AsyncRead + Unpin + Send>),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            let n = name.clone();
+            tokio::spawn(async move {
+                let mut lines = BufReader::new(stream).lines();
+                while let Ok(Some(l)) = lines.next_line().await {
+                    eprintln!("[{n}] {l}");
+                }
+            });
+        }
+        children.push((name, child));
+    }
+    // forward Ctrl-C / SIGTERM
+    let pids: Vec<u32> = children.iter().filter_map(|(_, c)| c.id()).collect();
+    let sd = shutdown.clone();
+    tokio::spawn(async move {
+        sd.cancelled().await;
+        for pid in pids {
+            // SAFETY: kill(2) with a pid of a child we started; no memory is touched.
+            unsafe {
+                libc::kill(pid as i32, libc::SIGINT);
+            }
+        }
+    });
+    let mut nodes = Vec::new();
+    for (name, mut child) in children {
+        let st = child
+            .wait()
+            .await
+            .with_context(|| format!("waiting for {name}"))?;
+        let r = match st.code() {
+            Some(0) => Ok(NodeReport {
+                node: name.clone(),
+                lost_data: false,
+                summary: "ok".into(),
+            }),
+            Some(3) => Ok(NodeReport {
+                node: name.clone(),
+                lost_data: true,
+                summary: "lost data".into(),
+            }),
+            Some(c) => Err(format!("exit code {c}")),
+            None => Err("killed by a signal".into()),
+        };
+        if let Err(e) = &r {
+            tracing::error!("{name}: {e}");
+        }
+        nodes.push((name, r));
+    }
+    Ok(LaunchResult { nodes })
+}
+
+pub fn run(args: Args) -> anyhow::Result<Outcome> {
+    let specs = parse(&args.file, &args.overrides)?;
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    let result = rt.block_on(async {
+        let shutdown = super::node::shutdown_on_signals();
+        if args.in_process {
+            in_process(&specs, shutdown).await
+        } else {
+            processes(&specs, shutdown).await
+        }
+    })?;
+    for (name, r) in &result.nodes {
+        match r {
+            Ok(rep) => eprintln!(
+                "{name}: {}{}",
+                if rep.lost_data {
+                    "finished, lost data: "
+                } else {
+                    "finished: "
+                },
+                rep.summary
+            ),
+            Err(e) => eprintln!("{name}: FAILED: {e}"),
+        }
+    }
+    result.outcome()
+}

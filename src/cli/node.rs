@@ -1,0 +1,81 @@
+//! `survfuse node NAME`: one node as its own process, over DDS (loopback unless the
+//! parameters name interfaces). Accepts the ROS 2 argument forms so that a ROS 2 launcher
+//! could start it: `--ros-args -r __node:=N -r __ns:=/ns -r from:=to -p k:=v --params-file F`.
+
+use std::path::PathBuf;
+
+use super::Outcome;
+use survfuse::nodes::bus::Bus;
+use survfuse::nodes::params::NodeArgs;
+use survfuse::nodes::runtime::NodeContext;
+
+/// Arguments of `survfuse node`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The node: asterix_ingest, track_association, radar_bias_estimator, adsb_latency_corrector,
+    /// recorder, replay, viz.
+    pub name: String,
+    /// ROS 2 parameter file(s) (`node_name: {ros__parameters: …}`).
+    #[arg(long)]
+    pub params: Vec<PathBuf>,
+    /// ROS 2 arguments (`--ros-args …`).
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+    pub ros_args: Vec<String>,
+}
+
+/// A cancellation token cancelled by SIGINT or SIGTERM.
+pub fn shutdown_on_signals() -> tokio_util::sync::CancellationToken {
+    let token = tokio_util::sync::CancellationToken::new();
+    let t = token.clone();
+    tokio::spawn(async move {
+        let mut term =
+            tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
+        tokio::select! {
+            _ = tokio::signal::ctrl_c() => {}
+            _ = async { match term.as_mut() { Some(s) => { s.recv().await; } None => std::future::pending::<()>().await } } => {}
+        }
+        tracing::info!("signal received: shutting down");
+        t.cancel();
+    });
+    token
+}
+
+pub fn run(args: Args) -> anyhow::Result<Outcome> {
+    let mut a = NodeArgs::new(&args.name);
+    for p in &args.params {
+        a.load_params_file(p)?;
+    }
+    a.apply_ros_args(&args.ros_args)?;
+    let exec = args.name.clone();
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    let report = rt.block_on(async move {
+        let shutdown = shutdown_on_signals();
+        let dds = a.dds()?;
+        let bus = Bus::dds(&dds, &a.namespace, &a.name, a.remaps.clone())?;
+        tracing::info!(
+            "{}: DDS domain {} on {:?}",
+            a.fqn(),
+            dds.domain_id,
+            dds.interfaces
+        );
+        let ctx = NodeContext {
+            args: a,
+            bus,
+            shutdown,
+        };
+        let r = super::launch::run_node(&exec, ctx).await;
+        // let DDS send its last acknowledgements before the participant goes
+        tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+        r
+    })?;
+    eprintln!("{}: {}", report.node, report.summary);
+    rt.shutdown_timeout(std::time::Duration::from_secs(2));
+    Ok(if report.lost_data {
+        Outcome::LostData
+    } else {
+        Outcome::Ok
+    })
+}

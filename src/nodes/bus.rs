@@ -1,0 +1,413 @@
+//! The `Bus` the nodes are written against, with two implementations:
+//!
+//! - [`Bus::dds`]: ros2-client over RustDDS, one DDS participant per node process, bound to
+//!   loopback unless the parameters name other interfaces (see the network rule in the
+//!   design notes: DDS discovery multicasts on every interface by default);
+//! - [`Bus::local`]: tokio channels inside one process. RustDDS does not match readers and
+//!   writers created on one shared participant, so the in-process mode does not use DDS at
+//!   all.
+//!
+//! Topics get the QoS of [`crate::ros::topics`]; names are remapped per node
+//! (`-r from:=to`). Every receive can be raced against a timeout by the caller; a message
+//! that does not deserialize is counted and skipped, never fatal.
+
+use std::any::Any;
+use std::collections::{BTreeMap, HashMap, VecDeque};
+use std::net::IpAddr;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use ros2_client::qos::{Durability, History, WhenFull};
+use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
+use tokio::sync::mpsc;
+
+use crate::ros::msg::RosMessage;
+use crate::ros::topics::{TopicQos, qos_of};
+
+/// Errors of the bus.
+#[derive(Debug, thiserror::Error)]
+pub enum BusError {
+    /// DDS entity creation failed.
+    #[error("DDS: {0}")]
+    Dds(String),
+    /// A bad topic or node name.
+    #[error("bad name '{name}': {reason}")]
+    Name {
+        /// The name.
+        name: String,
+        /// Why.
+        reason: String,
+    },
+    /// Publishing failed.
+    #[error("publishing on {topic}: {reason}")]
+    Publish {
+        /// Topic.
+        topic: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+type Erased = Arc<dyn Any + Send + Sync>;
+
+#[derive(Default)]
+struct LocalTopic {
+    subscribers: Vec<mpsc::UnboundedSender<Erased>>,
+    latched: VecDeque<Erased>,
+}
+
+/// The in-process bus: a table of topics shared by every node of the process.
+#[derive(Clone, Default)]
+pub struct LocalBus {
+    topics: Arc<Mutex<HashMap<String, LocalTopic>>>,
+}
+
+/// The DDS side of a node: its participant and ros2-client node.
+pub struct DdsNode {
+    node: Mutex<ros2_client::Node>,
+    _context: Context,
+}
+
+/// A node's view of the transport.
+#[derive(Clone)]
+pub struct Bus {
+    kind: BusKind,
+    remaps: Arc<BTreeMap<String, String>>,
+}
+
+#[derive(Clone)]
+enum BusKind {
+    Local(LocalBus),
+    Dds(Arc<DdsNode>),
+}
+
+/// DDS settings of a node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DdsSettings {
+    /// ROS domain id.
+    pub domain_id: u16,
+    /// Interfaces (their IPv4/IPv6 addresses) DDS may use; loopback by default.
+    pub interfaces: Vec<IpAddr>,
+}
+
+impl Default for DdsSettings {
+    fn default() -> Self {
+        DdsSettings {
+            domain_id: 0,
+            interfaces: vec![IpAddr::from([127, 0, 0, 1])],
+        }
+    }
+}
+
+fn qos_profile(q: TopicQos) -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability_reliable(WhenFull::Block)
+        .history(History::KeepLast { depth: q.depth })
+        .durability(if q.latched {
+            Durability::TransientLocal
+        } else {
+            Durability::Volatile
+        })
+}
+
+/// Splits `/a/b/c` into (`/a/b`, `c`).
+fn split_topic(topic: &str) -> Result<(String, String), BusError> {
+    let bad = |reason: &str| BusError::Name {
+        name: topic.to_string(),
+        reason: reason.to_string(),
+    };
+    let t = topic
+        .strip_prefix('/')
+        .ok_or_else(|| bad("topics are absolute (start with /)"))?;
+    match t.rsplit_once('/') {
+        Some((ns, base)) => Ok((format!("/{ns}"), base.to_string())),
+        None => Ok(("/".to_string(), t.to_string())),
+    }
+}
+
+impl Bus {
+    /// An in-process bus on `local` (share one `LocalBus` between the nodes of a process).
+    pub fn local(local: &LocalBus, remaps: BTreeMap<String, String>) -> Self {
+        Bus {
+            kind: BusKind::Local(local.clone()),
+            remaps: Arc::new(remaps),
+        }
+    }
+
+    /// A DDS participant and node `namespace/name`. Must be called inside a tokio runtime:
+    /// the node's spinner is spawned on it.
+    pub fn dds(
+        settings: &DdsSettings,
+        namespace: &str,
+        name: &str,
+        remaps: BTreeMap<String, String>,
+    ) -> Result<Self, BusError> {
+        let dp = rustdds::DomainParticipantBuilder::new(settings.domain_id)
+            .with_only_networks(settings.interfaces.iter().copied())
+            .build()
+            .map_err(|e| BusError::Dds(e.to_string()))?;
+        let context =
+            Context::from_domain_participant(dp).map_err(|e| BusError::Dds(format!("{e:?}")))?;
+        let node_name = NodeName::new(namespace, name).map_err(|e| BusError::Name {
+            name: format!("{namespace}/{name}"),
+            reason: format!("{e:?}"),
+        })?;
+        let mut node = context
+            .new_node(
+                node_name,
+                NodeOptions::new()
+                    .enable_rosout(false)
+                    .start_parameter_services(false),
+            )
+            .map_err(|e| BusError::Dds(format!("{e:?}")))?;
+        let spinner = node
+            .spinner()
+            .map_err(|e| BusError::Dds(format!("{e:?}")))?;
+        tokio::spawn(async move {
+            let _ = spinner.spin().await;
+        });
+        Ok(Bus {
+            kind: BusKind::Dds(Arc::new(DdsNode {
+                node: Mutex::new(node),
+                _context: context,
+            })),
+            remaps: Arc::new(remaps),
+        })
+    }
+
+    /// The topic name after remapping.
+    pub fn resolve(&self, topic: &str) -> String {
+        self.remaps
+            .get(topic)
+            .cloned()
+            .unwrap_or_else(|| topic.to_string())
+    }
+
+    /// A publisher on `topic`.
+    pub fn publisher<T: RosMessage>(&self, topic: &str) -> Result<Publisher<T>, BusError> {
+        let q = qos_of(topic);
+        let name = self.resolve(topic);
+        match &self.kind {
+            BusKind::Local(l) => Ok(Publisher {
+                topic: name.clone(),
+                inner: PubInner::Local(l.clone(), q),
+            }),
+            BusKind::Dds(d) => {
+                let (ns, base) = split_topic(&name)?;
+                let mut node = d
+                    .node
+                    .lock()
+                    .map_err(|_| BusError::Dds("node lock poisoned".into()))?;
+                let t = node
+                    .create_topic(
+                        &Name::new(&ns, &base).map_err(|e| BusError::Name {
+                            name: name.clone(),
+                            reason: format!("{e:?}"),
+                        })?,
+                        MessageTypeName::new(T::PACKAGE, T::NAME),
+                        &qos_profile(q),
+                    )
+                    .map_err(|e| BusError::Dds(format!("{e:?}")))?;
+                let p = node
+                    .create_publisher::<T>(&t, Some(qos_profile(q)))
+                    .map_err(|e| BusError::Dds(format!("{e:?}")))?;
+                Ok(Publisher {
+                    topic: name,
+                    inner: PubInner::Dds(Box::new(p), d.clone()),
+                })
+            }
+        }
+    }
+
+    /// A subscriber on `topic`.
+    pub fn subscriber<T: RosMessage>(&self, topic: &str) -> Result<Subscriber<T>, BusError> {
+        let q = qos_of(topic);
+        let name = self.resolve(topic);
+        match &self.kind {
+            BusKind::Local(l) => {
+                let (tx, rx) = mpsc::unbounded_channel();
+                let mut topics = l
+                    .topics
+                    .lock()
+                    .map_err(|_| BusError::Dds("bus lock poisoned".into()))?;
+                let entry = topics.entry(name.clone()).or_default();
+                for m in &entry.latched {
+                    let _ = tx.send(m.clone());
+                }
+                entry.subscribers.push(tx);
+                Ok(Subscriber {
+                    topic: name,
+                    inner: SubInner::Local(rx),
+                    received: 0,
+                    malformed: 0,
+                })
+            }
+            BusKind::Dds(d) => {
+                let (ns, base) = split_topic(&name)?;
+                let mut node = d
+                    .node
+                    .lock()
+                    .map_err(|_| BusError::Dds("node lock poisoned".into()))?;
+                let t = node
+                    .create_topic(
+                        &Name::new(&ns, &base).map_err(|e| BusError::Name {
+                            name: name.clone(),
+                            reason: format!("{e:?}"),
+                        })?,
+                        MessageTypeName::new(T::PACKAGE, T::NAME),
+                        &qos_profile(q),
+                    )
+                    .map_err(|e| BusError::Dds(format!("{e:?}")))?;
+                // readers keep everything they have not taken yet
+                let rq = qos_profile(TopicQos {
+                    depth: q.depth.max(100_000),
+                    latched: q.latched,
+                });
+                let s = node
+                    .create_subscription::<T>(&t, Some(rq))
+                    .map_err(|e| BusError::Dds(format!("{e:?}")))?;
+                Ok(Subscriber {
+                    topic: name,
+                    inner: SubInner::Dds(Box::new(s)),
+                    received: 0,
+                    malformed: 0,
+                })
+            }
+        }
+    }
+
+    /// Whether this is the DDS bus.
+    pub fn is_dds(&self) -> bool {
+        matches!(self.kind, BusKind::Dds(_))
+    }
+}
+
+enum PubInner<T: serde::Serialize> {
+    Local(LocalBus, TopicQos),
+    Dds(Box<ros2_client::Publisher<T>>, Arc<DdsNode>),
+}
+
+/// A publisher.
+pub struct Publisher<T: serde::Serialize> {
+    topic: String,
+    inner: PubInner<T>,
+}
+
+impl<T: RosMessage> Publisher<T> {
+    /// The (remapped) topic.
+    pub fn topic(&self) -> &str {
+        &self.topic
+    }
+
+    /// Publishes; on DDS, waits while the reliable window is full.
+    pub async fn publish(&self, m: T) -> Result<(), BusError> {
+        match &self.inner {
+            PubInner::Local(l, q) => {
+                let erased: Erased = Arc::new(m);
+                let mut topics = l.topics.lock().map_err(|_| BusError::Publish {
+                    topic: self.topic.clone(),
+                    reason: "bus lock poisoned".into(),
+                })?;
+                let entry = topics.entry(self.topic.clone()).or_default();
+                entry.subscribers.retain(|s| s.send(erased.clone()).is_ok());
+                if q.latched {
+                    entry.latched.push_back(erased);
+                    while entry.latched.len() > q.depth {
+                        entry.latched.pop_front();
+                    }
+                }
+                Ok(())
+            }
+            PubInner::Dds(p, _) => p.async_publish(m).await.map_err(|e| BusError::Publish {
+                topic: self.topic.clone(),
+                reason: write_error(&e),
+            }),
+        }
+    }
+
+    /// Subscribers currently matched (local: subscribers registered).
+    pub fn subscription_count(&self) -> usize {
+        match &self.inner {
+            PubInner::Local(l, _) => l
+                .topics
+                .lock()
+                .map(|t| t.get(&self.topic).map_or(0, |e| e.subscribers.len()))
+                .unwrap_or(0),
+            PubInner::Dds(p, d) => d
+                .node
+                .lock()
+                .map(|n| p.get_subscription_count(&n))
+                .unwrap_or(0),
+        }
+    }
+
+    /// Waits until at least `n` subscribers are matched, or `timeout`; returns the count.
+    pub async fn wait_for_subscribers(&self, n: usize, timeout: Duration) -> usize {
+        let start = tokio::time::Instant::now();
+        loop {
+            let c = self.subscription_count();
+            if c >= n || start.elapsed() >= timeout {
+                return c;
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    }
+}
+
+fn write_error<T>(e: &ros2_client::WriteError<T>) -> String {
+    e.to_string()
+}
+
+enum SubInner<T> {
+    Local(mpsc::UnboundedReceiver<Erased>),
+    Dds(Box<ros2_client::Subscription<T>>),
+}
+
+/// A subscriber.
+pub struct Subscriber<T> {
+    topic: String,
+    inner: SubInner<T>,
+    /// Messages received.
+    pub received: u64,
+    /// Messages that could not be decoded (skipped).
+    pub malformed: u64,
+}
+
+impl<T: RosMessage> Subscriber<T> {
+    /// The (remapped) topic.
+    pub fn topic(&self) -> &str {
+        &self.topic
+    }
+
+    /// The next message. Undecodable messages are counted in `malformed` and skipped.
+    /// `None` when the local bus is gone.
+    pub async fn recv(&mut self) -> Option<T> {
+        loop {
+            match &mut self.inner {
+                SubInner::Local(rx) => {
+                    let m = rx.recv().await?;
+                    match m.downcast::<T>() {
+                        Ok(t) => {
+                            self.received += 1;
+                            return Some(Arc::try_unwrap(t).unwrap_or_else(|a| (*a).clone()));
+                        }
+                        Err(_) => self.malformed += 1,
+                    }
+                }
+                SubInner::Dds(s) => match s.async_take().await {
+                    Ok((m, _info)) => {
+                        self.received += 1;
+                        return Some(m);
+                    }
+                    Err(e) => {
+                        self.malformed += 1;
+                        tracing::warn!(
+                            "{}: skipped a message that does not decode: {e:?}",
+                            self.topic
+                        );
+                    }
+                },
+            }
+        }
+    }
+}

@@ -1,0 +1,269 @@
+//! What every node shares: its context (arguments, bus, shutdown signal, the system plane
+//! and recording date), its status counters, and the end-of-stream protocol.
+//!
+//! End of stream: a node that has published everything publishes a StreamStatus with
+//! `end_of_stream` and its per-topic publication counts. A downstream node finalises when
+//! every node it depends on (`end_after`) has ended and it has received as many messages on
+//! each of their topics as they published (messages of different topics are not ordered
+//! against each other, so the counts, not the arrival of the status, tell that the data is
+//! in). If the counts are not met within `eos_timeout_s` it finalises anyway and reports the
+//! loss.
+
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+use tokio_util::sync::CancellationToken;
+
+use super::bus::Bus;
+use super::params::{NodeArgs, ParamError};
+use crate::geo::{Geodetic, SystemPlane};
+use crate::ros::convert::header;
+use crate::ros::msg::StreamStatus;
+use crate::sensors::Sensors;
+
+/// Settings every node reads: system reference point, recording date, sensor table.
+#[derive(Debug, Clone)]
+pub struct Common {
+    /// The system plane (`reference_lat_deg`, `reference_lon_deg`; else the mean sensor).
+    pub plane: SystemPlane,
+    /// Recording date (`date`, YYYY-MM-DD; default 1970-01-01), Unix days.
+    pub date_days: i64,
+    /// Sensors (`sensors`: a sensors.json), possibly empty.
+    pub sensors: Sensors,
+}
+
+impl Common {
+    /// From parameters.
+    pub fn from_args(a: &NodeArgs) -> Result<Self, ParamError> {
+        let sensors = match a.path("sensors") {
+            Some(p) if !p.as_os_str().is_empty() => {
+                Sensors::load(&p).map_err(|e| ParamError::Value {
+                    name: "sensors".into(),
+                    reason: e.to_string(),
+                })?
+            }
+            _ => Sensors::default(),
+        };
+        let reference = match (a.f64("reference_lat_deg")?, a.f64("reference_lon_deg")?) {
+            (Some(lat), Some(lon)) => {
+                if lat.abs() > 89.0 || lon.abs() > 180.0 {
+                    return Err(ParamError::Value {
+                        name: "reference_lat_deg".into(),
+                        reason: "latitude within ±89°, longitude within ±180°".into(),
+                    });
+                }
+                Geodetic::from_degrees(lat, lon, 0.0)
+            }
+            (None, None) if !sensors.is_empty() => {
+                let n = sensors.len() as f64;
+                Geodetic::from_degrees(
+                    sensors.iter().map(|s| s.lat_deg).sum::<f64>() / n,
+                    sensors.iter().map(|s| s.lon_deg).sum::<f64>() / n,
+                    0.0,
+                )
+            }
+            _ => {
+                return Err(ParamError::Value {
+                    name: "reference_lat_deg".into(),
+                    reason: "set reference_lat_deg and reference_lon_deg (or a sensors file)"
+                        .into(),
+                });
+            }
+        };
+        let date_days = match a.str("date") {
+            Some(d) => crate::time::parse_date(&d).map_err(|reason| ParamError::Value {
+                name: "date".into(),
+                reason,
+            })?,
+            None => 0,
+        };
+        Ok(Common {
+            plane: SystemPlane::new(reference),
+            date_days,
+            sensors,
+        })
+    }
+}
+
+/// A node's context.
+#[derive(Clone)]
+pub struct NodeContext {
+    /// Name, namespace, remaps, parameters.
+    pub args: NodeArgs,
+    /// The transport.
+    pub bus: Bus,
+    /// Cancelled on SIGINT/SIGTERM (or by the in-process launcher).
+    pub shutdown: CancellationToken,
+}
+
+/// How a node ended.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct NodeReport {
+    /// Node name.
+    pub node: String,
+    /// Whether messages were lost or input was skipped.
+    pub lost_data: bool,
+    /// A one-line summary.
+    pub summary: String,
+}
+
+/// Per-topic counters of a node.
+#[derive(Debug, Clone, Default)]
+pub struct Counters {
+    /// Received, by topic.
+    pub received: BTreeMap<String, u64>,
+    /// Published, by topic.
+    pub published: BTreeMap<String, u64>,
+    /// Dropped (lost, skipped).
+    pub dropped: u64,
+    /// Errors.
+    pub errors: u64,
+}
+
+impl Counters {
+    /// Counts one message received on `topic`.
+    pub fn got(&mut self, topic: &str) {
+        *self.received.entry(topic.to_string()).or_default() += 1;
+    }
+
+    /// Counts one message published on `topic`.
+    pub fn sent(&mut self, topic: &str) {
+        *self.published.entry(topic.to_string()).or_default() += 1;
+    }
+
+    /// The status message.
+    pub fn status(
+        &self,
+        node: &str,
+        progress: f64,
+        end_of_stream: bool,
+        message: String,
+        date_days: i64,
+        time_s: f64,
+    ) -> StreamStatus {
+        StreamStatus {
+            header: header(date_days, time_s),
+            node: node.to_string(),
+            topics_in: self.received.keys().cloned().collect(),
+            counts_in: self.received.values().copied().collect(),
+            topics_out: self.published.keys().cloned().collect(),
+            counts_out: self.published.values().copied().collect(),
+            dropped: self.dropped,
+            errors: self.errors,
+            progress,
+            end_of_stream,
+            message,
+        }
+    }
+}
+
+/// Publishes a node's final status. On DDS it is published again every half second for
+/// `linger` (the writer goes away with the process; the repeats and the wait let reliable
+/// delivery finish), downstream nodes take the first one.
+pub async fn publish_final(
+    bus: &Bus,
+    status: &super::bus::Publisher<StreamStatus>,
+    msg: StreamStatus,
+    linger: Duration,
+) -> Result<(), super::bus::BusError> {
+    status.publish(msg.clone()).await?;
+    if bus.is_dds() {
+        let start = tokio::time::Instant::now();
+        while start.elapsed() < linger {
+            tokio::time::sleep(Duration::from_millis(500)).await;
+            status.publish(msg.clone()).await?;
+        }
+    }
+    Ok(())
+}
+
+/// Watches the upstream nodes' end of stream.
+#[derive(Debug, Clone)]
+pub struct EosWatch {
+    wait_for: Vec<String>,
+    ended: BTreeMap<String, StreamStatus>,
+    first_end: Option<tokio::time::Instant>,
+    timeout: Duration,
+}
+
+impl EosWatch {
+    /// Waits for the nodes `wait_for` (names), `timeout` after the last of them ended at most.
+    pub fn new(wait_for: Vec<String>, timeout: Duration) -> Self {
+        EosWatch {
+            wait_for,
+            ended: BTreeMap::new(),
+            first_end: None,
+            timeout,
+        }
+    }
+
+    /// Takes a status message.
+    pub fn on_status(&mut self, s: StreamStatus) {
+        let name = s.node.rsplit('/').next().unwrap_or(&s.node).to_string();
+        if s.end_of_stream && self.wait_for.iter().any(|w| *w == name || *w == s.node) {
+            self.ended.insert(name, s);
+            if self.all_ended() && self.first_end.is_none() {
+                self.first_end = Some(tokio::time::Instant::now());
+            }
+        }
+    }
+
+    fn all_ended(&self) -> bool {
+        self.wait_for
+            .iter()
+            .all(|w| self.ended.contains_key(w.rsplit('/').next().unwrap_or(w)))
+    }
+
+    /// Messages still missing on the topics we receive, by topic (empty when complete).
+    pub fn missing(
+        &self,
+        received: &BTreeMap<String, u64>,
+        subscribed: &[&str],
+    ) -> BTreeMap<String, u64> {
+        let mut expected: BTreeMap<String, u64> = BTreeMap::new();
+        for s in self.ended.values() {
+            for (t, n) in s.topics_out.iter().zip(&s.counts_out) {
+                if subscribed.contains(&t.as_str()) {
+                    *expected.entry(t.clone()).or_default() += n;
+                }
+            }
+        }
+        expected
+            .into_iter()
+            .filter_map(|(t, n)| {
+                let got = received.get(&t).copied().unwrap_or(0);
+                (got < n).then_some((t, n - got))
+            })
+            .collect()
+    }
+
+    /// `Some(missing)` when it is time to finalise: every upstream node ended and either
+    /// nothing is missing or the timeout passed.
+    pub fn ready(
+        &self,
+        received: &BTreeMap<String, u64>,
+        subscribed: &[&str],
+    ) -> Option<BTreeMap<String, u64>> {
+        if self.wait_for.is_empty() || !self.all_ended() {
+            return None;
+        }
+        let missing = self.missing(received, subscribed);
+        if missing.is_empty() || self.first_end.is_some_and(|t| t.elapsed() >= self.timeout) {
+            Some(missing)
+        } else {
+            None
+        }
+    }
+}
+
+/// `end_after` and `eos_timeout_s` of a node, with its default upstream.
+pub fn eos_watch(a: &NodeArgs, default: &[&str]) -> Result<EosWatch, ParamError> {
+    let wait_for = a
+        .list("end_after")?
+        .unwrap_or_else(|| default.iter().map(|s| s.to_string()).collect());
+    let timeout = a.f64("eos_timeout_s")?.unwrap_or(30.0);
+    Ok(EosWatch::new(
+        wait_for,
+        Duration::from_secs_f64(timeout.max(0.0)),
+    ))
+}

@@ -1,0 +1,391 @@
+//! Rust mirrors of `msg/*.msg` (package `survfuse_msgs`): plain serde structs whose field
+//! order is the wire contract (CDR through ros2-client). A test parses the `.msg` files and
+//! decodes our CDR bytes with them, field by field.
+
+use serde::{Deserialize, Serialize};
+
+/// A ROS 2 message of ours (or one of its standard dependencies).
+pub trait RosMessage:
+    Serialize + for<'de> Deserialize<'de> + Clone + Send + Sync + 'static
+{
+    /// Package, e.g. `survfuse_msgs`.
+    const PACKAGE: &'static str;
+    /// Type name, e.g. `RadarPlot`.
+    const NAME: &'static str;
+    /// The `.msg` text.
+    const DEFINITION: &'static str;
+}
+
+/// `builtin_interfaces/Time`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Time {
+    /// Seconds since the Unix epoch.
+    pub sec: i32,
+    /// Nanoseconds.
+    pub nanosec: u32,
+}
+
+impl Time {
+    /// From Unix seconds (clamped to the i32 range of the field).
+    pub fn from_unix_s(t: f64) -> Self {
+        if !t.is_finite() {
+            return Time::default();
+        }
+        let sec = t.floor();
+        let mut nanosec = ((t - sec) * 1e9).round();
+        let mut sec = sec;
+        if nanosec >= 1e9 {
+            nanosec -= 1e9;
+            sec += 1.0;
+        }
+        Time {
+            sec: sec.clamp(f64::from(i32::MIN), f64::from(i32::MAX)) as i32,
+            nanosec: nanosec as u32,
+        }
+    }
+
+    /// Unix seconds.
+    pub fn unix_s(&self) -> f64 {
+        f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
+    }
+}
+
+/// `std_msgs/Header`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Header {
+    /// Time stamp.
+    pub stamp: Time,
+    /// Frame of the data.
+    pub frame_id: String,
+}
+
+/// `builtin_interfaces/Time` definition.
+pub const TIME_DEFINITION: &str = "int32 sec\nuint32 nanosec\n";
+/// `std_msgs/Header` definition.
+pub const HEADER_DEFINITION: &str = "builtin_interfaces/Time stamp\nstring frame_id\n";
+
+macro_rules! message {
+    ($(#[$m:meta])* $name:ident, $file:literal { $($(#[$fm:meta])* $f:ident : $t:ty),* $(,)? }) => {
+        $(#[$m])*
+        #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+        pub struct $name {
+            $($(#[$fm])* pub $f: $t,)*
+        }
+        impl RosMessage for $name {
+            const PACKAGE: &'static str = "survfuse_msgs";
+            const NAME: &'static str = stringify!($name);
+            const DEFINITION: &'static str = include_str!(concat!("../../msg/", $file));
+        }
+    };
+}
+
+message!(
+    /// `survfuse_msgs/AsterixPacket`: one raw datagram.
+    AsterixPacket, "AsterixPacket.msg" {
+        /// Receive time.
+        header: Header,
+        /// Origin.
+        source: String,
+        /// Index in its source.
+        sequence: u64,
+        /// ASTERIX bytes.
+        data: Vec<u8>,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/RadarPlot`.
+    RadarPlot, "RadarPlot.msg" {
+        /// Report time (radar clock).
+        header: Header,
+        /// SAC.
+        sac: u8,
+        /// SIC.
+        sic: u8,
+        /// Mode S address.
+        target_address: u32,
+        /// Whether the address is valid.
+        has_target_address: bool,
+        /// Mode 3/A.
+        mode_3a: u16,
+        /// Whether Mode 3/A is valid.
+        has_mode_3a: bool,
+        /// Identification.
+        callsign: String,
+        /// Seconds since midnight of the recording date, radar clock.
+        time_s: f64,
+        /// Plane x.
+        x_m: f64,
+        /// Plane y.
+        y_m: f64,
+        /// Height used.
+        height_m: f64,
+        /// Slant range.
+        range_m: f64,
+        /// Azimuth.
+        azimuth_rad: f64,
+        /// d(x, y)/dρ.
+        d_range: [f64; 2],
+        /// d(x, y)/dθ.
+        d_azimuth_m: [f64; 2],
+        /// d(x, y)/dh.
+        d_height: [f64; 2],
+    }
+);
+
+message!(
+    /// `survfuse_msgs/AdsbReport`.
+    AdsbReport, "AdsbReport.msg" {
+        /// Time of applicability.
+        header: Header,
+        /// SAC.
+        sac: u8,
+        /// SIC.
+        sic: u8,
+        /// Mode S address.
+        target_address: u32,
+        /// Whether the address is valid.
+        has_target_address: bool,
+        /// Mode 3/A.
+        mode_3a: u16,
+        /// Whether Mode 3/A is valid.
+        has_mode_3a: bool,
+        /// Identification.
+        callsign: String,
+        /// Seconds since midnight of the recording date.
+        time_s: f64,
+        /// Plane x.
+        x_m: f64,
+        /// Plane y.
+        y_m: f64,
+        /// Height.
+        height_m: f64,
+        /// Latitude.
+        latitude_deg: f64,
+        /// Longitude.
+        longitude_deg: f64,
+        /// NACp.
+        nacp: u8,
+        /// Whether NACp is valid.
+        has_nacp: bool,
+        /// LSB of the position item.
+        position_lsb_deg: f64,
+        /// Ground speed.
+        ground_speed_mps: f64,
+        /// Track angle.
+        track_rad: f64,
+        /// Whether the ground vector is valid.
+        has_ground_vector: bool,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/Segment`.
+    Segment, "Segment.msg" {
+        /// Time of the section's end.
+        header: Header,
+        /// Target key.
+        target: String,
+        /// "straight" or "track".
+        kind: String,
+        /// Index in the track.
+        index: u32,
+        /// Start, s since midnight.
+        start_s: f64,
+        /// End.
+        end_s: f64,
+        /// Radars seeing a straight section.
+        radars: Vec<String>,
+        /// Radar plots.
+        plots: Vec<RadarPlot>,
+        /// ADS-B reports.
+        adsb: Vec<AdsbReport>,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/TrajectoryBias`.
+    TrajectoryBias, "TrajectoryBias.msg" {
+        /// Time of the section's end.
+        header: Header,
+        /// Target key.
+        target: String,
+        /// Section index.
+        segment: u32,
+        /// Start.
+        start_s: f64,
+        /// End.
+        end_s: f64,
+        /// Radars in block order.
+        radars: Vec<String>,
+        /// ADS-B sensors with a bias block.
+        adsb: Vec<String>,
+        /// Term names.
+        terms: Vec<String>,
+        /// Estimates, SI.
+        estimate: Vec<f64>,
+        /// Covariance, row-major.
+        covariance: Vec<f64>,
+        /// Prior σ.
+        prior_sigma: Vec<f64>,
+        /// Mean velocity.
+        velocity_mps: [f64; 2],
+        /// Reports used.
+        used: u32,
+        /// Reports gated.
+        gated: u32,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/RadarBias`.
+    RadarBias, "RadarBias.msg" {
+        /// SAC.
+        sac: u8,
+        /// SIC.
+        sic: u8,
+        /// The six terms.
+        estimate: [f64; 6],
+        /// Their σ.
+        sigma: [f64; 6],
+        /// Trajectories used.
+        trajectories: u32,
+        /// Range noise.
+        sigma_range_m: f64,
+        /// Azimuth noise.
+        sigma_azimuth_rad: f64,
+        /// Height noise.
+        sigma_height_m: f64,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/SensorBias`.
+    SensorBias, "SensorBias.msg" {
+        /// Publication time.
+        header: Header,
+        /// Combination method.
+        method: String,
+        /// Time-offset convention.
+        convention: String,
+        /// Per radar.
+        radars: Vec<RadarBias>,
+        /// Trajectories in all.
+        trajectories: u32,
+        /// Final.
+        r#final: bool,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/LatencyEstimate`.
+    LatencyEstimate, "LatencyEstimate.msg" {
+        /// Publication time.
+        header: Header,
+        /// Target key.
+        target: String,
+        /// Mode S address.
+        target_address: u32,
+        /// Whether the address is valid.
+        has_target_address: bool,
+        /// Callsign.
+        callsign: String,
+        /// UL, s.
+        latency_s: f64,
+        /// σ, s.
+        sigma_s: f64,
+        /// Pieces combined.
+        pieces: u32,
+        /// Time covered.
+        coverage_s: f64,
+        /// Final.
+        r#final: bool,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/ReferencePoint`.
+    ReferencePoint, "ReferencePoint.msg" {
+        /// Time (radars' mean clock).
+        time_s: f64,
+        /// Plane x.
+        x_m: f64,
+        /// Plane y.
+        y_m: f64,
+        /// Velocity x.
+        vx_mps: f64,
+        /// Velocity y.
+        vy_mps: f64,
+        /// σ x.
+        sigma_x_m: f64,
+        /// σ y.
+        sigma_y_m: f64,
+        /// Latitude.
+        latitude_deg: f64,
+        /// Longitude.
+        longitude_deg: f64,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/ReferenceTrajectory`.
+    ReferenceTrajectory, "ReferenceTrajectory.msg" {
+        /// Publication time.
+        header: Header,
+        /// Target key.
+        target: String,
+        /// "nacp" or "latency".
+        model: String,
+        /// Smoothed.
+        smoothed: bool,
+        /// UL applied.
+        latency_s: f64,
+        /// Points.
+        points: Vec<ReferencePoint>,
+        /// Final.
+        r#final: bool,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/StreamStatus`.
+    StreamStatus, "StreamStatus.msg" {
+        /// Publication time.
+        header: Header,
+        /// Node name.
+        node: String,
+        /// Topics received.
+        topics_in: Vec<String>,
+        /// Counts received.
+        counts_in: Vec<u64>,
+        /// Topics published.
+        topics_out: Vec<String>,
+        /// Counts published.
+        counts_out: Vec<u64>,
+        /// Dropped.
+        dropped: u64,
+        /// Errors.
+        errors: u64,
+        /// Progress 0..1, negative if unknown.
+        progress: f64,
+        /// End of stream.
+        end_of_stream: bool,
+        /// Text.
+        message: String,
+    }
+);
+
+/// Every message of the package with its definition, for schemas and tests.
+pub const MESSAGES: &[(&str, &str)] = &[
+    ("AsterixPacket", AsterixPacket::DEFINITION),
+    ("RadarPlot", RadarPlot::DEFINITION),
+    ("AdsbReport", AdsbReport::DEFINITION),
+    ("Segment", Segment::DEFINITION),
+    ("TrajectoryBias", TrajectoryBias::DEFINITION),
+    ("RadarBias", RadarBias::DEFINITION),
+    ("SensorBias", SensorBias::DEFINITION),
+    ("LatencyEstimate", LatencyEstimate::DEFINITION),
+    ("ReferencePoint", ReferencePoint::DEFINITION),
+    ("ReferenceTrajectory", ReferenceTrajectory::DEFINITION),
+    ("StreamStatus", StreamStatus::DEFINITION),
+];

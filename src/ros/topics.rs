@@ -1,0 +1,139 @@
+//! Topic names, message types and QoS of the node set.
+//!
+//! | topic | type | QoS |
+//! |---|---|---|
+//! | `/asterix/packets` | AsterixPacket | reliable, keep last 10 000, volatile |
+//! | `/surveillance/radar/plots` | RadarPlot | reliable, keep last 10 000, volatile |
+//! | `/surveillance/adsb/reports` | AdsbReport | reliable, keep last 10 000, volatile |
+//! | `/surveillance/segments` | Segment | reliable, keep last 1 000, volatile |
+//! | `/surveillance/radar/trajectory_bias` | TrajectoryBias | reliable, keep last 1 000, volatile |
+//! | `/surveillance/radar/bias` | SensorBias | reliable, keep last 1, transient local (latched) |
+//! | `/surveillance/adsb/latency` | LatencyEstimate | reliable, keep last 1 000, volatile |
+//! | `/surveillance/reference` | ReferenceTrajectory | reliable, keep last 1 000, volatile |
+//! | `/surveillance/status` | StreamStatus | reliable, keep last 100, volatile |
+//!
+//! Reliable writers block (rather than drop) when their window is full, so a fast input is
+//! slowed to what the subscribers keep up with instead of losing messages.
+
+/// Raw datagrams.
+pub const PACKETS: &str = "/asterix/packets";
+/// Radar plots.
+pub const PLOTS: &str = "/surveillance/radar/plots";
+/// ADS-B reports.
+pub const ADSB: &str = "/surveillance/adsb/reports";
+/// Sections and tracks.
+pub const SEGMENTS: &str = "/surveillance/segments";
+/// Per-trajectory radar biases.
+pub const TRAJECTORY_BIAS: &str = "/surveillance/radar/trajectory_bias";
+/// Sensor biases (latched).
+pub const SENSOR_BIAS: &str = "/surveillance/radar/bias";
+/// UL per aircraft.
+pub const LATENCY: &str = "/surveillance/adsb/latency";
+/// Reference trajectories.
+pub const REFERENCE: &str = "/surveillance/reference";
+/// Progress and end of stream.
+pub const STATUS: &str = "/surveillance/status";
+
+/// How a topic is delivered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TopicQos {
+    /// Keep-last depth.
+    pub depth: usize,
+    /// Transient local (late subscribers get the last `depth` messages).
+    pub latched: bool,
+}
+
+/// Every topic with its message type and QoS.
+pub const TOPICS: &[(&str, &str, TopicQos)] = &[
+    (
+        PACKETS,
+        "AsterixPacket",
+        TopicQos {
+            depth: 10_000,
+            latched: false,
+        },
+    ),
+    (
+        PLOTS,
+        "RadarPlot",
+        TopicQos {
+            depth: 10_000,
+            latched: false,
+        },
+    ),
+    (
+        ADSB,
+        "AdsbReport",
+        TopicQos {
+            depth: 10_000,
+            latched: false,
+        },
+    ),
+    (
+        SEGMENTS,
+        "Segment",
+        TopicQos {
+            depth: 1_000,
+            latched: false,
+        },
+    ),
+    (
+        TRAJECTORY_BIAS,
+        "TrajectoryBias",
+        TopicQos {
+            depth: 1_000,
+            latched: false,
+        },
+    ),
+    (
+        SENSOR_BIAS,
+        "SensorBias",
+        TopicQos {
+            depth: 1,
+            latched: true,
+        },
+    ),
+    (
+        LATENCY,
+        "LatencyEstimate",
+        TopicQos {
+            depth: 1_000,
+            latched: false,
+        },
+    ),
+    (
+        REFERENCE,
+        "ReferenceTrajectory",
+        TopicQos {
+            depth: 1_000,
+            latched: false,
+        },
+    ),
+    (
+        STATUS,
+        "StreamStatus",
+        TopicQos {
+            depth: 100,
+            latched: false,
+        },
+    ),
+];
+
+/// The QoS of a topic (unknown topics: a data topic's).
+pub fn qos_of(topic: &str) -> TopicQos {
+    TOPICS.iter().find(|(t, _, _)| *t == topic).map_or(
+        TopicQos {
+            depth: 1_000,
+            latched: false,
+        },
+        |(_, _, q)| *q,
+    )
+}
+
+/// The message type of a topic.
+pub fn type_of(topic: &str) -> Option<&'static str> {
+    TOPICS
+        .iter()
+        .find(|(t, _, _)| *t == topic)
+        .map(|(_, ty, _)| *ty)
+}
