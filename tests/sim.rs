@@ -405,7 +405,9 @@ fn cli_writes_the_files_and_rejects_bad_scenarios() {
         assert!(dir.join(f).is_file(), "{f}");
     }
     let truth = survfuse::sim::truth::Truth::load(&dir.join("truth.jsonl")).unwrap();
-    assert_eq!(truth.aircraft.len(), 1);
+    // one ADS-B aircraft with the turn, forty radar-only ones for the radar biases
+    assert_eq!(truth.aircraft.len(), 41);
+    assert_eq!(truth.aircraft.iter().filter(|a| a.info.adsb).count(), 1);
     assert_eq!(truth.radars.len(), 2);
     let bad = dir.join("bad.yaml");
     std::fs::write(&bad, "name: x\nseed: 1\nradars: 3\n").unwrap();

@@ -51,6 +51,9 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     let mut counters = Counters::default();
     let mut assoc = Associator::new(AssociationParams::default());
     let node = a.name.clone();
+    // data time reached on each input topic: a track is idle only once both have passed it,
+    // so that the skew between the two topics' deliveries does not change where tracks are cut
+    let (mut latest_plot, mut latest_adsb) = (f64::NAN, f64::NAN);
     let mut latest = f64::MIN;
     let mut waited = false;
     let mut missing_at_end = 0u64;
@@ -86,6 +89,7 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                     counters.got(&subscribed[0]);
                     let r = from_radar_plot(&m);
                     latest = latest.max(r.t_s);
+                    latest_plot = if latest_plot.is_nan() { r.t_s } else { latest_plot.max(r.t_s) };
                     assoc.push(r);
                 }
                 None => break,
@@ -95,6 +99,7 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                     counters.got(&subscribed[1]);
                     let r = from_adsb_report(&m);
                     latest = latest.max(r.t_s);
+                    latest_adsb = if latest_adsb.is_nan() { r.t_s } else { latest_adsb.max(r.t_s) };
                     assoc.push(r);
                 }
                 None => break,
@@ -110,7 +115,13 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
             missing_at_end = missing.values().sum();
             break;
         }
-        let idle = assoc.take_idle(latest - timeout_s);
+        let watermark = match (latest_plot.is_nan(), latest_adsb.is_nan()) {
+            (false, false) => latest_plot.min(latest_adsb),
+            (false, true) => latest_plot,
+            (true, false) => latest_adsb,
+            (true, true) => f64::MIN,
+        };
+        let idle = assoc.take_idle(watermark - timeout_s);
         if !idle.is_empty() {
             if !waited {
                 waited = true;
@@ -169,7 +180,9 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     .await?;
     Ok(NodeReport {
         node,
-        lost_data: missing_at_end > 0 || counters.dropped > 0,
+        lost_data: missing_at_end > 0
+            || counters.dropped > 0
+            || plots.malformed + adsb.malformed + status_in.malformed > 0,
         summary,
     })
 }

@@ -4,7 +4,8 @@
 //! Parameters: `input` (a path, `udp://ADDR:PORT[?iface=NAME]`, or `topic` to read
 //! `/asterix/packets`), `port` (pcap filter), `sensors`, `reference_lat_deg`,
 //! `reference_lon_deg`, `date`, `mode_c_offset_m`, `publish_packets` (also publish the raw
-//! datagrams), `wait_for_subscribers` (subscribers of the plots to wait for before sending,
+//! datagrams), `rate` (pace a file by its report times: 1 is real time, 10 ten times as
+//! fast; default as fast as the subscribers take it), `wait_for_subscribers` (subscribers of the plots to wait for before sending,
 //! default 1), `startup_timeout_s`, `end_after` (topic mode: the replaying node).
 
 use std::ops::ControlFlow;
@@ -180,6 +181,8 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
             plots.topic()
         );
     }
+    let rate = a.f64("rate")?.filter(|r| *r > 0.0 && r.is_finite());
+    let mut pace: Option<(f64, tokio::time::Instant)> = None;
     let mut builder = ReportBuilder::new(options);
     let mut last_status = tokio::time::Instant::now();
     let mut last_time = 0.0;
@@ -216,6 +219,11 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                 builder.push_datagram(&data, |r| reps.push(r));
                 for r in reps {
                     last_time = r.t_s;
+                    if let Some(rate) = rate {
+                        let (t0, w0) = *pace.get_or_insert((r.t_s, tokio::time::Instant::now()));
+                        let due = w0 + Duration::from_secs_f64(((r.t_s - t0) / rate).max(0.0));
+                        tokio::time::sleep_until(due).await;
+                    }
                     if let Some(m) = radar_plot(&r, common.date_days) {
                         plots.publish(m).await?;
                         counters.sent(&plots_topic);

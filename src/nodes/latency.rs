@@ -6,7 +6,8 @@
 //! results (`final` false); at the end of the input, with the final biases, every aircraft's
 //! results are computed again in a fixed order and published with `final` true. A restarted
 //! node picks the latched biases up and goes on with the tracks that arrive after it.
-//! Parameters: `reference_sigma_accel_mps2` (default 6), `end_after` (default
+//! Parameters: `reference_sigma_accel_mps2` (default 6), `results_json` (write the final
+//! biases, UL and reference trajectories there as JSON), `end_after` (default
 //! `track_association`, `radar_bias_estimator`), `eos_timeout_s`, and the common ones.
 
 use std::collections::BTreeMap;
@@ -26,6 +27,8 @@ use crate::ros::topics;
 struct Outputs<'a> {
     lat: &'a super::bus::Publisher<LatencyEstimate>,
     refs: &'a super::bus::Publisher<ReferenceTrajectory>,
+    /// Final results, kept for `results_json`.
+    kept: Option<std::sync::Mutex<(Vec<LatencyEstimate>, Vec<ReferenceTrajectory>)>>,
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -52,25 +55,26 @@ async fn compute(
             .and_then(|t| t.reports.last())
             .map_or(0.0, |r| r.t_s);
         if let Some(l) = &ul {
-            out.lat
-                .publish(convert::latency(l, is_final, common.date_days, end))
-                .await?;
+            let m = convert::latency(l, is_final, common.date_days, end);
+            if is_final && let Some(Ok(mut k)) = out.kept.as_ref().map(|k| k.lock()) {
+                k.0.push(m.clone());
+            }
+            out.lat.publish(m).await?;
             counters.sent(out.lat.topic());
         }
         if let Some(t) = tracks.get(key) {
-            for m in [ErrorModel::Nacp, ErrorModel::Latency] {
-                if let Some((f, s)) = reference::build(t, biases, noise, ul.as_ref(), m, rp) {
-                    for r in [f, s] {
-                        out.refs
-                            .publish(convert::reference(
-                                &r,
-                                is_final,
-                                common.date_days,
-                                &common.plane,
-                            ))
-                            .await?;
-                        counters.sent(out.refs.topic());
+            for model in [ErrorModel::Nacp, ErrorModel::Latency] {
+                let Some((f, s)) = reference::build(t, biases, noise, ul.as_ref(), model, rp)
+                else {
+                    continue;
+                };
+                for r in [f, s] {
+                    let m = convert::reference(&r, is_final, common.date_days, &common.plane);
+                    if is_final && let Some(Ok(mut k)) = out.kept.as_ref().map(|k| k.lock()) {
+                        k.1.push(m.clone());
                     }
+                    out.refs.publish(m).await?;
+                    counters.sent(out.refs.topic());
                 }
             }
         }
@@ -107,10 +111,15 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     let mut malformed = 0u64;
     let mut missing_at_end = 0u64;
     let mut tick = tokio::time::interval(Duration::from_millis(200));
+    let results_json = a.path("results_json");
     let out = Outputs {
         lat: &lat_out,
         refs: &ref_out,
+        kept: results_json
+            .as_ref()
+            .map(|_| std::sync::Mutex::new((Vec::new(), Vec::new()))),
     };
+    let mut last_bias_msg: Option<SensorBias> = None;
     if want > 0 {
         lat_out.wait_for_subscribers(want, startup).await;
     }
@@ -141,7 +150,11 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                 if let Some(m) = m {
                     counters.got(bias_in.topic());
                     let (b, n) = from_sensor_bias(&m);
+                    if biases.is_none() {
+                        tracing::info!("{node}: first sensor biases: {} radars, {} trajectories, final {}", b.len(), m.trajectories, m.r#final);
+                    }
                     biases = Some((b, n, m.r#final));
+                    last_bias_msg = Some(m);
                 }
             }
             s = status_in.recv() => {
@@ -180,8 +193,15 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     } else {
         tracing::error!("{node}: no sensor biases received; nothing computed");
     }
+    if let (Some(path), Some(kept)) = (&results_json, &out.kept) {
+        let (lat, refs) = kept.lock().map(|k| k.clone()).unwrap_or_default();
+        let doc =
+            serde_json::json!({"sensor_bias": last_bias_msg, "latency": lat, "reference": refs});
+        std::fs::write(path, serde_json::to_string(&doc)? + "\n")
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    }
     counters.dropped += missing_at_end;
-    counters.errors += malformed;
+    counters.errors += malformed + segs_in.malformed + bias_in.malformed + status_in.malformed;
     let summary = format!(
         "{} tracks, {} latency estimates, {} reference trajectories",
         tracks.len(),
@@ -206,7 +226,9 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     .await?;
     Ok(NodeReport {
         node,
-        lost_data: missing_at_end > 0 || malformed > 0 || lost_biases,
+        lost_data: missing_at_end > 0
+            || malformed + segs_in.malformed + bias_in.malformed + status_in.malformed > 0
+            || lost_biases,
         summary,
     })
 }

@@ -121,7 +121,7 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
         .await?;
     counters.sent(bias_out.topic());
     counters.dropped += missing_at_end;
-    counters.errors += malformed;
+    counters.errors += malformed + segs_in.malformed + status_in.malformed;
     let summary = format!(
         "{} straight sections, {} trajectory estimates, biases of {} radars",
         segments.len(),
@@ -138,7 +138,7 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     .await?;
     Ok(NodeReport {
         node,
-        lost_data: missing_at_end > 0 || malformed > 0,
+        lost_data: missing_at_end > 0 || malformed + segs_in.malformed + status_in.malformed > 0,
         summary,
     })
 }

@@ -64,6 +64,18 @@ pub const TIME_DEFINITION: &str = "int32 sec\nuint32 nanosec\n";
 /// `std_msgs/Header` definition.
 pub const HEADER_DEFINITION: &str = "builtin_interfaces/Time stamp\nstring frame_id\n";
 
+impl RosMessage for Header {
+    const PACKAGE: &'static str = "std_msgs";
+    const NAME: &'static str = "Header";
+    const DEFINITION: &'static str = HEADER_DEFINITION;
+}
+
+impl RosMessage for Time {
+    const PACKAGE: &'static str = "builtin_interfaces";
+    const NAME: &'static str = "Time";
+    const DEFINITION: &'static str = TIME_DEFINITION;
+}
+
 macro_rules! message {
     ($(#[$m:meta])* $name:ident, $file:literal { $($(#[$fm:meta])* $f:ident : $t:ty),* $(,)? }) => {
         $(#[$m])*

@@ -1,0 +1,444 @@
+//! The node set over DDS: separate processes on loopback give the in-process results; an
+//! independent DDS implementation (Eclipse Cyclone DDS) reads our results and feeds our
+//! ingest; a killed and restarted node picks the latched biases up; malformed messages are
+//! skipped. Each test uses its own DDS domain so that they can run side by side.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+fn smoke(dir: &Path) -> PathBuf {
+    let out = dir.join("sim");
+    let ok = Command::new(common::bin())
+        .args(["simulate", "--scenario", "smoke", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(ok.status.success());
+    out
+}
+
+fn params_file() -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/launch_cfg/params/smoke.yaml").to_string()
+}
+
+/// A launch file of the four nodes; `extra` adds inline parameters per node.
+fn launch_file(
+    dir: &Path,
+    input: &str,
+    domain: u16,
+    results: &Path,
+    extra: &[(&str, &str, &str)],
+) -> PathBuf {
+    let mut y = String::from("launch:\n");
+    for exec in [
+        "asterix_ingest",
+        "track_association",
+        "radar_bias_estimator",
+        "adsb_latency_corrector",
+    ] {
+        y += &format!(
+            "  - node:\n      pkg: survfuse\n      exec: {exec}\n      param:\n        - {{from: \"{}\"}}\n        - {{name: domain_id, value: {domain}}}\n",
+            params_file()
+        );
+        if exec == "asterix_ingest" {
+            y += &format!("        - {{name: input, value: \"{input}\"}}\n");
+        }
+        if exec == "adsb_latency_corrector" {
+            y += &format!(
+                "        - {{name: results_json, value: \"{}\"}}\n",
+                results.display()
+            );
+        }
+        for (n, k, v) in extra {
+            if *n == exec {
+                y += &format!("        - {{name: {k}, value: {v}}}\n");
+            }
+        }
+    }
+    let p = dir.join(format!(
+        "launch-{domain}-{}.yaml",
+        results.file_stem().unwrap().to_string_lossy()
+    ));
+    std::fs::write(&p, y).unwrap();
+    p
+}
+
+fn run_launch(file: &Path, in_process: bool) -> (i32, String) {
+    let mut cmd = Command::new(common::bin());
+    cmd.arg("launch").arg(file);
+    if in_process {
+        cmd.arg("--in-process");
+    }
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            let out = child.wait_with_output().unwrap();
+            let _ = st;
+            return (
+                out.status.code().unwrap_or(-1),
+                String::from_utf8_lossy(&out.stderr).to_string(),
+            );
+        }
+        if start.elapsed() > Duration::from_secs(150) {
+            let _ = child.kill();
+            let out = child.wait_with_output().unwrap();
+            panic!(
+                "launch timed out:\n{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Compares JSON trees, numbers to a relative 1e-9.
+fn same(path: &str, a: &Value, b: &Value, diffs: &mut Vec<String>) {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for k in x
+                .keys()
+                .chain(y.keys())
+                .collect::<std::collections::BTreeSet<_>>()
+            {
+                match (x.get(k), y.get(k)) {
+                    (Some(p), Some(q)) => same(&format!("{path}.{k}"), p, q, diffs),
+                    _ => diffs.push(format!("{path}.{k}: present on one side only")),
+                }
+            }
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            if x.len() != y.len() {
+                diffs.push(format!("{path}: {} vs {} elements", x.len(), y.len()));
+                return;
+            }
+            for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                same(&format!("{path}[{i}]"), p, q, diffs);
+            }
+        }
+        (Value::Number(p), Value::Number(q)) => {
+            let (p, q) = (p.as_f64().unwrap(), q.as_f64().unwrap());
+            if (p - q).abs() > 1e-9 * p.abs().max(q.abs()).max(1.0) {
+                diffs.push(format!("{path}: {p} vs {q}"));
+            }
+        }
+        (p, q) if p == q => {}
+        (p, q) => diffs.push(format!("{path}: {p} vs {q}")),
+    }
+}
+
+fn read(p: &Path) -> Value {
+    serde_json::from_str(
+        &std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display())),
+    )
+    .unwrap()
+}
+
+fn assert_same(a: &Value, b: &Value) {
+    let mut d = Vec::new();
+    same("results", a, b, &mut d);
+    assert!(
+        d.is_empty(),
+        "{} differences: {:#?}",
+        d.len(),
+        &d[..d.len().min(10)]
+    );
+}
+
+fn check_results(v: &Value) {
+    assert_eq!(v["sensor_bias"]["final"], true);
+    assert_eq!(v["sensor_bias"]["radars"].as_array().unwrap().len(), 2);
+    assert_eq!(
+        v["latency"].as_array().unwrap().len(),
+        6,
+        "UL of the six smoke aircraft"
+    );
+    assert_eq!(
+        v["reference"].as_array().unwrap().len(),
+        24,
+        "6 aircraft × 2 models × 2 variants"
+    );
+}
+
+#[test]
+fn processes_over_dds_match_the_in_process_run() {
+    let dir = common::scratch("dds-match");
+    let sim = smoke(&dir);
+    let input = sim.join("asterix.pcap").display().to_string();
+    let (rd, ri) = (dir.join("dds.json"), dir.join("inproc.json"));
+    let (code, err) = run_launch(&launch_file(&dir, &input, 11, &rd, &[]), false);
+    assert_eq!(code, 0, "{err}");
+    let (code, err) = run_launch(&launch_file(&dir, &input, 11, &ri, &[]), true);
+    assert_eq!(code, 0, "{err}");
+    let (a, b) = (read(&rd), read(&ri));
+    check_results(&a);
+    assert_same(&a, &b);
+}
+
+fn peer(args: &[&str]) -> std::process::Child {
+    let python = common::venv("cyclonedds");
+    Command::new(python)
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/interop/cyclone_peer.py"
+        ))
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/msg"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+#[test]
+fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
+    let dir = common::scratch("dds-cyclone");
+    let sim = smoke(&dir);
+    let input = sim.join("asterix.pcap").display().to_string();
+    // 1. Cyclone subscribes to the UL and the biases
+    let listener = peer(&["12", "listen", "90"]);
+    std::thread::sleep(Duration::from_secs(1));
+    let rd = dir.join("dds.json");
+    let (code, err) = run_launch(
+        &launch_file(
+            &dir,
+            &input,
+            12,
+            &rd,
+            &[("adsb_latency_corrector", "wait_for_subscribers", "1")],
+        ),
+        false,
+    );
+    assert_eq!(code, 0, "{err}");
+    let out = listener.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "peer: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let ours = read(&rd);
+    check_results(&ours);
+    let mut final_lat = Vec::new();
+    let mut final_bias = None;
+    for l in String::from_utf8_lossy(&out.stdout).lines() {
+        let v: Value = serde_json::from_str(l).unwrap();
+        match v["topic"].as_str() {
+            Some("latency") if v["sample"]["final"] == true => final_lat.push(v["sample"].clone()),
+            Some("bias") if v["sample"]["final"] == true => final_bias = Some(v["sample"].clone()),
+            _ => {}
+        }
+    }
+    assert_same(&Value::Array(final_lat), &ours["latency"]);
+    assert_same(
+        final_bias.as_ref().expect("Cyclone got the final biases"),
+        &ours["sensor_bias"],
+    );
+
+    // 2. Cyclone publishes the raw feed as AsterixPacket; our ingest reads the topic
+    let rt = dir.join("topic.json");
+    let mut publisher = peer(&[
+        "13",
+        "publish",
+        sim.join("asterix.ast").to_str().unwrap(),
+        "60",
+    ]);
+    let (code, err) = run_launch(&launch_file(&dir, "topic", 13, &rt, &[]), false);
+    let _ = publisher.wait();
+    assert_eq!(code, 0, "{err}");
+    assert_same(&read(&rt), &ours);
+}
+
+struct Node(std::process::Child);
+
+impl Drop for Node {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+    }
+}
+
+fn node(exec: &str, domain: u16, params: &[(&str, String)], log: &Path) -> Node {
+    let mut cmd = Command::new(common::bin());
+    cmd.args([
+        "node",
+        exec,
+        "--ros-args",
+        "--params-file",
+        &params_file(),
+        "-p",
+        &format!("domain_id:={domain}"),
+    ]);
+    for (k, v) in params {
+        cmd.args(["-p", &format!("{k}:={v}")]);
+    }
+    let f = std::fs::File::create(log).unwrap();
+    Node(cmd.stdout(Stdio::null()).stderr(f).spawn().unwrap())
+}
+
+#[test]
+fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() {
+    use survfuse::nodes::bus::{Bus, DdsSettings};
+    use survfuse::ros::msg::RosMessage;
+
+    // the thesis hour at 200× real time (18 s); tracks are cut after 60 s without reports,
+    // so segments, and with them the biases, flow during the run
+    let dir = common::scratch("dds-restart");
+    let out = dir.join("sim");
+    let ok = Command::new(common::bin())
+        .args(["simulate", "--scenario", "thesis", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(ok.status.success());
+    let input = out.join("asterix.ast").display().to_string();
+    let reference = dir.join("reference.json");
+    let (code, err) = run_launch(
+        &launch_file(
+            &dir,
+            &input,
+            14,
+            &reference,
+            &[("track_association", "track_timeout_s", "60")],
+        ),
+        true,
+    );
+    assert_eq!(code, 0, "{err}");
+
+    let domain = 15;
+    let restarted = dir.join("restarted.json");
+    let mut ingest = node(
+        "asterix_ingest",
+        domain,
+        &[("input", input.clone()), ("rate", "200".into())],
+        &dir.join("ingest.log"),
+    );
+    let mut assoc = node(
+        "track_association",
+        domain,
+        &[("track_timeout_s", "60".into())],
+        &dir.join("assoc.log"),
+    );
+    let mut bias = node("radar_bias_estimator", domain, &[], &dir.join("bias.log"));
+    let first = node(
+        "adsb_latency_corrector",
+        domain,
+        &[("results_json", dir.join("first.json").display().to_string())],
+        &dir.join("first.log"),
+    );
+
+    // a participant of ours that sends garbage under the Segment type's name
+    #[derive(Clone, serde::Serialize, serde::Deserialize)]
+    struct Garbage {
+        x: u8,
+    }
+    impl RosMessage for Garbage {
+        const PACKAGE: &'static str = "survfuse_msgs";
+        const NAME: &'static str = "Segment";
+        const DEFINITION: &'static str = "uint8 x\n";
+    }
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    rt.block_on(async {
+        let bus = Bus::dds(
+            &DdsSettings {
+                domain_id: domain,
+                ..Default::default()
+            },
+            "/test",
+            "garbage",
+            Default::default(),
+        )
+        .unwrap();
+        let p = bus.publisher::<Garbage>("/surveillance/segments").unwrap();
+        p.wait_for_subscribers(2, Duration::from_secs(20)).await;
+        for _ in 0..5 {
+            p.publish(Garbage { x: 7 }).await.unwrap();
+        }
+        tokio::time::sleep(Duration::from_secs(6)).await;
+    });
+    // kill the corrector (SIGKILL) mid-stream, start another
+    drop(first);
+    std::thread::sleep(Duration::from_millis(300));
+    let mut second = node(
+        "adsb_latency_corrector",
+        domain,
+        &[("results_json", restarted.display().to_string())],
+        &dir.join("second.log"),
+    );
+    let codes: Vec<(String, Option<i32>)> = [
+        ("ingest", &mut ingest),
+        ("assoc", &mut assoc),
+        ("bias", &mut bias),
+        ("second", &mut second),
+    ]
+    .into_iter()
+    .map(|(n, c)| {
+        let start = Instant::now();
+        loop {
+            if let Some(st) = c.0.try_wait().unwrap() {
+                break (n.to_string(), st.code());
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(150),
+                "{n} did not finish"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    })
+    .collect();
+    for (n, c) in &codes {
+        let log = std::fs::read_to_string(dir.join(format!("{n}.log"))).unwrap();
+        assert!(!log.contains("panicked"), "{n} panicked:\n{log}");
+        // 0, or 3 where the garbage was counted as skipped input
+        assert!(matches!(c, Some(0) | Some(3)), "{n}: exit {c:?}\n{log}");
+    }
+    // the bias estimator saw the garbage: it skipped it and says it lost data
+    let bias_log = std::fs::read_to_string(dir.join("bias.log")).unwrap();
+    assert!(
+        bias_log.contains("skipped a message that does not decode"),
+        "{bias_log}"
+    );
+    assert!(
+        codes.iter().any(|(n, c)| n == "bias" && *c == Some(3)),
+        "{codes:?}"
+    );
+    // the restarted corrector got biases published before it started (latched) ...
+    let second_log = std::fs::read_to_string(dir.join("second.log")).unwrap();
+    let line = second_log
+        .lines()
+        .find(|l| l.contains("first sensor biases"))
+        .expect("the restarted corrector got biases");
+    assert!(
+        line.contains("final false") && !line.contains(" 0 trajectories"),
+        "{line}"
+    );
+    // ... and its final results, for the aircraft whose tracks came after the restart, are
+    // the reference ones
+    let (r, b) = (read(&reference), read(&restarted));
+    assert_same(&b["sensor_bias"], &r["sensor_bias"]);
+    let by_target = |v: &Value| -> std::collections::BTreeMap<String, Value> {
+        v["latency"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| (l["target"].as_str().unwrap().to_string(), l.clone()))
+            .collect()
+    };
+    let (rl, bl) = (by_target(&r), by_target(&b));
+    assert!(
+        bl.len() >= 10 && bl.len() < rl.len(),
+        "{} of {} aircraft after the restart",
+        bl.len(),
+        rl.len()
+    );
+    for (k, v) in &bl {
+        assert_same(v, &rl[k]);
+    }
+}

@@ -1,0 +1,155 @@
+//! The Rust message structs against `msg/*.msg`: each message, serialized to CDR by the same
+//! serde path ros2-client uses, is decoded by a reader driven only by the parsed `.msg`
+//! definitions, and every field (name, order, type) must come back as the struct has it.
+
+use serde_json::{Value, json};
+use survfuse::ros::msg::{self, RosMessage};
+use survfuse::ros::msgdef::{self, Array, Base};
+
+struct Reader<'a> {
+    b: &'a [u8],
+    pos: usize,
+}
+
+impl Reader<'_> {
+    fn align(&mut self, n: usize) {
+        self.pos = self.pos.div_ceil(n) * n;
+    }
+    fn take(&mut self, n: usize) -> &[u8] {
+        self.align(n.min(8));
+        let s = &self.b[self.pos..self.pos + n];
+        self.pos += n;
+        s
+    }
+    fn u32(&mut self) -> u32 {
+        u32::from_le_bytes(self.take(4).try_into().unwrap())
+    }
+    fn primitive(&mut self, t: &str) -> Value {
+        match t {
+            "bool" => json!(self.take(1)[0] != 0),
+            "byte" | "uint8" | "char" => json!(self.take(1)[0]),
+            "int8" => json!(self.take(1)[0] as i8),
+            "uint16" => json!(u16::from_le_bytes(self.take(2).try_into().unwrap())),
+            "int16" => json!(i16::from_le_bytes(self.take(2).try_into().unwrap())),
+            "uint32" => json!(self.u32()),
+            "int32" => json!(i32::from_le_bytes(self.take(4).try_into().unwrap())),
+            "uint64" => json!(u64::from_le_bytes(self.take(8).try_into().unwrap())),
+            "int64" => json!(i64::from_le_bytes(self.take(8).try_into().unwrap())),
+            "float32" => json!(f32::from_le_bytes(self.take(4).try_into().unwrap())),
+            "float64" => json!(f64::from_le_bytes(self.take(8).try_into().unwrap())),
+            "string" => {
+                let n = self.u32() as usize;
+                let s = &self.b[self.pos..self.pos + n];
+                self.pos += n;
+                assert_eq!(s.last(), Some(&0), "string not NUL-terminated");
+                json!(std::str::from_utf8(&s[..n - 1]).unwrap())
+            }
+            other => panic!("primitive {other}"),
+        }
+    }
+    fn value(&mut self, base: &Base) -> Value {
+        match base {
+            Base::Primitive(p) => self.primitive(p),
+            Base::Message(m) => self.message(m),
+        }
+    }
+    fn message(&mut self, full: &str) -> Value {
+        let (pkg, name) = full.split_once('/').unwrap();
+        let fields = msgdef::parse(pkg, name, msgdef::definition(full).unwrap()).unwrap();
+        let mut obj = serde_json::Map::new();
+        for f in fields {
+            let v = match f.array {
+                Array::None => self.value(&f.base),
+                Array::Fixed(n) => Value::Array((0..n).map(|_| self.value(&f.base)).collect()),
+                Array::Dynamic => {
+                    let n = self.u32();
+                    Value::Array((0..n).map(|_| self.value(&f.base)).collect())
+                }
+            };
+            obj.insert(f.name, v);
+        }
+        Value::Object(obj)
+    }
+}
+
+fn check<T: RosMessage>(m: &T) -> usize {
+    let bytes = cdr_encoding::to_vec::<T, byteorder::LittleEndian>(m).unwrap();
+    let mut r = Reader { b: &bytes, pos: 0 };
+    let decoded = r.message(&format!("{}/{}", T::PACKAGE, T::NAME));
+    assert_eq!(
+        r.pos,
+        bytes.len(),
+        "{}: bytes left over or missing",
+        T::NAME
+    );
+    let ours = serde_json::to_value(m).unwrap();
+    assert_eq!(decoded, ours, "{} differs from its .msg", T::NAME);
+    // and back: CDR bytes deserialize to the same value
+    let (back, _) = cdr_encoding::from_bytes::<T, byteorder::LittleEndian>(&bytes).unwrap();
+    assert_eq!(serde_json::to_value(&back).unwrap(), ours);
+    bytes.len()
+}
+
+#[test]
+fn every_message_matches_its_definition() {
+    use survfuse::pipeline::{self, AdsbParams, ChainParams};
+    use survfuse::ros::convert;
+    let s = survfuse::sim::Scenario::load("smoke").unwrap();
+    let sim = survfuse::sim::Simulation::run(&s).unwrap();
+    let mut o = survfuse::report::ReportOptions::for_plane(s.plane());
+    o.sensors = sim.sensors();
+    let reps = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
+    let res = pipeline::full(&reps, &ChainParams::default(), &AdsbParams::default());
+    let days = 20_000;
+    let plane = s.plane();
+    let mut n = 0;
+    check(&msg::AsterixPacket {
+        header: convert::header(days, 28_800.5),
+        source: "udp://127.0.0.1:8601".into(),
+        sequence: 42,
+        data: sim.datagrams[0].bytes.clone(),
+    });
+    for r in reps.iter().take(50) {
+        if let Some(m) = convert::radar_plot(r, days) {
+            check(&m);
+            n += 1;
+        }
+        if let Some(m) = convert::adsb_report(r, days, &plane) {
+            check(&m);
+            n += 1;
+        }
+    }
+    let seg = convert::segment(&res.bias.segments[0], days, &plane);
+    assert!(!seg.plots.is_empty() && !seg.adsb.is_empty());
+    check(&seg);
+    check(&convert::track(&res.bias.tracks[0], days, &plane));
+    check(&convert::trajectory_bias(&res.bias.trajectories[0], days));
+    let sb = convert::sensor_bias(
+        &res.bias.sensors,
+        &res.bias.noise,
+        "information",
+        12,
+        true,
+        days,
+        29_000.0,
+    );
+    check(&sb.radars[0]);
+    check(&sb);
+    check(&convert::latency(&res.latency[0], true, days, 29_000.0));
+    let rt = convert::reference(&res.references[0], true, days, &plane);
+    check(&rt.points[0]);
+    check(&rt);
+    let mut c = survfuse::nodes::runtime::Counters::default();
+    c.got("/surveillance/segments");
+    c.sent("/surveillance/radar/bias");
+    check(&c.status("radar_bias_estimator", 0.5, true, "done".into(), days, 1.0));
+    assert!(n >= 50);
+    // the standard dependencies as ROS 2 defines them
+    check(&msg::Header {
+        stamp: msg::Time {
+            sec: -3,
+            nanosec: 7,
+        },
+        frame_id: "x".into(),
+    });
+}
