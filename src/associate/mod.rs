@@ -91,6 +91,7 @@ struct Mode3ATrack {
 pub struct Associator {
     params: AssociationParams,
     tracks: BTreeMap<TrackKey, Vec<Report>>,
+    last_t: BTreeMap<TrackKey, f64>,
     open_3a: BTreeMap<u16, Vec<Mode3ATrack>>,
     next_index: u32,
     /// Counters.
@@ -123,6 +124,8 @@ impl Associator {
             return None;
         };
         self.tracks.entry(key).or_default().push(r);
+        let last = self.last_t.entry(key).or_insert(r.t_s);
+        *last = last.max(r.t_s);
         Some(key)
     }
 
@@ -188,13 +191,16 @@ impl Associator {
     /// streaming use), sorted.
     pub fn take_idle(&mut self, before_s: f64) -> Vec<Track> {
         let idle: Vec<TrackKey> = self
-            .tracks
+            .last_t
             .iter()
-            .filter(|(_, r)| r.iter().map(|x| x.t_s).fold(f64::MIN, f64::max) < before_s)
+            .filter(|(_, t)| **t < before_s)
             .map(|(k, _)| *k)
             .collect();
         idle.into_iter()
-            .filter_map(|k| self.tracks.remove(&k).map(|r| make_track(k, r)))
+            .filter_map(|k| {
+                self.last_t.remove(&k);
+                self.tracks.remove(&k).map(|r| make_track(k, r))
+            })
             .collect()
     }
 

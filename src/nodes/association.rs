@@ -58,6 +58,8 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     let mut waited = false;
     let mut missing_at_end = 0u64;
     let mut tick = tokio::time::interval(Duration::from_millis(200));
+    let mut first_at: Option<std::time::Instant> = None;
+    let mut swept_at = f64::MIN;
     let seg_topic = segments.topic().to_string();
 
     async fn publish_tracks(
@@ -87,6 +89,7 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
             m = plots.recv() => match m {
                 Some(m) => {
                     counters.got(&subscribed[0]);
+                    first_at.get_or_insert_with(std::time::Instant::now);
                     let r = from_radar_plot(&m);
                     latest = latest.max(r.t_s);
                     latest_plot = if latest_plot.is_nan() { r.t_s } else { latest_plot.max(r.t_s) };
@@ -97,6 +100,7 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
             m = adsb.recv() => match m {
                 Some(m) => {
                     counters.got(&subscribed[1]);
+                    first_at.get_or_insert_with(std::time::Instant::now);
                     let r = from_adsb_report(&m);
                     latest = latest.max(r.t_s);
                     latest_adsb = if latest_adsb.is_nan() { r.t_s } else { latest_adsb.max(r.t_s) };
@@ -121,6 +125,11 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
             (true, false) => latest_adsb,
             (true, true) => f64::MIN,
         };
+        // sweeping is O(open tracks); once per second of data time is plenty
+        if watermark < swept_at + 1.0 {
+            continue;
+        }
+        swept_at = watermark;
         let idle = assoc.take_idle(watermark - timeout_s);
         if !idle.is_empty() {
             if !waited {
@@ -155,13 +164,20 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     )
     .await?;
     counters.dropped += missing_at_end + stats.not_finite;
+    let received: u64 = counters.received.values().sum();
+    let secs = first_at.map_or(0.0, |t| t.elapsed().as_secs_f64());
     let summary = format!(
-        "{} reports by address, {} by Mode 3/A, {} unassociated; {} segment messages; {} messages missing",
+        "{} reports by address, {} by Mode 3/A, {} unassociated; {} segment messages; {} messages missing; {received} reports received in {secs:.3} s ({:.0} reports/s)",
         stats.by_address,
         stats.by_mode_3a,
         stats.unassociated,
         counters.published.get(&seg_topic).copied().unwrap_or(0),
-        missing_at_end
+        missing_at_end,
+        if secs > 0.0 {
+            received as f64 / secs
+        } else {
+            0.0
+        }
     );
     let linger = Duration::from_secs_f64(a.f64("linger_s")?.unwrap_or(2.0));
     super::runtime::publish_final(

@@ -258,13 +258,8 @@ impl Bus {
                         &qos_profile(q),
                     )
                     .map_err(|e| BusError::Dds(format!("{e:?}")))?;
-                // readers keep everything they have not taken yet
-                let rq = qos_profile(TopicQos {
-                    depth: q.depth.max(100_000),
-                    latched: q.latched,
-                });
                 let s = node
-                    .create_subscription::<T>(&t, Some(rq))
+                    .create_subscription::<T>(&t, Some(qos_profile(q)))
                     .map_err(|e| BusError::Dds(format!("{e:?}")))?;
                 Ok(Subscriber {
                     topic: name,

@@ -49,7 +49,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         PACKETS,
         "AsterixPacket",
         TopicQos {
-            depth: 10_000,
+            depth: 200_000,
             latched: false,
         },
     ),
@@ -57,7 +57,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         PLOTS,
         "RadarPlot",
         TopicQos {
-            depth: 10_000,
+            depth: 200_000,
             latched: false,
         },
     ),
@@ -65,7 +65,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         ADSB,
         "AdsbReport",
         TopicQos {
-            depth: 10_000,
+            depth: 200_000,
             latched: false,
         },
     ),
