@@ -442,3 +442,21 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
         assert_same(v, &rl[k]);
     }
 }
+
+/// The whole `thesis` feed (82 169 reports, published as fast as DDS takes them) reaches the
+/// association node: every report ingest published is received, none evicted or dropped.
+#[test]
+fn the_whole_thesis_feed_crosses_dds_without_loss() {
+    let out = Command::new(common::bin())
+        .args(["bench", "dds", "--domain-id", "17"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stdout}\n{stderr}");
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("dds: ingest → association"))
+        .unwrap_or_else(|| panic!("no DDS row in:\n{stdout}"));
+    assert!(line.contains("82169 of 82169 reports (no loss)"), "{line}");
+}

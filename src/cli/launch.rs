@@ -2,8 +2,10 @@
 //! over DDS (default) or all in this process on the in-process bus (`--in-process`);
 //! forwards Ctrl-C, reports which node failed, exits non-zero if any did.
 
+use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::process::Stdio;
+use std::sync::{Arc, Mutex};
 
 use anyhow::Context;
 use tokio::io::{AsyncBufReadExt, BufReader};
@@ -110,10 +112,11 @@ pub async fn in_process(
 }
 
 /// Runs each node as a child process of this executable; output lines are prefixed with the
-/// node's name.
+/// node's name and echoed (`echo`), or kept and shown only for a node that fails.
 pub async fn processes(
     specs: &[NodeSpec],
     shutdown: tokio_util::sync::CancellationToken,
+    echo: bool,
 ) -> anyhow::Result<LaunchResult> {
     let exe = std::env::current_exe().context("finding the survfuse executable")?;
     let mut children = Vec::new();
@@ -129,6 +132,7 @@ pub async fn processes(
             .spawn()
             .with_context(|| format!("starting node {}", s.args.fqn()))?;
         let name = s.args.fqn();
+        let kept = Arc::new(Mutex::new(VecDeque::<String>::new()));
         for stream in [
             child
                 .stdout
@@ -143,17 +147,25 @@ pub async fn processes(
         .flatten()
         {
             let n = name.clone();
+            let kept = kept.clone();
             tokio::spawn(async move {
                 let mut lines = BufReader::new(stream).lines();
                 while let Ok(Some(l)) = lines.next_line().await {
-                    eprintln!("[{n}] {l}");
+                    if echo {
+                        eprintln!("[{n}] {l}");
+                    } else if let Ok(mut k) = kept.lock() {
+                        k.push_back(l);
+                        if k.len() > 40 {
+                            k.pop_front();
+                        }
+                    }
                 }
             });
         }
-        children.push((name, child));
+        children.push((name, child, kept));
     }
     // forward Ctrl-C / SIGTERM
-    let pids: Vec<u32> = children.iter().filter_map(|(_, c)| c.id()).collect();
+    let pids: Vec<u32> = children.iter().filter_map(|(_, c, _)| c.id()).collect();
     let sd = shutdown.clone();
     tokio::spawn(async move {
         sd.cancelled().await;
@@ -165,7 +177,7 @@ pub async fn processes(
         }
     });
     let mut nodes = Vec::new();
-    for (name, mut child) in children {
+    for (name, mut child, kept) in children {
         let st = child
             .wait()
             .await
@@ -186,6 +198,15 @@ pub async fn processes(
         };
         if let Err(e) = &r {
             tracing::error!("{name}: {e}");
+            if !echo {
+                // give the readers a moment to take the last lines
+                tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+                if let Ok(k) = kept.lock() {
+                    for l in k.iter() {
+                        eprintln!("[{name}] {l}");
+                    }
+                }
+            }
         }
         nodes.push((name, r));
     }
@@ -203,7 +224,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         if args.in_process {
             in_process(&specs, shutdown).await
         } else {
-            processes(&specs, shutdown).await
+            processes(&specs, shutdown, true).await
         }
     })?;
     for (name, r) in &result.nodes {

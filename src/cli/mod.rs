@@ -1,5 +1,6 @@
 //! Command-line interface: one module per verb.
 
+mod bench;
 mod decode;
 mod estimate;
 mod eval;
@@ -39,6 +40,8 @@ pub enum Command {
     Node(node::Args),
     /// Start the nodes of a launch file, as processes over DDS or in one process.
     Launch(launch::Args),
+    /// Measure throughput: decode, the offline chain, the node set over DDS.
+    Bench(bench::Args),
 }
 
 /// What a command achieved.
@@ -59,6 +62,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Eval(args) => eval::run(args),
         Command::Node(args) => node::run(args),
         Command::Launch(args) => launch::run(args),
+        Command::Bench(args) => bench::run(args),
     }
 }
 

@@ -18,7 +18,7 @@ use super::bus::Bus;
 use super::params::{NodeArgs, ParamError};
 use crate::geo::{Geodetic, SystemPlane};
 use crate::ros::convert::header;
-use crate::ros::msg::StreamStatus;
+use crate::ros::msg::{StreamStatus, Time};
 use crate::sensors::Sensors;
 
 /// Settings every node reads: system reference point, recording date, sensor table.
@@ -118,17 +118,33 @@ pub struct Counters {
     pub dropped: u64,
     /// Errors.
     pub errors: u64,
+    /// Wall-clock times (Unix s) of the first and last message received or published.
+    pub activity: Option<(f64, f64)>,
+}
+
+fn wall_now_s() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
 }
 
 impl Counters {
     /// Counts one message received on `topic`.
     pub fn got(&mut self, topic: &str) {
         *self.received.entry(topic.to_string()).or_default() += 1;
+        self.touch();
     }
 
     /// Counts one message published on `topic`.
     pub fn sent(&mut self, topic: &str) {
         *self.published.entry(topic.to_string()).or_default() += 1;
+        self.touch();
+    }
+
+    fn touch(&mut self) {
+        let now = wall_now_s();
+        let a = self.activity.get_or_insert((now, now));
+        a.1 = now;
     }
 
     /// The status message.
@@ -148,6 +164,8 @@ impl Counters {
             counts_in: self.received.values().copied().collect(),
             topics_out: self.published.keys().cloned().collect(),
             counts_out: self.published.values().copied().collect(),
+            first_activity: Time::from_unix_s(self.activity.map_or(0.0, |a| a.0)),
+            last_activity: Time::from_unix_s(self.activity.map_or(0.0, |a| a.1)),
             dropped: self.dropped,
             errors: self.errors,
             progress,

@@ -374,6 +374,10 @@ message!(
         topics_out: Vec<String>,
         /// Counts published.
         counts_out: Vec<u64>,
+        /// Wall-clock time of the first message received or published.
+        first_activity: Time,
+        /// Wall-clock time of the last message received or published.
+        last_activity: Time,
         /// Dropped.
         dropped: u64,
         /// Errors.

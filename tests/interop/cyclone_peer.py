@@ -159,7 +159,7 @@ def publish(types, domain, path, seconds):
         n += 1
     status = Status(
         header=Header(stamp=Time(sec=0, nanosec=0), frame_id=""), node="replay", topics_in=[], counts_in=[],
-        topics_out=["/asterix/packets"], counts_out=[n], dropped=0, errors=0, progress=1.0, end_of_stream=True, message="cyclone peer done",
+        topics_out=["/asterix/packets"], counts_out=[n], first_activity=Time(sec=0, nanosec=0), last_activity=Time(sec=0, nanosec=0), dropped=0, errors=0, progress=1.0, end_of_stream=True, message="cyclone peer done",
     )
     for _ in range(6):
         ws.write(status)

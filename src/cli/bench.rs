@@ -1,0 +1,338 @@
+//! `survfuse bench`: the project's own throughput figures on a simulated feed — typed
+//! ASTERIX decode, the whole offline chain, and the four nodes as separate processes over
+//! DDS on loopback (with a loss check) — printed as a table.
+//!
+//! The criterion benches (`cargo bench`) measure the same kernels with statistics; this
+//! command measures what a user runs, end to end, on their machine.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use serde_yaml_ng::Value;
+
+use super::Outcome;
+use survfuse::asterix::Decoder;
+use survfuse::launch::NodeSpec;
+use survfuse::nodes::bus::{Bus, DdsSettings};
+use survfuse::nodes::params::NodeArgs;
+use survfuse::pipeline::{self, AdsbParams, ChainParams};
+use survfuse::report::ReportOptions;
+use survfuse::ros::msg::StreamStatus;
+use survfuse::ros::topics;
+use survfuse::sim::{Scenario, Simulation};
+
+/// What to measure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+pub enum What {
+    /// Typed decode of every record of the feed, in memory.
+    Decode,
+    /// Reports, association, segmentation, radar biases, UL and reference trajectories.
+    Chain,
+    /// The four processing nodes as separate processes over DDS (loopback).
+    Dds,
+}
+
+/// Arguments of `survfuse bench`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Figures to measure (default: all).
+    #[arg(value_enum)]
+    pub what: Vec<What>,
+    /// The scenario whose feed is measured: a preset or a scenario YAML file.
+    #[arg(long, default_value = "thesis")]
+    pub scenario: String,
+    /// Repeat the in-memory figures for at least this long, s.
+    #[arg(long, default_value_t = 2.0)]
+    pub min_seconds: f64,
+    /// DDS domain of the node-set figure (pick a free one if 77 is in use).
+    #[arg(long, default_value_t = 77)]
+    pub domain_id: u16,
+}
+
+/// One line of the table.
+struct Row {
+    figure: String,
+    work: String,
+    seconds: f64,
+    rate: String,
+}
+
+pub fn run(args: Args) -> anyhow::Result<Outcome> {
+    let mut what = args.what.clone();
+    if what.is_empty() {
+        what = vec![What::Decode, What::Chain, What::Dds];
+    }
+    what.sort();
+    what.dedup();
+    let scenario = Scenario::load(&args.scenario)?;
+    let sim = Simulation::run(&scenario)?;
+    let mut rows = Vec::new();
+    let mut lost = false;
+    eprintln!(
+        "survfuse bench: scenario '{}' (seed {}), {} datagrams; {}",
+        scenario.name,
+        scenario.seed,
+        sim.datagrams.len(),
+        machine()
+    );
+    for w in what {
+        match w {
+            What::Decode => rows.push(decode(&sim, args.min_seconds)),
+            What::Chain => rows.push(chain(&scenario, &sim, args.min_seconds)),
+            What::Dds => {
+                let (r, l) = dds(&scenario, &sim, args.domain_id)?;
+                lost |= l;
+                rows.extend(r);
+            }
+        }
+    }
+    println!("{:<36} {:<44} {:>9}  rate", "figure", "work", "time (s)");
+    for r in &rows {
+        println!(
+            "{:<36} {:<44} {:>9.3}  {}",
+            r.figure, r.work, r.seconds, r.rate
+        );
+    }
+    Ok(if lost { Outcome::LostData } else { Outcome::Ok })
+}
+
+fn machine() -> String {
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, m)| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    format!("{cores} cores, {model}")
+}
+
+fn si(rate: f64, unit: &str) -> String {
+    if rate >= 1e6 {
+        format!("{:.2} M {unit}/s", rate / 1e6)
+    } else if rate >= 1e3 {
+        format!("{:.1} k {unit}/s", rate / 1e3)
+    } else {
+        format!("{rate:.0} {unit}/s")
+    }
+}
+
+/// Repeats `f` for at least `min_s` (at least once); returns runs and total time.
+fn repeat(min_s: f64, mut f: impl FnMut()) -> (u32, f64) {
+    let t0 = Instant::now();
+    let mut n = 0;
+    while n == 0 || t0.elapsed().as_secs_f64() < min_s {
+        f();
+        n += 1;
+    }
+    (n, t0.elapsed().as_secs_f64())
+}
+
+fn decode(sim: &Simulation, min_s: f64) -> Row {
+    let bytes: u64 = sim.datagrams.iter().map(|d| d.bytes.len() as u64).sum();
+    let mut records = 0u64;
+    let mut sum = 0u64;
+    let (n, secs) = repeat(min_s, || {
+        let mut d = Decoder::default();
+        for dg in &sim.datagrams {
+            d.decode(
+                &dg.bytes,
+                0,
+                |r| sum += u64::from(r.record.category()),
+                |_| {},
+            );
+        }
+        records = d.stats.records_total();
+    });
+    std::hint::black_box(sum);
+    let per = secs / f64::from(n);
+    Row {
+        figure: "decode (typed, in memory)".into(),
+        work: format!("{records} records, {:.1} MB, ×{n}", bytes as f64 / 1e6),
+        seconds: per,
+        rate: format!(
+            "{} ({:.0} MB/s)",
+            si(records as f64 / per, "records"),
+            bytes as f64 / per / 1e6
+        ),
+    }
+}
+
+fn chain(scenario: &Scenario, sim: &Simulation, min_s: f64) -> Row {
+    let mut o = ReportOptions::for_plane(scenario.plane());
+    o.sensors = sim.sensors();
+    let mut n_reports = 0usize;
+    let mut n_refs = 0usize;
+    let (n, secs) = repeat(min_s, || {
+        let reps = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o.clone());
+        let res = pipeline::full(
+            &reps.reports,
+            &ChainParams::default(),
+            &AdsbParams::default(),
+        );
+        n_reports = reps.reports.len();
+        n_refs = res.references.len();
+    });
+    let per = secs / f64::from(n);
+    Row {
+        figure: "offline chain (decode → references)".into(),
+        work: format!("{n_reports} reports, {n_refs} references, ×{n}"),
+        seconds: per,
+        rate: si(n_reports as f64 / per, "reports"),
+    }
+}
+
+fn spec(exec: &str, params: &[(&str, Value)]) -> NodeSpec {
+    NodeSpec {
+        pkg: "survfuse".into(),
+        exec: exec.into(),
+        param_files: Vec::new(),
+        params: params
+            .iter()
+            .map(|(k, v)| ((*k).to_string(), v.clone()))
+            .collect(),
+        args: NodeArgs::new(exec),
+    }
+}
+
+fn count(s: &StreamStatus, out: bool, topic: &str) -> u64 {
+    let (t, c) = if out {
+        (&s.topics_out, &s.counts_out)
+    } else {
+        (&s.topics_in, &s.counts_in)
+    };
+    t.iter()
+        .zip(c)
+        .filter(|(n, _)| *n == topic)
+        .map(|(_, c)| *c)
+        .sum()
+}
+
+/// A scratch directory removed on drop.
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn dds(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result<(Vec<Row>, bool)> {
+    let dir = Scratch(std::env::temp_dir().join(format!("survfuse-bench-{}", std::process::id())));
+    std::fs::create_dir_all(&dir.0).with_context(|| format!("creating {}", dir.0.display()))?;
+    let input = dir.0.join("asterix.ast");
+    survfuse::sim::output::write_raw(&input, &sim.datagrams)
+        .with_context(|| format!("writing {}", input.display()))?;
+    let common = [
+        (
+            "reference_lat_deg",
+            Value::from(scenario.system_reference.lat_deg),
+        ),
+        (
+            "reference_lon_deg",
+            Value::from(scenario.system_reference.lon_deg),
+        ),
+        ("date", Value::from(scenario.date.clone())),
+        ("domain_id", Value::from(u64::from(domain))),
+    ];
+    let mut ingest = common.to_vec();
+    ingest.push(("input", Value::from(path_str(&input))));
+    let specs = vec![
+        spec("asterix_ingest", &ingest),
+        spec("track_association", &common),
+        spec("radar_bias_estimator", &common),
+        spec("adsb_latency_corrector", &common),
+    ];
+    let names: Vec<String> = specs.iter().map(|s| s.args.name.clone()).collect();
+    eprintln!(
+        "  dds: starting {} node processes on DDS domain {domain} (loopback)…",
+        specs.len()
+    );
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    let (result, finals, wall) = rt.block_on(async {
+        let settings = DdsSettings {
+            domain_id: domain,
+            ..DdsSettings::default()
+        };
+        let bus = Bus::dds(&settings, "/", "survfuse_bench", BTreeMap::new())?;
+        let mut status = bus.subscriber::<StreamStatus>(topics::STATUS)?;
+        let shutdown = super::node::shutdown_on_signals();
+        let t0 = Instant::now();
+        let finals = std::sync::Arc::new(std::sync::Mutex::new(BTreeMap::new()));
+        let f = finals.clone();
+        let watch = tokio::spawn(async move {
+            while let Some(s) = status.recv().await {
+                if s.end_of_stream {
+                    let name = s.node.rsplit('/').next().unwrap_or(&s.node).to_string();
+                    if let Ok(mut f) = f.lock() {
+                        f.entry(name).or_insert(s);
+                    }
+                }
+            }
+        });
+        let result = super::launch::processes(&specs, shutdown, false).await?;
+        let wall = t0.elapsed().as_secs_f64();
+        // the nodes repeat their final status until they exit; give the last one a moment
+        tokio::time::sleep(Duration::from_millis(500)).await;
+        watch.abort();
+        let finals: BTreeMap<String, StreamStatus> =
+            finals.lock().map(|f| f.clone()).unwrap_or_default();
+        anyhow::Ok((result, finals, wall))
+    })?;
+    rt.shutdown_timeout(Duration::from_secs(1));
+    result.outcome()?;
+    let get = |n: &str| {
+        finals
+            .get(n)
+            .with_context(|| format!("no final status from {n} on {}", topics::STATUS))
+    };
+    for n in &names {
+        get(n)?;
+    }
+    let ing = get("asterix_ingest")?;
+    let ass = get("track_association")?;
+    let cor = get("adsb_latency_corrector")?;
+    let sent = count(ing, true, topics::PLOTS) + count(ing, true, topics::ADSB);
+    let got = count(ass, false, topics::PLOTS) + count(ass, false, topics::ADSB);
+    let lost = sent.saturating_sub(got);
+    let span = |s: &StreamStatus| s.last_activity.unix_s() - s.first_activity.unix_s();
+    let assoc_s = span(ass);
+    let e2e_s = cor.last_activity.unix_s() - ing.first_activity.unix_s();
+    let lossy = lost > 0
+        || result
+            .nodes
+            .iter()
+            .any(|(_, r)| r.as_ref().is_ok_and(|r| r.lost_data));
+    let loss = if lost == 0 {
+        "no loss".to_string()
+    } else {
+        format!("{lost} LOST")
+    };
+    let rows = vec![
+        Row {
+            figure: "dds: ingest → association".into(),
+            work: format!("{got} of {sent} reports ({loss})"),
+            seconds: assoc_s,
+            rate: si(got as f64 / assoc_s.max(1e-9), "reports"),
+        },
+        Row {
+            figure: "dds: four processes end to end".into(),
+            work: format!("first report → last result ({wall:.1} s wall)"),
+            seconds: e2e_s,
+            rate: si(sent as f64 / e2e_s.max(1e-9), "reports"),
+        },
+    ];
+    Ok((rows, lossy))
+}
+
+fn path_str(p: &Path) -> String {
+    p.display().to_string()
+}
