@@ -44,6 +44,7 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     let mut counters = Counters::default();
     let node = a.name.clone();
     let mut segments: Vec<CoreSegment> = Vec::new();
+    let mut provisional = Vec::new();
     let mut malformed = 0u64;
     let mut waited = false;
     let mut missing_at_end = 0u64;
@@ -65,14 +66,17 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                                 bias_out.wait_for_subscribers(want, startup).await;
                             }
                             segments.push(seg);
-                            let last = segments.last().cloned();
+                            // provisional: this section with the noise known so far, combined
+                            // with the earlier sections' estimates as they were (the final
+                            // result re-estimates every section with the final noise)
                             let nz = noise::estimate(&segments, &NoiseOptions::default());
-                            if let Some(tb) = last.and_then(|s| bias::estimate_trajectory(&s, &nz, &params)) {
+                            if let Some(tb) = segments.last().and_then(|s| bias::estimate_trajectory(s, &nz, &params)) {
                                 traj_out.publish(convert::trajectory_bias(&tb, common.date_days)).await?;
                                 counters.sent(traj_out.topic());
+                                provisional.push(tb);
                             }
-                            let trajs: Vec<_> = segments.iter().filter_map(|s| bias::estimate_trajectory(s, &nz, &params)).collect();
-                            let sb = bias::combine(&trajs, method);
+                            let trajs = &provisional;
+                            let sb = bias::combine(trajs, method);
                             bias_out.publish(convert::sensor_bias(&sb, &nz, method_name, trajs.len(), false, common.date_days, m.end_s)).await?;
                             counters.sent(bias_out.topic());
                         }
