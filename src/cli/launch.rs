@@ -71,6 +71,10 @@ impl LaunchResult {
     }
 }
 
+fn is_sink(exec: &str) -> bool {
+    matches!(exec, "recorder" | "viz")
+}
+
 /// Runs the nodes in this process.
 pub async fn in_process(
     specs: &[NodeSpec],
@@ -78,22 +82,30 @@ pub async fn in_process(
 ) -> anyhow::Result<LaunchResult> {
     let local = LocalBus::default();
     let mut handles = Vec::new();
-    for s in specs {
+    // sinks first, each until it has subscribed, so that they see every message
+    let mut order: Vec<&NodeSpec> = specs.iter().filter(|s| is_sink(&s.exec)).collect();
+    order.extend(specs.iter().filter(|s| !is_sink(&s.exec)));
+    for s in order {
         let args = s
             .node_args()
             .with_context(|| format!("node {}", s.args.fqn()))?;
         let bus = Bus::local(&local, args.remaps.clone());
+        let ready = std::sync::Arc::new(tokio::sync::Notify::new());
         let ctx = NodeContext {
             args,
             bus,
             shutdown: shutdown.clone(),
+            ready: ready.clone(),
         };
         let exec = s.exec.clone();
         let name = s.args.fqn();
-        handles.push((
-            name,
-            tokio::spawn(async move { run_node(&exec, ctx).await }),
-        ));
+        let h = tokio::spawn(async move { run_node(&exec, ctx).await });
+        if is_sink(&s.exec) {
+            // a sink that fails before subscribing must not hold the others up for long
+            let _ =
+                tokio::time::timeout(std::time::Duration::from_secs(10), ready.notified()).await;
+        }
+        handles.push((name, h));
     }
     let mut nodes = Vec::new();
     for (name, h) in handles {
@@ -198,13 +210,13 @@ pub async fn processes(
         };
         if let Err(e) = &r {
             tracing::error!("{name}: {e}");
-            if !echo {
-                // give the readers a moment to take the last lines
-                tokio::time::sleep(std::time::Duration::from_millis(100)).await;
-                if let Ok(k) = kept.lock() {
-                    for l in k.iter() {
-                        eprintln!("[{name}] {l}");
-                    }
+        }
+        if !echo && r.as_ref().map_or(true, |r| r.lost_data) {
+            // give the readers a moment to take the last lines
+            tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+            if let Ok(k) = kept.lock() {
+                for l in k.iter() {
+                    eprintln!("[{name}] {l}");
                 }
             }
         }

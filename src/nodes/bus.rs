@@ -99,6 +99,10 @@ impl Default for DdsSettings {
     }
 }
 
+/// How long a writer waits after matching its readers before sending (see
+/// [`Publisher::wait_for_subscribers`]).
+const SETTLE: Duration = Duration::from_millis(1000);
+
 fn qos_profile(q: TopicQos) -> QosProfile {
     QosProfile::publisher_default()
         .reliability_reliable(WhenFull::Block)
@@ -342,6 +346,12 @@ impl<T: RosMessage> Publisher<T> {
         loop {
             let c = self.subscription_count();
             if c >= n || start.elapsed() >= timeout {
+                if c > 0 && matches!(self.inner, PubInner::Dds(..)) {
+                    // our writer has matched the readers; give their side of the match
+                    // (the readers' writer proxies) time to complete, or the first
+                    // samples reach readers that still drop them
+                    tokio::time::sleep(SETTLE).await;
+                }
                 return c;
             }
             tokio::time::sleep(Duration::from_millis(50)).await;

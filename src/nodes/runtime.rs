@@ -94,6 +94,9 @@ pub struct NodeContext {
     pub bus: Bus,
     /// Cancelled on SIGINT/SIGTERM (or by the in-process launcher).
     pub shutdown: CancellationToken,
+    /// Notified by sink nodes (recorder, viz) once they are subscribed, so that the
+    /// in-process launcher can start the sources after them.
+    pub ready: std::sync::Arc<tokio::sync::Notify>,
 }
 
 /// How a node ended.
@@ -200,17 +203,20 @@ pub async fn publish_final(
 pub struct EosWatch {
     wait_for: Vec<String>,
     ended: BTreeMap<String, StreamStatus>,
-    first_end: Option<tokio::time::Instant>,
+    /// Since when nothing more has arrived, once every upstream node has ended.
+    stalled_since: Option<(tokio::time::Instant, u64)>,
     timeout: Duration,
 }
 
 impl EosWatch {
-    /// Waits for the nodes `wait_for` (names), `timeout` after the last of them ended at most.
+    /// Waits for the nodes `wait_for` (names); once they have all ended, gives up on what
+    /// is still missing when nothing more has arrived for `timeout` (a slow consumer with a
+    /// backlog is not cut short).
     pub fn new(wait_for: Vec<String>, timeout: Duration) -> Self {
         EosWatch {
             wait_for,
             ended: BTreeMap::new(),
-            first_end: None,
+            stalled_since: None,
             timeout,
         }
     }
@@ -220,9 +226,6 @@ impl EosWatch {
         let name = s.node.rsplit('/').next().unwrap_or(&s.node).to_string();
         if s.end_of_stream && self.wait_for.iter().any(|w| *w == name || *w == s.node) {
             self.ended.insert(name, s);
-            if self.all_ended() && self.first_end.is_none() {
-                self.first_end = Some(tokio::time::Instant::now());
-            }
         }
     }
 
@@ -258,7 +261,7 @@ impl EosWatch {
     /// `Some(missing)` when it is time to finalise: every upstream node ended and either
     /// nothing is missing or the timeout passed.
     pub fn ready(
-        &self,
+        &mut self,
         received: &BTreeMap<String, u64>,
         subscribed: &[&str],
     ) -> Option<BTreeMap<String, u64>> {
@@ -266,10 +269,22 @@ impl EosWatch {
             return None;
         }
         let missing = self.missing(received, subscribed);
-        if missing.is_empty() || self.first_end.is_some_and(|t| t.elapsed() >= self.timeout) {
-            Some(missing)
-        } else {
-            None
+        if missing.is_empty() {
+            return Some(missing);
+        }
+        let got: u64 = subscribed
+            .iter()
+            .map(|t| received.get(*t).copied().unwrap_or(0))
+            .sum();
+        let now = tokio::time::Instant::now();
+        match self.stalled_since {
+            Some((since, n)) if n == got => {
+                (now.duration_since(since) >= self.timeout).then_some(missing)
+            }
+            _ => {
+                self.stalled_since = Some((now, got));
+                None
+            }
         }
     }
 }
