@@ -253,6 +253,9 @@ pub struct ReportBuilder {
     pub learned: BTreeMap<DataSourceId, Geodetic>,
     /// Reports produced.
     pub reports: u64,
+    /// The latest time (s of the recording day's clock) of any record seen: reports and
+    /// service messages; NaN before the first.
+    pub latest_time_s: f64,
 }
 
 impl ReportBuilder {
@@ -273,6 +276,7 @@ impl ReportBuilder {
             rejected: BTreeMap::new(),
             learned: BTreeMap::new(),
             reports: 0,
+            latest_time_s: f64::NAN,
         }
     }
 
@@ -330,6 +334,12 @@ impl ReportBuilder {
         match record {
             Record::Cat034(r) => {
                 self.reject(Reject::ServiceMessage);
+                if let (Some(id), Some(t)) = (r.i010, r.i030)
+                    && t.time_of_day_s.is_finite()
+                {
+                    let t = self.time(id, t.time_of_day_s);
+                    self.latest_time_s = self.latest_time_s.max(t);
+                }
                 if let (Some(id), Some(p)) = (r.i010, r.i120) {
                     let g = Geodetic::from_degrees(p.latitude_deg, p.longitude_deg, p.height_m);
                     if g.is_valid() && !self.sites.contains_key(&id) {
@@ -359,6 +369,7 @@ impl ReportBuilder {
                 match self.radar_report(r, id) {
                     Ok(rep) => {
                         self.reports += 1;
+                        self.latest_time_s = self.latest_time_s.max(rep.t_s);
                         on_report(rep)
                     }
                     Err(e) => self.reject(e),
@@ -367,6 +378,7 @@ impl ReportBuilder {
             Record::Cat021(ref r) => match self.adsb_report(r) {
                 Ok(rep) => {
                     self.reports += 1;
+                    self.latest_time_s = self.latest_time_s.max(rep.t_s);
                     on_report(rep)
                 }
                 Err(e) => self.reject(e),

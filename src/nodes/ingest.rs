@@ -189,6 +189,7 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     let mut source_lost = false;
     let plots_topic = plots.topic().to_string();
     let adsb_topic = adsb.topic().to_string();
+    let from_topic_input = input == "topic";
     loop {
         let item = tokio::select! {
             _ = ctx.shutdown.cancelled() => break,
@@ -202,21 +203,33 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                 progress,
                 time_s,
             } => {
+                if from_topic_input {
+                    counters.got(topics::PACKETS);
+                }
+                let mut reps = Vec::new();
+                builder.push_datagram(&data, |r| reps.push(r));
                 if let Some(po) = &packets_out {
+                    // the receive time; a raw file has none: the latest record time so far
+                    let stamp = match time_s {
+                        Some(t) => Time::from_unix_s(t),
+                        None if builder.latest_time_s.is_finite() => {
+                            crate::ros::convert::header(common.date_days, builder.latest_time_s)
+                                .stamp
+                        }
+                        None => Time::default(),
+                    };
                     let pkt = AsterixPacket {
                         header: Header {
-                            stamp: Time::from_unix_s(time_s.unwrap_or(0.0)),
+                            stamp,
                             frame_id: String::new(),
                         },
                         source,
                         sequence: index,
-                        data: data.clone(),
+                        data,
                     };
                     po.publish(pkt).await?;
                     counters.sent(po.topic());
                 }
-                let mut reps = Vec::new();
-                builder.push_datagram(&data, |r| reps.push(r));
                 for r in reps {
                     last_time = r.t_s;
                     if let Some(rate) = rate {

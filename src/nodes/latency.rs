@@ -216,11 +216,16 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
             .copied()
             .unwrap_or(0)
     );
+    // the data time reached: the end of the last track
+    let end_s = tracks
+        .values()
+        .filter_map(|t| t.reports.last().map(|r| r.t_s))
+        .fold(0.0, f64::max);
     let linger = Duration::from_secs_f64(a.f64("linger_s")?.unwrap_or(2.0));
     super::runtime::publish_final(
         &ctx.bus,
         &status,
-        counters.status(&node, 1.0, true, summary.clone(), common.date_days, 0.0),
+        counters.status(&node, 1.0, true, summary.clone(), common.date_days, end_s),
         linger,
     )
     .await?;

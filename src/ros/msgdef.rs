@@ -169,9 +169,122 @@ pub fn schema_text(full: &str) -> Result<String, MsgError> {
     Ok(out)
 }
 
+/// `pkg/Type` → `pkg/msg/Type`, the form of type names in bags and type hashes.
+pub fn ros2_type_name(full: &str) -> String {
+    match full.split_once('/') {
+        Some((pkg, name)) if !name.contains('/') => format!("{pkg}/msg/{name}"),
+        _ => full.to_string(),
+    }
+}
+
+fn field_type_id(base: &Base) -> u8 {
+    match base {
+        Base::Message(_) => 1,
+        Base::Primitive(p) => match p.as_str() {
+            "int8" => 2,
+            "uint8" => 3,
+            "int16" => 4,
+            "uint16" => 5,
+            "int32" => 6,
+            "uint32" => 7,
+            "int64" => 8,
+            "uint64" => 9,
+            "float32" => 10,
+            "float64" => 11,
+            "char" => 13,
+            "bool" => 15,
+            "byte" => 16,
+            "string" => 17,
+            "wstring" => 18,
+            _ => 0,
+        },
+    }
+}
+
+/// The ROS 2 type description hash (REP 2011, `RIHS01_` + SHA-256 of the type description
+/// JSON: the type's fields with type ids, capacities and nested type names, and every
+/// referenced type sorted by name; no comments, no default values), as rosbag2 writes into
+/// `metadata.yaml`. The JSON is laid out as Python's `json.dumps` does (`", "`, `": "`).
+pub fn type_hash(full: &str) -> Result<String, MsgError> {
+    use sha2::{Digest, Sha256};
+    use std::fmt::Write as _;
+    fn describe(full: &str) -> Result<String, MsgError> {
+        let (pkg, name) = full.split_once('/').unwrap_or(("", full));
+        let text = definition(full).ok_or_else(|| MsgError {
+            package: pkg.into(),
+            name: name.into(),
+            line: 0,
+            reason: "unknown message".into(),
+        })?;
+        let fields = parse(pkg, name, text)?;
+        let mut out = String::new();
+        let _ = write!(
+            out,
+            "{{\"type_name\": {}, \"fields\": [",
+            serde_json::Value::from(ros2_type_name(full))
+        );
+        for (i, f) in fields.iter().enumerate() {
+            let (inc, capacity) = match f.array {
+                Array::None => (0, 0),
+                Array::Fixed(n) => (48, n),
+                Array::Dynamic => (144, 0),
+            };
+            let nested = match &f.base {
+                Base::Message(m) => ros2_type_name(m),
+                Base::Primitive(_) => String::new(),
+            };
+            if i > 0 {
+                out.push_str(", ");
+            }
+            let _ = write!(
+                out,
+                "{{\"name\": {}, \"type\": {{\"type_id\": {}, \"capacity\": {capacity}, \"string_capacity\": 0, \"nested_type_name\": {}}}}}",
+                serde_json::Value::from(f.name.clone()),
+                inc + field_type_id(&f.base),
+                serde_json::Value::from(nested)
+            );
+        }
+        out.push_str("]}");
+        Ok(out)
+    }
+    let mut refs: Vec<String> = dependencies(full)?;
+    refs.sort_by_key(|d| ros2_type_name(d));
+    let mut json = format!(
+        "{{\"type_description\": {}, \"referenced_type_descriptions\": [",
+        describe(full)?
+    );
+    for (i, r) in refs.iter().enumerate() {
+        if i > 0 {
+            json.push_str(", ");
+        }
+        json.push_str(&describe(r)?);
+    }
+    json.push_str("]}");
+    let digest = Sha256::digest(json.as_bytes());
+    let mut hex = String::with_capacity(64);
+    for b in digest {
+        let _ = write!(hex, "{b:02x}");
+    }
+    Ok(format!("RIHS01_{hex}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn type_hashes_match_ros_2() {
+        // the hashes ROS 2 Jazzy publishes for these standard types
+        assert_eq!(
+            type_hash("std_msgs/Header").unwrap(),
+            "RIHS01_f49fb3ae2cf070f793645ff749683ac6b06203e41c891e17701b1cb597ce6a01"
+        );
+        assert_eq!(
+            type_hash("builtin_interfaces/Time").unwrap(),
+            "RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197"
+        );
+        assert_eq!(ros2_type_name("std_msgs/Header"), "std_msgs/msg/Header");
+    }
 
     #[test]
     fn parses_our_messages() {

@@ -2,9 +2,9 @@
 //!
 //! | topic | type | QoS |
 //! |---|---|---|
-//! | `/asterix/packets` | AsterixPacket | reliable, keep last 10 000, volatile |
-//! | `/surveillance/radar/plots` | RadarPlot | reliable, keep last 10 000, volatile |
-//! | `/surveillance/adsb/reports` | AdsbReport | reliable, keep last 10 000, volatile |
+//! | `/asterix/packets` | AsterixPacket | reliable, keep last 200 000, volatile |
+//! | `/surveillance/radar/plots` | RadarPlot | reliable, keep last 200 000, volatile |
+//! | `/surveillance/adsb/reports` | AdsbReport | reliable, keep last 200 000, volatile |
 //! | `/surveillance/segments` | Segment | reliable, keep last 1 000, volatile |
 //! | `/surveillance/radar/trajectory_bias` | TrajectoryBias | reliable, keep last 1 000, volatile |
 //! | `/surveillance/radar/bias` | SensorBias | reliable, keep last 1, transient local (latched) |
