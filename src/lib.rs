@@ -9,6 +9,7 @@
 
 pub mod associate;
 pub mod asterix;
+pub mod bag;
 pub mod estimate;
 pub mod eval;
 pub mod geo;

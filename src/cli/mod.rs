@@ -1,5 +1,6 @@
 //! Command-line interface: one module per verb.
 
+mod bag;
 mod bench;
 mod decode;
 mod estimate;
@@ -7,6 +8,8 @@ mod eval;
 mod input;
 mod launch;
 mod node;
+mod record;
+mod replay;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -40,7 +43,13 @@ pub enum Command {
     Node(node::Args),
     /// Start the nodes of a launch file, as processes over DDS or in one process.
     Launch(launch::Args),
-    /// Measure throughput: decode, the offline chain, the node set over DDS.
+    /// Record: run the nodes in this process on an input and write their topics into a bag.
+    Record(record::Args),
+    /// Replay a bag over DDS (its recorded topics, timing scaled or as fast as possible).
+    Replay(replay::Args),
+    /// Bags: info, recover.
+    Bag(bag::Args),
+    /// Measure throughput: decode, the offline chain, the node set over DDS, replay.
     Bench(bench::Args),
 }
 
@@ -62,6 +71,9 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Eval(args) => eval::run(args),
         Command::Node(args) => node::run(args),
         Command::Launch(args) => launch::run(args),
+        Command::Record(args) => record::run(args),
+        Command::Replay(args) => replay::run(args),
+        Command::Bag(args) => bag::run(args),
         Command::Bench(args) => bench::run(args),
     }
 }

@@ -65,6 +65,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             args: a,
             bus,
             shutdown,
+            ready: Default::default(),
         };
         let r = super::launch::run_node(&exec, ctx).await;
         // let DDS send its last acknowledgements before the participant goes

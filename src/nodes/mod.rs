@@ -8,6 +8,9 @@
 //! | `radar_bias_estimator` | segments | `/surveillance/radar/trajectory_bias`, `/surveillance/radar/bias` (latched) |
 //! | `adsb_latency_corrector` | segments, biases | `/surveillance/adsb/latency`, `/surveillance/reference` |
 //!
+//! | `recorder` | any survfuse topics | a rosbag2 MCAP bag |
+//! | `replay` | a bag | its recorded topics |
+//!
 //! Every node publishes its progress and end of stream on `/surveillance/status`.
 
 pub mod association;
@@ -16,6 +19,8 @@ pub mod ingest;
 pub mod latency;
 pub mod params;
 pub mod radar_bias;
+pub mod recorder;
+pub mod replay;
 pub mod runtime;
 
 use runtime::{NodeContext, NodeReport};
@@ -37,6 +42,12 @@ pub async fn run(exec: &str, ctx: NodeContext) -> anyhow::Result<NodeReport> {
         "track_association" => association::run(ctx).await,
         "radar_bias_estimator" => radar_bias::run(ctx).await,
         "adsb_latency_corrector" => latency::run(ctx).await,
-        other => anyhow::bail!("unknown node '{other}' (nodes: {})", NODES.join(", ")),
+        "recorder" => recorder::run(ctx).await,
+        "replay" => replay::run(ctx).await,
+        other => anyhow::bail!(
+            "unknown node '{other}' (nodes: {}, {})",
+            NODES.join(", "),
+            EXTRA_NODES.join(", ")
+        ),
     }
 }

@@ -102,3 +102,77 @@ pub fn scratch(test: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// Simulates the preset `scenario` into `dir/sim`; returns that folder.
+pub fn simulate(dir: &std::path::Path, scenario: &str) -> PathBuf {
+    let out = dir.join("sim");
+    let ok = std::process::Command::new(bin())
+        .args(["simulate", "--scenario", scenario, "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    out
+}
+
+/// Compares JSON trees, numbers to a relative 1e-9.
+pub fn same_json(
+    path: &str,
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    diffs: &mut Vec<String>,
+) {
+    match (a, b) {
+        (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
+            for k in x
+                .keys()
+                .chain(y.keys())
+                .collect::<std::collections::BTreeSet<_>>()
+            {
+                match (x.get(k), y.get(k)) {
+                    (Some(p), Some(q)) => same_json(&format!("{path}.{k}"), p, q, diffs),
+                    _ => diffs.push(format!("{path}.{k}: present on one side only")),
+                }
+            }
+        }
+        (serde_json::Value::Array(x), serde_json::Value::Array(y)) => {
+            if x.len() != y.len() {
+                diffs.push(format!("{path}: {} vs {} elements", x.len(), y.len()));
+                return;
+            }
+            for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                same_json(&format!("{path}[{i}]"), p, q, diffs);
+            }
+        }
+        (serde_json::Value::Number(p), serde_json::Value::Number(q)) => {
+            let (p, q) = (p.as_f64().unwrap(), q.as_f64().unwrap());
+            if (p - q).abs() > 1e-9 * p.abs().max(q.abs()).max(1.0) {
+                diffs.push(format!("{path}: {p} vs {q}"));
+            }
+        }
+        (p, q) if p == q => {}
+        (p, q) => diffs.push(format!("{path}: {p} vs {q}")),
+    }
+}
+
+pub fn read_json(p: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(
+        &std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display())),
+    )
+    .unwrap()
+}
+
+pub fn assert_same(a: &serde_json::Value, b: &serde_json::Value) {
+    let mut d = Vec::new();
+    same_json("results", a, b, &mut d);
+    assert!(
+        d.is_empty(),
+        "{} differences: {:#?}",
+        d.len(),
+        &d[..d.len().min(10)]
+    );
+}

@@ -1,0 +1,94 @@
+//! `survfuse replay BAG`: the `replay` node in this process over DDS — publishes a bag's
+//! topics with the recorded timing scaled (`--rate`), or as fast as the subscribers take
+//! them (`--rate max`), then its end of stream.
+
+use std::path::PathBuf;
+
+use serde_yaml_ng::Value;
+
+use super::Outcome;
+use survfuse::nodes::bus::Bus;
+use survfuse::nodes::params::NodeArgs;
+use survfuse::nodes::runtime::NodeContext;
+
+/// Arguments of `survfuse replay`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A bag folder (rosbag2, with or without metadata.yaml) or an .mcap file.
+    pub bag: PathBuf,
+    /// Speed: a factor on the recorded timing (1 = as recorded), or `max`.
+    #[arg(long, default_value = "1")]
+    pub rate: String,
+    /// Start again at the end, until Ctrl-C.
+    #[arg(long = "loop")]
+    pub looping: bool,
+    /// Topics to replay (default: every recorded survfuse topic but the status topic).
+    #[arg(long, num_args = 1..)]
+    pub topics: Vec<String>,
+    /// Skip the first seconds of the bag.
+    #[arg(long, default_value_t = 0.0)]
+    pub start_offset_secs: f64,
+    /// ROS 2 parameter file(s) (domain_id, interfaces, …).
+    #[arg(long)]
+    pub params: Vec<PathBuf>,
+    /// ROS 2 arguments (`--ros-args -r __node:=… -p domain_id:=…`).
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+    pub ros_args: Vec<String>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<Outcome> {
+    let mut a = NodeArgs::new("replay");
+    for p in &args.params {
+        a.load_params_file(p)?;
+    }
+    a.apply_ros_args(&args.ros_args)?;
+    a.params
+        .insert("bag".into(), Value::from(args.bag.display().to_string()));
+    a.params
+        .insert("rate".into(), Value::from(args.rate.clone()));
+    a.params.insert("loop".into(), Value::from(args.looping));
+    a.params
+        .insert("start_offset_s".into(), Value::from(args.start_offset_secs));
+    if !args.topics.is_empty() {
+        a.params.insert(
+            "topics".into(),
+            Value::Sequence(
+                args.topics
+                    .iter()
+                    .map(|t| Value::from(t.as_str()))
+                    .collect(),
+            ),
+        );
+    }
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    let report = rt.block_on(async move {
+        let shutdown = super::node::shutdown_on_signals();
+        let dds = a.dds()?;
+        let bus = Bus::dds(&dds, &a.namespace, &a.name, a.remaps.clone())?;
+        tracing::info!(
+            "{}: DDS domain {} on {:?}",
+            a.fqn(),
+            dds.domain_id,
+            dds.interfaces
+        );
+        let ctx = NodeContext {
+            args: a,
+            bus,
+            shutdown,
+            ready: Default::default(),
+        };
+        let r = survfuse::nodes::run("replay", ctx).await;
+        tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+        r
+    })?;
+    eprintln!("{}: {}", report.node, report.summary);
+    rt.shutdown_timeout(std::time::Duration::from_secs(2));
+    Ok(if report.lost_data {
+        Outcome::LostData
+    } else {
+        Outcome::Ok
+    })
+}
