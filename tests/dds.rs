@@ -12,14 +12,7 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 fn smoke(dir: &Path) -> PathBuf {
-    let out = dir.join("sim");
-    let ok = Command::new(common::bin())
-        .args(["simulate", "--scenario", "smoke", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(ok.status.success());
-    out
+    common::simulate(dir, "smoke")
 }
 
 fn params_file() -> String {
@@ -101,59 +94,6 @@ fn run_launch(file: &Path, in_process: bool) -> (i32, String) {
     }
 }
 
-/// Compares JSON trees, numbers to a relative 1e-9.
-fn same(path: &str, a: &Value, b: &Value, diffs: &mut Vec<String>) {
-    match (a, b) {
-        (Value::Object(x), Value::Object(y)) => {
-            for k in x
-                .keys()
-                .chain(y.keys())
-                .collect::<std::collections::BTreeSet<_>>()
-            {
-                match (x.get(k), y.get(k)) {
-                    (Some(p), Some(q)) => same(&format!("{path}.{k}"), p, q, diffs),
-                    _ => diffs.push(format!("{path}.{k}: present on one side only")),
-                }
-            }
-        }
-        (Value::Array(x), Value::Array(y)) => {
-            if x.len() != y.len() {
-                diffs.push(format!("{path}: {} vs {} elements", x.len(), y.len()));
-                return;
-            }
-            for (i, (p, q)) in x.iter().zip(y).enumerate() {
-                same(&format!("{path}[{i}]"), p, q, diffs);
-            }
-        }
-        (Value::Number(p), Value::Number(q)) => {
-            let (p, q) = (p.as_f64().unwrap(), q.as_f64().unwrap());
-            if (p - q).abs() > 1e-9 * p.abs().max(q.abs()).max(1.0) {
-                diffs.push(format!("{path}: {p} vs {q}"));
-            }
-        }
-        (p, q) if p == q => {}
-        (p, q) => diffs.push(format!("{path}: {p} vs {q}")),
-    }
-}
-
-fn read(p: &Path) -> Value {
-    serde_json::from_str(
-        &std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display())),
-    )
-    .unwrap()
-}
-
-fn assert_same(a: &Value, b: &Value) {
-    let mut d = Vec::new();
-    same("results", a, b, &mut d);
-    assert!(
-        d.is_empty(),
-        "{} differences: {:#?}",
-        d.len(),
-        &d[..d.len().min(10)]
-    );
-}
-
 fn check_results(v: &Value) {
     assert_eq!(v["sensor_bias"]["final"], true);
     assert_eq!(v["sensor_bias"]["radars"].as_array().unwrap().len(), 2);
@@ -179,9 +119,9 @@ fn processes_over_dds_match_the_in_process_run() {
     assert_eq!(code, 0, "{err}");
     let (code, err) = run_launch(&launch_file(&dir, &input, 11, &ri, &[]), true);
     assert_eq!(code, 0, "{err}");
-    let (a, b) = (read(&rd), read(&ri));
+    let (a, b) = (common::read_json(&rd), common::read_json(&ri));
     check_results(&a);
-    assert_same(&a, &b);
+    common::assert_same(&a, &b);
 }
 
 fn peer(args: &[&str]) -> std::process::Child {
@@ -225,7 +165,7 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
         "peer: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let ours = read(&rd);
+    let ours = common::read_json(&rd);
     check_results(&ours);
     let mut final_lat = Vec::new();
     let mut final_bias = None;
@@ -237,8 +177,8 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
             _ => {}
         }
     }
-    assert_same(&Value::Array(final_lat), &ours["latency"]);
-    assert_same(
+    common::assert_same(&Value::Array(final_lat), &ours["latency"]);
+    common::assert_same(
         final_bias.as_ref().expect("Cyclone got the final biases"),
         &ours["sensor_bias"],
     );
@@ -254,7 +194,7 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
     let (code, err) = run_launch(&launch_file(&dir, "topic", 13, &rt, &[]), false);
     let _ = publisher.wait();
     assert_eq!(code, 0, "{err}");
-    assert_same(&read(&rt), &ours);
+    common::assert_same(&common::read_json(&rt), &ours);
 }
 
 struct Node(std::process::Child);
@@ -361,7 +301,20 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
         for _ in 0..5 {
             p.publish(Garbage { x: 7 }).await.unwrap();
         }
-        tokio::time::sleep(Duration::from_secs(6)).await;
+        // kill the first corrector half-way through the feed (by ingest's own progress, not a
+        // fixed delay, so a slow start-up does not move the restart to the beginning)
+        let mut status = bus
+            .subscriber::<survfuse::ros::msg::StreamStatus>("/surveillance/status")
+            .unwrap();
+        let waited = tokio::time::timeout(Duration::from_secs(90), async {
+            while let Some(s) = status.recv().await {
+                if s.node.ends_with("asterix_ingest") && s.progress >= 0.5 {
+                    break;
+                }
+            }
+        })
+        .await;
+        assert!(waited.is_ok(), "ingest made no progress in 90 s");
     });
     // kill the corrector (SIGKILL) mid-stream, start another
     drop(first);
@@ -421,8 +374,8 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
     );
     // ... and its final results, for the aircraft whose tracks came after the restart, are
     // the reference ones
-    let (r, b) = (read(&reference), read(&restarted));
-    assert_same(&b["sensor_bias"], &r["sensor_bias"]);
+    let (r, b) = (common::read_json(&reference), common::read_json(&restarted));
+    common::assert_same(&b["sensor_bias"], &r["sensor_bias"]);
     let by_target = |v: &Value| -> std::collections::BTreeMap<String, Value> {
         v["latency"]
             .as_array()
@@ -439,7 +392,7 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
         rl.len()
     );
     for (k, v) in &bl {
-        assert_same(v, &rl[k]);
+        common::assert_same(v, &rl[k]);
     }
 }
 

@@ -1,6 +1,7 @@
 //! `survfuse bench`: the project's own throughput figures on a simulated feed — typed
-//! ASTERIX decode, the whole offline chain, and the four nodes as separate processes over
-//! DDS on loopback (with a loss check) — printed as a table.
+//! ASTERIX decode, the whole offline chain, the four nodes as separate processes over DDS on
+//! loopback (with a loss check), bag recording and reading, and replaying a bag of the raw
+//! feed through the four processes — printed as a table.
 //!
 //! The criterion benches (`cargo bench`) measure the same kernels with statistics; this
 //! command measures what a user runs, end to end, on their machine.
@@ -14,12 +15,15 @@ use serde_yaml_ng::Value;
 
 use super::Outcome;
 use survfuse::asterix::Decoder;
+use survfuse::bag::{BagReader, BagTopic, BagWriter, WriterOptions};
 use survfuse::launch::NodeSpec;
 use survfuse::nodes::bus::{Bus, DdsSettings};
 use survfuse::nodes::params::NodeArgs;
 use survfuse::pipeline::{self, AdsbParams, ChainParams};
 use survfuse::report::ReportOptions;
-use survfuse::ros::msg::StreamStatus;
+use survfuse::ros::cdr;
+use survfuse::ros::convert::{adsb_report, radar_plot};
+use survfuse::ros::msg::{AsterixPacket, Header, StreamStatus, Time};
 use survfuse::ros::topics;
 use survfuse::sim::{Scenario, Simulation};
 
@@ -32,6 +36,10 @@ pub enum What {
     Chain,
     /// The four processing nodes as separate processes over DDS (loopback).
     Dds,
+    /// Writing and reading a bag of the feed's packets and reports.
+    Bag,
+    /// Replaying a bag of the raw feed, as fast as possible, through the four processes.
+    Replay,
 }
 
 /// Arguments of `survfuse bench`.
@@ -62,7 +70,13 @@ struct Row {
 pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let mut what = args.what.clone();
     if what.is_empty() {
-        what = vec![What::Decode, What::Chain, What::Dds];
+        what = vec![
+            What::Decode,
+            What::Chain,
+            What::Dds,
+            What::Bag,
+            What::Replay,
+        ];
     }
     what.sort();
     what.dedup();
@@ -82,7 +96,13 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             What::Decode => rows.push(decode(&sim, args.min_seconds)),
             What::Chain => rows.push(chain(&scenario, &sim, args.min_seconds)),
             What::Dds => {
-                let (r, l) = dds(&scenario, &sim, args.domain_id)?;
+                let (r, l) = dds(&scenario, &sim, args.domain_id, false)?;
+                lost |= l;
+                rows.extend(r);
+            }
+            What::Bag => rows.extend(bag(&scenario, &sim)?),
+            What::Replay => {
+                let (r, l) = dds(&scenario, &sim, args.domain_id, true)?;
                 lost |= l;
                 rows.extend(r);
             }
@@ -222,12 +242,134 @@ impl Drop for Scratch {
     }
 }
 
-fn dds(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result<(Vec<Row>, bool)> {
+/// The feed's datagrams as AsterixPacket messages, stamped with their emission times.
+fn packets(scenario: &Scenario, sim: &Simulation) -> Vec<AsterixPacket> {
+    let days = survfuse::time::parse_date(&scenario.date).unwrap_or(0);
+    sim.datagrams
+        .iter()
+        .enumerate()
+        .map(|(i, d)| AsterixPacket {
+            header: Header {
+                stamp: Time::from_unix_s(days as f64 * 86_400.0 + d.t_emit_s),
+                frame_id: String::new(),
+            },
+            source: "bench".into(),
+            sequence: i as u64,
+            data: d.bytes.clone(),
+        })
+        .collect()
+}
+
+fn write_packets_bag(dir: &Path, msgs: &[AsterixPacket]) -> anyhow::Result<()> {
+    let mut w = BagWriter::create(dir, &WriterOptions::default())?;
+    let t = w.add_topic(BagTopic::ours(
+        topics::PACKETS,
+        "AsterixPacket",
+        topics::qos_of(topics::PACKETS),
+    )?)?;
+    for m in msgs {
+        let ns = (m.header.stamp.unix_s() * 1e9) as u64;
+        w.write(t, ns, ns, &cdr::encode(m)?)?;
+    }
+    w.finish()?;
+    Ok(())
+}
+
+fn bag(scenario: &Scenario, sim: &Simulation) -> anyhow::Result<Vec<Row>> {
+    let dir =
+        Scratch(std::env::temp_dir().join(format!("survfuse-bench-bag-{}", std::process::id())));
+    let pk = packets(scenario, sim);
+    let mut o = ReportOptions::for_plane(scenario.plane());
+    o.sensors = sim.sensors();
+    let reps = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
+    let days = survfuse::time::parse_date(&scenario.date).unwrap_or(0);
+    let plane = scenario.plane();
+    let plots: Vec<_> = reps.iter().filter_map(|r| radar_plot(r, days)).collect();
+    let adsb: Vec<_> = reps
+        .iter()
+        .filter_map(|r| adsb_report(r, days, &plane))
+        .collect();
+    let n = (pk.len() + plots.len() + adsb.len()) as u64;
+    // what the recorder does per message: serialize, stamp, write; then finish the bag
+    let t0 = Instant::now();
+    let mut w = BagWriter::create(&dir.0, &WriterOptions::default())?;
+    let tp = w.add_topic(BagTopic::ours(
+        topics::PACKETS,
+        "AsterixPacket",
+        topics::qos_of(topics::PACKETS),
+    )?)?;
+    let tr = w.add_topic(BagTopic::ours(
+        topics::PLOTS,
+        "RadarPlot",
+        topics::qos_of(topics::PLOTS),
+    )?)?;
+    let ta = w.add_topic(BagTopic::ours(
+        topics::ADSB,
+        "AdsbReport",
+        topics::qos_of(topics::ADSB),
+    )?)?;
+    fn put<T: serde::Serialize>(
+        w: &mut BagWriter,
+        t: usize,
+        m: &T,
+        stamp: Time,
+    ) -> anyhow::Result<()> {
+        let ns = (stamp.unix_s() * 1e9) as u64;
+        w.write(t, ns, ns, &cdr::encode(m)?)?;
+        Ok(())
+    }
+    for m in &pk {
+        put(&mut w, tp, m, m.header.stamp)?;
+    }
+    for m in &plots {
+        put(&mut w, tr, m, m.header.stamp)?;
+    }
+    for m in &adsb {
+        put(&mut w, ta, m, m.header.stamp)?;
+    }
+    let summary = w.finish()?;
+    let write_s = t0.elapsed().as_secs_f64();
+    let size = std::fs::metadata(&summary.file).map_or(0, |m| m.len());
+    let t1 = Instant::now();
+    let mut read = 0u64;
+    BagReader::open(&dir.0)?.read(false, |_, m| {
+        read += 1;
+        std::hint::black_box(m.data.len());
+        std::ops::ControlFlow::Continue(())
+    })?;
+    let read_s = t1.elapsed().as_secs_f64();
+    anyhow::ensure!(read == n, "read {read} of {n} messages back");
+    Ok(vec![
+        Row {
+            figure: "bag: record (serialize + zstd MCAP)".into(),
+            work: format!("{n} messages, {:.1} MB file", size as f64 / 1e6),
+            seconds: write_s,
+            rate: si(n as f64 / write_s, "messages"),
+        },
+        Row {
+            figure: "bag: read back".into(),
+            work: format!("{n} messages, CRCs checked"),
+            seconds: read_s,
+            rate: si(n as f64 / read_s, "messages"),
+        },
+    ])
+}
+
+fn dds(
+    scenario: &Scenario,
+    sim: &Simulation,
+    domain: u16,
+    replay: bool,
+) -> anyhow::Result<(Vec<Row>, bool)> {
     let dir = Scratch(std::env::temp_dir().join(format!("survfuse-bench-{}", std::process::id())));
     std::fs::create_dir_all(&dir.0).with_context(|| format!("creating {}", dir.0.display()))?;
     let input = dir.0.join("asterix.ast");
     survfuse::sim::output::write_raw(&input, &sim.datagrams)
         .with_context(|| format!("writing {}", input.display()))?;
+    let bag_dir = dir.0.join("packets");
+    if replay {
+        write_packets_bag(&bag_dir, &packets(scenario, sim))?;
+    }
     let common = [
         (
             "reference_lat_deg",
@@ -241,13 +383,22 @@ fn dds(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result<(Ve
         ("domain_id", Value::from(u64::from(domain))),
     ];
     let mut ingest = common.to_vec();
-    ingest.push(("input", Value::from(path_str(&input))));
-    let specs = vec![
+    let mut specs = Vec::new();
+    if replay {
+        ingest.push(("input", Value::from("topic")));
+        let mut r = common.to_vec();
+        r.push(("bag", Value::from(path_str(&bag_dir))));
+        r.push(("rate", Value::from("max")));
+        specs.push(spec("replay", &r));
+    } else {
+        ingest.push(("input", Value::from(path_str(&input))));
+    }
+    specs.extend([
         spec("asterix_ingest", &ingest),
         spec("track_association", &common),
         spec("radar_bias_estimator", &common),
         spec("adsb_latency_corrector", &common),
-    ];
+    ]);
     let names: Vec<String> = specs.iter().map(|s| s.args.name.clone()).collect();
     eprintln!(
         "  dds: starting {} node processes on DDS domain {domain} (loopback)…",
@@ -300,6 +451,36 @@ fn dds(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result<(Ve
     let ing = get("asterix_ingest")?;
     let ass = get("track_association")?;
     let cor = get("adsb_latency_corrector")?;
+    if replay {
+        let rep = get("replay")?;
+        let sent = count(rep, true, topics::PACKETS);
+        let got = count(ing, false, topics::PACKETS);
+        let span_s = sim.datagrams.last().map_or(0.0, |d| d.t_emit_s)
+            - sim.datagrams.first().map_or(0.0, |d| d.t_emit_s);
+        let e2e_s = cor.last_activity.unix_s() - rep.first_activity.unix_s();
+        let lost = sent.saturating_sub(got);
+        let lossy = lost > 0
+            || result
+                .nodes
+                .iter()
+                .any(|(_, r)| r.as_ref().is_ok_and(|r| r.lost_data));
+        return Ok((
+            vec![Row {
+                figure: "replay: bag → four processes".into(),
+                work: format!(
+                    "{got} of {sent} packets{}, {span_s:.0} s of data",
+                    if lost == 0 {
+                        " (no loss)".to_string()
+                    } else {
+                        format!(" ({lost} LOST)")
+                    }
+                ),
+                seconds: e2e_s,
+                rate: format!("{:.0}× real time", span_s / e2e_s.max(1e-9)),
+            }],
+            lossy,
+        ));
+    }
     let sent = count(ing, true, topics::PLOTS) + count(ing, true, topics::ADSB);
     let got = count(ass, false, topics::PLOTS) + count(ass, false, topics::ADSB);
     let lost = sent.saturating_sub(got);
