@@ -70,6 +70,9 @@ impl NodeSpec {
         for (k, val) in &self.params {
             let text = match val {
                 Value::String(s) => s.clone(),
+                // flow style (JSON is YAML): block style does not survive one line
+                Value::Sequence(_) | Value::Mapping(_) => serde_json::to_string(val)
+                    .unwrap_or_else(|_| serde_yaml_ng::to_string(val).unwrap_or_default()),
                 other => serde_yaml_ng::to_string(other)
                     .unwrap_or_default()
                     .trim()
@@ -363,5 +366,28 @@ mod tests {
         assert!(parse(&f, &[]).unwrap_err().to_string().contains("nope"));
         std::fs::write(&f, "nonsense: 1\n").unwrap();
         assert!(parse(&f, &[]).is_err());
+    }
+
+    #[test]
+    fn list_parameters_survive_the_command_line() {
+        let dir = std::env::temp_dir().join(format!("survfuse-launch-l-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("l.yaml");
+        std::fs::write(
+            &f,
+            "launch:\n  - node:\n      pkg: survfuse\n      exec: recorder\n      param:\n        - {name: end_after, value: [asterix_ingest, track_association]}\n        - {name: qos, value: {depth: 3}}\n",
+        )
+        .unwrap();
+        let nodes = parse(&f, &[]).unwrap();
+        let mut a = crate::nodes::params::NodeArgs::new("recorder");
+        a.apply_ros_args(&nodes[0].ros_args()).unwrap();
+        assert_eq!(
+            a.list("end_after").unwrap().unwrap(),
+            vec![
+                "asterix_ingest".to_string(),
+                "track_association".to_string()
+            ]
+        );
+        assert_eq!(a.params["qos"]["depth"].as_u64(), Some(3));
     }
 }
