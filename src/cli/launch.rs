@@ -165,7 +165,8 @@ pub async fn processes(
                 while let Ok(Some(l)) = lines.next_line().await {
                     if echo {
                         eprintln!("[{n}] {l}");
-                    } else if let Ok(mut k) = kept.lock() {
+                    }
+                    if let Ok(mut k) = kept.lock() {
                         k.push_back(l);
                         if k.len() > 40 {
                             k.pop_front();
@@ -194,16 +195,24 @@ pub async fn processes(
             .wait()
             .await
             .with_context(|| format!("waiting for {name}"))?;
+        // the node's own summary: its last line, `NAME: …`
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        let short = name.rsplit('/').next().unwrap_or(&name).to_string();
+        let said = kept.lock().ok().and_then(|k| {
+            k.iter()
+                .rev()
+                .find_map(|l| l.strip_prefix(&format!("{short}: ")).map(str::to_string))
+        });
         let r = match st.code() {
             Some(0) => Ok(NodeReport {
                 node: name.clone(),
                 lost_data: false,
-                summary: "ok".into(),
+                summary: said.clone().unwrap_or_else(|| "ok".into()),
             }),
             Some(3) => Ok(NodeReport {
                 node: name.clone(),
                 lost_data: true,
-                summary: "lost data".into(),
+                summary: said.unwrap_or_else(|| "lost data".into()),
             }),
             Some(c) => Err(format!("exit code {c}")),
             None => Err("killed by a signal".into()),
