@@ -22,3 +22,5 @@ pub mod sensors;
 pub mod sim;
 pub mod source;
 pub mod time;
+#[cfg(feature = "rerun")]
+pub mod viz;

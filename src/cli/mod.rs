@@ -3,6 +3,8 @@
 mod bag;
 mod bench;
 mod decode;
+#[cfg(feature = "rerun")]
+mod demo;
 mod estimate;
 mod eval;
 mod input;
@@ -11,6 +13,8 @@ mod node;
 mod record;
 mod replay;
 mod simulate;
+#[cfg(feature = "rerun")]
+mod viz;
 
 use clap::{Parser, Subcommand};
 
@@ -31,6 +35,9 @@ pub struct Cli {
 /// The verbs.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// The main job: simulate, run the nodes over DDS with recorder and viz, evaluate.
+    #[cfg(feature = "rerun")]
+    Demo(demo::Args),
     /// Decode ASTERIX (raw file, pcap/pcapng, or live UDP) to JSON lines or a summary.
     Decode(decode::Args),
     /// Simulate a scenario with ground truth: ASTERIX (raw, pcap), truth, sensors.
@@ -51,6 +58,9 @@ pub enum Command {
     Bag(bag::Args),
     /// Measure throughput: decode, the offline chain, the node set over DDS, replay.
     Bench(bench::Args),
+    /// Visualize in Rerun: run the nodes on an input (ASTERIX or a bag) into an .rrd or a viewer.
+    #[cfg(feature = "rerun")]
+    Viz(viz::Args),
 }
 
 /// What a command achieved.
@@ -65,6 +75,8 @@ pub enum Outcome {
 /// Runs the chosen verb.
 pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
     match cli.command {
+        #[cfg(feature = "rerun")]
+        Command::Demo(args) => demo::run(args),
         Command::Decode(args) => decode::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Estimate(args) => estimate::run(args),
@@ -75,6 +87,8 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Replay(args) => replay::run(args),
         Command::Bag(args) => bag::run(args),
         Command::Bench(args) => bench::run(args),
+        #[cfg(feature = "rerun")]
+        Command::Viz(args) => viz::run(args),
     }
 }
 

@@ -10,6 +10,7 @@
 //!
 //! | `recorder` | any survfuse topics | a rosbag2 MCAP bag |
 //! | `replay` | a bag | its recorded topics |
+//! | `viz` | plots, reports, biases, UL, references, status | Rerun (.rrd file or a viewer) |
 //!
 //! Every node publishes its progress and end of stream on `/surveillance/status`.
 
@@ -22,6 +23,8 @@ pub mod radar_bias;
 pub mod recorder;
 pub mod replay;
 pub mod runtime;
+#[cfg(feature = "rerun")]
+pub mod viz;
 
 use runtime::{NodeContext, NodeReport};
 
@@ -44,6 +47,12 @@ pub async fn run(exec: &str, ctx: NodeContext) -> anyhow::Result<NodeReport> {
         "adsb_latency_corrector" => latency::run(ctx).await,
         "recorder" => recorder::run(ctx).await,
         "replay" => replay::run(ctx).await,
+        #[cfg(feature = "rerun")]
+        "viz" => viz::run(ctx).await,
+        #[cfg(not(feature = "rerun"))]
+        "viz" => anyhow::bail!(
+            "node viz: this survfuse was built without the `rerun` feature (cargo build --features rerun)"
+        ),
         other => anyhow::bail!(
             "unknown node '{other}' (nodes: {}, {})",
             NODES.join(", "),

@@ -1,0 +1,67 @@
+# The demo: the four processing nodes on a simulated feed, plus a recorder (rosbag2 MCAP) and
+# the Rerun visualization, each its own process over DDS on loopback. `survfuse demo` runs it
+# after simulating the scenario; by hand:
+#   survfuse simulate --scenario thesis --out out/demo/sim
+#   survfuse launch launch_cfg/demo.yaml input:=out/demo/sim/asterix.ast out:=out/demo
+# The recorder and viz subscribe to data topics that are not latched, so the publishers wait
+# for them (wait_for_subscribers counts every subscriber of a node's first topic).
+launch:
+  - arg: {name: input, default: out/demo/sim/asterix.ast}
+  - arg: {name: truth, default: out/demo/sim/truth.jsonl}
+  - arg: {name: sensors, default: out/demo/sim/sensors.json}
+  - arg: {name: params, default: "$(dirname)/params/thesis.yaml"}
+  - arg: {name: out, default: out/demo}
+  - node:
+      pkg: survfuse
+      exec: recorder
+      name: recorder
+      param:
+        - {from: "$(var params)"}
+        - {name: bag, value: "$(var out)/bag"}
+        - {name: log_time, value: stamp}
+        - {name: end_after, value: [asterix_ingest, track_association, radar_bias_estimator, adsb_latency_corrector]}
+  - node:
+      pkg: survfuse
+      exec: viz
+      name: viz
+      param:
+        - {from: "$(var params)"}
+        - {name: rrd, value: "$(var out)/survfuse.rrd"}
+        - {name: truth, value: "$(var truth)"}
+        - {name: sensors, value: "$(var sensors)"}
+        - {name: end_after, value: [asterix_ingest, track_association, radar_bias_estimator, adsb_latency_corrector]}
+  - node:
+      pkg: survfuse
+      exec: asterix_ingest
+      name: asterix_ingest
+      param:
+        - {from: "$(var params)"}
+        - {name: input, value: "$(var input)"}
+        - {name: sensors, value: "$(var sensors)"}
+        # plots: track_association, recorder, viz
+        - {name: wait_for_subscribers, value: 3}
+  - node:
+      pkg: survfuse
+      exec: track_association
+      name: track_association
+      param:
+        - {from: "$(var params)"}
+        # segments: radar_bias_estimator, adsb_latency_corrector, recorder
+        - {name: wait_for_subscribers, value: 3}
+  - node:
+      pkg: survfuse
+      exec: radar_bias_estimator
+      name: radar_bias_estimator
+      param:
+        - {from: "$(var params)"}
+        # sensor biases: adsb_latency_corrector, recorder, viz
+        - {name: wait_for_subscribers, value: 3}
+  - node:
+      pkg: survfuse
+      exec: adsb_latency_corrector
+      name: adsb_latency_corrector
+      param:
+        - {from: "$(var params)"}
+        - {name: results_json, value: "$(var out)/results.json"}
+        # UL: recorder, viz
+        - {name: wait_for_subscribers, value: 2}
