@@ -60,6 +60,11 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     let a = &ctx.args;
     let common = Common::from_args(a)?;
     let sinks = sinks(a)?;
+    for s in &sinks {
+        if let Sink::Connect(url) = s {
+            crate::viz::probe_viewer(url)?;
+        }
+    }
     let truth = match a.path("truth").filter(|p| !p.as_os_str().is_empty()) {
         Some(p) => Some(crate::sim::truth::Truth::load(&p)?),
         None => None,

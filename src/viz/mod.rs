@@ -222,6 +222,31 @@ pub struct Logger {
     last_time_ns: i64,
     last_flush: std::time::Instant,
     counts: VizCounts,
+    viewer: Option<String>,
+}
+
+/// How long [`Logger::finish`] waits for a viewer to take what was logged.
+pub const DELIVERY_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(30);
+
+/// Fails early, with a clear message, when nothing listens at a viewer address.
+pub fn probe_viewer(url: &str) -> Result<(), VizError> {
+    use std::net::ToSocketAddrs;
+    let Some(rest) = url.split("://").nth(1) else {
+        return Ok(());
+    };
+    let hostport = rest.split('/').next().unwrap_or(rest);
+    let Ok(mut addrs) = hostport.to_socket_addrs() else {
+        return Ok(());
+    };
+    let Some(addr) = addrs.next() else {
+        return Ok(());
+    };
+    std::net::TcpStream::connect_timeout(&addr, std::time::Duration::from_secs(2))
+        .map(|_| ())
+        .map_err(|e| VizError::Url {
+            url: url.to_string(),
+            reason: format!("no viewer listens at {addr} ({e}); start one with `rerun`"),
+        })
 }
 
 /// Buffered rows per entity before they are sent.
@@ -239,6 +264,7 @@ impl Logger {
                         url: url.clone(),
                         reason: format!("{e}"),
                     })?;
+                    probe_viewer(url)?;
                     boxed.push(Box::new(rerun::sink::GrpcSink::new(uri)));
                 }
             }
@@ -266,6 +292,10 @@ impl Logger {
             last_time_ns: 0,
             last_flush: std::time::Instant::now(),
             counts: VizCounts::default(),
+            viewer: sinks.iter().find_map(|s| match s {
+                Sink::Connect(u) => Some(u.clone()),
+                Sink::Rrd(_) => None,
+            }),
         };
         l.send_blueprint()?;
         Ok(l)
@@ -966,11 +996,27 @@ impl Logger {
         s
     }
 
-    /// Sends what is buffered and waits until the sinks have it; returns what was logged.
+    /// Sends what is buffered and waits until the sinks have it (a viewer: at most
+    /// [`DELIVERY_TIMEOUT`]); returns what was logged.
     pub fn finish(mut self) -> Result<VizCounts, VizError> {
         self.flush()?;
-        self.rec.flush_blocking().map_err(rr)?;
-        Ok(self.counts.clone())
+        let timeout = if self.viewer.is_some() {
+            DELIVERY_TIMEOUT
+        } else {
+            std::time::Duration::from_secs(3600)
+        };
+        match self.rec.flush_with_timeout(timeout) {
+            Ok(()) => Ok(self.counts.clone()),
+            Err(e) => {
+                let to = self.viewer.clone().unwrap_or_else(|| "the sinks".into());
+                // dropping the stream would wait for the viewer without end
+                std::mem::forget(self);
+                Err(VizError::Rerun(format!(
+                    "{to} did not take the recording within {} s ({e}); is the viewer still running?",
+                    timeout.as_secs()
+                )))
+            }
+        }
     }
 
     fn send_blueprint(&self) -> Result<(), VizError> {
