@@ -231,19 +231,22 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                         ) else {
                             return;
                         };
+                        let mut done = std::collections::BTreeSet::new();
                         while let Some(st) = status.recv().await {
                             let day = st.header.stamp.unix_s().rem_euclid(86_400.0);
                             if st.node.ends_with("asterix_ingest") && day > 0.0 {
                                 pb.set_position((day - start_s).max(0.0) as u64);
-                                pb.set_message(if st.end_of_stream {
-                                    "ingest done; finishing"
-                                } else {
-                                    "ingesting"
-                                });
-                            } else if st.end_of_stream {
-                                let n = st.node.rsplit('/').next().unwrap_or("").to_string();
-                                pb.set_message(format!("{n} done"));
                             }
+                            let short = st.node.rsplit('/').next().unwrap_or("").to_string();
+                            if st.end_of_stream && survfuse::nodes::NODES.contains(&short.as_str())
+                            {
+                                done.insert(short);
+                            }
+                            pb.set_message(if done.is_empty() {
+                                "ingesting".to_string()
+                            } else {
+                                format!("{} of 4 nodes done", done.len())
+                            });
                         }
                     }))
                 }
