@@ -234,7 +234,7 @@ pub fn truth_target<'a>(truth: &'a Truth, key: &TrackKey) -> Option<&'a TruthTar
 }
 
 /// Maps truth plane points into the evaluation plane (identity when they agree).
-fn to_plane(truth_plane: &SystemPlane, plane: &SystemPlane, p: &PlanePoint) -> PlanePoint {
+pub fn to_plane(truth_plane: &SystemPlane, plane: &SystemPlane, p: &PlanePoint) -> PlanePoint {
     if truth_plane.reference == plane.reference {
         *p
     } else {

@@ -178,6 +178,11 @@ fn layer_style(l: Layer) -> (Color, f32) {
     }
 }
 
+/// A system-plane point as logged: km, y negated (Rerun's 2D views grow downwards).
+fn plane_km(x_m: f64, y_m: f64) -> (f32, f32) {
+    ((x_m / 1e3) as f32, (-y_m / 1e3) as f32)
+}
+
 /// The entity name of a track key: lower case, `#` → `_`.
 pub fn entity_id(target: &str) -> String {
     target.to_ascii_lowercase().replace(['#', '/', ' '], "_")
@@ -364,7 +369,8 @@ impl Logger {
         let full = b.times.len() >= BATCH;
         let b = self.plane.entry(p.clone()).or_default();
         b.times.push(ns);
-        b.xy.push((plane.0 / 1e3, -plane.1 / 1e3));
+        let (x, y) = plane_km(plane.0, plane.1);
+        b.xy.push((f64::from(x), f64::from(y)));
         if full {
             self.flush_points(&g, &p)?;
         }
@@ -532,6 +538,35 @@ impl Logger {
         Ok(())
     }
 
+    /// A layer's whole line on the map and the plane (static: the latest replaces it).
+    fn track(
+        &mut self,
+        path: &str,
+        layer: Layer,
+        geo: Vec<(f64, f64)>,
+        plane: Vec<(f32, f32)>,
+        radius: f32,
+    ) -> Result<(), VizError> {
+        let (c, _) = layer_style(layer);
+        self.rec
+            .log_static(
+                format!("world/{path}/track"),
+                &GeoLineStrings::from_lat_lon([geo])
+                    .with_colors([c])
+                    .with_radii([Radius::new_ui_points(radius)]),
+            )
+            .map_err(rr)?;
+        self.rec
+            .log_static(
+                format!("plane/{path}/track"),
+                &LineStrips2D::new([plane])
+                    .with_colors([c])
+                    .with_radii([Radius::new_ui_points(radius)]),
+            )
+            .map_err(rr)?;
+        Ok(())
+    }
+
     /// Sensor positions (static).
     pub fn sensors(&mut self, sensors: &Sensors) -> Result<(), VizError> {
         for s in sensors.iter() {
@@ -567,7 +602,7 @@ impl Logger {
         self.rec
             .log_static(
                 format!("plane/{name}/position"),
-                &Points2D::new([((pp.x_m / 1e3) as f32, (-pp.y_m / 1e3) as f32)])
+                &Points2D::new([plane_km(pp.x_m, pp.y_m)])
                     .with_colors([c])
                     .with_radii([Radius::new_ui_points(6.0)])
                     .with_labels([label]),
@@ -579,7 +614,6 @@ impl Logger {
     /// The scenario's truth: trajectories at 1 Hz and as lines, sensors, true biases and UL.
     pub fn truth(&mut self, truth: Truth) -> Result<(), VizError> {
         let tplane = truth.plane();
-        let same = tplane.reference == self.o.plane.reference;
         for r in &truth.radars {
             self.sensor(
                 &format!("radar/{}_{}", r.sac, r.sic),
@@ -608,11 +642,7 @@ impl Logger {
             let mut s = t0.ceil();
             while s <= t1 {
                 if let Some(st) = t.trajectory.state(s) {
-                    let p = if same {
-                        st.position
-                    } else {
-                        self.o.plane.project(&tplane.unproject(&st.position, 0.0))
-                    };
+                    let p = crate::eval::to_plane(&tplane, &self.o.plane, &st.position);
                     let g = self.o.plane.unproject(&p, 0.0);
                     let ns = self.day_ns(s);
                     if self.point(
@@ -625,27 +655,11 @@ impl Logger {
                         self.counts.truth_points += 1;
                     }
                     line_geo.push((g.lat_deg(), g.lon_deg()));
-                    line_plane.push(((p.x_m / 1e3) as f32, (-p.y_m / 1e3) as f32));
+                    line_plane.push(plane_km(p.x_m, p.y_m));
                 }
                 s += 1.0;
             }
-            let (c, _) = layer_style(Layer::Truth);
-            self.rec
-                .log_static(
-                    format!("world/{path}/track"),
-                    &GeoLineStrings::from_lat_lon([line_geo])
-                        .with_colors([c])
-                        .with_radii([Radius::new_ui_points(0.5)]),
-                )
-                .map_err(rr)?;
-            self.rec
-                .log_static(
-                    format!("plane/{path}/track"),
-                    &LineStrips2D::new([line_plane])
-                        .with_colors([c])
-                        .with_radii([Radius::new_ui_points(0.5)]),
-                )
-                .map_err(rr)?;
+            self.track(&path, Layer::Truth, line_geo, line_plane, 0.5)?;
             let row = self.aircraft.entry(key.clone()).or_default();
             row.address = key.to_ascii_uppercase();
             if let Some(cs) = &t.info.callsign {
@@ -870,42 +884,23 @@ impl Logger {
         };
         let path = format!("aircraft/{id}/reference/{suffix}");
         if !m.smoothed {
-            let (c, _) = layer_style(layer);
             let geo: Vec<(f64, f64)> = m
                 .points
                 .iter()
                 .map(|p| (p.latitude_deg, p.longitude_deg))
                 .collect();
-            let plane: Vec<(f32, f32)> = m
-                .points
-                .iter()
-                .map(|p| ((p.x_m / 1e3) as f32, (-p.y_m / 1e3) as f32))
-                .collect();
-            self.rec
-                .log_static(
-                    format!("world/{path}/track"),
-                    &GeoLineStrings::from_lat_lon([geo])
-                        .with_colors([c])
-                        .with_radii([Radius::new_ui_points(1.0)]),
-                )
-                .map_err(rr)?;
-            self.rec
-                .log_static(
-                    format!("plane/{path}/track"),
-                    &LineStrips2D::new([plane])
-                        .with_colors([c])
-                        .with_radii([Radius::new_ui_points(1.0)]),
-                )
-                .map_err(rr)?;
+            let plane: Vec<(f32, f32)> = m.points.iter().map(|p| plane_km(p.x_m, p.y_m)).collect();
+            self.track(&path, layer, geo, plane, 1.0)?;
         }
         if !m.r#final {
             return Ok(());
         }
         let truth = self.truth.take();
+        // the truth aircraft, its plane and the radars' mean clock offset, once per message
         let tt = truth.as_ref().and_then(|t| {
             crate::ros::convert::parse_key(&m.target)
                 .and_then(|k| crate::eval::truth_target(t, &k))
-                .map(|a| (t, a))
+                .map(|a| (a, t.plane(), t.mean_radar_time_offset_s()))
         });
         let mut errors = Vec::new();
         for p in &m.points {
@@ -923,21 +918,16 @@ impl Logger {
                     .entry(suffix.clone())
                     .or_default() += 1;
             }
-            if let Some((t, a)) = tt {
-                let tplane = t.plane();
-                if let Some(st) = a.trajectory.state(p.time_s - t.mean_radar_time_offset_s()) {
-                    let tp = if tplane.reference == self.o.plane.reference {
-                        st.position
-                    } else {
-                        self.o.plane.project(&tplane.unproject(&st.position, 0.0))
-                    };
-                    let (along, _) = crate::estimate::cv::to_along_cross(
-                        st.track_rad,
-                        p.x_m - tp.x_m,
-                        p.y_m - tp.y_m,
-                    );
-                    errors.push((ns, along));
-                }
+            if let Some((a, tplane, dt)) = &tt
+                && let Some(st) = a.trajectory.state(p.time_s - dt)
+            {
+                let tp = crate::eval::to_plane(tplane, &self.o.plane, &st.position);
+                let (along, _) = crate::estimate::cv::to_along_cross(
+                    st.track_rad,
+                    p.x_m - tp.x_m,
+                    p.y_m - tp.y_m,
+                );
+                errors.push((ns, along));
             }
         }
         self.truth = truth;
