@@ -41,6 +41,21 @@ pub struct NodeSpec {
 }
 
 impl NodeSpec {
+    /// A survfuse node `exec`, named after its kind, with parameter files and inline
+    /// parameters (what a launch file's `node` entry says, built in code).
+    pub fn new(exec: &str, param_files: &[PathBuf], params: Vec<(&str, Value)>) -> Self {
+        NodeSpec {
+            pkg: "survfuse".into(),
+            exec: exec.into(),
+            param_files: param_files.to_vec(),
+            params: params
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
+            args: NodeArgs::new(exec),
+        }
+    }
+
     /// The node's arguments with its parameter files and inline parameters applied.
     pub fn node_args(&self) -> Result<NodeArgs, crate::nodes::params::ParamError> {
         let mut a = self.args.clone();

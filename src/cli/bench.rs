@@ -18,7 +18,6 @@ use survfuse::asterix::Decoder;
 use survfuse::bag::{BagReader, BagTopic, BagWriter, WriterOptions};
 use survfuse::launch::NodeSpec;
 use survfuse::nodes::bus::{Bus, DdsSettings};
-use survfuse::nodes::params::NodeArgs;
 use survfuse::pipeline::{self, AdsbParams, ChainParams};
 use survfuse::report::ReportOptions;
 use survfuse::ros::cdr;
@@ -208,16 +207,7 @@ fn chain(scenario: &Scenario, sim: &Simulation, min_s: f64) -> Row {
 }
 
 fn spec(exec: &str, params: &[(&str, Value)]) -> NodeSpec {
-    NodeSpec {
-        pkg: "survfuse".into(),
-        exec: exec.into(),
-        param_files: Vec::new(),
-        params: params
-            .iter()
-            .map(|(k, v)| ((*k).to_string(), v.clone()))
-            .collect(),
-        args: NodeArgs::new(exec),
-    }
+    NodeSpec::new(exec, &[], params.to_vec())
 }
 
 fn count(s: &StreamStatus, out: bool, topic: &str) -> u64 {

@@ -75,6 +75,26 @@ fn is_sink(exec: &str) -> bool {
     matches!(exec, "recorder" | "viz")
 }
 
+/// Runs `specs` in this process on a runtime of its own, prints each node's summary, and
+/// returns the launch's outcome (for the commands that wrap a fixed set of nodes).
+pub fn run_in_process(specs: &[NodeSpec]) -> anyhow::Result<Outcome> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    let result = rt.block_on(async {
+        let shutdown = super::node::shutdown_on_signals();
+        in_process(specs, shutdown).await
+    })?;
+    for (name, r) in &result.nodes {
+        match r {
+            Ok(rep) => eprintln!("{name}: {}", rep.summary),
+            Err(e) => eprintln!("{name}: FAILED: {e}"),
+        }
+    }
+    result.outcome()
+}
+
 /// Runs the nodes in this process.
 pub async fn in_process(
     specs: &[NodeSpec],

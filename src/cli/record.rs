@@ -9,7 +9,6 @@ use serde_yaml_ng::Value;
 
 use super::Outcome;
 use survfuse::launch::NodeSpec;
-use survfuse::nodes::params::NodeArgs;
 
 /// Arguments of `survfuse record`.
 #[derive(Debug, clap::Args)]
@@ -32,19 +31,6 @@ pub struct Args {
     /// Log time of each message: `stamp` (its header.stamp, default) or `receive`.
     #[arg(long, default_value = "stamp")]
     pub log_time: String,
-}
-
-fn spec(exec: &str, params: &[PathBuf], inline: Vec<(&str, Value)>) -> NodeSpec {
-    NodeSpec {
-        pkg: "survfuse".into(),
-        exec: exec.into(),
-        param_files: params.to_vec(),
-        params: inline
-            .into_iter()
-            .map(|(k, v)| (k.to_string(), v))
-            .collect(),
-        args: NodeArgs::new(exec),
-    }
 }
 
 pub fn run(args: Args) -> anyhow::Result<Outcome> {
@@ -77,8 +63,8 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         rec.push(("topics_regex", Value::from(r.as_str())));
     }
     let specs = vec![
-        spec("recorder", &args.params, rec),
-        spec(
+        NodeSpec::new("recorder", &args.params, rec),
+        NodeSpec::new(
             "asterix_ingest",
             &args.params,
             vec![
@@ -86,23 +72,9 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                 ("publish_packets", Value::from(true)),
             ],
         ),
-        spec("track_association", &args.params, vec![]),
-        spec("radar_bias_estimator", &args.params, vec![]),
-        spec("adsb_latency_corrector", &args.params, vec![]),
+        NodeSpec::new("track_association", &args.params, vec![]),
+        NodeSpec::new("radar_bias_estimator", &args.params, vec![]),
+        NodeSpec::new("adsb_latency_corrector", &args.params, vec![]),
     ];
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()?;
-    let result = rt.block_on(async {
-        let shutdown = super::node::shutdown_on_signals();
-        super::launch::in_process(&specs, shutdown).await
-    })?;
-    for (name, r) in &result.nodes {
-        match r {
-            Ok(rep) => eprintln!("{name}: {}", rep.summary),
-            Err(e) => eprintln!("{name}: FAILED: {e}"),
-        }
-    }
-    result.outcome()
+    super::launch::run_in_process(&specs)
 }

@@ -10,7 +10,6 @@ use serde_yaml_ng::Value;
 
 use super::Outcome;
 use survfuse::launch::NodeSpec;
-use survfuse::nodes::params::NodeArgs;
 use survfuse::ros::topics;
 
 /// Arguments of `survfuse viz`.
@@ -42,19 +41,6 @@ pub struct Args {
     /// The map and plane views show the last this many seconds.
     #[arg(long, default_value_t = 120.0)]
     pub trail_secs: f64,
-}
-
-fn spec(exec: &str, params: &[PathBuf], inline: Vec<(&str, Value)>) -> NodeSpec {
-    NodeSpec {
-        pkg: "survfuse".into(),
-        exec: exec.into(),
-        param_files: params.to_vec(),
-        params: inline
-            .into_iter()
-            .map(|(k, v)| (k.to_string(), v))
-            .collect(),
-        args: NodeArgs::new(exec),
-    }
 }
 
 fn is_bag(p: &Path) -> bool {
@@ -93,7 +79,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         let has = |t: &str| recorded.iter().any(|r| r.name == t);
         if has(topics::PLOTS) || has(topics::REFERENCE) {
             // processed topics: show them as recorded
-            specs.push(spec(
+            specs.push(NodeSpec::new(
                 "replay",
                 &args.params,
                 vec![
@@ -104,7 +90,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             ));
             vec!["replay"]
         } else if has(topics::PACKETS) {
-            specs.push(spec(
+            specs.push(NodeSpec::new(
                 "replay",
                 &args.params,
                 vec![
@@ -113,7 +99,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                     ("topics", list(&[topics::PACKETS])),
                 ],
             ));
-            specs.push(spec(
+            specs.push(NodeSpec::new(
                 "asterix_ingest",
                 &args.params,
                 vec![("input", Value::from("topic"))],
@@ -127,7 +113,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             );
         }
     } else {
-        specs.push(spec(
+        specs.push(NodeSpec::new(
             "asterix_ingest",
             &args.params,
             vec![("input", Value::from(args.input.display().to_string()))],
@@ -142,7 +128,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             {
                 inline.push(("results_json", Value::from(r.display().to_string())));
             }
-            specs.push(spec(n, &args.params, inline));
+            specs.push(NodeSpec::new(n, &args.params, inline));
         }
     } else if args.results.is_some() {
         anyhow::bail!("--results: the bag holds processed topics; nothing is computed from it");
@@ -169,7 +155,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         eprintln!("truth: {}", t.display());
         viz.push(("truth", Value::from(t.display().to_string())));
     }
-    let mut viz_spec = spec("viz", &args.params, viz);
+    let mut viz_spec = NodeSpec::new("viz", &args.params, viz);
     if let Some(s) = &sensors {
         // the sensor table for every node (ingest uses it for radar positions too)
         for sp in specs.iter_mut().chain(std::iter::once(&mut viz_spec)) {
@@ -178,19 +164,5 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         }
     }
     specs.insert(0, viz_spec);
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()?;
-    let result = rt.block_on(async {
-        let shutdown = super::node::shutdown_on_signals();
-        super::launch::in_process(&specs, shutdown).await
-    })?;
-    for (name, r) in &result.nodes {
-        match r {
-            Ok(rep) => eprintln!("{name}: {}", rep.summary),
-            Err(e) => eprintln!("{name}: FAILED: {e}"),
-        }
-    }
-    result.outcome()
+    super::launch::run_in_process(&specs)
 }
