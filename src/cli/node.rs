@@ -46,7 +46,13 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         a.load_params_file(p)?;
     }
     a.apply_ros_args(&args.ros_args)?;
-    let exec = args.name.clone();
+    run_on_dds(&args.name, a)
+}
+
+/// Runs the node `exec` with arguments `a` in this process, on its own DDS participant, until
+/// it ends or a signal stops it; prints its summary.
+pub fn run_on_dds(exec: &str, a: NodeArgs) -> anyhow::Result<Outcome> {
+    let exec = exec.to_string();
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()

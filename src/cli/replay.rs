@@ -7,9 +7,7 @@ use std::path::PathBuf;
 use serde_yaml_ng::Value;
 
 use super::Outcome;
-use survfuse::nodes::bus::Bus;
 use survfuse::nodes::params::NodeArgs;
-use survfuse::nodes::runtime::NodeContext;
 
 /// Arguments of `survfuse replay`.
 #[derive(Debug, clap::Args)]
@@ -60,35 +58,5 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             ),
         );
     }
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()?;
-    let report = rt.block_on(async move {
-        let shutdown = super::node::shutdown_on_signals();
-        let dds = a.dds()?;
-        let bus = Bus::dds(&dds, &a.namespace, &a.name, a.remaps.clone())?;
-        tracing::info!(
-            "{}: DDS domain {} on {:?}",
-            a.fqn(),
-            dds.domain_id,
-            dds.interfaces
-        );
-        let ctx = NodeContext {
-            args: a,
-            bus,
-            shutdown,
-            ready: Default::default(),
-        };
-        let r = survfuse::nodes::run("replay", ctx).await;
-        tokio::time::sleep(std::time::Duration::from_millis(300)).await;
-        r
-    })?;
-    eprintln!("{}: {}", report.node, report.summary);
-    rt.shutdown_timeout(std::time::Duration::from_secs(2));
-    Ok(if report.lost_data {
-        Outcome::LostData
-    } else {
-        Outcome::Ok
-    })
+    super::node::run_on_dds("replay", a)
 }
