@@ -129,6 +129,24 @@ fn split_topic(topic: &str) -> Result<(String, String), BusError> {
     }
 }
 
+/// The DDS topic `name` (resolved) of message type `T` with the QoS of the topic table.
+fn dds_topic<T: RosMessage>(
+    node: &mut ros2_client::Node,
+    name: &str,
+    q: TopicQos,
+) -> Result<rustdds::Topic, BusError> {
+    let (ns, base) = split_topic(name)?;
+    node.create_topic(
+        &Name::new(&ns, &base).map_err(|e| BusError::Name {
+            name: name.to_string(),
+            reason: format!("{e:?}"),
+        })?,
+        MessageTypeName::new(T::PACKAGE, T::NAME),
+        &qos_profile(q),
+    )
+    .map_err(|e| BusError::Dds(format!("{e:?}")))
+}
+
 impl Bus {
     /// An in-process bus on `local` (share one `LocalBus` between the nodes of a process).
     pub fn local(local: &LocalBus, remaps: BTreeMap<String, String>) -> Self {
@@ -197,21 +215,11 @@ impl Bus {
                 inner: PubInner::Local(l.clone(), q),
             }),
             BusKind::Dds(d) => {
-                let (ns, base) = split_topic(&name)?;
                 let mut node = d
                     .node
                     .lock()
                     .map_err(|_| BusError::Dds("node lock poisoned".into()))?;
-                let t = node
-                    .create_topic(
-                        &Name::new(&ns, &base).map_err(|e| BusError::Name {
-                            name: name.clone(),
-                            reason: format!("{e:?}"),
-                        })?,
-                        MessageTypeName::new(T::PACKAGE, T::NAME),
-                        &qos_profile(q),
-                    )
-                    .map_err(|e| BusError::Dds(format!("{e:?}")))?;
+                let t = dds_topic::<T>(&mut node, &name, q)?;
                 let p = node
                     .create_publisher::<T>(&t, Some(qos_profile(q)))
                     .map_err(|e| BusError::Dds(format!("{e:?}")))?;
@@ -247,21 +255,11 @@ impl Bus {
                 })
             }
             BusKind::Dds(d) => {
-                let (ns, base) = split_topic(&name)?;
                 let mut node = d
                     .node
                     .lock()
                     .map_err(|_| BusError::Dds("node lock poisoned".into()))?;
-                let t = node
-                    .create_topic(
-                        &Name::new(&ns, &base).map_err(|e| BusError::Name {
-                            name: name.clone(),
-                            reason: format!("{e:?}"),
-                        })?,
-                        MessageTypeName::new(T::PACKAGE, T::NAME),
-                        &qos_profile(q),
-                    )
-                    .map_err(|e| BusError::Dds(format!("{e:?}")))?;
+                let t = dds_topic::<T>(&mut node, &name, q)?;
                 let s = node
                     .create_subscription::<T>(&t, Some(qos_profile(q)))
                     .map_err(|e| BusError::Dds(format!("{e:?}")))?;
