@@ -26,6 +26,34 @@ pub enum PlotError {
     },
 }
 
+/// A white RGB canvas of `size` pixels for the bitmap backend; the font the plots use
+/// (DejaVu Sans, bundled) is registered with plotters on the first call.
+fn canvas(size: (u32, u32)) -> Vec<u8> {
+    static FONT: std::sync::Once = std::sync::Once::new();
+    FONT.call_once(|| {
+        // the bytes are a valid TTF shipped by the `dejavu` crate; a failure leaves plotters
+        // without fonts (text is then not drawn), not a panic
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            plotters::style::FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+    vec![255; size.0 as usize * size.1 as usize * 3]
+}
+
+/// Writes an RGB buffer as a PNG file.
+fn write_png(path: &Path, rgb: &[u8], size: (u32, u32)) -> Result<(), PlotError> {
+    let e = err(path);
+    let file = std::fs::File::create(path).map_err(|x| e(x.to_string()))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header().map_err(|x| e(x.to_string()))?;
+    w.write_image_data(rgb).map_err(|x| e(x.to_string()))?;
+    w.finish().map_err(|x| e(x.to_string()))
+}
+
 fn err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
     move |message| PlotError::Draw {
         path: path.display().to_string(),
@@ -139,143 +167,152 @@ pub fn turn_closeup(
         .iter()
         .find(|r| r.key == key && r.model == ErrorModel::Latency)
         .map_or(0.0, |r| r.latency_s * 1e3);
-    let root = BitMapBackend::new(path, (1800, 900)).into_drawing_area();
-    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-    let root = root
+    let size = (1800, 900);
+    let mut buf = canvas(size);
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+        let root = root
         .titled(&format!("Turn of {key}: reference trajectories with the NACp (red) and latency (blue) ADS-B models — UL {ul_ms:.0} ms"), ("sans-serif", 26))
         .map_err(|x| e(x.to_string()))?;
-    let (left, right) = root.split_horizontally(900);
-    for (area, (cx, cy, half), caption) in [
-        (left, overview, "the turn"),
-        (
-            right,
-            close,
-            "close-up at the turn entry: × truth, ▲ references at the same instants, 1 s apart",
-        ),
-    ] {
-        let mut chart = ChartBuilder::on(&area)
-            .caption(caption, ("sans-serif", 20))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d((cx - half)..(cx + half), (cy - half)..(cy + half))
-            .map_err(|x| e(x.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("x east (km, system plane)")
-            .y_desc("y north (km)")
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
-        let inside = |p: &(f64, f64)| (p.0 - cx).abs() <= half && (p.1 - cy).abs() <= half;
-        chart
-            .draw_series(
-                raw.iter()
-                    .filter(|p| inside(p))
-                    .map(|p| Circle::new(*p, 4, ADSB_COLOUR.filled())),
-            )
-            .map_err(|x| e(x.to_string()))?
-            .label("ADS-B reports (as received)")
-            .legend(|(x, y)| Circle::new((x + 10, y), 4, ADSB_COLOUR.filled()));
-        type Layer<'a> = (&'a Vec<(f64, f64)>, ShapeStyle, &'a str);
-        let lines: [Layer; 5] = [
-            (&truth_pts, BLACK.stroke_width(2), "truth"),
+        let (left, right) = root.split_horizontally(900);
+        for (area, (cx, cy, half), caption) in [
+            (left, overview, "the turn"),
             (
-                &nacp,
-                NACP_COLOUR.stroke_width(3),
-                "reference, NACp model (filter)",
+                right,
+                close,
+                "close-up at the turn entry: × truth, ▲ references at the same instants, 1 s apart",
             ),
-            (
-                &lat,
-                LATENCY_COLOUR.stroke_width(3),
-                "reference, latency model (filter)",
-            ),
-            (
-                &nacp_s,
-                NACP_COLOUR.mix(0.5).stroke_width(1),
-                "NACp model, RTS smoother",
-            ),
-            (
-                &lat_s,
-                LATENCY_COLOUR.mix(0.5).stroke_width(1),
-                "latency model, RTS smoother",
-            ),
-        ];
-        for (pts, style, label) in lines {
+        ] {
+            let mut chart = ChartBuilder::on(&area)
+                .caption(caption, ("sans-serif", 20))
+                .margin(15)
+                .x_label_area_size(45)
+                .y_label_area_size(60)
+                .build_cartesian_2d((cx - half)..(cx + half), (cy - half)..(cy + half))
+                .map_err(|x| e(x.to_string()))?;
             chart
-                .draw_series(LineSeries::new(
-                    pts.iter().copied().filter(|p| inside(p)),
-                    style,
-                ))
+                .configure_mesh()
+                .x_desc("x east (km, system plane)")
+                .y_desc("y north (km)")
+                .draw()
+                .map_err(|x| e(x.to_string()))?;
+            let inside = |p: &(f64, f64)| (p.0 - cx).abs() <= half && (p.1 - cy).abs() <= half;
+            chart
+                .draw_series(
+                    raw.iter()
+                        .filter(|p| inside(p))
+                        .map(|p| Circle::new(*p, 4, ADSB_COLOUR.filled())),
+                )
                 .map_err(|x| e(x.to_string()))?
-                .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
-        }
-        // positions at the same instants (every second): the along-track lag shows as a gap
-        // between a reference's marker and the truth's
-        if half <= close.2 * 2.0 {
-            let at = |pts: &[(f64, f64, f64)], t: f64| -> Option<(f64, f64)> {
-                let i = pts.partition_point(|p| p.0 < t);
-                let (a, b) = (pts.get(i.checked_sub(1)?)?, pts.get(i)?);
-                let f = (t - a.0) / (b.0 - a.0).max(1e-9);
-                Some((a.1 + f * (b.1 - a.1), a.2 + f * (b.2 - a.2)))
-            };
-            let timed = |m: ErrorModel| -> Vec<(f64, f64, f64)> {
-                refs.iter()
-                    .filter(|r| r.key == key && r.model == m && !r.smoothed)
-                    .flat_map(|r| r.points.iter())
-                    .map(|p| (p.t_s - dt, p.x_m / 1e3, p.y_m / 1e3))
-                    .collect()
-            };
-            let (tn, tl) = (timed(ErrorModel::Nacp), timed(ErrorModel::Latency));
-            let mut t = (turn.0 - 30.0).floor();
-            while t <= turn.1 + 30.0 {
-                if let Some(s) = tt.trajectory.state(t) {
-                    let p = to_plane(&s.position);
-                    let tp = (p.x_m / 1e3, p.y_m / 1e3);
-                    if inside(&tp) {
-                        chart
-                            .draw_series(std::iter::once(Cross::new(tp, 7, BLACK.stroke_width(2))))
-                            .map_err(|x| e(x.to_string()))?;
-                        for (pts, colour) in [(&tn, NACP_COLOUR), (&tl, LATENCY_COLOUR)] {
-                            if let Some(q) = at(pts, t) {
-                                chart
-                                    .draw_series(std::iter::once(TriangleMarker::new(
-                                        q,
-                                        8,
-                                        colour.filled(),
-                                    )))
-                                    .map_err(|x| e(x.to_string()))?;
-                                chart
-                                    .draw_series(std::iter::once(PathElement::new(
-                                        vec![tp, q],
-                                        colour.mix(0.6).stroke_width(1),
-                                    )))
-                                    .map_err(|x| e(x.to_string()))?;
+                .label("ADS-B reports (as received)")
+                .legend(|(x, y)| Circle::new((x + 10, y), 4, ADSB_COLOUR.filled()));
+            type Layer<'a> = (&'a Vec<(f64, f64)>, ShapeStyle, &'a str);
+            let lines: [Layer; 5] = [
+                (&truth_pts, BLACK.stroke_width(2), "truth"),
+                (
+                    &nacp,
+                    NACP_COLOUR.stroke_width(3),
+                    "reference, NACp model (filter)",
+                ),
+                (
+                    &lat,
+                    LATENCY_COLOUR.stroke_width(3),
+                    "reference, latency model (filter)",
+                ),
+                (
+                    &nacp_s,
+                    NACP_COLOUR.mix(0.5).stroke_width(1),
+                    "NACp model, RTS smoother",
+                ),
+                (
+                    &lat_s,
+                    LATENCY_COLOUR.mix(0.5).stroke_width(1),
+                    "latency model, RTS smoother",
+                ),
+            ];
+            for (pts, style, label) in lines {
+                chart
+                    .draw_series(LineSeries::new(
+                        pts.iter().copied().filter(|p| inside(p)),
+                        style,
+                    ))
+                    .map_err(|x| e(x.to_string()))?
+                    .label(label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            }
+            // positions at the same instants (every second): the along-track lag shows as a gap
+            // between a reference's marker and the truth's
+            if half <= close.2 * 2.0 {
+                let at = |pts: &[(f64, f64, f64)], t: f64| -> Option<(f64, f64)> {
+                    let i = pts.partition_point(|p| p.0 < t);
+                    let (a, b) = (pts.get(i.checked_sub(1)?)?, pts.get(i)?);
+                    let f = (t - a.0) / (b.0 - a.0).max(1e-9);
+                    Some((a.1 + f * (b.1 - a.1), a.2 + f * (b.2 - a.2)))
+                };
+                let timed = |m: ErrorModel| -> Vec<(f64, f64, f64)> {
+                    refs.iter()
+                        .filter(|r| r.key == key && r.model == m && !r.smoothed)
+                        .flat_map(|r| r.points.iter())
+                        .map(|p| (p.t_s - dt, p.x_m / 1e3, p.y_m / 1e3))
+                        .collect()
+                };
+                let (tn, tl) = (timed(ErrorModel::Nacp), timed(ErrorModel::Latency));
+                let mut t = (turn.0 - 30.0).floor();
+                while t <= turn.1 + 30.0 {
+                    if let Some(s) = tt.trajectory.state(t) {
+                        let p = to_plane(&s.position);
+                        let tp = (p.x_m / 1e3, p.y_m / 1e3);
+                        if inside(&tp) {
+                            chart
+                                .draw_series(std::iter::once(Cross::new(
+                                    tp,
+                                    7,
+                                    BLACK.stroke_width(2),
+                                )))
+                                .map_err(|x| e(x.to_string()))?;
+                            for (pts, colour) in [(&tn, NACP_COLOUR), (&tl, LATENCY_COLOUR)] {
+                                if let Some(q) = at(pts, t) {
+                                    chart
+                                        .draw_series(std::iter::once(TriangleMarker::new(
+                                            q,
+                                            8,
+                                            colour.filled(),
+                                        )))
+                                        .map_err(|x| e(x.to_string()))?;
+                                    chart
+                                        .draw_series(std::iter::once(PathElement::new(
+                                            vec![tp, q],
+                                            colour.mix(0.6).stroke_width(1),
+                                        )))
+                                        .map_err(|x| e(x.to_string()))?;
+                                }
                             }
                         }
                     }
+                    t += 1.0;
                 }
-                t += 1.0;
             }
-        }
-        if half > close.2 * 2.0 {
-            let (a, b, h) = close;
+            if half > close.2 * 2.0 {
+                let (a, b, h) = close;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(a - h, b - h), (a + h, b + h)],
+                        BLACK.stroke_width(1),
+                    )))
+                    .map_err(|x| e(x.to_string()))?;
+            }
             chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(a - h, b - h), (a + h, b + h)],
-                    BLACK.stroke_width(1),
-                )))
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperLeft)
+                .draw()
                 .map_err(|x| e(x.to_string()))?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
+        root.present().map_err(|x| e(x.to_string()))?;
     }
-    root.present().map_err(|x| e(x.to_string()))?;
+    write_png(path, &buf, size)?;
     Ok(())
 }
 
@@ -303,30 +340,35 @@ pub fn latency_vs_truth(path: &Path, rows: &[LatencyRow]) -> Result<(), PlotErro
         .fold(f64::MIN, f64::max)
         + 20.0;
     let rms = (pts.iter().map(|p| (p.1 - p.0).powi(2)).sum::<f64>() / pts.len() as f64).sqrt();
-    let root = BitMapBackend::new(path, (900, 850)).into_drawing_area();
-    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
+    let size = (900, 850);
+    let mut buf = canvas(size);
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+        let mut chart = ChartBuilder::on(&root)
         .caption(format!("Uncompensated latency per aircraft: estimate vs truth (RMS error {rms:.1} ms, {} aircraft)", pts.len()), ("sans-serif", 20))
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(60)
         .build_cartesian_2d(lo..hi, lo..hi)
         .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("truth UL (ms, radars' mean clock)")
-        .y_desc("estimated UL (ms)")
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .draw_series(LineSeries::new(vec![(lo, lo), (hi, hi)], BLACK.mix(0.5)))
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .draw_series(pts.iter().map(|p| {
-            ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, LATENCY_COLOUR.filled(), 6)
-        }))
-        .map_err(|x| e(x.to_string()))?;
-    root.present().map_err(|x| e(x.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("truth UL (ms, radars' mean clock)")
+            .y_desc("estimated UL (ms)")
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .draw_series(LineSeries::new(vec![(lo, lo), (hi, hi)], BLACK.mix(0.5)))
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .draw_series(pts.iter().map(|p| {
+                ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, LATENCY_COLOUR.filled(), 6)
+            }))
+            .map_err(|x| e(x.to_string()))?;
+        root.present().map_err(|x| e(x.to_string()))?;
+    }
+    write_png(path, &buf, size)?;
     Ok(())
 }
 
@@ -376,54 +418,61 @@ pub fn error_vs_time(
         .fold(0.0f64, f64::max)
         .clamp(10.0, 400.0)
         * 1.1;
-    let root = BitMapBackend::new(path, (1200, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
+    let size = (1200, 600);
+    let mut buf = canvas(size);
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+        let mut chart = ChartBuilder::on(&root)
         .caption(format!("Along-track error of the references of {key} (negative: behind the aircraft; shaded: turns)"), ("sans-serif", 20))
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(60)
         .build_cartesian_2d(t0..t1, -ymax..ymax)
         .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s since midnight UTC)")
-        .y_desc("along-track error (m)")
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    for p in tt.trajectory.pieces.iter().filter(|p| p.omega_rad_s != 0.0) {
         chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(p.t0_s + dt, -ymax), (p.t1_s + dt, ymax)],
-                RGBColor(240, 220, 120).mix(0.4).filled(),
-            )))
+            .configure_mesh()
+            .x_desc("time (s since midnight UTC)")
+            .y_desc("along-track error (m)")
+            .draw()
             .map_err(|x| e(x.to_string()))?;
+        for p in tt.trajectory.pieces.iter().filter(|p| p.omega_rad_s != 0.0) {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(p.t0_s + dt, -ymax), (p.t1_s + dt, ymax)],
+                    RGBColor(240, 220, 120).mix(0.4).filled(),
+                )))
+                .map_err(|x| e(x.to_string()))?;
+        }
+        chart
+            .draw_series(LineSeries::new(
+                n.iter().copied(),
+                NACP_COLOUR.stroke_width(2),
+            ))
+            .map_err(|x| e(x.to_string()))?
+            .label("NACp model")
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], NACP_COLOUR.stroke_width(2))
+            });
+        chart
+            .draw_series(LineSeries::new(
+                l.iter().copied(),
+                LATENCY_COLOUR.stroke_width(2),
+            ))
+            .map_err(|x| e(x.to_string()))?
+            .label("latency model")
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], LATENCY_COLOUR.stroke_width(2))
+            });
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        root.present().map_err(|x| e(x.to_string()))?;
     }
-    chart
-        .draw_series(LineSeries::new(
-            n.iter().copied(),
-            NACP_COLOUR.stroke_width(2),
-        ))
-        .map_err(|x| e(x.to_string()))?
-        .label("NACp model")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], NACP_COLOUR.stroke_width(2)));
-    chart
-        .draw_series(LineSeries::new(
-            l.iter().copied(),
-            LATENCY_COLOUR.stroke_width(2),
-        ))
-        .map_err(|x| e(x.to_string()))?
-        .label("latency model")
-        .legend(|(x, y)| {
-            PathElement::new(vec![(x, y), (x + 20, y)], LATENCY_COLOUR.stroke_width(2))
-        });
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    root.present().map_err(|x| e(x.to_string()))?;
+    write_png(path, &buf, size)?;
     Ok(())
 }
 

@@ -4,7 +4,7 @@
 //! and a per-aircraft table, with the measurement UTC time as the `time` timeline and a
 //! default blueprint sent with the recording so that it opens laid out.
 //!
-//! [`Logger`] is synchronous and owns its [`rerun::RecordingStream`]; Rerun's current time is
+//! [`Logger`] is synchronous and owns its [`re_sdk::RecordingStream`]; Rerun's current time is
 //! per thread, so the `viz` node feeds one from a single thread through a channel. Point
 //! layers (plots, reports, reference points, truth) are buffered per entity and sent as
 //! columns (`send_columns`, one row per point), which is what keeps a one-hour scenario's
@@ -36,13 +36,16 @@
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::PathBuf;
 
-use rerun::external::re_sdk_types::blueprint::archetypes as bpa;
-use rerun::external::re_sdk_types::blueprint::components as bpc;
-use rerun::external::re_sdk_types::datatypes as dt;
-use rerun::{
-    Color, GeoLineStrings, GeoPoints, LineStrips2D, Points2D, Radius, RecordingStream, Scalars,
-    SeriesLines, SeriesPoints, TextDocument, TextLog, TimeColumn,
+use re_sdk::RecordingStream;
+use re_sdk::log::TimeColumn;
+use re_sdk_types::archetypes::{
+    GeoLineStrings, GeoPoints, LineStrips2D, Points2D, Scalars, SeriesLines, SeriesPoints,
+    TextDocument, TextLog,
 };
+use re_sdk_types::blueprint::archetypes as bpa;
+use re_sdk_types::blueprint::components as bpc;
+use re_sdk_types::components::{Color, Radius};
+use re_sdk_types::datatypes as dt;
 
 use crate::estimate::bias::RADAR_TERMS;
 use crate::geo::{PlanePoint, SystemPlane};
@@ -260,17 +263,17 @@ const BATCH: usize = 8192;
 impl Logger {
     /// A logger writing to `sinks` (at least one), with the default blueprint.
     pub fn new(o: VizOptions, sinks: &[Sink]) -> Result<Self, VizError> {
-        let mut boxed: Vec<Box<dyn rerun::sink::LogSink>> = Vec::new();
+        let mut boxed: Vec<Box<dyn re_sdk::sink::LogSink>> = Vec::new();
         for s in sinks {
             match s {
-                Sink::Rrd(p) => boxed.push(Box::new(rerun::sink::FileSink::new(p).map_err(rr)?)),
+                Sink::Rrd(p) => boxed.push(Box::new(re_sdk::sink::FileSink::new(p).map_err(rr)?)),
                 Sink::Connect(url) => {
                     let uri = url.parse().map_err(|e| VizError::Url {
                         url: url.clone(),
                         reason: format!("{e}"),
                     })?;
                     probe_viewer(url)?;
-                    boxed.push(Box::new(rerun::sink::GrpcSink::new(uri)));
+                    boxed.push(Box::new(re_sdk::sink::GrpcSink::new(uri)));
                 }
             }
         }
@@ -279,7 +282,7 @@ impl Logger {
                 "no sink: give an .rrd path or a viewer to connect to".into(),
             ));
         }
-        let rec = rerun::RecordingStreamBuilder::new(APP_ID)
+        let rec = re_sdk::RecordingStreamBuilder::new(APP_ID)
             .set_sinks(boxed)
             .map_err(rr)?;
         let l = Logger {
@@ -1010,7 +1013,7 @@ impl Logger {
     }
 
     fn send_blueprint(&self) -> Result<(), VizError> {
-        let (bp, storage) = rerun::RecordingStreamBuilder::new(APP_ID)
+        let (bp, storage) = re_sdk::RecordingStreamBuilder::new(APP_ID)
             .blueprint()
             .memory()
             .map_err(rr)?;
@@ -1031,7 +1034,7 @@ impl Logger {
             bp.log(
                 path.as_str(),
                 &bpa::ViewBlueprint::new(bpc::ViewClass(class.into()))
-                    .with_display_name(rerun::components::Name(name.into()))
+                    .with_display_name(re_sdk_types::components::Name(name.into()))
                     .with_space_origin(origin),
             )
             .map_err(rr)?;
@@ -1057,7 +1060,7 @@ impl Logger {
          -> Result<(String, uuid::Uuid), VizError> {
             let id = uuid::Uuid::new_v4();
             let mut arch = bpa::ContainerBlueprint::new(kind)
-                .with_display_name(rerun::components::Name(name.into()))
+                .with_display_name(re_sdk_types::components::Name(name.into()))
                 .with_contents(
                     children
                         .iter()
@@ -1137,14 +1140,14 @@ impl Logger {
         drop(bp);
         let msgs = storage.take();
         let Some(id) = msgs.iter().find_map(|m| match m {
-            rerun::log::LogMsg::SetStoreInfo(i) => Some(i.info.store_id.clone()),
+            re_sdk::log::LogMsg::SetStoreInfo(i) => Some(i.info.store_id.clone()),
             _ => None,
         }) else {
             return Err(VizError::Rerun("the blueprint has no store info".into()));
         };
         self.rec.send_blueprint(
             msgs,
-            rerun::external::re_log_types::BlueprintActivationCommand {
+            re_sdk::external::re_log_types::BlueprintActivationCommand {
                 blueprint_id: id,
                 make_active: true,
                 make_default: true,
