@@ -3,8 +3,9 @@
 # after simulating the scenario; by hand:
 #   survfuse simulate --scenario thesis --out out/demo/sim
 #   survfuse launch launch_cfg/demo.yaml input:=out/demo/sim/asterix.ast out:=out/demo
-# The recorder and viz subscribe to data topics that are not latched, so the publishers wait
-# for them (wait_for_subscribers counts every subscriber of a node's first topic).
+# Every node waits until the others have announced themselves and its writers have matched
+# their readers (the launcher gives each node the list of its peers), so nothing is sent
+# before its subscribers are there.
 launch:
   - arg: {name: input, default: out/demo/sim/asterix.ast}
   - arg: {name: truth, default: out/demo/sim/truth.jsonl}
@@ -38,24 +39,18 @@ launch:
         - {from: "$(var params)"}
         - {name: input, value: "$(var input)"}
         - {name: sensors, value: "$(var sensors)"}
-        # plots: track_association, recorder, viz
-        - {name: wait_for_subscribers, value: 3}
   - node:
       pkg: survfuse
       exec: track_association
       name: track_association
       param:
         - {from: "$(var params)"}
-        # segments: radar_bias_estimator, adsb_latency_corrector, recorder
-        - {name: wait_for_subscribers, value: 3}
   - node:
       pkg: survfuse
       exec: radar_bias_estimator
       name: radar_bias_estimator
       param:
         - {from: "$(var params)"}
-        # sensor biases: adsb_latency_corrector, recorder, viz
-        - {name: wait_for_subscribers, value: 3}
   - node:
       pkg: survfuse
       exec: adsb_latency_corrector
@@ -63,5 +58,3 @@ launch:
       param:
         - {from: "$(var params)"}
         - {name: results_json, value: "$(var out)/results.json"}
-        # UL: recorder, viz
-        - {name: wait_for_subscribers, value: 2}

@@ -1,6 +1,12 @@
 # An ADS-B target report (ASTERIX CAT021) in the system plane.
-# header.stamp: time of applicability of the position (UTC); header.frame_id: "system_plane".
+# header.stamp: time of applicability of the position (UTC); header.frame_id: the system plane,
+# "sterea:LAT,LON".
 std_msgs/Header header
+# Order among every report ingest published, and index on this topic (see RadarPlot).
+uint64 sequence
+uint64 topic_sequence
+# Host wall-clock time at which ingest received the datagram the report came in.
+builtin_interfaces/Time received
 uint8 sac
 uint8 sic
 uint32 target_address

@@ -1,6 +1,14 @@
 # A radar target report (ASTERIX CAT048) in the system plane.
-# header.stamp: the report time on the radar's clock (UTC); header.frame_id: "system_plane".
+# header.stamp: the report time on the radar's clock (UTC); header.frame_id: the system plane,
+# "sterea:LAT,LON" (its reference point in degrees).
 std_msgs/Header header
+# Order of the report among every report ingest published (plots and ADS-B reports share
+# the count), and its index on this topic: together they let a subscriber of both topics
+# put the two streams back into ingest's order.
+uint64 sequence
+uint64 topic_sequence
+# Host wall-clock time at which ingest received the datagram the report came in.
+builtin_interfaces/Time received
 uint8 sac
 uint8 sic
 # Mode S address (24 bits); valid if has_target_address.

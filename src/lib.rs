@@ -21,6 +21,7 @@ pub mod ros;
 pub mod sensors;
 pub mod sim;
 pub mod source;
+pub mod stream;
 pub mod time;
 #[cfg(feature = "rerun")]
 pub mod viz;

@@ -1,27 +1,29 @@
-//! The offline chain, synchronous: ASTERIX datagrams → reports → tracks → straight
-//! sections → radar noise → per-trajectory radar biases → sensor biases. The commands and
-//! the in-process nodes call it; each stage is also usable on its own.
+//! The chain over a batch of reports, with every intermediate result collected: the
+//! streaming core ([`crate::stream`]) fed with the reports in their order, and what it
+//! hands on kept in vectors. For tests, benchmarks and small inputs; the commands stream
+//! instead, so that their memory does not grow with the input.
 
 use std::collections::BTreeMap;
 
-use crate::associate::{
-    AssociationParams, AssociationStats, Segment, SegmentParams, Track, associate, segment,
-};
+use crate::associate::{AssociationStats, Segment};
 use crate::asterix::item::DataSourceId;
-use crate::estimate::bias::{self, BiasParams, Combine, SensorBias, TrajectoryBias};
-use crate::estimate::noise::{self, NoiseOptions, RadarNoise};
+use crate::estimate::bias::{BiasParams, Combine, SensorBias, TrajectoryBias};
+use crate::estimate::latency::LatencyEstimate;
+use crate::estimate::noise::RadarNoise;
+use crate::estimate::reference::ReferenceTrajectory;
 use crate::report::{Reject, Report, ReportBuilder, ReportOptions};
 use crate::sensors::Sensors;
+use crate::stream::{
+    AdsbOutput, BiasStage, Chain, ChainOutput, StreamParams, TrackEvent, TrackPiece, TrackStage,
+};
 
-/// Parameters of the chain.
+pub use crate::stream::stages::AdsbParams;
+
+/// Parameters of the chain's front half and of the radar biases.
 #[derive(Debug, Clone, Default)]
 pub struct ChainParams {
-    /// Association.
-    pub association: AssociationParams,
-    /// Segmentation.
-    pub segments: SegmentParams,
-    /// Radar noise.
-    pub noise: NoiseOptions,
+    /// Association, segmentation, noise, the stream's timing.
+    pub stream: StreamParams,
     /// Bias filter.
     pub bias: BiasParams,
     /// Combination of trajectory biases.
@@ -67,13 +69,13 @@ pub fn reports<'a>(
 /// Result of the radar-bias half.
 #[derive(Debug, Clone)]
 pub struct BiasResult {
-    /// Tracks.
-    pub tracks: Vec<Track>,
+    /// Tracks opened.
+    pub tracks: u64,
     /// Association counters.
     pub association: AssociationStats,
-    /// Straight sections.
+    /// Straight sections, in the order they closed.
     pub segments: Vec<Segment>,
-    /// Radar noise.
+    /// Radar noise at the end.
     pub noise: BTreeMap<DataSourceId, RadarNoise>,
     /// Per-trajectory biases.
     pub trajectories: Vec<TrajectoryBias>,
@@ -83,24 +85,30 @@ pub struct BiasResult {
 
 /// Associates, segments and estimates radar biases.
 pub fn radar_bias(reports: &[Report], p: &ChainParams) -> BiasResult {
-    let (tracks, association) = associate(reports.iter().copied(), p.association);
-    let segments: Vec<Segment> = tracks
-        .iter()
-        .flat_map(|t| segment(t, &p.segments))
-        .collect();
-    let noise = noise::estimate(&segments, &p.noise);
-    let trajectories: Vec<TrajectoryBias> = segments
-        .iter()
-        .filter_map(|s| bias::estimate_trajectory(s, &noise, &p.bias))
-        .collect();
-    let sensors = bias::combine(&trajectories, p.combine);
+    let mut track = TrackStage::new(p.stream);
+    let mut bias = BiasStage::new(p.bias.clone(), p.combine);
+    let mut segments = Vec::new();
+    let mut trajectories = Vec::new();
+    let mut on = |ev: TrackEvent| {
+        if let Some(tb) = bias.on_event(&ev) {
+            trajectories.push(tb);
+        }
+        if let TrackEvent::Section { segment, .. } = ev {
+            segments.push(segment);
+        }
+    };
+    for r in reports {
+        track.push(*r, &mut on);
+    }
+    track.finish(&mut on);
+    let stats = track.stats();
     BiasResult {
-        tracks,
-        association,
+        tracks: stats.tracks,
+        association: stats.association,
         segments,
-        noise,
+        noise: track.noise(),
         trajectories,
-        sensors,
+        sensors: bias.biases().to_vec(),
     }
 }
 
@@ -109,46 +117,50 @@ pub fn radar_bias(reports: &[Report], p: &ChainParams) -> BiasResult {
 pub struct FullResult {
     /// The radar-bias half.
     pub bias: BiasResult,
-    /// UL per aircraft.
-    pub latency: Vec<crate::estimate::latency::LatencyEstimate>,
-    /// Reference trajectories: per aircraft, NACp and latency models, filtered and smoothed.
-    pub references: Vec<crate::estimate::reference::ReferenceTrajectory>,
+    /// Track pieces, in the order they were handed on.
+    pub pieces: Vec<TrackPiece>,
+    /// Final UL per aircraft.
+    pub latency: Vec<LatencyEstimate>,
+    /// Reference trajectories: per track piece, NACp and latency models, filtered and
+    /// smoothed.
+    pub references: Vec<ReferenceTrajectory>,
 }
 
-/// Parameters of the ADS-B half.
-#[derive(Debug, Clone, Default)]
-pub struct AdsbParams {
-    /// UL estimation.
-    pub latency: crate::estimate::latency::LatencyParams,
-    /// Reference trajectories.
-    pub reference: crate::estimate::reference::ReferenceParams,
-}
-
-/// The whole chain: radar biases, then UL, then reference trajectories.
+/// The whole chain: radar biases, UL, reference trajectories.
 pub fn full(reports: &[Report], p: &ChainParams, a: &AdsbParams) -> FullResult {
-    use crate::estimate::reference::{self, ErrorModel};
-    let bias = radar_bias(reports, p);
-    let latency =
-        crate::estimate::latency::estimate(&bias.segments, &bias.sensors, &bias.noise, &a.latency);
-    let by_key: BTreeMap<_, _> = latency.iter().map(|l| (l.key, l)).collect();
+    let mut chain = Chain::new(p.stream, p.bias.clone(), p.combine, a.clone());
+    let mut segments = Vec::new();
+    let mut pieces = Vec::new();
+    let mut trajectories = Vec::new();
+    let mut latency = Vec::new();
     let mut references = Vec::new();
-    for t in &bias.tracks {
-        for m in [ErrorModel::Nacp, ErrorModel::Latency] {
-            if let Some((f, s)) = reference::build(
-                t,
-                &bias.sensors,
-                &bias.noise,
-                by_key.get(&t.key).copied(),
-                m,
-                &a.reference,
-            ) {
-                references.push(f);
-                references.push(s);
-            }
-        }
+    let mut on = |o: ChainOutput<'_>| match o {
+        ChainOutput::Event(TrackEvent::Section { segment, .. }) => segments.push(segment.clone()),
+        ChainOutput::Event(TrackEvent::Piece { piece, .. }) => pieces.push(piece.clone()),
+        ChainOutput::TrajectoryBias(tb) => trajectories.push(tb.clone()),
+        ChainOutput::SensorBias(_) => {}
+        ChainOutput::Adsb(AdsbOutput::Latency {
+            estimate,
+            final_estimate: true,
+        }) => latency.push(estimate.clone()),
+        ChainOutput::Adsb(AdsbOutput::Latency { .. }) => {}
+        ChainOutput::Adsb(AdsbOutput::Reference(r)) => references.push(r.clone()),
+    };
+    for r in reports {
+        chain.push(*r, &mut on);
     }
+    chain.finish(&mut on);
+    let stats = chain.track.stats();
     FullResult {
-        bias,
+        bias: BiasResult {
+            tracks: stats.tracks,
+            association: stats.association,
+            segments,
+            noise: chain.track.noise(),
+            trajectories,
+            sensors: chain.bias.biases().to_vec(),
+        },
+        pieces,
         latency,
         references,
     }

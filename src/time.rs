@@ -26,7 +26,7 @@ pub fn civil_from_days(days: i64) -> (i64, u32, u32) {
     (if m <= 2 { y + 1 } else { y }, m, d)
 }
 
-/// Parses `YYYY-MM-DD` into Unix days.
+/// Parses `YYYY-MM-DD` (years 1-9999) into Unix days.
 pub fn parse_date(text: &str) -> Result<i64, String> {
     let parts: Vec<&str> = text.split('-').collect();
     let bad = || format!("bad date '{text}' (expected YYYY-MM-DD)");
@@ -38,7 +38,7 @@ pub fn parse_date(text: &str) -> Result<i64, String> {
         m.parse().map_err(|_| bad())?,
         d.parse().map_err(|_| bad())?,
     );
-    if !(1..=12).contains(&m) || !(1..=31).contains(&d) {
+    if !(1..=9999).contains(&y) || !(1..=12).contains(&m) || !(1..=31).contains(&d) {
         return Err(bad());
     }
     let days = days_from_civil(y, m, d);

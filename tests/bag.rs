@@ -93,6 +93,20 @@ fn by_topic(lines: &str) -> BTreeMap<String, Vec<String>> {
 fn rosbags_and_mcap_read_our_bag_with_the_values_we_wrote() {
     let dir = common::scratch("bag-peers");
     let (_, bag) = record_smoke(&dir);
+    // the bag carries the plane and the date it was made with, for replay and viz
+    let meta: serde_yaml_ng::Value =
+        serde_yaml_ng::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap())
+            .unwrap();
+    let custom = &meta["rosbag2_bagfile_information"]["custom_data"];
+    assert_eq!(
+        custom["survfuse.reference_lat_deg"].as_str(),
+        Some("44.500000000")
+    );
+    assert_eq!(
+        custom["survfuse.reference_lon_deg"].as_str(),
+        Some("5.000000000")
+    );
+    assert_eq!(custom["survfuse.date"].as_str(), Some("2026-03-02"));
     let theirs = peer(&["rosbags", s(&bag), msg_dir()]);
     let summary: Value = serde_json::from_str(theirs.lines().last().unwrap()).unwrap();
     let summary = &summary["summary"];
@@ -102,7 +116,7 @@ fn rosbags_and_mcap_read_our_bag_with_the_values_we_wrote() {
     assert_eq!(ours.status.code(), Some(0));
     let ours = String::from_utf8(ours.stdout).unwrap();
     let (a, b) = (by_topic(&theirs), by_topic(&ours));
-    assert_eq!(a.len(), 9, "every survfuse topic: {:?}", a.keys());
+    assert_eq!(a.len(), 11, "every survfuse topic: {:?}", a.keys());
     for (topic, msgs) in &a {
         assert_eq!(
             summary["counts"][topic].as_u64().unwrap() as usize,

@@ -102,11 +102,14 @@ fn check_results(v: &Value) {
         6,
         "UL of the six smoke aircraft"
     );
-    assert_eq!(
-        v["reference"].as_array().unwrap().len(),
-        24,
-        "6 aircraft × 2 models × 2 variants"
-    );
+    // every track piece of the six aircraft, with both models and both variants
+    let kinds = v["reference"]["by_kind"].as_object().unwrap();
+    assert_eq!(kinds.len(), 4, "{kinds:?}");
+    let n: Vec<u64> = kinds
+        .values()
+        .map(|k| k["trajectories"].as_u64().unwrap())
+        .collect();
+    assert!(n.iter().all(|x| *x == n[0] && *x >= 6), "{n:?}");
 }
 
 #[test]
@@ -366,14 +369,19 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
     let second_log = std::fs::read_to_string(dir.join("second.log")).unwrap();
     let line = second_log
         .lines()
-        .find(|l| l.contains("first sensor biases"))
-        .expect("the restarted corrector got biases");
-    assert!(
-        line.contains("final false") && !line.contains(" 0 trajectories"),
-        "{line}"
-    );
-    // ... and its final results, for the aircraft whose tracks came after the restart, are
-    // the reference ones
+        .find(|l| l.contains("first event"))
+        .expect("the restarted corrector took events");
+    let number = |after: &str| -> u64 {
+        line.split(after)
+            .nth(1)
+            .and_then(|v| v.split(|c: char| !c.is_ascii_digit()).next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("no number after '{after}' in {line}"))
+    };
+    // the first event it took came after biases it had from before it started
+    assert!(number("since version ") < number("first event "), "{line}");
+    // ... and its final results, for the aircraft whose sections all came after the restart,
+    // are the reference ones (an aircraft in flight at the restart lost its earlier sections)
     let (r, b) = (common::read_json(&reference), common::read_json(&restarted));
     common::assert_same(&b["sensor_bias"], &r["sensor_bias"]);
     let by_target = |v: &Value| -> std::collections::BTreeMap<String, Value> {
@@ -385,14 +393,20 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
             .collect()
     };
     let (rl, bl) = (by_target(&r), by_target(&b));
+    let complete: Vec<&String> = bl
+        .iter()
+        .filter(|(k, v)| rl.get(*k).is_some_and(|r| r["pieces"] == v["pieces"]))
+        .map(|(k, _)| k)
+        .collect();
     assert!(
-        bl.len() >= 10 && bl.len() < rl.len(),
-        "{} of {} aircraft after the restart",
-        bl.len(),
-        rl.len()
+        complete.len() >= 8 && bl.len() < rl.len() + 1 && complete.len() < rl.len(),
+        "{} of {} aircraft complete after the restart ({} with some)",
+        complete.len(),
+        rl.len(),
+        bl.len()
     );
-    for (k, v) in &bl {
-        common::assert_same(v, &rl[k]);
+    for k in complete {
+        common::assert_same(&bl[k], &rl[k]);
     }
 }
 

@@ -20,7 +20,8 @@ fn quiet(mut s: Scenario) -> Scenario {
     s
 }
 
-/// Reports with the simulator's exact values (no ASTERIX quantization), identities included.
+/// Reports with the simulator's exact values (no ASTERIX quantization), identities included,
+/// in time order as a feed delivers them.
 fn exact_reports(sim: &Simulation) -> Vec<Report> {
     let s = &sim.scenario;
     let plane = s.plane();
@@ -70,6 +71,7 @@ fn exact_reports(sim: &Simulation) -> Vec<Report> {
             }),
         });
     }
+    out.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     out
 }
 

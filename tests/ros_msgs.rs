@@ -109,12 +109,17 @@ fn every_message_matches_its_definition() {
         sequence: 42,
         data: sim.datagrams[0].bytes.clone(),
     });
+    let ingested = convert::Ingested {
+        sequence: 7,
+        topic_sequence: 3,
+        received: msg::Time::from_unix_s(1.8e9 + 0.25),
+    };
     for r in reps.iter().take(50) {
-        if let Some(m) = convert::radar_plot(r, days) {
+        if let Some(m) = convert::radar_plot(r, days, &plane, ingested) {
             check(&m);
             n += 1;
         }
-        if let Some(m) = convert::adsb_report(r, days, &plane) {
+        if let Some(m) = convert::adsb_report(r, days, &plane, ingested) {
             check(&m);
             n += 1;
         }
@@ -122,13 +127,25 @@ fn every_message_matches_its_definition() {
     let seg = convert::segment(&res.bias.segments[0], days, &plane);
     assert!(!seg.plots.is_empty() && !seg.adsb.is_empty());
     check(&seg);
-    check(&convert::track(&res.bias.tracks[0], days, &plane));
+    let piece = convert::event(
+        &survfuse::stream::TrackEvent::Piece {
+            seq: 11,
+            piece: res.pieces[0].clone(),
+            noise: res.bias.noise.clone(),
+        },
+        days,
+        &plane,
+    );
+    assert!(!piece.noise.is_empty() && !piece.plots.is_empty());
+    check(&piece.noise[0]);
+    check(&piece);
     check(&convert::trajectory_bias(&res.bias.trajectories[0], days));
     let sb = convert::sensor_bias(
-        &res.bias.sensors,
+        &survfuse::estimate::bias::BiasSet::diagonal(res.bias.sensors.clone()),
         &res.bias.noise,
         "information",
         12,
+        (40, true),
         true,
         days,
         29_000.0,
@@ -136,9 +153,34 @@ fn every_message_matches_its_definition() {
     check(&sb.radars[0]);
     check(&sb);
     check(&convert::latency(&res.latency[0], true, days, 29_000.0));
-    let rt = convert::reference(&res.references[0], true, days, &plane);
+    let rt = convert::reference(&res.references[0], days, &plane);
     check(&rt.points[0]);
     check(&rt);
+    check(&msg::CorrectedPlot {
+        header: convert::header_in(days, 28_800.25, &plane),
+        sequence: 5,
+        sac: 20,
+        sic: 1,
+        callsign: "AFR123".into(),
+        covariance_m2: [1.0, 2.0, 2.0, 5.0],
+        bias: [1.0, 2e-5, 3e-4, 4e-4, 5e-4, 0.06],
+        bias_version: 9,
+        corrected: true,
+        received: msg::Time::from_unix_s(1.8e9),
+        published: msg::Time::from_unix_s(1.8e9 + 0.003),
+        ..Default::default()
+    });
+    check(&msg::CorrectedAdsbReport {
+        header: convert::header_in(days, 28_800.25, &plane),
+        sequence: 6,
+        target_address: 0x3C65A1,
+        model: "latency".into(),
+        latency_s: 0.3,
+        latency_sigma_s: 0.01,
+        corrected: true,
+        covariance_m2: [151.0, 0.5, 0.5, 160.0],
+        ..Default::default()
+    });
     let mut c = survfuse::nodes::runtime::Counters::default();
     c.got("/surveillance/segments");
     c.sent("/surveillance/radar/bias");

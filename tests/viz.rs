@@ -89,18 +89,12 @@ fn the_smoke_rrd_holds_every_report_plot_and_reference_point() {
         );
     }
 
-    // final reference points, per model and variant, as the corrector wrote them
+    // reference points, per model and variant, as the corrector counted them
     let r = common::read_json(&results);
-    let refs = r["reference"].as_array().unwrap();
     let mut want: BTreeMap<String, u64> = BTreeMap::new();
-    for t in refs {
-        let model = t["model"].as_str().unwrap();
-        let name = if t["smoothed"].as_bool().unwrap() {
-            format!("{model}_rts")
-        } else {
-            model.to_string()
-        };
-        *want.entry(name).or_default() += t["points"].as_array().unwrap().len() as u64;
+    for (kind, d) in r["reference"]["by_kind"].as_object().unwrap() {
+        let name = kind.replace("_smoothed", "_rts");
+        want.insert(name, d["points"].as_u64().unwrap());
     }
     assert_eq!(want.len(), 4, "{want:?}");
     for (name, n) in &want {

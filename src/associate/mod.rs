@@ -107,22 +107,28 @@ impl Associator {
         }
     }
 
-    /// Adds a report; returns the key of the track it joined, or `None` if unassociated.
-    pub fn push(&mut self, r: Report) -> Option<TrackKey> {
+    /// The key of the track a report joins (updating the Mode 3/A gates), or `None` if it
+    /// cannot be associated; counts it either way. The report is not kept.
+    pub fn assign(&mut self, r: &Report) -> Option<TrackKey> {
         if !r.is_finite() {
             self.stats.not_finite += 1;
             return None;
         }
-        let key = if let Some(a) = r.address {
+        if let Some(a) = r.address {
             self.stats.by_address += 1;
-            TrackKey::Address(a)
+            Some(TrackKey::Address(a))
         } else if let Some(code) = r.mode_3a {
             self.stats.by_mode_3a += 1;
-            TrackKey::Mode3A(code, self.gate(code, &r))
+            Some(TrackKey::Mode3A(code, self.gate(code, r)))
         } else {
             self.stats.unassociated += 1;
-            return None;
-        };
+            None
+        }
+    }
+
+    /// Adds a report; returns the key of the track it joined, or `None` if unassociated.
+    pub fn push(&mut self, r: Report) -> Option<TrackKey> {
+        let key = self.assign(&r)?;
         self.tracks.entry(key).or_default().push(r);
         let last = self.last_t.entry(key).or_insert(r.t_s);
         *last = last.max(r.t_s);

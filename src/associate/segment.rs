@@ -40,6 +40,9 @@ pub struct SegmentParams {
     pub min_speed_mps: f64,
     /// A gap in the data longer than this splits a section, s.
     pub max_gap_s: f64,
+    /// Longest section, s: a longer straight is cut into sections of this length, so that a
+    /// live chain gets its material while the aircraft is still flying straight.
+    pub max_duration_s: f64,
 }
 
 impl Default for SegmentParams {
@@ -56,6 +59,7 @@ impl Default for SegmentParams {
             min_radars: 2,
             min_speed_mps: 30.0,
             max_gap_s: 40.0,
+            max_duration_s: 600.0,
         }
     }
 }
@@ -85,7 +89,7 @@ impl Segment {
 }
 
 /// Rough position σ for weighting the fits only (the estimators use proper models).
-fn sigma_m(r: &Report) -> f64 {
+pub(crate) fn sigma_m(r: &Report) -> f64 {
     match &r.obs {
         Observation::Radar(o) => (60.0f64.powi(2) + (o.range_m * 1e-3).powi(2)).sqrt(),
         Observation::Adsb(_) => 10.0,
@@ -93,7 +97,7 @@ fn sigma_m(r: &Report) -> f64 {
 }
 
 /// Weighted LS line over `rs` (skipping `skip`): (t̄, x̄, ȳ, vx, vy, Σw(t − t̄)²).
-fn line(rs: &[Report], skip: &[bool]) -> Option<(f64, f64, f64, f64, f64, f64)> {
+pub(crate) fn line(rs: &[Report], skip: &[bool]) -> Option<(f64, f64, f64, f64, f64, f64)> {
     let (mut sw, mut st, mut sx, mut sy) = (0.0, 0.0, 0.0, 0.0);
     for (r, s) in rs.iter().zip(skip) {
         if *s {
@@ -126,7 +130,7 @@ fn line(rs: &[Report], skip: &[bool]) -> Option<(f64, f64, f64, f64, f64, f64)> 
 /// Weighted LS velocity over `rs`: (vx, vy, σ_v) or None if too few or too short. Reports
 /// more than 5 σ off the first fit are left out of a second one, so that gross outliers do
 /// not fake a turn.
-fn fit(rs: &[Report], min_span_s: f64) -> Option<(f64, f64, f64)> {
+pub(crate) fn fit(rs: &[Report], min_span_s: f64) -> Option<(f64, f64, f64)> {
     if rs.len() < 3 {
         return None;
     }
@@ -153,157 +157,153 @@ fn fit(rs: &[Report], min_span_s: f64) -> Option<(f64, f64, f64)> {
     Some((vx, vy, (1.0 / stt).sqrt()))
 }
 
-/// Cuts `track` into straight sections.
-pub fn segment(track: &Track, p: &SegmentParams) -> Vec<Segment> {
-    let rs = &track.reports;
-    if rs.len() < 6 {
-        return Vec::new();
-    }
-    let (t0, t1) = (rs[0].t_s, rs[rs.len() - 1].t_s);
+/// Whether the track is straight at grid time `t`: `rs` holds (at least) its reports in
+/// [t − w, t + w], time-sorted. A velocity is fitted on each side of `t`; the heading rate
+/// between the two, the speed change and the height spread must be within their
+/// thresholds (rate and acceleration widened by twice their own noise).
+pub fn straight_at(rs: &[Report], t: f64, p: &SegmentParams) -> bool {
     let w = p.window_s;
+    let lo = rs.partition_point(|r| r.t_s < t - w);
+    let mid = rs.partition_point(|r| r.t_s < t);
+    let hi = rs.partition_point(|r| r.t_s <= t + w);
     let max_rate = p.max_heading_rate_deg_s.to_radians();
-    // heights: radar Mode C if any, else what the ADS-B reports carry
-    let use_radar_height = rs.iter().any(Report::is_radar);
-    let mut straight: Vec<(f64, bool)> = Vec::new();
-    let (mut lo, mut mid, mut hi) = (0usize, 0usize, 0usize);
-    let mut t = t0 + w;
-    while t <= t1 - w {
-        while lo < rs.len() && rs[lo].t_s < t - w {
-            lo += 1;
+    let window = &rs[lo..hi];
+    // heights: radar Mode C if the window has any, else what the ADS-B reports carry
+    let use_radar_height = window.iter().any(Report::is_radar);
+    (|| {
+        let (ax, ay, asd) = fit(&rs[lo..mid], w / 3.0)?;
+        let (bx, by, bsd) = fit(&rs[mid..hi], w / 3.0)?;
+        let (va, vb) = (ax.hypot(ay), bx.hypot(by));
+        if va < p.min_speed_mps || vb < p.min_speed_mps {
+            return Some(false);
         }
-        while mid < rs.len() && rs[mid].t_s < t {
-            mid += 1;
-        }
-        while hi < rs.len() && rs[hi].t_s <= t + w {
-            hi += 1;
-        }
-        let ok = (|| {
-            let (ax, ay, asd) = fit(&rs[lo..mid], w / 3.0)?;
-            let (bx, by, bsd) = fit(&rs[mid..hi], w / 3.0)?;
-            let (va, vb) = (ax.hypot(ay), bx.hypot(by));
-            if va < p.min_speed_mps || vb < p.min_speed_mps {
-                return Some(false);
-            }
-            let dpsi = crate::geo::wrap_pi(bx.atan2(by) - ax.atan2(ay));
-            let sigma_rate = (asd * asd + bsd * bsd).sqrt() / va.min(vb) / w;
-            let rate = dpsi.abs() / w;
-            let accel = (vb - va).abs() / w;
-            let sigma_accel = (asd * asd + bsd * bsd).sqrt() / w;
-            let heights: Vec<f64> = rs[lo..hi]
-                .iter()
-                .filter(|r| r.is_radar() == use_radar_height)
-                .map(|r| r.height_m)
-                .collect();
-            let level = if heights.is_empty() {
-                true
-            } else {
-                let (mn, mx) = heights
-                    .iter()
-                    .fold((f64::MAX, f64::MIN), |(a, b), h| (a.min(*h), b.max(*h)));
-                mx - mn <= 2.0 * p.level_tolerance_m
-            };
-            Some(
-                rate <= max_rate + 2.0 * sigma_rate
-                    && accel <= p.max_speed_change_mps2 + 2.0 * sigma_accel
-                    && level,
-            )
-        })()
-        .unwrap_or(false);
-        straight.push((t, ok));
-        t += p.step_s;
-    }
-    // runs of straight grid times → candidate intervals (each grid time vouches for ±w)
-    let mut runs = Vec::new();
-    let mut start: Option<f64> = None;
-    let mut last = 0.0;
-    for &(t, ok) in &straight {
-        match (ok, start) {
-            (true, None) => start = Some(t),
-            (false, Some(s)) => {
-                runs.push((s - w, last + w));
-                start = None;
+        let dpsi = crate::geo::wrap_pi(bx.atan2(by) - ax.atan2(ay));
+        let sigma_rate = (asd * asd + bsd * bsd).sqrt() / va.min(vb) / w;
+        let rate = dpsi.abs() / w;
+        let accel = (vb - va).abs() / w;
+        let sigma_accel = (asd * asd + bsd * bsd).sqrt() / w;
+        let (mn, mx) = window
+            .iter()
+            .filter(|r| r.is_radar() == use_radar_height)
+            .fold((f64::MAX, f64::MIN), |(a, b), r| {
+                (a.min(r.height_m), b.max(r.height_m))
+            });
+        let level = mn > mx || mx - mn <= 2.0 * p.level_tolerance_m;
+        Some(
+            rate <= max_rate + 2.0 * sigma_rate
+                && accel <= p.max_speed_change_mps2 + 2.0 * sigma_accel
+                && level,
+        )
+    })()
+    .unwrap_or(false)
+}
+
+/// The sections of the straight interval [a, b] of a track (`b` excluded when
+/// `end_exclusive`): `rs` holds the track's reports over it, time-sorted. The interval is
+/// split at data gaps and each part clipped to where at least `min_radars` radars each have
+/// `min_reports_per_radar` reports; parts shorter than `min_duration_s` are dropped.
+/// Sections are numbered from `first_index`.
+pub fn sections_in(
+    key: TrackKey,
+    rs: &[Report],
+    a: f64,
+    b: f64,
+    end_exclusive: bool,
+    first_index: u32,
+    p: &SegmentParams,
+) -> Vec<Segment> {
+    let within = |t: f64, a: f64, b: f64| t >= a && if end_exclusive { t < b } else { t <= b };
+    let mut out = Vec::new();
+    // split at data gaps
+    let mut pieces: Vec<(f64, f64)> = Vec::new();
+    let mut piece_start = None;
+    let mut prev = f64::NAN;
+    for r in rs.iter().filter(|r| within(r.t_s, a, b)) {
+        match piece_start {
+            None => piece_start = Some(r.t_s),
+            Some(s) if r.t_s - prev > p.max_gap_s => {
+                pieces.push((s, prev));
+                piece_start = Some(r.t_s);
             }
             _ => {}
         }
-        if ok {
-            last = t;
-        }
+        prev = r.t_s;
     }
-    if let Some(s) = start {
-        runs.push((s - w, last + w));
+    if let Some(s) = piece_start {
+        pieces.push((s, prev));
+    }
+    for (a, b) in pieces {
+        // radar coverage: radars with enough reports, their common interval
+        let mut per_radar: BTreeMap<DataSourceId, (usize, f64, f64)> = BTreeMap::new();
+        for r in rs
+            .iter()
+            .filter(|r| r.is_radar() && r.t_s >= a && r.t_s <= b)
+        {
+            let e = per_radar.entry(r.sensor).or_insert((0, f64::MAX, f64::MIN));
+            e.0 += 1;
+            e.1 = e.1.min(r.t_s);
+            e.2 = e.2.max(r.t_s);
+        }
+        let seen: Vec<(DataSourceId, f64, f64)> = per_radar
+            .into_iter()
+            .filter(|(_, (n, _, _))| *n >= p.min_reports_per_radar)
+            .map(|(id, (_, s, e))| (id, s, e))
+            .collect();
+        if seen.len() < p.min_radars {
+            continue;
+        }
+        let (ca, cb) = if p.min_radars == 0 {
+            (a, b)
+        } else {
+            seen.iter()
+                .fold((a, b), |(x, y), (_, s, e)| (x.max(*s), y.min(*e)))
+        };
+        if cb - ca < p.min_duration_s {
+            continue;
+        }
+        let reports: Vec<Report> = rs
+            .iter()
+            .filter(|r| r.t_s >= ca && r.t_s <= cb)
+            .copied()
+            .collect();
+        let radars: Vec<DataSourceId> = seen.iter().map(|(id, _, _)| *id).collect();
+        let ok_counts = radars.iter().all(|id| {
+            reports.iter().filter(|r| r.sensor == *id).count() >= p.min_reports_per_radar
+        });
+        if !ok_counts {
+            continue;
+        }
+        out.push(Segment {
+            key,
+            index: first_index + out.len() as u32,
+            t_start_s: ca,
+            t_end_s: cb,
+            radars,
+            reports,
+        });
+    }
+    out
+}
+
+/// Cuts a whole `track` into straight sections: the streaming segmenter
+/// ([`crate::stream::OpenTrack`]) fed with the track and closed.
+pub fn segment(track: &Track, p: &SegmentParams) -> Vec<Segment> {
+    let Some(first) = track.reports.first() else {
+        return Vec::new();
+    };
+    let sp = crate::stream::StreamParams {
+        segments: *p,
+        ..Default::default()
+    };
+    let mut t = crate::stream::OpenTrack::new(track.key, 0, first, &sp);
+    for r in &track.reports[1..] {
+        let _ = t.insert(*r);
     }
     let mut out = Vec::new();
-    for (a, b) in runs {
-        let (a, b) = (a + p.edge_margin_s, b - p.edge_margin_s);
-        // split at data gaps
-        let inside: Vec<&Report> = rs.iter().filter(|r| r.t_s >= a && r.t_s <= b).collect();
-        let mut pieces: Vec<(f64, f64)> = Vec::new();
-        let mut piece_start = None;
-        let mut prev = f64::NAN;
-        for r in &inside {
-            match piece_start {
-                None => piece_start = Some(r.t_s),
-                Some(s) if r.t_s - prev > p.max_gap_s => {
-                    pieces.push((s, prev));
-                    piece_start = Some(r.t_s);
-                }
-                _ => {}
-            }
-            prev = r.t_s;
+    t.close(&sp, &mut |o| {
+        if let crate::stream::TrackOutput::Section(s) = o {
+            out.push(s);
         }
-        if let Some(s) = piece_start {
-            pieces.push((s, prev));
-        }
-        for (a, b) in pieces {
-            // radar coverage: radars with enough reports, their common interval
-            let mut per_radar: BTreeMap<DataSourceId, (usize, f64, f64)> = BTreeMap::new();
-            for r in rs
-                .iter()
-                .filter(|r| r.is_radar() && r.t_s >= a && r.t_s <= b)
-            {
-                let e = per_radar.entry(r.sensor).or_insert((0, f64::MAX, f64::MIN));
-                e.0 += 1;
-                e.1 = e.1.min(r.t_s);
-                e.2 = e.2.max(r.t_s);
-            }
-            let seen: Vec<(DataSourceId, f64, f64)> = per_radar
-                .into_iter()
-                .filter(|(_, (n, _, _))| *n >= p.min_reports_per_radar)
-                .map(|(id, (_, s, e))| (id, s, e))
-                .collect();
-            if seen.len() < p.min_radars {
-                continue;
-            }
-            let (ca, cb) = if p.min_radars == 0 {
-                (a, b)
-            } else {
-                seen.iter()
-                    .fold((a, b), |(x, y), (_, s, e)| (x.max(*s), y.min(*e)))
-            };
-            if cb - ca < p.min_duration_s {
-                continue;
-            }
-            let reports: Vec<Report> = rs
-                .iter()
-                .filter(|r| r.t_s >= ca && r.t_s <= cb)
-                .copied()
-                .collect();
-            let radars: Vec<DataSourceId> = seen.iter().map(|(id, _, _)| *id).collect();
-            let ok_counts = radars.iter().all(|id| {
-                reports.iter().filter(|r| r.sensor == *id).count() >= p.min_reports_per_radar
-            });
-            if !ok_counts {
-                continue;
-            }
-            out.push(Segment {
-                key: track.key,
-                index: out.len() as u32,
-                t_start_s: ca,
-                t_end_s: cb,
-                radars,
-                reports,
-            });
-        }
-    }
+    });
     out
 }

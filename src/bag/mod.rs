@@ -190,6 +190,7 @@ pub struct BagWriter {
     by_name: BTreeMap<String, usize>,
     bounds: Option<(u64, u64)>,
     sequence: u32,
+    custom: BTreeMap<String, String>,
 }
 
 /// What a finished bag holds.
@@ -250,6 +251,7 @@ impl BagWriter {
             by_name: BTreeMap::new(),
             bounds: None,
             sequence: 0,
+            custom: BTreeMap::new(),
         })
     }
 
@@ -331,6 +333,12 @@ impl BagWriter {
         r.map_err(|e| self.werr(e))
     }
 
+    /// Sets an entry of the bag's `custom_data` (metadata.yaml), such as the parameters the
+    /// recording was made with.
+    pub fn set_custom(&mut self, key: &str, value: &str) {
+        self.custom.insert(key.to_string(), value.to_string());
+    }
+
     /// Messages written so far.
     pub fn message_count(&self) -> u64 {
         self.channels.iter().map(|c| c.count).sum()
@@ -393,7 +401,19 @@ impl BagWriter {
                     ("message_count", total.into()),
                 ])]),
             ),
-            ("custom_data", Value::Null),
+            (
+                "custom_data",
+                if self.custom.is_empty() {
+                    Value::Null
+                } else {
+                    Value::Mapping(
+                        self.custom
+                            .iter()
+                            .map(|(k, v)| (Value::from(k.as_str()), Value::from(v.as_str())))
+                            .collect(),
+                    )
+                },
+            ),
             ("ros_distro", "survfuse".into()),
         ])
     }
@@ -474,6 +494,8 @@ pub struct BagReader {
     pub files: Vec<PathBuf>,
     /// Message counts per topic from `metadata.yaml`, when there is one.
     pub metadata_counts: Option<BTreeMap<String, u64>>,
+    /// `custom_data` of `metadata.yaml` (survfuse records its reference point and date there).
+    pub custom_data: BTreeMap<String, String>,
 }
 
 impl BagReader {
@@ -486,6 +508,7 @@ impl BagReader {
                 path: path.to_path_buf(),
                 files: vec![path.to_path_buf()],
                 metadata_counts: None,
+                custom_data: BTreeMap::new(),
             });
         }
         let yaml = path.join("metadata.yaml");
@@ -540,10 +563,28 @@ impl BagReader {
                         })
                         .collect()
                 });
+            let custom_data = info
+                .get("custom_data")
+                .and_then(Value::as_mapping)
+                .map(|m| {
+                    m.iter()
+                        .filter_map(|(k, v)| {
+                            let v = match v {
+                                Value::String(s) => s.clone(),
+                                Value::Number(n) => n.to_string(),
+                                Value::Bool(b) => b.to_string(),
+                                _ => return None,
+                            };
+                            Some((k.as_str()?.to_string(), v))
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
             return Ok(BagReader {
                 path: path.to_path_buf(),
                 files,
                 metadata_counts: counts,
+                custom_data,
             });
         }
         let mut files: Vec<PathBuf> = std::fs::read_dir(path)
@@ -562,6 +603,7 @@ impl BagReader {
             path: path.to_path_buf(),
             files,
             metadata_counts: None,
+            custom_data: BTreeMap::new(),
         })
     }
 

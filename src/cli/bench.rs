@@ -274,10 +274,13 @@ fn bag(scenario: &Scenario, sim: &Simulation) -> anyhow::Result<Vec<Row>> {
     let reps = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
     let days = survfuse::time::parse_date(&scenario.date).unwrap_or(0);
     let plane = scenario.plane();
-    let plots: Vec<_> = reps.iter().filter_map(|r| radar_plot(r, days)).collect();
+    let plots: Vec<_> = reps
+        .iter()
+        .filter_map(|r| radar_plot(r, days, &plane, Default::default()))
+        .collect();
     let adsb: Vec<_> = reps
         .iter()
-        .filter_map(|r| adsb_report(r, days, &plane))
+        .filter_map(|r| adsb_report(r, days, &plane, Default::default()))
         .collect();
     let n = (pk.len() + plots.len() + adsb.len()) as u64;
     // what the recorder does per message: serialize, stamp, write; then finish the bag

@@ -121,14 +121,41 @@ fn compare(nodes: &serde_json::Value, eval: &serde_json::Value) -> Vec<String> {
             None => diffs.push(format!("UL {target}: not in the evaluation")),
         }
     }
-    let refs = nodes["reference"].as_array().map_or(0, Vec::len) as u64;
-    let want = eval["counts"]["reference_trajectories"]
-        .as_u64()
-        .unwrap_or(0);
-    if refs != want {
-        diffs.push(format!(
-            "reference trajectories: the nodes built {refs}, eval {want}"
-        ));
+    // reference trajectories: their digests (count and points per model and variant
+    // exactly, coordinate sums to 1e-9; the messages carry ADS-B latitudes recomputed from
+    // the plane, which moves the last bits of the ADS-B quantization covariance)
+    let (ours, theirs) = (
+        &nodes["reference"]["by_kind"],
+        &eval["reference_digest"]["by_kind"],
+    );
+    let same = |a: &serde_json::Value, b: &serde_json::Value| {
+        a["trajectories"] == b["trajectories"]
+            && a["points"] == b["points"]
+            && ["sum_x_m", "sum_y_m"].iter().all(
+                |k| matches!((a[k].as_f64(), b[k].as_f64()), (Some(x), Some(y)) if close(x, y)),
+            )
+    };
+    match (ours.as_object(), theirs.as_object()) {
+        (Some(a), Some(b)) => {
+            for k in a
+                .keys()
+                .chain(b.keys())
+                .collect::<std::collections::BTreeSet<_>>()
+            {
+                let ok = match (a.get(k), b.get(k)) {
+                    (Some(x), Some(y)) => same(x, y),
+                    _ => false,
+                };
+                if !ok {
+                    diffs.push(format!(
+                        "reference trajectories {k}: nodes {}, eval {}",
+                        a.get(k).map_or("none".into(), |v| v.to_string()),
+                        b.get(k).map_or("none".into(), |v| v.to_string())
+                    ));
+                }
+            }
+        }
+        _ => diffs.push("no reference digest to compare".into()),
     }
     diffs
 }
@@ -321,7 +348,9 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                 .as_array()
                 .map_or(0, Vec::len),
             nodes["latency"].as_array().map_or(0, Vec::len),
-            nodes["reference"].as_array().map_or(0, Vec::len),
+            e.json["counts"]["reference_trajectories"]
+                .as_u64()
+                .unwrap_or(0),
             sim.join("asterix.ast").display()
         );
     } else {

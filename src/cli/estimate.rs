@@ -1,5 +1,6 @@
 //! `survfuse estimate`: decode, associate, segment, estimate radar noise and biases; print
-//! the sensor biases (with truth when given) and write them as JSON.
+//! the sensor biases (with truth when given) and write them as JSON. The input streams
+//! through the core's track stage once; three bias stages take its sections side by side.
 
 use std::path::PathBuf;
 
@@ -8,10 +9,9 @@ use serde_json::json;
 
 use super::Outcome;
 use super::input::InputArgs;
-use survfuse::estimate::bias::{self, AdsbBias, Combine};
+use survfuse::estimate::bias::{AdsbBias, BiasParams, Combine};
 use survfuse::eval::{TIME_CONVENTION, bias_rows, bias_table};
-use survfuse::pipeline::{self, ChainParams};
-use survfuse::report::ReportOptions;
+use survfuse::stream::{BiasStage, StreamParams, TrackStage};
 
 /// ADS-B bias model of the referenced variant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -36,64 +36,64 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<Outcome> {
-    let input = args.input.load()?;
-    let mut options = ReportOptions::for_plane(input.plane);
-    options.sensors = input.sensors.clone();
-    let reps = pipeline::reports(input.datagrams.iter().map(|d| d.as_slice()), options);
+    let input = args.input.open()?;
     let truth = input.truth.as_ref();
-    let p = ChainParams {
-        combine: Combine::Information,
+    let mut track = TrackStage::new(StreamParams::default());
+    let mut info = BiasStage::new(BiasParams::default(), Combine::Information);
+    let mut thesis = BiasStage::new(BiasParams::default(), Combine::Thesis);
+    let referenced_params = BiasParams {
+        use_adsb: true,
+        adsb_bias: match args.adsb_bias {
+            AdsbBiasArg::Offset => AdsbBias::Offset,
+            AdsbBiasArg::Latency => AdsbBias::Latency,
+        },
         ..Default::default()
     };
-    let res = pipeline::radar_bias(&reps.reports, &p);
-    let thesis_mean = bias::combine(&res.trajectories, Combine::Thesis);
-    let mut pr = p.clone();
-    pr.bias.use_adsb = true;
-    pr.bias.adsb_bias = match args.adsb_bias {
-        AdsbBiasArg::Offset => AdsbBias::Offset,
-        AdsbBiasArg::Latency => AdsbBias::Latency,
+    let mut referenced = BiasStage::new(referenced_params, Combine::Information);
+    let mut on = |ev: survfuse::stream::TrackEvent| {
+        info.on_event(&ev);
+        thesis.on_event(&ev);
+        referenced.on_event(&ev);
     };
-    let referenced: Vec<_> = res
-        .segments
-        .iter()
-        .filter_map(|s| bias::estimate_trajectory(s, &res.noise, &pr.bias))
-        .collect();
-    let referenced_bias = bias::combine(&referenced, Combine::Information);
-
-    let n_radar = reps.reports.iter().filter(|r| r.is_radar()).count();
+    let read = input.read(|r| track.push(r, &mut on))?;
+    track.finish(&mut on);
+    let stats = track.stats();
+    let noise = track.noise();
     println!(
-        "{}: {} reports ({} radar, {} ADS-B), {} tracks, {} straight sections, {} trajectory estimates",
+        "{}: {} reports ({} radar, {} ADS-B), {} tracks, {} straight sections, {} trajectory estimates (system plane: {})",
         args.input.input.display(),
-        reps.reports.len(),
-        n_radar,
-        reps.reports.len() - n_radar,
-        res.tracks.len(),
-        res.segments.len(),
-        res.trajectories.len()
+        read.reports,
+        read.radar_reports,
+        read.reports - read.radar_reports,
+        stats.tracks,
+        stats.sections,
+        info.trajectories(),
+        input.plane_from
     );
-    let lost: Vec<String> = reps
-        .rejected
+    let rejected = &read.builder.rejected;
+    let lost: Vec<String> = rejected
         .iter()
         .filter(|(k, _)| k.name() != "service_message")
         .map(|(k, n)| format!("{} {n}", k.name()))
         .collect();
+    let a = &stats.association;
     println!(
         "association: {} by address, {} by Mode 3/A, {} unassociated; rejected reports: {}",
-        res.association.by_address,
-        res.association.by_mode_3a,
-        res.association.unassociated,
+        a.by_address,
+        a.by_mode_3a,
+        a.unassociated,
         if lost.is_empty() {
             "none".to_string()
         } else {
             lost.join(", ")
         }
     );
-    for id in &reps.radars_without_position {
+    for id in &read.radars_without_position {
         println!(
             "radar {id}: no position known (no --sensors entry, no CAT034 I120): its plots were not used"
         );
     }
-    for (id, n) in &res.noise {
+    for (id, n) in &noise {
         println!(
             "radar noise {id}: σ range {:.2} m, σ azimuth {:.4}°, from {} plot residuals",
             n.sigma_range_m,
@@ -101,9 +101,9 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             n.samples
         );
     }
-    let rows = bias_rows(&res.sensors, truth);
-    let rows_thesis = bias_rows(&thesis_mean, truth);
-    let rows_ref = bias_rows(&referenced_bias, truth);
+    let rows = bias_rows(info.biases(), truth);
+    let rows_thesis = bias_rows(thesis.biases(), truth);
+    let rows_ref = bias_rows(referenced.biases(), truth);
     println!();
     print!(
         "{}",
@@ -138,25 +138,25 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             "radar_bias": rows,
             "radar_bias_thesis_weighted_mean": rows_thesis,
             "radar_bias_adsb_referenced": rows_ref,
-            "radar_noise": res.noise.iter().map(|(id, n)| json!({"sensor": id.to_string(), "sigma_range_m": n.sigma_range_m, "sigma_azimuth_rad": n.sigma_azimuth_rad, "samples": n.samples})).collect::<Vec<_>>(),
+            "radar_noise": noise.iter().map(|(id, n)| json!({"sensor": id.to_string(), "sigma_range_m": n.sigma_range_m, "sigma_azimuth_rad": n.sigma_azimuth_rad, "samples": n.samples})).collect::<Vec<_>>(),
             "counts": {
-                "reports": reps.reports.len(),
-                "radar_reports": n_radar,
-                "tracks": res.tracks.len(),
-                "segments": res.segments.len(),
-                "trajectories": res.trajectories.len(),
-                "by_address": res.association.by_address,
-                "by_mode_3a": res.association.by_mode_3a,
-                "unassociated": res.association.unassociated,
+                "reports": read.reports,
+                "radar_reports": read.radar_reports,
+                "tracks": stats.tracks,
+                "segments": stats.sections,
+                "trajectories": info.trajectories(),
+                "by_address": a.by_address,
+                "by_mode_3a": a.by_mode_3a,
+                "unassociated": a.unassociated,
             },
-            "rejected": reps.rejected.iter().map(|(k, n)| (k.name().to_string(), *n)).collect::<std::collections::BTreeMap<_, _>>(),
+            "rejected": rejected.iter().map(|(k, n)| (k.name().to_string(), *n)).collect::<std::collections::BTreeMap<_, _>>(),
         });
         std::fs::write(path, serde_json::to_string_pretty(&doc)? + "\n")
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    let lost_data = reps.decode.errors_total() > 0
-        || input.source.lost_data()
-        || !reps.radars_without_position.is_empty();
+    let lost_data = read.builder.decoder().stats.errors_total() > 0
+        || read.source.lost_data()
+        || !read.radars_without_position.is_empty();
     Ok(if lost_data {
         Outcome::LostData
     } else {

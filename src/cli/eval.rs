@@ -1,5 +1,9 @@
 //! `survfuse eval`: the whole chain — radar biases, UL per aircraft, reference trajectories
 //! with both ADS-B error models — with three tables against truth, a verdict, JSON and PNGs.
+//!
+//! The input is read once, as a stream, through the same streaming core the nodes run:
+//! reference trajectories are scored against truth as each track piece's come out, so memory
+//! does not grow with the input.
 
 use std::path::PathBuf;
 
@@ -8,12 +12,15 @@ use serde_json::json;
 
 use super::Outcome;
 use super::input::InputArgs;
-use survfuse::estimate::reference::ErrorModel;
+use survfuse::estimate::bias::{BiasParams, Combine};
+use survfuse::estimate::latency::LatencyEstimate;
+use survfuse::estimate::reference::{ErrorModel, ReferenceParams};
 use survfuse::eval::{
-    self, EvalParams, ReferenceErrors, TIME_CONVENTION, bias_rows, bias_table, latency_rows,
+    self, EvalParams, ReferenceDigest, ReferenceErrors, ReferenceScorer, TIME_CONVENTION,
+    bias_rows, bias_table, latency_rows,
 };
-use survfuse::pipeline::{self, AdsbParams, ChainParams};
-use survfuse::report::ReportOptions;
+use survfuse::stream::stages::AdsbParams;
+use survfuse::stream::{AdsbOutput, Chain, ChainOutput, StreamParams, TrackEvent};
 
 /// Arguments of `survfuse eval`.
 #[derive(Debug, clap::Args)]
@@ -68,7 +75,7 @@ pub fn reference_table(
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "Reference trajectories against truth (aircraft with ADS-B; m)"
+        "3. Reference trajectories against truth (aircraft with ADS-B; m)"
     );
     let _ = writeln!(
         t,
@@ -103,37 +110,77 @@ pub fn reference_table(
     t
 }
 
-/// Runs the chain and builds the report.
+/// Runs the chain on the input and builds the report.
 pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     use std::fmt::Write as _;
-    let input = args.input.load()?;
-    let mut options = ReportOptions::for_plane(input.plane);
-    options.sensors = input.sensors.clone();
-    let reps = pipeline::reports(input.datagrams.iter().map(|d| d.as_slice()), options);
-    let mut a = AdsbParams::default();
-    a.reference.sigma_accel_mps2 = args.reference_sigma_accel;
-    let res = pipeline::full(&reps.reports, &ChainParams::default(), &a);
+    let input = args.input.open()?;
     let truth = input.truth.as_ref();
+    let ap = AdsbParams {
+        reference: ReferenceParams {
+            sigma_accel_mps2: args.reference_sigma_accel,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut chain = Chain::new(
+        StreamParams::default(),
+        BiasParams::default(),
+        Combine::Information,
+        ap,
+    );
+    let mut scorer = truth.map(|t| ReferenceScorer::new(t, &input.plane, &EvalParams::default()));
+    let mut picker = match (&args.plots, truth) {
+        (Some(_), Some(t)) => Some(eval::plots::PlotPicker::new(t)),
+        _ => None,
+    };
+    let mut digest = ReferenceDigest::default();
+    let mut finals: Vec<LatencyEstimate> = Vec::new();
+    let mut on = |o: ChainOutput<'_>| match o {
+        ChainOutput::Event(TrackEvent::Piece { piece, .. }) => {
+            if let Some(p) = picker.as_mut() {
+                p.on_piece(piece);
+            }
+        }
+        ChainOutput::Adsb(AdsbOutput::Reference(r)) => {
+            digest.add(r);
+            if let Some(s) = scorer.as_mut() {
+                s.add(r);
+            }
+            if let Some(p) = picker.as_mut() {
+                p.on_reference(r);
+            }
+        }
+        ChainOutput::Adsb(AdsbOutput::Latency {
+            estimate,
+            final_estimate: true,
+        }) => finals.push(estimate.clone()),
+        _ => {}
+    };
+    let read = input.read(|r| chain.push(r, &mut on))?;
+    chain.finish(&mut on);
+    let stats = chain.track.stats();
+    let biases = chain.bias.biases().to_vec();
     let mut text = String::new();
-    let n_radar = reps.reports.iter().filter(|r| r.is_radar()).count();
     let _ = writeln!(
         text,
-        "{}: {} reports ({} radar, {} ADS-B), {} tracks, {} straight sections",
+        "{}: {} reports ({} radar, {} ADS-B), {} tracks, {} straight sections, {} track pieces (system plane: {})",
         args.input.input.display(),
-        reps.reports.len(),
-        n_radar,
-        reps.reports.len() - n_radar,
-        res.bias.tracks.len(),
-        res.bias.segments.len()
+        read.reports,
+        read.radar_reports,
+        read.reports - read.radar_reports,
+        stats.tracks,
+        stats.sections,
+        stats.pieces,
+        input.plane_from
     );
-    for id in &reps.radars_without_position {
+    for id in &read.radars_without_position {
         let _ = writeln!(
             text,
             "radar {id}: no position known (no --sensors entry, no CAT034 I120): its plots were not used"
         );
     }
     let _ = writeln!(text);
-    let brows = bias_rows(&res.bias.sensors, truth);
+    let brows = bias_rows(&biases, truth);
     text += &bias_table(
         "1. Radar biases (bias-augmented filter per straight section, radars only; information-form fusion)",
         &brows,
@@ -141,7 +188,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     let _ = writeln!(text, "   {TIME_CONVENTION}");
     let _ = writeln!(text);
 
-    let lrows = latency_rows(&res.latency, truth);
+    let lrows = latency_rows(&finals, truth);
     let _ = writeln!(
         text,
         "2. ADS-B uncompensated latency per aircraft (UL > 0: reported position behind the aircraft; relative to the radars' mean clock)"
@@ -182,20 +229,23 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
             / long.len() as f64)
             .sqrt()
     });
-    if let Some(rms) = ul_rms {
+    let ul_mean = (!long.is_empty())
+        .then(|| long.iter().map(|r| r.error_s.unwrap_or(0.0)).sum::<f64>() / long.len() as f64);
+    if let (Some(rms), Some(mean)) = (ul_rms, ul_mean) {
         let _ = writeln!(
             text,
-            "  UL error RMS over the {} aircraft with ≥ 10 min of coverage: {:.1} ms",
+            "  UL error over the {} aircraft with ≥ 10 min of coverage: RMS {:.1} ms, mean {:+.1} ms",
             long.len(),
-            rms * 1e3
+            rms * 1e3,
+            mean * 1e3
         );
     }
     let _ = writeln!(text);
 
     let mut verdict = String::new();
     let mut errs_json = serde_json::Value::Null;
-    if let Some(t) = truth {
-        let errs = eval::reference_errors(&res.references, t, &input.plane, &EvalParams::default());
+    if let Some(s) = &scorer {
+        let errs = s.errors();
         text += &reference_table(&errs);
         let get = |m, s| errs.get(&(m, s)).copied().unwrap_or_default();
         let (n, l) = (
@@ -226,8 +276,8 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     } else {
         let _ = writeln!(
             text,
-            "3. Reference trajectories: {} built (NACp and latency models, filter and smoother); no truth to compare with.",
-            res.references.len()
+            "3. Reference trajectories: {} built (track pieces × NACp and latency models × filter and smoother); no truth to compare with.",
+            digest.trajectories()
         );
     }
     if !verdict.is_empty() {
@@ -235,9 +285,9 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     }
 
     let mut plots = Vec::new();
-    if let (Some(dir), Some(t)) = (&args.plots, truth) {
-        plots =
-            eval::plots::write_all(dir, t, &input.plane, &res.references, &reps.reports, &lrows)?;
+    if let (Some(dir), Some(t), Some(p)) = (&args.plots, truth, &picker) {
+        let (refs, adsb) = p.picked();
+        plots = eval::plots::write_all(dir, t, &input.plane, refs, adsb, &lrows)?;
     }
     let json = json!({
         "input": args.input.input.display().to_string(),
@@ -245,18 +295,23 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         "radar_bias": brows,
         "latency": lrows,
         "latency_error_rms_s": ul_rms,
+        "latency_error_mean_s": ul_mean,
         "reference": errs_json,
+        "reference_digest": digest,
         "verdict": verdict,
         "counts": {
-            "reports": reps.reports.len(),
-            "tracks": res.bias.tracks.len(),
-            "segments": res.bias.segments.len(),
-            "reference_trajectories": res.references.len(),
+            "reports": read.reports,
+            "tracks": stats.tracks,
+            "segments": stats.sections,
+            "pieces": stats.pieces,
+            "reference_trajectories": digest.trajectories(),
+            "late_reports": stats.late,
+            "peak_reports_held": stats.peak_held,
         },
     });
-    let lost_data = reps.decode.errors_total() > 0
-        || input.source.lost_data()
-        || !reps.radars_without_position.is_empty();
+    let lost_data = read.builder.decoder().stats.errors_total() > 0
+        || read.source.lost_data()
+        || !read.radars_without_position.is_empty();
     Ok(Evaluation {
         text,
         json,

@@ -1,13 +1,17 @@
-//! Reading an ASTERIX input for the offline commands: the datagrams, the system plane and
-//! the sensor table, from the flags or from what the input and the truth file say.
+//! Reading an ASTERIX input for the offline commands, as a stream: the file is read once
+//! (datagram by datagram, never whole) and its reports go through the streaming core as
+//! they come, so memory does not grow with the file. The system plane comes from the flags,
+//! the truth, the sensor table, or the start of the input ([`survfuse::report::PlaneFinder`],
+//! which reads only as far as it needs).
 
+use std::io::IsTerminal;
 use std::ops::ControlFlow;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Context;
 
-use survfuse::asterix::{Decoder, Record};
 use survfuse::geo::{Geodetic, SystemPlane};
+use survfuse::report::{PlaneFinder, Report, ReportBuilder, ReportOptions};
 use survfuse::sensors::Sensors;
 use survfuse::sim::truth::Truth;
 use survfuse::source::{self, SourceOptions, SourceStats};
@@ -24,8 +28,9 @@ pub struct InputArgs {
     /// Truth file (truth.jsonl from `survfuse simulate`) to compare with.
     #[arg(long)]
     pub truth: Option<PathBuf>,
-    /// System reference point `LAT,LON` in degrees (default: the truth's, else the mean of
-    /// the radar positions).
+    /// System reference point `LAT,LON` in degrees (default: the truth's, else the centroid
+    /// of the sensor table, else of the radars' CAT034 I120 positions, else of the first
+    /// ADS-B positions).
     #[arg(long, value_parser = parse_lat_lon)]
     pub reference: Option<(f64, f64)>,
     /// pcap: only UDP datagrams to this destination port.
@@ -39,50 +44,44 @@ fn parse_lat_lon(s: &str) -> Result<(f64, f64), String> {
         a.trim().parse().map_err(|_| "bad latitude")?,
         b.trim().parse().map_err(|_| "bad longitude")?,
     );
-    if lat.abs() > 89.0 || lon.abs() > 180.0 {
+    if !(lat.abs() <= 89.0 && lon.abs() <= 180.0) {
         return Err("latitude within ±89°, longitude within ±180°".into());
     }
     Ok((lat, lon))
 }
 
-/// A loaded input.
+/// An input ready to be read.
 pub struct Input {
-    /// The datagrams.
-    pub datagrams: Vec<Vec<u8>>,
-    /// Source counters.
-    pub source: SourceStats,
     /// The system plane.
     pub plane: SystemPlane,
+    /// How the plane was chosen.
+    pub plane_from: String,
     /// Known sensors.
     pub sensors: Sensors,
     /// The truth, if given.
     pub truth: Option<Truth>,
+    path: PathBuf,
+    port: Option<u16>,
 }
 
-/// Reads every datagram of `path`.
-pub fn read_datagrams(
-    path: &Path,
-    port: Option<u16>,
-) -> anyhow::Result<(Vec<Vec<u8>>, SourceStats)> {
-    let mut src = source::open_file(
-        path,
-        &SourceOptions {
-            port,
-            idle_timeout_s: None,
-        },
-    )?;
-    let mut out = Vec::new();
-    let stats = src.run(&mut |d| {
-        out.push(d.payload.to_vec());
-        ControlFlow::Continue(())
-    })?;
-    Ok((out, stats))
+/// What reading the input gave besides the reports.
+pub struct Read {
+    /// Source counters.
+    pub source: SourceStats,
+    /// The report builder at the end (decoder counters, rejections, sensors learned).
+    pub builder: ReportBuilder,
+    /// Radars whose plots could not be placed.
+    pub radars_without_position: Vec<survfuse::asterix::item::DataSourceId>,
+    /// Reports handed on.
+    pub reports: u64,
+    /// Of them, radar plots.
+    pub radar_reports: u64,
 }
 
 impl InputArgs {
-    /// Loads everything.
-    pub fn load(&self) -> anyhow::Result<Input> {
-        let (datagrams, source) = read_datagrams(&self.input, self.port)?;
+    /// Opens the input: sensor table, truth, system plane (looking at the start of the file
+    /// if nothing else gives it).
+    pub fn open(&self) -> anyhow::Result<Input> {
         let truth = match &self.truth {
             Some(p) => Some(Truth::load(p)?),
             None => None,
@@ -91,58 +90,111 @@ impl InputArgs {
             Some(p) => Sensors::load(p)?,
             None => Sensors::default(),
         };
-        let reference = if let Some((lat, lon)) = self.reference {
-            Geodetic::from_degrees(lat, lon, 0.0)
+        let (reference, plane_from) = if let Some((lat, lon)) = self.reference {
+            (
+                Geodetic::from_degrees(lat, lon, 0.0),
+                "--reference".to_string(),
+            )
         } else if let Some(t) = &truth {
-            t.reference
+            (t.reference, "the truth file's reference point".to_string())
         } else {
-            mean_radar_position(&sensors, &datagrams).with_context(|| {
-                format!("{}: no --reference, no truth, and no radar position known (sensor file or CAT034 I120)", self.input.display())
+            let mut finder = PlaneFinder::default();
+            if sensors.is_empty() {
+                let mut src = source::open_file(&self.input, &self.source_options())?;
+                src.run(&mut |d| {
+                    finder.push(d.payload);
+                    if finder.enough() {
+                        ControlFlow::Break(())
+                    } else {
+                        ControlFlow::Continue(())
+                    }
+                })?;
+            }
+            finder.decide(&sensors).with_context(|| {
+                format!(
+                    "{}: nothing places the system plane: give --reference LAT,LON or --sensors (no radar position from CAT034 I120 and no ADS-B position in the first {} datagrams)",
+                    self.input.display(),
+                    finder.datagrams
+                )
             })?
         };
         Ok(Input {
-            datagrams,
-            source,
             plane: SystemPlane::new(reference),
+            plane_from,
             sensors,
             truth,
+            path: self.input.clone(),
+            port: self.port,
         })
+    }
+
+    fn source_options(&self) -> SourceOptions {
+        SourceOptions {
+            port: self.port,
+            idle_timeout_s: None,
+        }
     }
 }
 
-/// The mean position of the known radars: from the table, else from CAT034 I120.
-fn mean_radar_position(sensors: &Sensors, datagrams: &[Vec<u8>]) -> Option<Geodetic> {
-    let mut pts: Vec<Geodetic> = sensors.iter().map(|s| s.position()).collect();
-    if pts.is_empty() {
-        let mut seen = std::collections::BTreeMap::new();
-        let mut d = Decoder::with_categories(vec![34]);
-        for dg in datagrams {
-            d.decode(
-                dg,
-                0,
-                |r| {
-                    if let Record::Cat034(c) = r.record
-                        && let (Some(id), Some(p)) = (c.i010, c.i120)
-                    {
-                        seen.entry(id).or_insert(Geodetic::from_degrees(
-                            p.latitude_deg,
-                            p.longitude_deg,
-                            0.0,
-                        ));
-                    }
-                },
-                |_| {},
-            );
-        }
-        pts = seen.into_values().collect();
-    }
-    if pts.is_empty() {
+fn progress_bar(size: u64) -> Option<indicatif::ProgressBar> {
+    if !std::io::stderr().is_terminal() || size == 0 {
         return None;
     }
-    let n = pts.len() as f64;
-    Some(Geodetic::from_degrees(
-        pts.iter().map(|g| g.lat_deg()).sum::<f64>() / n,
-        pts.iter().map(|g| g.lon_deg()).sum::<f64>() / n,
-        0.0,
-    ))
+    let pb = indicatif::ProgressBar::new(size);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} reading {bytes}/{total_bytes} [{bar:30}] {bytes_per_sec}, {eta} left",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    Some(pb)
+}
+
+impl Input {
+    /// Reads the input once, handing every report to `on_report` in file order.
+    pub fn read(&self, mut on_report: impl FnMut(Report)) -> anyhow::Result<Read> {
+        let mut options = ReportOptions::for_plane(self.plane);
+        options.sensors = self.sensors.clone();
+        let mut b = ReportBuilder::new(options);
+        let mut src = source::open_file(
+            &self.path,
+            &SourceOptions {
+                port: self.port,
+                idle_timeout_s: None,
+            },
+        )?;
+        let pb = progress_bar(src.size_hint().unwrap_or(0));
+        let (mut n, mut radar) = (0u64, 0u64);
+        let mut count = |r: Report| {
+            n += 1;
+            if r.is_radar() {
+                radar += 1;
+            }
+            on_report(r);
+        };
+        let mut last_shown = 0u64;
+        let source = src.run(&mut |d| {
+            b.push_datagram(d.payload, &mut count);
+            if let (Some(pb), Some(o)) = (&pb, d.file_offset)
+                && o >= last_shown + (1 << 20)
+            {
+                last_shown = o;
+                pb.set_position(o);
+            }
+            ControlFlow::Continue(())
+        })?;
+        let radars_without_position = b.radars_without_position();
+        b.finish(&mut count);
+        if let Some(pb) = pb {
+            pb.finish_and_clear();
+        }
+        Ok(Read {
+            source,
+            builder: b,
+            radars_without_position,
+            reports: n,
+            radar_reports: radar,
+        })
+    }
 }

@@ -71,8 +71,38 @@ impl LaunchResult {
     }
 }
 
-fn is_sink(exec: &str) -> bool {
-    matches!(exec, "recorder" | "viz")
+/// Whether a node produces data of its own (a file, a socket, a bag) rather than from
+/// topics: in one process it starts after every other node has subscribed.
+fn is_source(s: &NodeSpec) -> bool {
+    match s.exec.as_str() {
+        "replay" => true,
+        "asterix_ingest" => {
+            s.node_args().ok().and_then(|a| a.str("input")).as_deref() != Some("topic")
+        }
+        _ => false,
+    }
+}
+
+/// The specs with `peers` set to every node of the launch (unless a node sets its own), so
+/// that over DDS no node sends before every other has subscribed.
+pub fn with_peers(specs: &[NodeSpec]) -> Vec<NodeSpec> {
+    let names: Vec<serde_yaml_ng::Value> = specs
+        .iter()
+        .map(|s| serde_yaml_ng::Value::String(s.args.fqn()))
+        .collect();
+    specs
+        .iter()
+        .map(|s| {
+            let mut s = s.clone();
+            if !s.params.iter().any(|(k, _)| k == "peers") {
+                s.params.push((
+                    "peers".into(),
+                    serde_yaml_ng::Value::Sequence(names.clone()),
+                ));
+            }
+            s
+        })
+        .collect()
 }
 
 /// Runs `specs` in this process on a runtime of its own, prints each node's summary, and
@@ -102,9 +132,10 @@ pub async fn in_process(
 ) -> anyhow::Result<LaunchResult> {
     let local = LocalBus::default();
     let mut handles = Vec::new();
-    // sinks first, each until it has subscribed, so that they see every message
-    let mut order: Vec<&NodeSpec> = specs.iter().filter(|s| is_sink(&s.exec)).collect();
-    order.extend(specs.iter().filter(|s| !is_sink(&s.exec)));
+    // every node but the sources first, each until it has subscribed, so that every message
+    // finds its subscribers
+    let mut order: Vec<&NodeSpec> = specs.iter().filter(|s| !is_source(s)).collect();
+    order.extend(specs.iter().filter(|s| is_source(s)));
     for s in order {
         let args = s
             .node_args()
@@ -120,8 +151,8 @@ pub async fn in_process(
         let exec = s.exec.clone();
         let name = s.args.fqn();
         let h = tokio::spawn(async move { run_node(&exec, ctx).await });
-        if is_sink(&s.exec) {
-            // a sink that fails before subscribing must not hold the others up for long
+        if !is_source(s) {
+            // a node that fails before subscribing must not hold the others up for long
             let _ =
                 tokio::time::timeout(std::time::Duration::from_secs(10), ready.notified()).await;
         }
@@ -152,7 +183,7 @@ pub async fn processes(
 ) -> anyhow::Result<LaunchResult> {
     let exe = std::env::current_exe().context("finding the survfuse executable")?;
     let mut children = Vec::new();
-    for s in specs {
+    for s in &with_peers(specs) {
         let mut cmd = tokio::process::Command::new(&exe);
         cmd.arg("node")
             .arg(&s.exec)

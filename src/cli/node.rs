@@ -11,9 +11,11 @@ use survfuse::nodes::runtime::NodeContext;
 
 /// Arguments of `survfuse node`.
 #[derive(Debug, clap::Args)]
+#[command(disable_help_flag = true)]
 pub struct Args {
     /// The node: asterix_ingest, track_association, radar_bias_estimator, adsb_latency_corrector,
-    /// recorder, replay, viz.
+    /// recorder, replay, viz. `survfuse node NAME --help` lists its parameters.
+    #[arg(allow_hyphen_values = true)]
     pub name: String,
     /// ROS 2 parameter file(s) (`node_name: {ros__parameters: …}`).
     #[arg(long)]
@@ -41,6 +43,29 @@ pub fn shutdown_on_signals() -> tokio_util::sync::CancellationToken {
 }
 
 pub fn run(args: Args) -> anyhow::Result<Outcome> {
+    let wants_help = |v: &str| v == "--help" || v == "-h";
+    if wants_help(&args.name) {
+        println!(
+            "survfuse node NAME [--params FILE]... [--ros-args -p NAME:=VALUE -r FROM:=TO ...]\n\nRuns one node as its own process over DDS (loopback unless `interfaces` names others).\nNodes: {}, {}.\n`survfuse node NAME --help` lists a node's parameters with their defaults.",
+            survfuse::nodes::NODES.join(", "),
+            survfuse::nodes::EXTRA_NODES.join(", ")
+        );
+        return Ok(Outcome::Ok);
+    }
+    if args.ros_args.iter().any(|a| wants_help(a)) {
+        match survfuse::nodes::help(&args.name) {
+            Some(h) => {
+                print!("{h}");
+                return Ok(Outcome::Ok);
+            }
+            None => anyhow::bail!(
+                "unknown node '{}' (nodes: {}, {})",
+                args.name,
+                survfuse::nodes::NODES.join(", "),
+                survfuse::nodes::EXTRA_NODES.join(", ")
+            ),
+        }
+    }
     let mut a = NodeArgs::new(&args.name);
     for p in &args.params {
         a.load_params_file(p)?;

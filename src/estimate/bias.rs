@@ -468,6 +468,67 @@ pub struct SensorBias {
     pub trajectories: usize,
 }
 
+/// Every radar's biases with the joint covariance of all their terms (what a quantity that
+/// depends on several radars' biases needs for its own uncertainty).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BiasSet {
+    /// Per radar, sorted by radar.
+    pub biases: Vec<SensorBias>,
+    /// Covariance of every term, (6·n)² row-major, radars in the order of `biases`, SI.
+    pub covariance: Vec<f64>,
+}
+
+impl BiasSet {
+    /// A set whose covariance is the diagonal of the terms' σ (no correlations known).
+    pub fn diagonal(biases: Vec<SensorBias>) -> Self {
+        let m = biases.len() * 6;
+        let mut covariance = vec![0.0; m * m];
+        for (r, b) in biases.iter().enumerate() {
+            for k in 0..6 {
+                let i = r * 6 + k;
+                covariance[i * m + i] = if b.sigma[k].is_finite() {
+                    b.sigma[k] * b.sigma[k]
+                } else {
+                    0.0
+                };
+            }
+        }
+        BiasSet { biases, covariance }
+    }
+
+    /// The biases of radar `id`.
+    pub fn get(&self, id: DataSourceId) -> Option<&SensorBias> {
+        self.biases.iter().find(|b| b.sensor == id)
+    }
+
+    /// The variance of Σ g·b over the radars and terms of `g` (radars not in the set count
+    /// for nothing).
+    pub fn variance_of(&self, g: &[(DataSourceId, [f64; 6])]) -> f64 {
+        let m = self.biases.len() * 6;
+        if self.covariance.len() != m * m {
+            return 0.0;
+        }
+        let mut v = vec![0.0; m];
+        for (id, gr) in g {
+            if let Some(r) = self.biases.iter().position(|b| b.sensor == *id) {
+                for k in 0..6 {
+                    v[r * 6 + k] += gr[k];
+                }
+            }
+        }
+        let mut var = 0.0;
+        for i in 0..m {
+            if v[i] == 0.0 {
+                continue;
+            }
+            for j in 0..m {
+                var += v[i] * self.covariance[i * m + j] * v[j];
+            }
+        }
+        var.max(0.0)
+    }
+}
+
 /// Re-expresses the time offsets of `tb` with zero mean over its radars (estimate and
 /// covariance); returns estimate and covariance of the radar terms only.
 fn radar_part_zero_mean_time(tb: &TrajectoryBias) -> (Vec<f64>, DMatrix<f64>) {
@@ -486,65 +547,98 @@ fn radar_part_zero_mean_time(tb: &TrajectoryBias) -> (Vec<f64>, DMatrix<f64>) {
     (x.iter().copied().collect(), c)
 }
 
-/// Combines trajectory biases into sensor biases (only trajectories whose radars all have
-/// a position in the result are used; time offsets end with zero mean over all radars).
-pub fn combine(trajectories: &[TrajectoryBias], method: Combine) -> Vec<SensorBias> {
-    let mut sensors: Vec<DataSourceId> = trajectories
-        .iter()
-        .flat_map(|t| t.radars.iter().copied())
-        .collect();
-    sensors.sort();
-    sensors.dedup();
-    let index = |id: DataSourceId| sensors.iter().position(|s| *s == id);
-    let m = sensors.len() * 6;
-    let mut count = vec![0usize; sensors.len()];
-    for t in trajectories {
-        for r in &t.radars {
-            if let Some(i) = index(*r) {
-                count[i] += 1;
-            }
+/// Sensor biases accumulated trajectory by trajectory (3.46 and its information form): each
+/// [`BiasAccumulator::add`] costs O(m²) for the m = 6 × radars terms, whatever the number of
+/// trajectories so far, and [`BiasAccumulator::solve`] gives the combination of every
+/// trajectory added.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BiasAccumulator {
+    method: Combine,
+    /// Radars in the order they were first seen (internal indices).
+    sensors: Vec<DataSourceId>,
+    count: Vec<usize>,
+    trajectories: usize,
+    // information form
+    info: DMatrix<f64>,
+    y: DVector<f64>,
+    prior_set: Vec<bool>,
+    // the thesis' per-term weighted mean
+    num: Vec<f64>,
+    den: Vec<f64>,
+}
+
+impl BiasAccumulator {
+    /// An empty accumulator combining by `method`.
+    pub fn new(method: Combine) -> Self {
+        BiasAccumulator {
+            method,
+            sensors: Vec::new(),
+            count: Vec::new(),
+            trajectories: 0,
+            info: DMatrix::zeros(0, 0),
+            y: DVector::zeros(0),
+            prior_set: Vec::new(),
+            num: Vec::new(),
+            den: Vec::new(),
         }
     }
-    let (est, sig): (Vec<f64>, Vec<f64>) = match method {
-        Combine::Thesis => {
-            let mut num = vec![0.0; m];
-            let mut den = vec![0.0; m];
-            for t in trajectories {
+
+    /// The combination method.
+    pub fn method(&self) -> Combine {
+        self.method
+    }
+
+    /// Trajectories added.
+    pub fn trajectories(&self) -> usize {
+        self.trajectories
+    }
+
+    fn index(&mut self, id: DataSourceId) -> usize {
+        if let Some(i) = self.sensors.iter().position(|s| *s == id) {
+            return i;
+        }
+        self.sensors.push(id);
+        self.count.push(0);
+        let m = self.sensors.len() * 6;
+        self.info = self.info.clone().resize(m, m, 0.0);
+        self.y = self.y.clone().resize_vertically(m, 0.0);
+        self.prior_set.resize(m, false);
+        self.num.resize(m, 0.0);
+        self.den.resize(m, 0.0);
+        self.sensors.len() - 1
+    }
+
+    /// Adds one trajectory's estimate.
+    pub fn add(&mut self, t: &TrajectoryBias) {
+        let nr = t.radars.len();
+        let k = nr * 6;
+        if k == 0 || t.estimate.len() < k || t.covariance.len() != t.len() * t.len() {
+            return;
+        }
+        let map: Vec<usize> = t.radars.iter().map(|id| self.index(*id)).collect();
+        for g in &map {
+            self.count[*g] += 1;
+        }
+        self.trajectories += 1;
+        match self.method {
+            Combine::Thesis => {
                 let (x, c) = radar_part_zero_mean_time(t);
-                for (b, id) in t.radars.iter().enumerate() {
-                    let Some(g) = index(*id) else { continue };
+                for (b, g) in map.iter().enumerate() {
                     for k in 0..6 {
                         let var = c[(b * 6 + k, b * 6 + k)];
                         if var > 0.0 && var.is_finite() {
-                            num[g * 6 + k] += x[b * 6 + k] / var;
-                            den[g * 6 + k] += 1.0 / var;
+                            self.num[g * 6 + k] += x[b * 6 + k] / var;
+                            self.den[g * 6 + k] += 1.0 / var;
                         }
                     }
                 }
             }
-            (0..m)
-                .map(|i| {
-                    if den[i] > 0.0 {
-                        (num[i] / den[i], (1.0 / den[i]).sqrt())
-                    } else {
-                        (0.0, f64::INFINITY)
-                    }
-                })
-                .unzip()
-        }
-        Combine::Information => {
-            let mut info = DMatrix::<f64>::zeros(m, m);
-            let mut y = DVector::<f64>::zeros(m);
-            // one prior for the whole, as a single trajectory would have
-            let mut prior_set = vec![false; m];
-            for t in trajectories {
-                let nr = t.radars.len();
-                let k = nr * 6;
+            Combine::Information => {
                 let n = t.len();
                 let full = DMatrix::from_row_slice(n, n, &t.covariance);
                 let c = full.view((0, 0), (k, k)).into_owned();
-                let Some(ci) = c.clone().try_inverse() else {
-                    continue;
+                let Some(ci) = c.try_inverse() else {
+                    return;
                 };
                 let x = DVector::from_column_slice(&t.estimate[..k]);
                 let mut ti = ci.clone();
@@ -552,63 +646,120 @@ pub fn combine(trajectories: &[TrajectoryBias], method: Combine) -> Vec<SensorBi
                     ti[(i, i)] -= 1.0 / t.prior_sigma[i].powi(2);
                 }
                 let yi = &ci * x;
-                let map: Vec<Option<usize>> = (0..k)
-                    .map(|i| index(t.radars[i / 6]).map(|g| g * 6 + i % 6))
-                    .collect();
+                let gi = |i: usize| map[i / 6] * 6 + i % 6;
                 for i in 0..k {
-                    let Some(gi) = map[i] else { continue };
-                    y[gi] += yi[i];
-                    if !prior_set[gi] {
-                        info[(gi, gi)] += 1.0 / t.prior_sigma[i].powi(2);
-                        prior_set[gi] = true;
+                    let a = gi(i);
+                    self.y[a] += yi[i];
+                    // one prior for the whole, as a single trajectory would have
+                    if !self.prior_set[a] {
+                        self.info[(a, a)] += 1.0 / t.prior_sigma[i].powi(2);
+                        self.prior_set[a] = true;
                     }
                     for j in 0..k {
-                        if let Some(gj) = map[j] {
-                            info[(gi, gj)] += ti[(i, j)];
+                        self.info[(a, gi(j))] += ti[(i, j)];
+                    }
+                }
+            }
+        }
+    }
+
+    /// The sensor biases of every radar seen, sorted by radar (time offsets with zero mean
+    /// over all of them).
+    pub fn solve(&self) -> Vec<SensorBias> {
+        self.solve_set().biases
+    }
+
+    /// The sensor biases with their joint covariance (the thesis' per-term mean has none:
+    /// its covariance is diagonal).
+    pub fn solve_set(&self) -> BiasSet {
+        let m = self.sensors.len() * 6;
+        let mut full: Option<DMatrix<f64>> = None;
+        let (est, sig): (Vec<f64>, Vec<f64>) = match self.method {
+            Combine::Thesis => (0..m)
+                .map(|i| {
+                    if self.den[i] > 0.0 {
+                        (self.num[i] / self.den[i], (1.0 / self.den[i]).sqrt())
+                    } else {
+                        (0.0, f64::INFINITY)
+                    }
+                })
+                .unzip(),
+            Combine::Information => {
+                // the common time offset is unobservable: constrain Σ δ = 0
+                let mut cvec = DVector::<f64>::zeros(m);
+                for g in 0..self.sensors.len() {
+                    cvec[g * 6 + TIME_TERM] = 1.0;
+                }
+                let info_c = &self.info + &cvec * cvec.transpose() * 1e6;
+                match info_c.try_inverse() {
+                    Some(cov) => {
+                        let x = &cov * &self.y;
+                        let r = (0..m).map(|i| (x[i], cov[(i, i)].max(0.0).sqrt())).unzip();
+                        full = Some(cov);
+                        r
+                    }
+                    None => (vec![0.0; m], vec![f64::INFINITY; m]),
+                }
+            }
+        };
+        // zero mean time offsets over all radars
+        let n = self.sensors.len();
+        let mean_t = if n == 0 {
+            0.0
+        } else {
+            (0..n).map(|g| est[g * 6 + TIME_TERM]).sum::<f64>() / n as f64
+        };
+        let out: Vec<SensorBias> = self
+            .sensors
+            .iter()
+            .enumerate()
+            .map(|(g, id)| {
+                let mut e = [0.0; 6];
+                let mut s = [0.0; 6];
+                for k in 0..6 {
+                    e[k] = est[g * 6 + k] - if k == TIME_TERM { mean_t } else { 0.0 };
+                    s[k] = sig[g * 6 + k];
+                }
+                SensorBias {
+                    sensor: *id,
+                    estimate: e,
+                    sigma: s,
+                    trajectories: self.count[g],
+                }
+            })
+            .collect();
+        // sorted by radar, the covariance reordered alike
+        let mut order: Vec<usize> = (0..out.len()).collect();
+        order.sort_by_key(|&g| out[g].sensor);
+        let biases: Vec<SensorBias> = order.iter().map(|&g| out[g].clone()).collect();
+        match full {
+            Some(cov) => {
+                let mut c = vec![0.0; m * m];
+                for (a, &ga) in order.iter().enumerate() {
+                    for (b, &gb) in order.iter().enumerate() {
+                        for k in 0..6 {
+                            for l in 0..6 {
+                                c[(a * 6 + k) * m + b * 6 + l] = cov[(ga * 6 + k, gb * 6 + l)];
+                            }
                         }
                     }
                 }
-            }
-            // the common time offset is unobservable: constrain Σ δ = 0
-            let mut cvec = DVector::<f64>::zeros(m);
-            for g in 0..sensors.len() {
-                cvec[g * 6 + TIME_TERM] = 1.0;
-            }
-            let info_c = &info + &cvec * cvec.transpose() * 1e6;
-            match info_c.clone().try_inverse() {
-                Some(cov) => {
-                    let x = &cov * &y;
-                    (0..m).map(|i| (x[i], cov[(i, i)].max(0.0).sqrt())).unzip()
+                BiasSet {
+                    biases,
+                    covariance: c,
                 }
-                None => (vec![0.0; m], vec![f64::INFINITY; m]),
             }
+            None => BiasSet::diagonal(biases),
         }
-    };
-    // zero mean time offsets over all radars
-    let mean_t = if sensors.is_empty() {
-        0.0
-    } else {
-        (0..sensors.len())
-            .map(|g| est[g * 6 + TIME_TERM])
-            .sum::<f64>()
-            / sensors.len() as f64
-    };
-    sensors
-        .iter()
-        .enumerate()
-        .map(|(g, id)| {
-            let mut e = [0.0; 6];
-            let mut s = [0.0; 6];
-            for k in 0..6 {
-                e[k] = est[g * 6 + k] - if k == TIME_TERM { mean_t } else { 0.0 };
-                s[k] = sig[g * 6 + k];
-            }
-            SensorBias {
-                sensor: *id,
-                estimate: e,
-                sigma: s,
-                trajectories: count[g],
-            }
-        })
-        .collect()
+    }
+}
+
+/// Combines trajectory biases into sensor biases (a [`BiasAccumulator`] fed with all of
+/// them; time offsets end with zero mean over all radars).
+pub fn combine(trajectories: &[TrajectoryBias], method: Combine) -> Vec<SensorBias> {
+    let mut acc = BiasAccumulator::new(method);
+    for t in trajectories {
+        acc.add(t);
+    }
+    acc.solve()
 }

@@ -164,28 +164,56 @@ impl Default for CvOptions {
     }
 }
 
+/// Where a filter run starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Start {
+    /// From the first measurement: its position, velocity `v0` (zero when `None`) with the
+    /// options' wide velocity σ.
+    First(Option<Vector2<f64>>),
+    /// Carried on from an earlier run that ended at `t_s` with state `x` and covariance `p`
+    /// (the previous piece of the same track).
+    Carry {
+        /// Time of the state.
+        t_s: f64,
+        /// State.
+        x: Vector4<f64>,
+        /// Covariance.
+        p: Matrix4<f64>,
+    },
+}
+
 /// Runs the 4-state CV filter over time-ordered measurements. The first measurement
 /// initialises position (velocity 0 with a wide σ, or `v0` when given).
 pub fn run(ms: &[Measurement], o: &CvOptions, v0: Option<Vector2<f64>>) -> Vec<Step> {
+    run_from(ms, o, Start::First(v0))
+}
+
+/// Runs the CV filter from `start` over time-ordered measurements.
+pub fn run_from(ms: &[Measurement], o: &CvOptions, start: Start) -> Vec<Step> {
     let mut out = Vec::with_capacity(ms.len());
-    let Some(first) = ms.first() else { return out };
-    let v = v0.unwrap_or_else(Vector2::zeros);
-    let mut x = Vector4::new(first.z[0], first.z[1], v[0], v[1]);
-    let sv = o.sigma_velocity0_mps * o.sigma_velocity0_mps;
-    let mut p = Matrix4::zeros();
-    p.fixed_view_mut::<2, 2>(0, 0).copy_from(&first.r);
-    p[(2, 2)] = sv;
-    p[(3, 3)] = sv;
-    out.push(Step {
-        t_s: first.t_s,
-        x_pred: x,
-        p_pred: p,
-        x,
-        p,
-        used: true,
-    });
-    let mut t_prev = first.t_s;
-    for m in &ms[1..] {
+    let (mut x, mut p, mut t_prev, rest) = match start {
+        Start::First(v0) => {
+            let Some(first) = ms.first() else { return out };
+            let v = v0.unwrap_or_else(Vector2::zeros);
+            let x = Vector4::new(first.z[0], first.z[1], v[0], v[1]);
+            let sv = o.sigma_velocity0_mps * o.sigma_velocity0_mps;
+            let mut p = Matrix4::zeros();
+            p.fixed_view_mut::<2, 2>(0, 0).copy_from(&first.r);
+            p[(2, 2)] = sv;
+            p[(3, 3)] = sv;
+            out.push(Step {
+                t_s: first.t_s,
+                x_pred: x,
+                p_pred: p,
+                x,
+                p,
+                used: true,
+            });
+            (x, p, first.t_s, &ms[1..])
+        }
+        Start::Carry { t_s, x, p } => (x, p, t_s, ms),
+    };
+    for m in rest {
         let dt = (m.t_s - t_prev).max(0.0);
         let f = transition(dt);
         let x_pred = f * x;

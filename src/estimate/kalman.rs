@@ -177,6 +177,13 @@ impl AugmentedKf {
         Update::Used(d2)
     }
 
+    /// The gain K (n × 2, row-major: `k[i * 2 + c]`) of the last update that was used; what
+    /// a caller needs to carry the sensitivity of the state to quantities that entered the
+    /// measurements (x̂⁺ = x̂ + K ν, so ∂x̂⁺ = (I − K H) ∂x̂ + K ∂z).
+    pub fn gain(&self) -> &[f64] {
+        &self.k
+    }
+
     /// The covariance block of states `idx` (row-major).
     pub fn block(&self, idx: &[usize]) -> Vec<f64> {
         let mut out = Vec::with_capacity(idx.len() * idx.len());

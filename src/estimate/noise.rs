@@ -77,29 +77,146 @@ impl Default for NoiseOptions {
     }
 }
 
-fn robust_mean_square(v: &mut [f64]) -> Option<f64> {
-    // v holds Δ²/factor; robust scale from the median of |Δ|
-    if v.is_empty() {
-        return None;
-    }
-    let mut abs: Vec<f64> = v.iter().map(|x| x.sqrt()).collect();
-    abs.sort_by(f64::total_cmp);
-    let med = abs[abs.len() / 2];
-    let sigma = 1.4826 * med;
-    let limit = (5.0 * sigma).powi(2);
-    let kept: Vec<f64> = v
-        .iter()
-        .copied()
-        .filter(|x| *x <= limit || sigma == 0.0)
-        .collect();
-    (!kept.is_empty()).then(|| kept.iter().sum::<f64>() / kept.len() as f64)
+/// A log-spaced histogram of non-negative values, with a count and a sum per bin: the robust
+/// mean square below needs the median and a trimmed mean of many residuals, and a histogram
+/// gives both without keeping the values, in memory that does not grow with the input, and
+/// independently of the order the values come in. Bins are 2 % wide, so the median is known
+/// to 1 % in σ; the trimmed mean counts the bin that holds the limit pro rata.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogHistogram {
+    min: f64,
+    /// Values below `min` (zeros included): count and sum.
+    low: (u64, f64),
+    /// Bin i holds [min·rⁱ, min·rⁱ⁺¹).
+    bins: Vec<(u64, f64)>,
+    /// Values that were not finite or negative (not counted).
+    pub rejected: u64,
 }
 
-/// Estimates every radar's noise from the radar plots of `segments`.
-pub fn estimate(segments: &[Segment], o: &NoiseOptions) -> BTreeMap<DataSourceId, RadarNoise> {
-    let mut range: BTreeMap<DataSourceId, Vec<f64>> = BTreeMap::new();
-    let mut azimuth: BTreeMap<DataSourceId, Vec<f64>> = BTreeMap::new();
-    for seg in segments {
+const BIN_RATIO: f64 = 1.02;
+const MAX_BINS: usize = 4096;
+
+impl LogHistogram {
+    /// An empty histogram whose first bin starts at `min` (> 0).
+    pub fn new(min: f64) -> Self {
+        LogHistogram {
+            min,
+            low: (0, 0.0),
+            bins: Vec::new(),
+            rejected: 0,
+        }
+    }
+
+    fn edge(&self, i: usize) -> f64 {
+        self.min * BIN_RATIO.powi(i as i32)
+    }
+
+    /// Adds a value.
+    pub fn add(&mut self, v: f64) {
+        if !(v.is_finite() && v >= 0.0) {
+            self.rejected += 1;
+            return;
+        }
+        if v < self.min {
+            self.low.0 += 1;
+            self.low.1 += v;
+            return;
+        }
+        let i = ((v / self.min).ln() / BIN_RATIO.ln()).floor() as usize;
+        let i = i.min(MAX_BINS - 1);
+        if i >= self.bins.len() {
+            self.bins.resize(i + 1, (0, 0.0));
+        }
+        self.bins[i].0 += 1;
+        self.bins[i].1 += v;
+    }
+
+    /// Values added.
+    pub fn count(&self) -> u64 {
+        self.low.0 + self.bins.iter().map(|b| b.0).sum::<u64>()
+    }
+
+    /// The value of rank `k` (0-based, in ascending order), interpolated within its bin.
+    fn rank(&self, k: u64) -> Option<f64> {
+        if k < self.low.0 {
+            return Some(self.low.1 / self.low.0 as f64);
+        }
+        let mut before = self.low.0;
+        for (i, &(n, _)) in self.bins.iter().enumerate() {
+            if n > 0 && k < before + n {
+                let f = ((k - before) as f64 + 0.5) / n as f64;
+                return Some(self.edge(i) * BIN_RATIO.powf(f));
+            }
+            before += n;
+        }
+        None
+    }
+
+    /// The mean of the values at most `limit` (the bin holding the limit counted pro rata).
+    fn mean_below(&self, limit: f64) -> Option<f64> {
+        let (mut n, mut s) = (self.low.0 as f64, self.low.1);
+        for (i, &(c, sum)) in self.bins.iter().enumerate() {
+            let (lo, hi) = (self.edge(i), self.edge(i + 1));
+            if hi <= limit {
+                n += c as f64;
+                s += sum;
+            } else if lo < limit {
+                let f = (limit / lo).ln() / BIN_RATIO.ln();
+                n += f * c as f64;
+                s += f * sum;
+            } else {
+                break;
+            }
+        }
+        (n > 0.0).then(|| s / n)
+    }
+
+    /// The mean of the values after discarding those beyond 5 robust σ, where the values
+    /// are squared residuals and σ = 1.4826 · median |residual|.
+    pub fn robust_mean_square(&self) -> Option<f64> {
+        let n = self.count();
+        if n == 0 {
+            return None;
+        }
+        let med = self.rank(n / 2)?;
+        let sigma2 = 1.4826f64.powi(2) * med;
+        if sigma2 == 0.0 {
+            let all: f64 = self.low.1 + self.bins.iter().map(|b| b.1).sum::<f64>();
+            return Some(all / n as f64);
+        }
+        self.mean_below(25.0 * sigma2)
+    }
+}
+
+/// One radar's residual histograms.
+#[derive(Debug, Clone, PartialEq)]
+struct RadarResiduals {
+    range: LogHistogram,
+    azimuth: LogHistogram,
+}
+
+/// Radar noise accumulated section by section: each straight section's neighbour residuals
+/// go into per-radar histograms ([`LogHistogram`]), and [`NoiseAccumulator::estimate`] gives
+/// every radar's noise from all the sections so far, whatever their order, in memory that
+/// does not grow with the recording.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoiseAccumulator {
+    options: NoiseOptions,
+    radars: BTreeMap<DataSourceId, RadarResiduals>,
+}
+
+impl NoiseAccumulator {
+    /// An empty accumulator.
+    pub fn new(options: NoiseOptions) -> Self {
+        NoiseAccumulator {
+            options,
+            radars: BTreeMap::new(),
+        }
+    }
+
+    /// Adds the neighbour residuals of a section's radar plots.
+    pub fn add_segment(&mut self, seg: &Segment) {
+        let o = self.options;
         let mut by_radar: BTreeMap<DataSourceId, Vec<(f64, RadarObs)>> = BTreeMap::new();
         for r in &seg.reports {
             if let Observation::Radar(obs) = r.obs {
@@ -107,6 +224,10 @@ pub fn estimate(segments: &[Segment], o: &NoiseOptions) -> BTreeMap<DataSourceId
             }
         }
         for (id, plots) in by_radar {
+            let acc = self.radars.entry(id).or_insert_with(|| RadarResiduals {
+                range: LogHistogram::new(1e-6),
+                azimuth: LogHistogram::new(1e-18),
+            });
             for w in plots.windows(3) {
                 let ((tp, p), (tc, c), (tn, n)) = (w[0], w[1], w[2]);
                 let span = tn - tp;
@@ -129,35 +250,87 @@ pub fn estimate(segments: &[Segment], o: &NoiseOptions) -> BTreeMap<DataSourceId
                         p.azimuth_rad + a * crate::geo::wrap_pi(n.azimuth_rad - p.azimuth_rad),
                     ),
                 };
-                range
-                    .entry(id)
-                    .or_default()
-                    .push((c.range_m - ri).powi(2) / f);
-                azimuth
-                    .entry(id)
-                    .or_default()
-                    .push(crate::geo::wrap_pi(c.azimuth_rad - ai).powi(2) / f);
+                acc.range.add((c.range_m - ri).powi(2) / f);
+                acc.azimuth
+                    .add(crate::geo::wrap_pi(c.azimuth_rad - ai).powi(2) / f);
             }
         }
     }
-    let mut out = BTreeMap::new();
-    for (id, mut r) in range {
-        let Some(mut a) = azimuth.remove(&id) else {
-            continue;
-        };
-        let samples = r.len();
-        let (Some(vr), Some(va)) = (robust_mean_square(&mut r), robust_mean_square(&mut a)) else {
-            continue;
-        };
-        out.insert(
-            id,
-            RadarNoise {
-                sigma_range_m: (vr + o.range_floor_m2).sqrt(),
-                sigma_azimuth_rad: (va + o.azimuth_floor_rad2).sqrt(),
-                sigma_height_m: HEIGHT_SIGMA_M,
-                samples,
-            },
-        );
+
+    /// Every radar's noise from the residuals so far (radars with none are absent).
+    pub fn estimate(&self) -> BTreeMap<DataSourceId, RadarNoise> {
+        let o = self.options;
+        let mut out = BTreeMap::new();
+        for (id, acc) in &self.radars {
+            let samples = acc.range.count() as usize;
+            let (Some(vr), Some(va)) = (
+                acc.range.robust_mean_square(),
+                acc.azimuth.robust_mean_square(),
+            ) else {
+                continue;
+            };
+            out.insert(
+                *id,
+                RadarNoise {
+                    sigma_range_m: (vr + o.range_floor_m2).sqrt(),
+                    sigma_azimuth_rad: (va + o.azimuth_floor_rad2).sqrt(),
+                    sigma_height_m: HEIGHT_SIGMA_M,
+                    samples,
+                },
+            );
+        }
+        out
     }
-    out
+}
+
+/// Estimates every radar's noise from the radar plots of `segments` (a
+/// [`NoiseAccumulator`] fed with all of them).
+pub fn estimate(segments: &[Segment], o: &NoiseOptions) -> BTreeMap<DataSourceId, RadarNoise> {
+    let mut acc = NoiseAccumulator::new(*o);
+    for s in segments {
+        acc.add_segment(s);
+    }
+    acc.estimate()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The exact robust mean square the histogram approximates.
+    fn exact(v: &[f64]) -> f64 {
+        let mut abs: Vec<f64> = v.iter().map(|x| x.sqrt()).collect();
+        abs.sort_by(f64::total_cmp);
+        let sigma = 1.4826 * abs[abs.len() / 2];
+        let limit = (5.0 * sigma).powi(2);
+        let kept: Vec<f64> = v.iter().copied().filter(|x| *x <= limit).collect();
+        kept.iter().sum::<f64>() / kept.len() as f64
+    }
+
+    #[test]
+    fn histogram_matches_the_exact_robust_mean_square_in_any_order() {
+        let mut rng = crate::sim::noise::stream(3, "hist");
+        let mut v: Vec<f64> = (0..20_000)
+            .map(|_| (40.0 * crate::sim::noise::gaussian(&mut rng)).powi(2))
+            .collect();
+        // 1 % gross outliers
+        for x in v.iter_mut().step_by(100) {
+            *x = 4.0e6;
+        }
+        let mut h = LogHistogram::new(1e-6);
+        v.iter().for_each(|x| h.add(*x));
+        let mut r = LogHistogram::new(1e-6);
+        v.iter().rev().for_each(|x| r.add(*x));
+        let (a, e) = (h.robust_mean_square().unwrap(), exact(&v));
+        assert!((a / e - 1.0).abs() < 0.01, "histogram {a}, exact {e}");
+        // the order does not matter (to the rounding of the per-bin sums)
+        let counts = |h: &LogHistogram| h.bins.iter().map(|b| b.0).collect::<Vec<_>>();
+        assert_eq!(counts(&h), counts(&r));
+        let b = r.robust_mean_square().unwrap();
+        assert!((a / b - 1.0).abs() < 1e-12, "{a} vs {b}");
+        // the outliers are out: σ ≈ 40 m
+        assert!((a.sqrt() / 40.0 - 1.0).abs() < 0.03, "{}", a.sqrt());
+        h.add(f64::NAN);
+        assert_eq!(h.rejected, 1);
+    }
 }

@@ -242,31 +242,50 @@ pub fn to_plane(truth_plane: &SystemPlane, plane: &SystemPlane, p: &PlanePoint) 
     }
 }
 
-/// Reference errors against truth, by (model, smoothed), over the aircraft with ADS-B (for
-/// the others both models are the same radar-only filter). Reference times are on the
-/// radars' mean clock, so the truth is read at t − (mean radar time offset).
-pub fn reference_errors(
-    refs: &[ReferenceTrajectory],
-    truth: &Truth,
-    plane: &SystemPlane,
-    p: &EvalParams,
-) -> BTreeMap<(ErrorModel, bool), ReferenceErrors> {
-    let tplane = truth.plane();
-    let dt = truth.mean_radar_time_offset_s();
-    let mut acc: BTreeMap<(ErrorModel, bool), (Acc, Acc, Acc)> = BTreeMap::new();
-    for r in refs.iter().filter(|r| r.adsb_reports > 0) {
-        let Some(t) = truth_target(truth, &r.key) else {
-            continue;
+/// Reference errors against truth accumulated piece by piece, by (model, smoothed), over
+/// the aircraft with ADS-B (for the others both models are the same radar-only filter).
+/// Reference times are on the radars' mean clock, so the truth is read at t − (mean radar
+/// time offset).
+#[derive(Debug, Clone)]
+pub struct ReferenceScorer<'a> {
+    truth: &'a Truth,
+    tplane: SystemPlane,
+    plane: SystemPlane,
+    dt: f64,
+    p: EvalParams,
+    acc: BTreeMap<(ErrorModel, bool), (Acc, Acc, Acc)>,
+}
+
+impl<'a> ReferenceScorer<'a> {
+    /// A scorer against `truth`, for references in `plane`.
+    pub fn new(truth: &'a Truth, plane: &SystemPlane, p: &EvalParams) -> Self {
+        ReferenceScorer {
+            truth,
+            tplane: truth.plane(),
+            plane: *plane,
+            dt: truth.mean_radar_time_offset_s(),
+            p: *p,
+            acc: BTreeMap::new(),
+        }
+    }
+
+    /// Scores one reference trajectory.
+    pub fn add(&mut self, r: &ReferenceTrajectory) {
+        if r.adsb_reports == 0 {
+            return;
+        }
+        let Some(t) = truth_target(self.truth, &r.key) else {
+            return;
         };
-        let e = acc.entry((r.model, r.smoothed)).or_default();
+        let e = self.acc.entry((r.model, r.smoothed)).or_default();
         for pt in &r.points {
-            let Some(st) = t.trajectory.state(pt.t_s - dt) else {
+            let Some(st) = t.trajectory.state(pt.t_s - self.dt) else {
                 continue;
             };
-            let tp = to_plane(&tplane, plane, &st.position);
+            let tp = to_plane(&self.tplane, &self.plane, &st.position);
             let (ex, ey) = (pt.x_m - tp.x_m, pt.y_m - tp.y_m);
             let (along, cross) = crate::estimate::cv::to_along_cross(st.track_rad, ex, ey);
-            if st.turn_rate_rad_s.abs() > p.turn_threshold_rad_s {
+            if st.turn_rate_rad_s.abs() > self.p.turn_threshold_rad_s {
                 e.1.add(along, cross);
             } else {
                 e.0.add(along, cross);
@@ -274,18 +293,84 @@ pub fn reference_errors(
             e.2.add(along, cross);
         }
     }
-    acc.into_iter()
-        .map(|(k, (s, t, a))| {
-            (
-                k,
-                ReferenceErrors {
-                    straight: s.stats(),
-                    turn: t.stats(),
-                    all: a.stats(),
-                },
-            )
-        })
-        .collect()
+
+    /// The errors so far.
+    pub fn errors(&self) -> BTreeMap<(ErrorModel, bool), ReferenceErrors> {
+        self.acc
+            .iter()
+            .map(|(k, (s, t, a))| {
+                (
+                    *k,
+                    ReferenceErrors {
+                        straight: s.stats(),
+                        turn: t.stats(),
+                        all: a.stats(),
+                    },
+                )
+            })
+            .collect()
+    }
+}
+
+/// Reference errors against truth, by (model, smoothed) (a [`ReferenceScorer`] given every
+/// reference).
+pub fn reference_errors(
+    refs: &[ReferenceTrajectory],
+    truth: &Truth,
+    plane: &SystemPlane,
+    p: &EvalParams,
+) -> BTreeMap<(ErrorModel, bool), ReferenceErrors> {
+    let mut s = ReferenceScorer::new(truth, plane, p);
+    for r in refs {
+        s.add(r);
+    }
+    s.errors()
+}
+
+/// A digest of reference trajectories, per model and variant: how many, how many points,
+/// and the sums of their coordinates — equal for two runs that built the same trajectories
+/// (what `survfuse demo` compares between the nodes and `survfuse eval`, without keeping
+/// the trajectories).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct ReferenceDigest {
+    /// By `nacp`, `latency`, `nacp_smoothed`, `latency_smoothed`.
+    pub by_kind: BTreeMap<String, DigestEntry>,
+}
+
+/// One entry of a [`ReferenceDigest`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct DigestEntry {
+    /// Trajectories (track pieces).
+    pub trajectories: u64,
+    /// Points.
+    pub points: u64,
+    /// Σ x, m.
+    pub sum_x_m: f64,
+    /// Σ y, m.
+    pub sum_y_m: f64,
+}
+
+impl ReferenceDigest {
+    /// Adds a trajectory.
+    pub fn add(&mut self, r: &ReferenceTrajectory) {
+        let kind = format!(
+            "{}{}",
+            r.model.name(),
+            if r.smoothed { "_smoothed" } else { "" }
+        );
+        let e = self.by_kind.entry(kind).or_default();
+        e.trajectories += 1;
+        for p in &r.points {
+            e.points += 1;
+            e.sum_x_m += p.x_m;
+            e.sum_y_m += p.y_m;
+        }
+    }
+
+    /// Trajectories in all.
+    pub fn trajectories(&self) -> u64 {
+        self.by_kind.values().map(|e| e.trajectories).sum()
+    }
 }
 
 /// One aircraft's UL against truth.

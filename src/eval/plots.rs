@@ -96,6 +96,92 @@ pub fn pick_turn(truth: &Truth, refs: &[ReferenceTrajectory]) -> Option<(TrackKe
     best.map(|(_, k, a, b)| (k, a, b))
 }
 
+/// Picks, while the references stream by, the piece a turn close-up should show (the same
+/// score as [`pick_turn`]), and keeps only what that piece's plots need: its reference
+/// trajectories and its ADS-B reports. Memory: the ADS-B reports of the pieces that are
+/// waiting for their references, and one piece's data.
+#[derive(Debug)]
+pub struct PlotPicker<'a> {
+    truth: &'a Truth,
+    pending: std::collections::HashMap<(TrackKey, u64, u32), Vec<Report>>,
+    recent: std::collections::VecDeque<ReferenceTrajectory>,
+    best: Option<(f64, (TrackKey, u64, u32))>,
+    refs: Vec<ReferenceTrajectory>,
+    adsb: Vec<Report>,
+}
+
+impl<'a> PlotPicker<'a> {
+    /// A picker against `truth`.
+    pub fn new(truth: &'a Truth) -> Self {
+        PlotPicker {
+            truth,
+            pending: Default::default(),
+            recent: Default::default(),
+            best: None,
+            refs: Vec::new(),
+            adsb: Vec::new(),
+        }
+    }
+
+    /// A track piece was handed on (its references come later).
+    pub fn on_piece(&mut self, p: &crate::stream::TrackPiece) {
+        self.pending.insert(
+            (p.key, p.instance, p.index),
+            p.reports
+                .iter()
+                .filter(|r| !r.is_radar())
+                .copied()
+                .collect(),
+        );
+    }
+
+    /// A reference trajectory came out.
+    pub fn on_reference(&mut self, r: &ReferenceTrajectory) {
+        let id = (r.key, r.instance, r.piece);
+        if r.model == ErrorModel::Latency && !r.smoothed && r.latency_s != 0.0 {
+            let score = pick_turn(self.truth, std::slice::from_ref(r)).map(|(_, a, b)| {
+                let omega = truth_target(self.truth, &r.key)
+                    .and_then(|t| {
+                        t.trajectory
+                            .pieces
+                            .iter()
+                            .find(|p| p.t0_s == a && p.t1_s == b)
+                            .map(|p| p.omega_rad_s.abs())
+                    })
+                    .unwrap_or(0.0);
+                omega * r.latency_s.abs() * (b - a).min(60.0)
+            });
+            if let Some(score) = score
+                && self.best.is_none_or(|b| score > b.0)
+            {
+                self.best = Some((score, id));
+                self.refs = self
+                    .recent
+                    .iter()
+                    .filter(|x| (x.key, x.instance, x.piece) == id)
+                    .cloned()
+                    .collect();
+                self.adsb = self.pending.get(&id).cloned().unwrap_or_default();
+            }
+        }
+        if self.best.is_some_and(|b| b.1 == id) {
+            self.refs.push(r.clone());
+        }
+        self.recent.push_back(r.clone());
+        while self.recent.len() > 4 {
+            self.recent.pop_front();
+        }
+        if r.model == ErrorModel::Latency && r.smoothed {
+            self.pending.remove(&id);
+        }
+    }
+
+    /// The picked piece's references and ADS-B reports.
+    pub fn picked(&self) -> (&[ReferenceTrajectory], &[Report]) {
+        (&self.refs, &self.adsb)
+    }
+}
+
 /// Draws the turn close-up.
 #[allow(clippy::too_many_arguments)]
 pub fn turn_closeup(

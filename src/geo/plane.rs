@@ -69,6 +69,30 @@ impl SystemPlane {
         }
     }
 
+    /// The plane's name in message headers: `sterea:LAT,LON`, its reference point in degrees
+    /// (9 decimals, a tenth of a millimetre).
+    pub fn frame_id(&self) -> String {
+        format!(
+            "sterea:{:.9},{:.9}",
+            self.reference.lat_deg(),
+            self.reference.lon_deg()
+        )
+    }
+
+    /// The plane a header's frame_id names ([`SystemPlane::frame_id`]), if it names one.
+    pub fn from_frame_id(s: &str) -> Option<Self> {
+        let (lat, lon) = s.strip_prefix("sterea:")?.split_once(',')?;
+        let (lat, lon): (f64, f64) = (lat.trim().parse().ok()?, lon.trim().parse().ok()?);
+        (lat.abs() <= 89.0 && lon.abs() <= 180.0)
+            .then(|| SystemPlane::new(Geodetic::from_degrees(lat, lon, 0.0)))
+    }
+
+    /// Whether two planes are the same (their reference points agree to 1e-9°).
+    pub fn same_as(&self, o: &SystemPlane) -> bool {
+        (self.reference.lat_deg() - o.reference.lat_deg()).abs() < 1e-9
+            && (self.reference.lon_deg() - o.reference.lon_deg()).abs() < 1e-9
+    }
+
     /// Projects a geodetic position (its height is dropped).
     pub fn project(&self, p: &Geodetic) -> PlanePoint {
         let lam = super::wrap_pi(p.lon_rad - self.reference.lon_rad);

@@ -1,204 +1,298 @@
-//! `track_association`: RadarPlot and AdsbReport in, Segment out — for each track, its
-//! straight sections (kind "straight") and then the whole track (kind "track").
+//! `track_association`: RadarPlot and AdsbReport in; track events out on
+//! `/surveillance/segments`, numbered in the order they happen: each straight section as it
+//! closes (a turn, a level change, a gap, its maximum length, or the end of its track) and
+//! each piece of a track (for the reference trajectories), with every radar's noise so far.
 //!
-//! A track is cut and published when no report has joined it for `track_timeout_s` of data
-//! time (default 300 s), and every remaining track at the end of the input.
-//! Parameters: `track_timeout_s`, `min_radars`, `min_duration_s`, `max_heading_rate_deg_s`,
-//! `wait_for_subscribers` (of the segments, default 2), `startup_timeout_s`, `end_after`
-//! (default `asterix_ingest`), `eos_timeout_s`, and the common `reference_*`, `date`.
+//! The node is the streaming core's track stage ([`crate::stream::TrackStage`]). Its two input
+//! topics are merged back into the order ingest published the reports in (each report
+//! carries its number among all reports and its index on its topic), so the events are
+//! exactly those `survfuse eval` finds on the same feed, however the two topics' deliveries
+//! interleave.
 
-use std::time::Duration;
+use std::collections::VecDeque;
 
-use super::runtime::{Common, Counters, NodeContext, NodeReport, eos_watch};
-use crate::associate::{AssociationParams, Associator, SegmentParams, Track, segment};
+use super::params::{Positive, Seconds};
+use super::runner::{Ending, Node, Pub, Setup};
+use crate::associate::SegmentParams;
+use crate::geo::SystemPlane;
+use crate::report::Report;
 use crate::ros::convert::{self, from_adsb_report, from_radar_plot};
-use crate::ros::msg::{AdsbReport, RadarPlot, Segment, StreamStatus};
+use crate::ros::msg::{AdsbReport, Header, RadarPlot, Segment};
 use crate::ros::topics;
+use crate::stream::{StreamParams, TrackEvent, TrackStage};
 
-/// Segmentation parameters from node parameters.
-pub fn segment_params(
-    a: &super::params::NodeArgs,
-) -> Result<SegmentParams, super::params::ParamError> {
-    let mut p = SegmentParams::default();
-    if let Some(v) = a.u64("min_radars")? {
-        p.min_radars = v as usize;
+crate::node_params! {
+    /// Parameters of `track_association`.
+    pub struct AssociationParams {
+        /// A track with no report for this long (data time) is closed, s.
+        track_timeout_s: Seconds = Seconds(StreamParams::default().track_timeout_s),
+        /// Radars a straight section needs (the thesis' bias estimation needs 2).
+        min_radars: usize = SegmentParams::default().min_radars,
+        /// Shortest straight section, s.
+        min_duration_s: Seconds = Seconds(SegmentParams::default().min_duration_s),
+        /// Longest straight section: a longer straight is handed on in sections of this
+        /// length, s.
+        max_duration_s: Seconds = Seconds(SegmentParams::default().max_duration_s),
+        /// Largest heading rate of a straight section, degrees per second.
+        max_heading_rate_deg_s: Positive =
+            Positive(SegmentParams::default().max_heading_rate_deg_s),
+        /// Length of the track pieces handed on for the reference trajectories, s.
+        piece_s: Seconds = Seconds(StreamParams::default().piece_s),
+        /// Reports may come this much (data time) behind the newest and still be used as
+        /// if on time, s.
+        lateness_s: Seconds = Seconds(StreamParams::default().lateness_s),
     }
-    if let Some(v) = a.f64("min_duration_s")? {
-        p.min_duration_s = v;
-    }
-    if let Some(v) = a.f64("max_heading_rate_deg_s")? {
-        p.max_heading_rate_deg_s = v;
-    }
-    Ok(p)
 }
 
-/// Runs the node.
-pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
-    let a = &ctx.args;
-    let common = Common::from_args(a)?;
-    let seg_params = segment_params(a)?;
-    let timeout_s = a.f64("track_timeout_s")?.unwrap_or(300.0);
-    let want = a.u64("wait_for_subscribers")?.unwrap_or(2) as usize;
-    let startup = Duration::from_secs_f64(a.f64("startup_timeout_s")?.unwrap_or(30.0));
-    let mut plots = ctx.bus.subscriber::<RadarPlot>(topics::PLOTS)?;
-    let mut adsb = ctx.bus.subscriber::<AdsbReport>(topics::ADSB)?;
-    let mut status_in = ctx.bus.subscriber::<StreamStatus>(topics::STATUS)?;
-    let segments = ctx.bus.publisher::<Segment>(topics::SEGMENTS)?;
-    let status = ctx.bus.publisher::<StreamStatus>(topics::STATUS)?;
-    let mut eos = eos_watch(a, &["asterix_ingest"])?;
-    let subscribed = [plots.topic().to_string(), adsb.topic().to_string()];
-    let subscribed_ref: Vec<&str> = subscribed.iter().map(String::as_str).collect();
-    let mut counters = Counters::default();
-    let mut assoc = Associator::new(AssociationParams::default());
-    let node = a.name.clone();
-    // data time reached on each input topic: a track is idle only once both have passed it,
-    // so that the skew between the two topics' deliveries does not change where tracks are cut
-    let (mut latest_plot, mut latest_adsb) = (f64::NAN, f64::NAN);
-    let mut latest = f64::MIN;
-    let mut waited = false;
-    let mut missing_at_end = 0u64;
-    let mut tick = tokio::time::interval(Duration::from_millis(200));
-    let mut first_at: Option<std::time::Instant> = None;
-    let mut swept_at = f64::MIN;
-    let seg_topic = segments.topic().to_string();
+/// What the node receives.
+pub enum Input {
+    /// A radar plot.
+    Plot(RadarPlot),
+    /// An ADS-B report.
+    Adsb(AdsbReport),
+}
 
-    async fn publish_tracks(
-        tracks: Vec<Track>,
-        p: &crate::associate::SegmentParams,
-        common: &Common,
-        out: &super::bus::Publisher<Segment>,
-        counters: &mut Counters,
-        topic: &str,
-    ) -> anyhow::Result<()> {
-        for t in tracks {
-            for s in segment(&t, p) {
-                out.publish(convert::segment(&s, common.date_days, &common.plane))
-                    .await?;
-                counters.sent(topic);
+/// Puts two in-order topics back into their publisher's order: a message numbered `g`
+/// overall and `i` on its own topic had `g − i` messages of the other topic before it, so
+/// it is taken once those have been. Messages that never come (a node joining late, a
+/// loss) are given up on when the other topic has nothing queued for [`GIVE_UP`].
+#[derive(Debug, Default)]
+pub struct SeqMerge {
+    queues: [VecDeque<(u64, u64, Report, String)>; 2],
+    taken: [u64; 2],
+    waiting_since: Option<std::time::Instant>,
+    /// Messages of a topic that never came (given up on).
+    pub skipped: u64,
+}
+
+/// How long a merge waits for the other topic's messages that are due, with nothing of it
+/// queued.
+pub const GIVE_UP: std::time::Duration = std::time::Duration::from_secs(2);
+
+impl SeqMerge {
+    /// Queues a message of topic `k` (0 plots, 1 ADS-B).
+    pub fn push(&mut self, k: usize, seq: u64, topic_seq: u64, r: Report, frame: String) {
+        self.queues[k].push_back((seq, topic_seq, r, frame));
+    }
+
+    fn ready(&self, k: usize) -> Option<u64> {
+        let &(g, i, _, _) = self.queues[k].front()?;
+        (self.taken[1 - k] >= g.saturating_sub(i)).then_some(g)
+    }
+
+    /// Takes every message that is due, in order; `force` takes everything queued (the end).
+    pub fn pop(&mut self, force: bool, out: &mut impl FnMut(Report, String)) {
+        loop {
+            let k = match (self.ready(0), self.ready(1)) {
+                (Some(a), Some(b)) => usize::from(b < a),
+                (Some(_), None) => 0,
+                (None, Some(_)) => 1,
+                (None, None) => {
+                    // both heads wait for messages of the other topic that have not come
+                    let heads = [self.queues[0].front(), self.queues[1].front()];
+                    let stuck = match heads {
+                        [Some(a), Some(b)] => Some(usize::from(b.0 < a.0)),
+                        [Some(_), None] | [None, Some(_)] => {
+                            let k = usize::from(heads[0].is_none());
+                            let since = *self
+                                .waiting_since
+                                .get_or_insert_with(std::time::Instant::now);
+                            (force || since.elapsed() >= GIVE_UP).then_some(k)
+                        }
+                        [None, None] => None,
+                    };
+                    let Some(k) = stuck else { return };
+                    // give up on what the other topic owes before this message
+                    let Some(&(g, i, _, _)) = self.queues[k].front() else {
+                        return;
+                    };
+                    let owed = g.saturating_sub(i);
+                    self.skipped += owed.saturating_sub(self.taken[1 - k]);
+                    self.taken[1 - k] = self.taken[1 - k].max(owed);
+                    k
+                }
+            };
+            self.waiting_since = None;
+            let Some((_, i, r, f)) = self.queues[k].pop_front() else {
+                return;
+            };
+            self.taken[k] = self.taken[k].max(i + 1);
+            out(r, f);
+        }
+    }
+
+    /// Messages queued.
+    pub fn len(&self) -> usize {
+        self.queues[0].len() + self.queues[1].len()
+    }
+
+    /// Whether nothing is queued.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The node.
+pub struct Association {
+    stage: TrackStage,
+    merge: SeqMerge,
+    out: Pub<Segment>,
+    plane: Option<SystemPlane>,
+    date_days: i64,
+    other_plane: u64,
+    latest_s: f64,
+    name: String,
+}
+
+impl Association {
+    fn take(&mut self, r: Report, frame: &str) -> Vec<TrackEvent> {
+        let plane = match SystemPlane::from_frame_id(frame) {
+            Some(p) => p,
+            None => match self.plane {
+                Some(p) => p,
+                None => {
+                    self.other_plane += 1;
+                    return Vec::new();
+                }
+            },
+        };
+        match &self.plane {
+            Some(p) if !p.same_as(&plane) => {
+                self.other_plane += 1;
+                if self.other_plane == 1 {
+                    tracing::error!(
+                        "{}: a report in plane {} while the node works in {}: skipped (and every such report)",
+                        self.name,
+                        plane.frame_id(),
+                        p.frame_id()
+                    );
+                }
+                return Vec::new();
             }
-            out.publish(convert::track(&t, common.date_days, &common.plane))
+            Some(_) => {}
+            None => self.plane = Some(plane),
+        }
+        self.latest_s = self.latest_s.max(r.t_s);
+        let mut evs = Vec::new();
+        self.stage.push(r, &mut |e| evs.push(e));
+        evs
+    }
+
+    async fn publish(&mut self, evs: Vec<TrackEvent>) -> anyhow::Result<()> {
+        let Some(plane) = self.plane else {
+            return Ok(());
+        };
+        for ev in evs {
+            self.out
+                .send(convert::event(&ev, self.date_days, &plane))
                 .await?;
-            counters.sent(topic);
         }
         Ok(())
     }
 
-    loop {
-        tokio::select! {
-            _ = ctx.shutdown.cancelled() => break,
-            m = plots.recv() => match m {
-                Some(m) => {
-                    counters.got(&subscribed[0]);
-                    first_at.get_or_insert_with(std::time::Instant::now);
-                    let r = from_radar_plot(&m);
-                    latest = latest.max(r.t_s);
-                    latest_plot = if latest_plot.is_nan() { r.t_s } else { latest_plot.max(r.t_s) };
-                    assoc.push(r);
-                }
-                None => break,
-            },
-            m = adsb.recv() => match m {
-                Some(m) => {
-                    counters.got(&subscribed[1]);
-                    first_at.get_or_insert_with(std::time::Instant::now);
-                    let r = from_adsb_report(&m);
-                    latest = latest.max(r.t_s);
-                    latest_adsb = if latest_adsb.is_nan() { r.t_s } else { latest_adsb.max(r.t_s) };
-                    assoc.push(r);
-                }
-                None => break,
-            },
-            s = status_in.recv() => {
-                if let Some(s) = s {
-                    eos.on_status(s);
-                }
-            }
-            _ = tick.tick() => {}
+    async fn drain(&mut self, force: bool) -> anyhow::Result<()> {
+        let mut taken = Vec::new();
+        self.merge.pop(force, &mut |r, f| taken.push((r, f)));
+        let mut evs = Vec::new();
+        for (r, f) in taken {
+            evs.extend(self.take(r, &f));
         }
-        if let Some(missing) = eos.ready(&counters.received, &subscribed_ref) {
-            missing_at_end = missing.values().sum();
-            break;
-        }
-        let watermark = match (latest_plot.is_nan(), latest_adsb.is_nan()) {
-            (false, false) => latest_plot.min(latest_adsb),
-            (false, true) => latest_plot,
-            (true, false) => latest_adsb,
-            (true, true) => f64::MIN,
+        self.publish(evs).await
+    }
+}
+
+fn frame(h: &Header) -> String {
+    h.frame_id.clone()
+}
+
+impl Node for Association {
+    type Params = AssociationParams;
+    type Input = Input;
+    const EXEC: &'static str = "track_association";
+    const ABOUT: &'static str = "associates radar plots and ADS-B reports into tracks and hands on each straight section as it closes and each piece of a track";
+
+    fn upstream(_: &AssociationParams) -> Vec<String> {
+        vec!["asterix_ingest".into()]
+    }
+
+    async fn create(p: AssociationParams, s: &mut Setup<Input>) -> anyhow::Result<Self> {
+        let mut sp = StreamParams {
+            track_timeout_s: p.track_timeout_s.0,
+            piece_s: p.piece_s.0.max(1.0),
+            lateness_s: p.lateness_s.0,
+            ..Default::default()
         };
-        // sweeping is O(open tracks); once per second of data time is plenty
-        if watermark < swept_at + 1.0 {
-            continue;
-        }
-        swept_at = watermark;
-        let idle = assoc.take_idle(watermark - timeout_s);
-        if !idle.is_empty() {
-            if !waited {
-                waited = true;
-                segments.wait_for_subscribers(want, startup).await;
+        sp.segments.min_radars = p.min_radars;
+        sp.segments.min_duration_s = p.min_duration_s.0;
+        sp.segments.max_duration_s = p.max_duration_s.0.max(sp.segments.window_s);
+        sp.segments.max_heading_rate_deg_s = p.max_heading_rate_deg_s.0;
+        s.subscribe_seq::<RadarPlot>(topics::PLOTS, Input::Plot, |m| m.topic_sequence)?;
+        s.subscribe_seq::<AdsbReport>(topics::ADSB, Input::Adsb, |m| m.topic_sequence)?;
+        Ok(Association {
+            stage: TrackStage::new(sp),
+            merge: SeqMerge::default(),
+            out: s.publisher::<Segment>(topics::SEGMENTS)?,
+            plane: s.common.plane,
+            date_days: s.common.date_days,
+            other_plane: 0,
+            latest_s: 0.0,
+            name: s.name.clone(),
+        })
+    }
+
+    async fn on_input(&mut self, i: Input) -> anyhow::Result<()> {
+        match i {
+            Input::Plot(m) => {
+                let f = frame(&m.header);
+                self.merge
+                    .push(0, m.sequence, m.topic_sequence, from_radar_plot(&m), f)
             }
-            publish_tracks(
-                idle,
-                &seg_params,
-                &common,
-                &segments,
-                &mut counters,
-                &seg_topic,
-            )
-            .await?;
+            Input::Adsb(m) => {
+                let f = frame(&m.header);
+                self.merge
+                    .push(1, m.sequence, m.topic_sequence, from_adsb_report(&m), f)
+            }
         }
+        self.drain(false).await
     }
-    if !waited {
-        let n = segments.wait_for_subscribers(want, startup).await;
-        if n < want {
-            tracing::warn!("{node}: {n} of {want} subscribers of {seg_topic}; going on");
+
+    async fn on_tick(&mut self) -> anyhow::Result<()> {
+        if !self.merge.is_empty() {
+            self.drain(false).await?;
         }
+        Ok(())
     }
-    let stats = assoc.stats.clone();
-    publish_tracks(
-        assoc.finish(),
-        &seg_params,
-        &common,
-        &segments,
-        &mut counters,
-        &seg_topic,
-    )
-    .await?;
-    counters.dropped += missing_at_end + stats.not_finite;
-    let received: u64 = counters.received.values().sum();
-    let secs = first_at.map_or(0.0, |t| t.elapsed().as_secs_f64());
-    let summary = format!(
-        "{} reports by address, {} by Mode 3/A, {} unassociated; {} segment messages; {} messages missing; {received} reports received in {secs:.3} s ({:.0} reports/s)",
-        stats.by_address,
-        stats.by_mode_3a,
-        stats.unassociated,
-        counters.published.get(&seg_topic).copied().unwrap_or(0),
-        missing_at_end,
-        if secs > 0.0 {
-            received as f64 / secs
-        } else {
-            0.0
-        }
-    );
-    let linger = Duration::from_secs_f64(a.f64("linger_s")?.unwrap_or(2.0));
-    super::runtime::publish_final(
-        &ctx.bus,
-        &status,
-        counters.status(
-            &node,
-            1.0,
-            true,
-            summary.clone(),
-            common.date_days,
-            latest.max(0.0),
-        ),
-        linger,
-    )
-    .await?;
-    Ok(NodeReport {
-        node,
-        lost_data: missing_at_end > 0
-            || counters.dropped > 0
-            || plots.malformed + adsb.malformed + status_in.malformed > 0,
-        summary,
-    })
+
+    async fn on_end(&mut self, _stopped: bool) -> anyhow::Result<Ending> {
+        self.drain(true).await?;
+        let mut evs = Vec::new();
+        self.stage.finish(&mut |e| evs.push(e));
+        self.publish(evs).await?;
+        let st = self.stage.stats();
+        let a = &st.association;
+        let lost = a.not_finite + st.dropped_late + self.merge.skipped + self.other_plane;
+        Ok(Ending {
+            summary: format!(
+                "{} reports by address, {} by Mode 3/A, {} unassociated; {} tracks, {} straight sections, {} track pieces; {} late ({} not usable), {} never came, {} in another plane; at most {} reports held",
+                a.by_address,
+                a.by_mode_3a,
+                a.unassociated,
+                st.tracks,
+                st.sections,
+                st.pieces,
+                st.late,
+                st.dropped_late,
+                self.merge.skipped,
+                self.other_plane,
+                st.peak_held
+            ),
+            lost_data: lost > 0,
+            dropped: lost,
+            errors: 0,
+        })
+    }
+
+    fn progress(&self) -> (f64, f64) {
+        (-1.0, self.latest_s)
+    }
 }

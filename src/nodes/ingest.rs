@@ -1,316 +1,411 @@
 //! `asterix_ingest`: ASTERIX from a file, a pcap, live UDP or the `/asterix/packets` topic,
-//! out as RadarPlot and AdsbReport messages in the system plane.
+//! out as RadarPlot and AdsbReport messages in the system plane, numbered (their order
+//! among all reports, and on their topic) and stamped with the wall-clock time the datagram
+//! came in.
 //!
-//! Parameters: `input` (a path, `udp://ADDR:PORT[?iface=NAME]`, or `topic` to read
-//! `/asterix/packets`), `port` (pcap filter), `sensors`, `reference_lat_deg`,
-//! `reference_lon_deg`, `date`, `mode_c_offset_m`, `publish_packets` (also publish the raw
-//! datagrams), `rate` (pace a file by its report times: 1 is real time, 10 ten times as
-//! fast; default as fast as the subscribers take it), `wait_for_subscribers` (subscribers of the plots to wait for before sending,
-//! default 1), `startup_timeout_s`, `end_after` (topic mode: the replaying node).
+//! The system plane: the `reference_*` parameters, else the centroid of the sensor table,
+//! else what the first minute of data says ([`crate::report::PlaneFinder`]: the radars'
+//! CAT034 I120, else the ADS-B positions) — logged, and named in every message's
+//! `header.frame_id` so that no other node needs to be told. The recording date: `date`,
+//! else the capture's or the packets' own time stamps.
 
 use std::ops::ControlFlow;
 use std::time::Duration;
 
 use anyhow::Context;
 
-use super::runtime::{Common, Counters, NodeContext, NodeReport, eos_watch};
-use crate::report::{ReportBuilder, ReportOptions};
-use crate::ros::convert::{adsb_report, radar_plot};
-use crate::ros::msg::{AdsbReport, AsterixPacket, Header, RadarPlot, StreamStatus, Time};
+use super::params::Positive;
+use super::runner::{Ending, Feed, FeedEnd, Node, Pub, Setup};
+use crate::geo::SystemPlane;
+use crate::report::{PlaneFinder, ReportBuilder, ReportOptions};
+use crate::ros::convert::{Ingested, adsb_report, radar_plot};
+use crate::ros::msg::{AdsbReport, AsterixPacket, Header, RadarPlot, Time};
 use crate::ros::topics;
 use crate::source::{self, SourceOptions};
 
-enum Item {
-    Datagram {
-        data: Vec<u8>,
-        source: String,
-        index: u64,
-        progress: f64,
-        time_s: Option<f64>,
-    },
-    End {
-        lost: bool,
-        dropped: u64,
-        error: Option<String>,
-    },
+crate::node_params! {
+    /// Parameters of `asterix_ingest`.
+    pub struct IngestParams {
+        /// What to read: a file (raw ASTERIX, pcap, pcapng), `udp://ADDR:PORT[?iface=NAME]`,
+        /// or `topic` for the `/asterix/packets` topic (a replayed bag).
+        input: String = String::new(),
+        /// pcap: only UDP datagrams to this destination port.
+        port: Option<u16> = None,
+        /// Added to Mode C pressure altitude to get height above the ellipsoid, m.
+        mode_c_offset_m: f64 = 0.0,
+        /// Also publish the raw datagrams on `/asterix/packets` (to record them in a bag).
+        publish_packets: bool = false,
+        /// Pace a file by its report times: 1 is real time, 10 ten times as fast (default:
+        /// as fast as the subscribers take it).
+        rate: Option<Positive> = None,
+    }
 }
 
-/// Feeds `tx` from the `/asterix/packets` topic until the replaying node's end of stream.
-async fn from_topic(ctx: NodeContext, tx: tokio::sync::mpsc::Sender<Item>) -> anyhow::Result<()> {
-    let mut sub = ctx.bus.subscriber::<AsterixPacket>(topics::PACKETS)?;
-    let mut status = ctx.bus.subscriber::<StreamStatus>(topics::STATUS)?;
-    let mut eos = eos_watch(&ctx.args, &["replay"])?;
-    let topic = sub.topic().to_string();
-    let mut received = std::collections::BTreeMap::new();
-    let mut tick = tokio::time::interval(Duration::from_millis(200));
-    loop {
-        tokio::select! {
-            _ = ctx.shutdown.cancelled() => break,
-            p = sub.recv() => match p {
-                Some(p) => {
-                    *received.entry(topic.clone()).or_insert(0u64) += 1;
-                    let item = Item::Datagram { data: p.data, source: p.source, index: p.sequence, progress: -1.0, time_s: Some(p.header.stamp.unix_s()) };
-                    if tx.send(item).await.is_err() {
-                        return Ok(());
-                    }
-                }
-                None => break,
-            },
-            s = status.recv() => {
-                if let Some(s) = s {
-                    eos.on_status(s);
-                }
-            }
-            _ = tick.tick() => {}
-        }
-        if let Some(missing) = eos.ready(&received, &[topic.as_str()]) {
-            let dropped = missing.values().sum();
-            let _ = tx
-                .send(Item::End {
-                    lost: dropped > 0,
-                    dropped,
-                    error: None,
-                })
-                .await;
-            return Ok(());
-        }
-    }
-    let _ = tx
-        .send(Item::End {
-            lost: false,
-            dropped: 0,
-            error: None,
-        })
-        .await;
-    Ok(())
+/// A datagram with where and when it came from.
+pub struct Datagram {
+    data: Vec<u8>,
+    source: String,
+    index: u64,
+    progress: f64,
+    /// Receive time, Unix seconds, when the source knows it.
+    time_s: Option<f64>,
+    /// The plane a packet names (frame_id), if any.
+    frame: Option<String>,
+    /// Wall-clock arrival.
+    received: Time,
 }
 
-/// Runs the node.
-pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
-    let a = &ctx.args;
-    let common = Common::from_args(a)?;
-    let input = a
-        .str("input")
-        .context("parameter input is required (a file, udp://ADDR:PORT, or 'topic')")?;
-    let mut options = ReportOptions::for_plane(common.plane);
-    options.sensors = common.sensors.clone();
-    options.mode_c_offset_m = a.f64("mode_c_offset_m")?.unwrap_or(0.0);
-    let publish_packets = a.bool("publish_packets")?.unwrap_or(false);
-    let want = a.u64("wait_for_subscribers")?.unwrap_or(1) as usize;
-    let startup = Duration::from_secs_f64(a.f64("startup_timeout_s")?.unwrap_or(30.0));
-    let plots = ctx.bus.publisher::<RadarPlot>(topics::PLOTS)?;
-    let adsb = ctx.bus.publisher::<AdsbReport>(topics::ADSB)?;
-    let status = ctx.bus.publisher::<StreamStatus>(topics::STATUS)?;
-    let packets_out = if publish_packets {
-        Some(ctx.bus.publisher::<AsterixPacket>(topics::PACKETS)?)
-    } else {
-        None
-    };
-    let mut counters = Counters::default();
-    let node = a.name.clone();
+/// What the node receives: datagrams from its reader, or packets from the topic.
+pub enum Input {
+    /// A datagram from the file or socket reader.
+    Datagram(Datagram),
+    /// A packet from `/asterix/packets`.
+    Packet(AsterixPacket),
+}
 
-    let (tx, mut rx) = tokio::sync::mpsc::channel::<Item>(1024);
-    if input == "topic" {
-        let c = ctx.clone();
-        tokio::spawn(async move {
-            if let Err(e) = from_topic(c, tx.clone()).await {
-                let _ = tx
-                    .send(Item::End {
-                        lost: true,
-                        dropped: 0,
-                        error: Some(e.to_string()),
-                    })
-                    .await;
-            }
-        });
-    } else {
-        let options = SourceOptions {
-            port: a.u64("port")?.map(|p| p as u16),
-            idle_timeout_s: None,
-        };
-        let mut src = source::open(&input, &options).with_context(|| format!("opening {input}"))?;
-        let stop = ctx.shutdown.clone();
-        tokio::task::spawn_blocking(move || {
-            let name = src.name().to_string();
-            let size = src.size_hint().unwrap_or(0) as f64;
-            let r = src.run(&mut |d| {
-                if stop.is_cancelled() {
-                    return ControlFlow::Break(());
-                }
-                if d.payload.is_empty() {
-                    return ControlFlow::Continue(());
-                }
-                let progress = if size > 0.0 {
-                    d.file_offset.map_or(-1.0, |o| o as f64 / size)
-                } else {
-                    -1.0
-                };
-                let item = Item::Datagram {
-                    data: d.payload.to_vec(),
-                    source: name.clone(),
-                    index: d.index,
-                    progress,
-                    time_s: d.receive_time_s,
-                };
-                if tx.blocking_send(item).is_err() {
-                    ControlFlow::Break(())
-                } else {
-                    ControlFlow::Continue(())
-                }
-            });
-            let end = match r {
-                Ok(stats) => Item::End {
-                    lost: stats.lost_data(),
-                    dropped: stats.skipped.values().sum(),
-                    error: None,
-                },
-                Err(e) => Item::End {
-                    lost: true,
-                    dropped: 0,
-                    error: Some(e.to_string()),
-                },
-            };
-            let _ = tx.blocking_send(end);
-        });
-    }
-
-    let n = plots.wait_for_subscribers(want, startup).await;
-    if n < want {
-        tracing::warn!(
-            "{node}: {n} of {want} subscribers of {} after {startup:?}; going on",
-            plots.topic()
-        );
-    }
-    let rate = a.f64("rate")?.filter(|r| *r > 0.0 && r.is_finite());
-    let mut pace: Option<(f64, tokio::time::Instant)> = None;
-    let mut builder = ReportBuilder::new(options);
-    let mut last_status = tokio::time::Instant::now();
-    let mut last_time = 0.0;
-    let mut source_lost = false;
-    let plots_topic = plots.topic().to_string();
-    let adsb_topic = adsb.topic().to_string();
-    let from_topic_input = input == "topic";
-    loop {
-        let item = tokio::select! {
-            _ = ctx.shutdown.cancelled() => break,
-            i = rx.recv() => match i { Some(i) => i, None => break },
-        };
-        match item {
-            Item::Datagram {
-                data,
-                source,
-                index,
-                progress,
-                time_s,
-            } => {
-                if from_topic_input {
-                    counters.got(topics::PACKETS);
-                }
-                let mut reps = Vec::new();
-                builder.push_datagram(&data, |r| reps.push(r));
-                if let Some(po) = &packets_out {
-                    // the receive time; a raw file has none: the latest record time so far
-                    let stamp = match time_s {
-                        Some(t) => Time::from_unix_s(t),
-                        None if builder.latest_time_s.is_finite() => {
-                            crate::ros::convert::header(common.date_days, builder.latest_time_s)
-                                .stamp
-                        }
-                        None => Time::default(),
-                    };
-                    let pkt = AsterixPacket {
-                        header: Header {
-                            stamp,
-                            frame_id: String::new(),
-                        },
-                        source,
-                        sequence: index,
-                        data,
-                    };
-                    po.publish(pkt).await?;
-                    counters.sent(po.topic());
-                }
-                for r in reps {
-                    last_time = r.t_s;
-                    if let Some(rate) = rate {
-                        let (t0, w0) = *pace.get_or_insert((r.t_s, tokio::time::Instant::now()));
-                        let due = w0 + Duration::from_secs_f64(((r.t_s - t0) / rate).max(0.0));
-                        tokio::time::sleep_until(due).await;
-                    }
-                    if let Some(m) = radar_plot(&r, common.date_days) {
-                        plots.publish(m).await?;
-                        counters.sent(&plots_topic);
-                    } else if let Some(m) = adsb_report(&r, common.date_days, &common.plane) {
-                        adsb.publish(m).await?;
-                        counters.sent(&adsb_topic);
-                    }
-                }
-                if last_status.elapsed() >= Duration::from_secs(1) {
-                    last_status = tokio::time::Instant::now();
-                    status
-                        .publish(counters.status(
-                            &node,
-                            progress,
-                            false,
-                            String::new(),
-                            common.date_days,
-                            last_time,
-                        ))
-                        .await?;
-                }
-            }
-            Item::End {
-                lost,
-                dropped,
-                error,
-            } => {
-                source_lost = lost;
-                counters.dropped += dropped;
-                if let Some(e) = error {
-                    tracing::error!("{node}: input stopped: {e}");
-                    counters.errors += 1;
-                }
-                break;
-            }
-        }
-    }
-    builder.finish(|_| {});
-    let d = builder.decoder().stats.clone();
-    counters.errors += d.errors_total();
-    let rejected: u64 = builder
-        .rejected
-        .iter()
-        .filter(|(k, _)| k.name() != "service_message")
-        .map(|(_, n)| *n)
-        .sum();
-    counters.dropped += rejected;
-    let summary = format!(
-        "{} datagrams, {} records, {} plots, {} ADS-B reports, {} decode errors, {} records not placed",
-        d.datagrams,
-        d.records_total(),
-        counters.published.get(&plots_topic).copied().unwrap_or(0),
-        counters.published.get(&adsb_topic).copied().unwrap_or(0),
-        d.errors_total(),
-        rejected
-    );
-    let linger = Duration::from_secs_f64(a.f64("linger_s")?.unwrap_or(2.0));
-    super::runtime::publish_final(
-        &ctx.bus,
-        &status,
-        counters.status(
-            &node,
-            1.0,
-            true,
-            summary.clone(),
-            common.date_days,
-            last_time,
-        ),
-        linger,
+fn wall_now() -> Time {
+    Time::from_unix_s(
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0.0, |d| d.as_secs_f64()),
     )
-    .await?;
-    Ok(NodeReport {
-        node,
-        lost_data: source_lost || d.errors_total() > 0 || counters.dropped > 0,
-        summary,
-    })
+}
+
+fn packet_input(p: AsterixPacket) -> Input {
+    Input::Packet(p)
+}
+
+/// The node.
+pub struct Ingest {
+    p: IngestParams,
+    plots: Pub<RadarPlot>,
+    adsb: Pub<AdsbReport>,
+    packets: Option<Pub<AsterixPacket>>,
+    options: ReportOptions,
+    plane: Option<SystemPlane>,
+    date_days: Option<i64>,
+    finder: PlaneFinder,
+    held: Vec<Datagram>,
+    builder: Option<ReportBuilder>,
+    sequence: u64,
+    topic_sequence: [u64; 2],
+    pace: Option<(f64, tokio::time::Instant)>,
+    last_time_s: f64,
+    progress: f64,
+    no_plane: bool,
+    name: String,
+    _reader: Option<tokio::task::JoinHandle<()>>,
+}
+
+impl Ingest {
+    fn start(&mut self, plane: SystemPlane) {
+        let mut o = self.options.clone();
+        o.plane = plane;
+        self.builder = Some(ReportBuilder::new(o));
+        self.plane = Some(plane);
+    }
+
+    /// Decides the plane from what was held (or at the end, from whatever there is).
+    fn decide(&mut self) -> bool {
+        match self.finder.decide(&self.options.sensors) {
+            Some((g, how)) => {
+                tracing::info!(
+                    "{}: system reference point {:.6}°, {:.6}° ({how}); set reference_lat_deg/reference_lon_deg to fix it",
+                    self.name,
+                    g.lat_deg(),
+                    g.lon_deg()
+                );
+                self.start(SystemPlane::new(g));
+                true
+            }
+            None => false,
+        }
+    }
+
+    async fn process(&mut self, d: Datagram) -> anyhow::Result<()> {
+        if self.date_days.is_none() {
+            self.date_days = Some(match d.time_s {
+                Some(t) if t > 0.0 => (t / crate::time::DAY_S).floor() as i64,
+                _ => 0,
+            });
+        }
+        let date = self.date_days.unwrap_or(0);
+        let Some(plane) = self.plane else {
+            return Ok(());
+        };
+        let Some(builder) = self.builder.as_mut() else {
+            return Ok(());
+        };
+        let mut reps = Vec::new();
+        builder.push_datagram(&d.data, |r| reps.push(r));
+        let latest = builder.latest_time_s;
+        if let Some(po) = &self.packets {
+            // the receive time; a raw file has none: the latest record time so far
+            let stamp = match d.time_s {
+                Some(t) => Time::from_unix_s(t),
+                None if latest.is_finite() => crate::ros::convert::header(date, latest).stamp,
+                None => Time::default(),
+            };
+            po.send(AsterixPacket {
+                header: Header {
+                    stamp,
+                    frame_id: plane.frame_id(),
+                },
+                source: d.source.clone(),
+                sequence: d.index,
+                data: d.data,
+            })
+            .await?;
+        }
+        if d.progress >= 0.0 {
+            self.progress = d.progress;
+        }
+        for r in reps {
+            self.last_time_s = r.t_s;
+            if let Some(rate) = self.p.rate {
+                let (t0, w0) = *self
+                    .pace
+                    .get_or_insert((r.t_s, tokio::time::Instant::now()));
+                let due = w0 + Duration::from_secs_f64(((r.t_s - t0) / rate.0).clamp(0.0, 1e9));
+                tokio::time::sleep_until(due).await;
+            }
+            let k = usize::from(!r.is_radar());
+            let id = Ingested {
+                sequence: self.sequence,
+                topic_sequence: self.topic_sequence[k],
+                received: d.received,
+            };
+            if let Some(m) = radar_plot(&r, date, &plane, id) {
+                self.plots.send(m).await?;
+            } else if let Some(m) = adsb_report(&r, date, &plane, id) {
+                self.adsb.send(m).await?;
+            } else {
+                continue;
+            }
+            self.sequence += 1;
+            self.topic_sequence[k] += 1;
+        }
+        Ok(())
+    }
+
+    async fn take(&mut self, d: Datagram) -> anyhow::Result<()> {
+        if self.plane.is_none() {
+            if let Some(f) = &d.frame
+                && let Some(p) = SystemPlane::from_frame_id(f)
+            {
+                // packets recorded by survfuse say which plane they were in
+                tracing::info!("{}: system plane {} from the packets", self.name, f);
+                self.start(p);
+            } else {
+                self.finder.push(&d.data);
+                self.held.push(d);
+                if self.finder.enough() && self.decide() {
+                    for d in std::mem::take(&mut self.held) {
+                        self.process(d).await?;
+                    }
+                }
+                return Ok(());
+            }
+        }
+        self.process(d).await
+    }
+}
+
+fn spawn_reader(
+    input: String,
+    options: SourceOptions,
+    feed: Feed<Input>,
+    stop: tokio_util::sync::CancellationToken,
+) -> anyhow::Result<tokio::task::JoinHandle<()>> {
+    let mut src = source::open(&input, &options).with_context(|| format!("opening {input}"))?;
+    Ok(tokio::task::spawn_blocking(move || {
+        let name = src.name().to_string();
+        let size = src.size_hint().unwrap_or(0) as f64;
+        let r = src.run(&mut |d| {
+            if stop.is_cancelled() {
+                return ControlFlow::Break(());
+            }
+            if d.payload.is_empty() {
+                return ControlFlow::Continue(());
+            }
+            let progress = if size > 0.0 {
+                d.file_offset.map_or(-1.0, |o| o as f64 / size)
+            } else {
+                -1.0
+            };
+            let item = Input::Datagram(Datagram {
+                data: d.payload.to_vec(),
+                source: name.clone(),
+                index: d.index,
+                progress,
+                time_s: d.receive_time_s,
+                frame: None,
+                received: wall_now(),
+            });
+            if feed.blocking_send(item) {
+                ControlFlow::Continue(())
+            } else {
+                ControlFlow::Break(())
+            }
+        });
+        feed.blocking_end(match r {
+            Ok(stats) => FeedEnd {
+                dropped: stats.skipped.values().sum(),
+                lost: stats.lost_data(),
+                error: None,
+            },
+            Err(e) => FeedEnd {
+                dropped: 0,
+                lost: true,
+                error: Some(e.to_string()),
+            },
+        });
+    }))
+}
+
+impl Node for Ingest {
+    type Params = IngestParams;
+    type Input = Input;
+    const EXEC: &'static str = "asterix_ingest";
+    const ABOUT: &'static str = "reads ASTERIX (file, pcap, live UDP, or /asterix/packets) and publishes radar plots and ADS-B reports";
+
+    fn upstream(p: &IngestParams) -> Vec<String> {
+        if p.input == "topic" {
+            vec!["replay".into()]
+        } else {
+            Vec::new()
+        }
+    }
+
+    async fn create(p: IngestParams, s: &mut Setup<Input>) -> anyhow::Result<Self> {
+        if p.input.is_empty() {
+            return Err(super::params::ParamError::Value {
+                name: "input".into(),
+                reason: "required: a file, udp://ADDR:PORT, or 'topic'".into(),
+            }
+            .into());
+        }
+        let plane = s.common.plane;
+        let mut options = ReportOptions::for_plane(plane.unwrap_or_else(|| {
+            SystemPlane::new(crate::geo::Geodetic::from_degrees(0.0, 0.0, 0.0))
+        }));
+        options.sensors = s.common.sensors.clone();
+        options.mode_c_offset_m = p.mode_c_offset_m;
+        let plots = s.publisher(topics::PLOTS)?;
+        let adsb = s.publisher(topics::ADSB)?;
+        let packets = if p.publish_packets {
+            Some(s.publisher(topics::PACKETS)?)
+        } else {
+            None
+        };
+        let reader = if p.input == "topic" {
+            s.subscribe::<AsterixPacket>(topics::PACKETS, packet_input)?;
+            None
+        } else {
+            let feed = s.feed();
+            Some(spawn_reader(
+                p.input.clone(),
+                SourceOptions {
+                    port: p.port,
+                    idle_timeout_s: None,
+                },
+                feed,
+                s.shutdown.clone(),
+            )?)
+        };
+        let mut node = Ingest {
+            plots,
+            adsb,
+            packets,
+            options,
+            plane: None,
+            date_days: s.common.date_given.then_some(s.common.date_days),
+            finder: PlaneFinder::default(),
+            held: Vec::new(),
+            builder: None,
+            sequence: 0,
+            topic_sequence: [0, 0],
+            pace: None,
+            last_time_s: 0.0,
+            progress: -1.0,
+            no_plane: false,
+            name: s.name.clone(),
+            _reader: reader,
+            p,
+        };
+        if let Some(pl) = plane {
+            node.start(pl);
+        }
+        Ok(node)
+    }
+
+    async fn on_input(&mut self, i: Input) -> anyhow::Result<()> {
+        let d = match i {
+            Input::Datagram(d) => d,
+            Input::Packet(p) => Datagram {
+                time_s: Some(p.header.stamp.unix_s()),
+                frame: (!p.header.frame_id.is_empty()).then_some(p.header.frame_id),
+                data: p.data,
+                source: p.source,
+                index: p.sequence,
+                progress: -1.0,
+                received: wall_now(),
+            },
+        };
+        self.take(d).await
+    }
+
+    async fn on_end(&mut self, _stopped: bool) -> anyhow::Result<Ending> {
+        if self.plane.is_none() {
+            if self.decide() {
+                for d in std::mem::take(&mut self.held) {
+                    self.process(d).await?;
+                }
+            } else if self.finder.datagrams > 0 {
+                self.no_plane = true;
+                tracing::error!(
+                    "{}: nothing places the system plane: no reference_lat_deg/reference_lon_deg, no sensor table, no radar position (CAT034 I120) and no ADS-B position in the first {} datagrams; nothing published",
+                    self.name,
+                    self.finder.datagrams
+                );
+            }
+        }
+        let Some(builder) = self.builder.as_mut() else {
+            return Ok(Ending {
+                summary: format!(
+                    "{} datagrams, no system plane: nothing published",
+                    self.finder.datagrams
+                ),
+                lost_data: self.no_plane,
+                dropped: self.finder.datagrams,
+                errors: 0,
+            });
+        };
+        builder.finish(|_| {});
+        let d = builder.decoder().stats.clone();
+        let rejected: u64 = builder
+            .rejected
+            .iter()
+            .filter(|(k, _)| k.name() != "service_message")
+            .map(|(_, n)| *n)
+            .sum();
+        Ok(Ending {
+            summary: format!(
+                "{} datagrams, {} records, {} plots, {} ADS-B reports, {} decode errors, {} records not placed",
+                d.datagrams,
+                d.records_total(),
+                self.plots.count(),
+                self.adsb.count(),
+                d.errors_total(),
+                rejected
+            ),
+            lost_data: d.errors_total() > 0 || rejected > 0,
+            dropped: rejected,
+            errors: d.errors_total(),
+        })
+    }
+
+    fn progress(&self) -> (f64, f64) {
+        (self.progress, self.last_time_s)
+    }
 }

@@ -1,239 +1,520 @@
-//! `adsb_latency_corrector`: Segments (straight sections and whole tracks) and the latched
-//! SensorBias in; LatencyEstimate per aircraft and ReferenceTrajectory per aircraft, model
-//! (NACp, latency) and variant (filter, smoother) out.
+//! `adsb_latency_corrector`: track events and SensorBias in; each aircraft's UL
+//! (LatencyEstimate, after each of its sections and finally at the end) and the reference
+//! trajectories of each track piece (ReferenceTrajectory, both models, filter and smoother)
+//! out. And, per report as it arrives, the corrected streams a tracker or a drone stack
+//! downstream can use: `/surveillance/radar/plots_corrected` (each plot with its radar's
+//! current biases removed) and `/surveillance/adsb/reports_corrected` (each ADS-B position
+//! moved forward by v·UL of its aircraft).
 //!
-//! While the input runs, a track that arrives when biases are known gets provisional
-//! results (`final` false); at the end of the input, with the final biases, every aircraft's
-//! results are computed again in a fixed order and published with `final` true. A restarted
-//! node picks the latched biases up and goes on with the tracks that arrive after it.
-//! Parameters: `reference_sigma_accel_mps2` (default 6), `results_json` (write the final
-//! biases, UL and reference trajectories there as JSON), `end_after` (default
-//! `track_association`, `radar_bias_estimator`), `eos_timeout_s`, and the common ones.
+//! The node is the streaming core's ADS-B stage ([`crate::stream::AdsbStage`]). Each event is
+//! taken with the biases of its own version (SensorBias carries the number of the last event
+//! it includes), so the results are those of `survfuse eval` on the same feed. A restarted
+//! node picks the latched biases up and goes on with the events that come after it.
 
-use std::collections::BTreeMap;
-use std::time::Duration;
+use std::collections::{BTreeMap, VecDeque};
+use std::path::PathBuf;
+use std::time::Instant;
 
-use super::runtime::{Common, Counters, NodeContext, NodeReport, eos_watch};
-use crate::associate::{Segment as CoreSegment, Track, TrackKey};
+use super::params::{Positive, Seconds};
+use super::runner::{Ending, Node, Pub, Setup};
+use crate::associate::TrackKey;
 use crate::asterix::item::DataSourceId;
-use crate::estimate::bias::SensorBias as CoreBias;
-use crate::estimate::latency::{self, LatencyParams};
+use crate::estimate::adsb::{LatencyModel, NacpModel};
+use crate::estimate::bias::{BiasSet, SensorBias as CoreBias};
+use crate::estimate::latency::{correct_plot, radar_bias_jacobian};
 use crate::estimate::noise::RadarNoise;
-use crate::estimate::reference::{self, ErrorModel, ReferenceParams};
-use crate::ros::convert::{self, from_segment, from_sensor_bias};
-use crate::ros::msg::{LatencyEstimate, ReferenceTrajectory, Segment, SensorBias, StreamStatus};
+use crate::estimate::reference::ReferenceParams;
+use crate::eval::ReferenceDigest;
+use crate::geo::{PlanePoint, SystemPlane};
+use crate::report::Observation;
+use crate::ros::convert::{self, from_adsb_report, from_event, from_radar_plot, from_sensor_bias};
+use crate::ros::msg::{
+    AdsbReport, CorrectedAdsbReport, CorrectedPlot, LatencyEstimate, RadarPlot,
+    ReferenceTrajectory, Segment, SensorBias, Time,
+};
 use crate::ros::topics;
+use crate::stream::stages::AdsbParams;
+use crate::stream::{AdsbOutput, AdsbStage, TrackEvent};
 
-struct Outputs<'a> {
-    lat: &'a super::bus::Publisher<LatencyEstimate>,
-    refs: &'a super::bus::Publisher<ReferenceTrajectory>,
-    /// Final results, kept for `results_json`.
-    kept: Option<std::sync::Mutex<(Vec<LatencyEstimate>, Vec<ReferenceTrajectory>)>>,
+crate::node_params! {
+    /// Parameters of `adsb_latency_corrector`.
+    pub struct CorrectorParams {
+        /// Acceleration σ of the reference trajectories' CV model, m/s².
+        reference_sigma_accel_mps2: Positive =
+            Positive(ReferenceParams::default().sigma_accel_mps2),
+        /// Hold an aircraft's track pieces back until its UL is known to this σ (or its
+        /// track has ended), s …
+        settle_sigma_s: Seconds = Seconds(AdsbParams::default().settle_sigma_s),
+        /// … and the radar biases' part of that σ is below this, s …
+        settle_bias_sigma_s: Seconds = Seconds(AdsbParams::default().settle_bias_sigma_s),
+        /// … but at most this long after a piece's start, s.
+        max_hold_s: Seconds = Seconds(AdsbParams::default().max_hold_s),
+        /// Publish the corrected plots and ADS-B reports.
+        corrected: bool = true,
+        /// Write the final biases, UL and a digest of the reference trajectories there, as
+        /// JSON (what `survfuse demo` compares with `survfuse eval`).
+        results_json: Option<PathBuf> = None,
+        /// An event whose biases have not come after this long is taken with the latest
+        /// ones (counted), s.
+        bias_wait_s: Seconds = Seconds(10.0),
+    }
 }
 
-#[allow(clippy::too_many_arguments)]
-async fn compute(
-    keys: &[TrackKey],
-    straight: &BTreeMap<TrackKey, Vec<CoreSegment>>,
-    tracks: &BTreeMap<TrackKey, Track>,
-    biases: &[CoreBias],
-    noise: &BTreeMap<DataSourceId, RadarNoise>,
-    lp: &LatencyParams,
-    rp: &ReferenceParams,
-    common: &Common,
-    is_final: bool,
-    out: &Outputs<'_>,
-    counters: &mut Counters,
-) -> anyhow::Result<()> {
-    for key in keys {
-        let segs: Vec<CoreSegment> = straight.get(key).cloned().unwrap_or_default();
-        let ul = latency::estimate(&segs, biases, noise, lp)
-            .into_iter()
-            .next();
-        let end = tracks
-            .get(key)
-            .and_then(|t| t.reports.last())
-            .map_or(0.0, |r| r.t_s);
-        if let Some(l) = &ul {
-            let m = convert::latency(l, is_final, common.date_days, end);
-            if is_final && let Some(Ok(mut k)) = out.kept.as_ref().map(|k| k.lock()) {
-                k.0.push(m.clone());
-            }
-            out.lat.publish(m).await?;
-            counters.sent(out.lat.topic());
-        }
-        if let Some(t) = tracks.get(key) {
-            for model in [ErrorModel::Nacp, ErrorModel::Latency] {
-                let Some((f, s)) = reference::build(t, biases, noise, ul.as_ref(), model, rp)
-                else {
-                    continue;
-                };
-                for r in [f, s] {
-                    let m = convert::reference(&r, is_final, common.date_days, &common.plane);
-                    if is_final && let Some(Ok(mut k)) = out.kept.as_ref().map(|k| k.lock()) {
-                        k.1.push(m.clone());
-                    }
-                    out.refs.publish(m).await?;
-                    counters.sent(out.refs.topic());
-                }
-            }
-        }
-    }
-    Ok(())
+/// What the node receives.
+pub enum Input {
+    /// A track event.
+    Event(Segment),
+    /// A version of the sensor biases.
+    Bias(SensorBias),
+    /// A radar plot (for the corrected stream).
+    Plot(RadarPlot),
+    /// An ADS-B report (for the corrected stream).
+    Adsb(AdsbReport),
 }
 
-/// Runs the node.
-pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
-    let a = &ctx.args;
-    let common = Common::from_args(a)?;
-    let lp = LatencyParams::default();
-    let rp = ReferenceParams {
-        sigma_accel_mps2: a.f64("reference_sigma_accel_mps2")?.unwrap_or(6.0),
-        ..Default::default()
-    };
-    let mut segs_in = ctx.bus.subscriber::<Segment>(topics::SEGMENTS)?;
-    let mut bias_in = ctx.bus.subscriber::<SensorBias>(topics::SENSOR_BIAS)?;
-    let mut status_in = ctx.bus.subscriber::<StreamStatus>(topics::STATUS)?;
-    let lat_out = ctx.bus.publisher::<LatencyEstimate>(topics::LATENCY)?;
-    let ref_out = ctx
-        .bus
-        .publisher::<ReferenceTrajectory>(topics::REFERENCE)?;
-    let status = ctx.bus.publisher::<StreamStatus>(topics::STATUS)?;
-    let want = a.u64("wait_for_subscribers")?.unwrap_or(0) as usize;
-    let startup = Duration::from_secs_f64(a.f64("startup_timeout_s")?.unwrap_or(30.0));
-    let mut eos = eos_watch(a, &["track_association", "radar_bias_estimator"])?;
-    let seg_topic = segs_in.topic().to_string();
-    let mut counters = Counters::default();
-    let node = a.name.clone();
-    let mut straight: BTreeMap<TrackKey, Vec<CoreSegment>> = BTreeMap::new();
-    let mut tracks: BTreeMap<TrackKey, Track> = BTreeMap::new();
-    let mut biases: Option<(Vec<CoreBias>, BTreeMap<DataSourceId, RadarNoise>, bool)> = None;
-    let mut malformed = 0u64;
-    let mut missing_at_end = 0u64;
-    let mut tick = tokio::time::interval(Duration::from_millis(200));
-    let results_json = a.path("results_json");
-    let out = Outputs {
-        lat: &lat_out,
-        refs: &ref_out,
-        kept: results_json
-            .as_ref()
-            .map(|_| std::sync::Mutex::new((Vec::new(), Vec::new()))),
-    };
-    let mut last_bias_msg: Option<SensorBias> = None;
-    if want > 0 {
-        lat_out.wait_for_subscribers(want, startup).await;
-    }
-    loop {
-        tokio::select! {
-            _ = ctx.shutdown.cancelled() => break,
-            m = segs_in.recv() => match m {
-                Some(m) => {
-                    counters.got(&seg_topic);
-                    match from_segment(&m) {
-                        Ok(Ok(seg)) => straight.entry(seg.key).or_default().push(seg),
-                        Ok(Err(track)) => {
-                            let key = track.key;
-                            tracks.insert(key, track);
-                            if let Some((b, n, _)) = &biases {
-                                compute(&[key], &straight, &tracks, b, n, &lp, &rp, &common, false, &out, &mut counters).await?;
-                            }
-                        }
-                        Err(e) => {
-                            malformed += 1;
-                            tracing::warn!("{node}: skipped a segment: {e}");
-                        }
-                    }
-                }
-                None => break,
-            },
-            m = bias_in.recv() => {
-                if let Some(m) = m {
-                    counters.got(bias_in.topic());
-                    let (b, n) = from_sensor_bias(&m);
-                    if biases.is_none() {
-                        tracing::info!("{node}: first sensor biases: {} radars, {} trajectories, final {}", b.len(), m.trajectories, m.r#final);
-                    }
-                    biases = Some((b, n, m.r#final));
-                    last_bias_msg = Some(m);
-                }
-            }
-            s = status_in.recv() => {
-                if let Some(s) = s {
-                    eos.on_status(s);
-                }
-            }
-            _ = tick.tick() => {}
-        }
-        let have_final = biases.as_ref().is_some_and(|b| b.2);
-        if have_final && let Some(missing) = eos.ready(&counters.received, &[seg_topic.as_str()]) {
-            missing_at_end = missing.values().sum();
-            break;
-        }
-    }
-    for v in straight.values_mut() {
-        v.sort_by_key(|s| s.index);
-    }
-    let keys: Vec<TrackKey> = tracks.keys().copied().collect();
-    let lost_biases = biases.is_none();
-    if let Some((b, n, _)) = &biases {
-        compute(
-            &keys,
-            &straight,
-            &tracks,
-            b,
-            n,
-            &lp,
-            &rp,
-            &common,
-            true,
-            &out,
-            &mut counters,
-        )
-        .await?;
-    } else {
-        tracing::error!("{node}: no sensor biases received; nothing computed");
-    }
-    if let (Some(path), Some(kept)) = (&results_json, &out.kept) {
-        let (lat, refs) = kept.lock().map(|k| k.clone()).unwrap_or_default();
-        let doc =
-            serde_json::json!({"sensor_bias": last_bias_msg, "latency": lat, "reference": refs});
-        std::fs::write(path, serde_json::to_string(&doc)? + "\n")
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    }
-    counters.dropped += missing_at_end;
-    counters.errors += malformed + segs_in.malformed + bias_in.malformed + status_in.malformed;
-    let summary = format!(
-        "{} tracks, {} latency estimates, {} reference trajectories",
-        tracks.len(),
-        counters
-            .published
-            .get(lat_out.topic())
-            .copied()
-            .unwrap_or(0),
-        counters
-            .published
-            .get(ref_out.topic())
-            .copied()
-            .unwrap_or(0)
-    );
-    // the data time reached: the end of the last track
-    let end_s = tracks
-        .values()
-        .filter_map(|t| t.reports.last().map(|r| r.t_s))
-        .fold(0.0, f64::max);
-    let linger = Duration::from_secs_f64(a.f64("linger_s")?.unwrap_or(2.0));
-    super::runtime::publish_final(
-        &ctx.bus,
-        &status,
-        counters.status(&node, 1.0, true, summary.clone(), common.date_days, end_s),
-        linger,
+type Biases = (BiasSet, BTreeMap<DataSourceId, RadarNoise>);
+
+/// The node.
+pub struct Corrector {
+    p: CorrectorParams,
+    stage: AdsbStage,
+    pending: VecDeque<(TrackEvent, Instant)>,
+    versions: BTreeMap<u64, Biases>,
+    latest: Option<(u64, Biases, SensorBias)>,
+    final_seen: bool,
+    ul: BTreeMap<TrackKey, (f64, f64)>,
+    velocity: BTreeMap<u32, (f64, f64, f64)>,
+    plane: Option<SystemPlane>,
+    date_days: i64,
+    lat_out: Pub<LatencyEstimate>,
+    ref_out: Pub<ReferenceTrajectory>,
+    plots_out: Option<Pub<CorrectedPlot>>,
+    adsb_out: Option<Pub<CorrectedAdsbReport>>,
+    digest: ReferenceDigest,
+    finals: Vec<LatencyEstimate>,
+    inexact: u64,
+    malformed: u64,
+    first_version: Option<u64>,
+    first_event: Option<u64>,
+    end_s: f64,
+    nacp: NacpModel,
+    model: LatencyModel,
+    name: String,
+}
+
+fn wall_now() -> Time {
+    Time::from_unix_s(
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0.0, |d| d.as_secs_f64()),
     )
-    .await?;
-    Ok(NodeReport {
-        node,
-        lost_data: missing_at_end > 0
-            || malformed + segs_in.malformed + bias_in.malformed + status_in.malformed > 0
-            || lost_biases,
-        summary,
-    })
+}
+
+/// The plane velocity of a ground vector (speed, track angle from true north) at a
+/// position: a 1 s step along the track, projected.
+fn plane_velocity(plane: &SystemPlane, at: &PlanePoint, h: f64, gs: f64, trk: f64) -> [f64; 2] {
+    let g = plane.unproject(at, h);
+    let lat = g.lat_rad;
+    let m = crate::geo::meridian_radius_m(lat);
+    let n = crate::geo::prime_vertical_radius_m(lat);
+    let ahead = crate::geo::Geodetic {
+        lat_rad: lat + gs * trk.cos() / m,
+        lon_rad: g.lon_rad + gs * trk.sin() / (n * lat.cos()),
+        height_m: h,
+    };
+    let p = plane.project(&ahead);
+    [p.x_m - at.x_m, p.y_m - at.y_m]
+}
+
+impl Corrector {
+    fn biases_for(&mut self, seq: u64, waited: bool) -> Option<Biases> {
+        if let Some(b) = self.versions.get(&seq) {
+            return Some(b.clone());
+        }
+        // a later version only if the exact one cannot come any more
+        if let Some((_, b)) = self.versions.range(seq..).next() {
+            self.inexact += 1;
+            return Some(b.clone());
+        }
+        if waited || self.final_seen {
+            self.inexact += 1;
+            return Some(
+                self.latest
+                    .as_ref()
+                    .map(|l| l.1.clone())
+                    .unwrap_or_default(),
+            );
+        }
+        None
+    }
+
+    async fn process(&mut self, force: bool) -> anyhow::Result<()> {
+        let wait = self.p.bias_wait_s.duration();
+        while let Some((ev, since)) = self.pending.front() {
+            let seq = ev.seq();
+            let waited = force || since.elapsed() >= wait;
+            let Some((biases, _)) = self.biases_for(seq, waited) else {
+                break;
+            };
+            let Some((ev, _)) = self.pending.pop_front() else {
+                break;
+            };
+            if self.first_event.is_none() {
+                self.first_event = Some(seq);
+                tracing::info!(
+                    "{}: first event {seq}, taken with the biases of its version; biases known since version {}",
+                    self.name,
+                    self.first_version.map_or("none".into(), |v| v.to_string())
+                );
+            }
+            let mut outs = Vec::new();
+            self.stage.on_event(&ev, &biases, &mut |o| outs.push(o));
+            self.emit(outs).await?;
+            // versions before this one are of no more use
+            self.versions = self.versions.split_off(&seq);
+        }
+        Ok(())
+    }
+
+    async fn emit(&mut self, outs: Vec<AdsbOutput>) -> anyhow::Result<()> {
+        let Some(plane) = self.plane else {
+            return Ok(());
+        };
+        for o in outs {
+            match o {
+                AdsbOutput::Latency {
+                    estimate,
+                    final_estimate,
+                } => {
+                    self.ul
+                        .insert(estimate.key, (estimate.latency_s, estimate.sigma_s));
+                    let end = estimate.pieces.last().map_or(self.end_s, |p| p.t_end_s);
+                    let m = convert::latency(&estimate, final_estimate, self.date_days, end);
+                    if final_estimate {
+                        self.finals.push(m.clone());
+                    }
+                    self.lat_out.send(m).await?;
+                }
+                AdsbOutput::Reference(r) => {
+                    self.digest.add(&r);
+                    self.ref_out
+                        .send(convert::reference(&r, self.date_days, &plane))
+                        .await?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn learn_plane(&mut self, frame: &str) -> bool {
+        match (SystemPlane::from_frame_id(frame), &self.plane) {
+            (Some(p), None) => {
+                self.plane = Some(p);
+                true
+            }
+            (Some(p), Some(q)) => p.same_as(q),
+            (None, Some(_)) => true,
+            (None, None) => false,
+        }
+    }
+
+    async fn correct_plot(&mut self, m: RadarPlot) -> anyhow::Result<()> {
+        let (Some(out), Some(plane)) = (&self.plots_out, self.plane) else {
+            return Ok(());
+        };
+        let r = from_radar_plot(&m);
+        let Observation::Radar(o) = &r.obs else {
+            return Ok(());
+        };
+        let found = self.latest.as_ref().and_then(|(v, (b, n), _)| {
+            b.get(r.sensor)
+                .map(|x| (*v, x.clone(), n.get(&r.sensor).copied()))
+        });
+        let (corrected, bias, version, mut cov) = match &found {
+            Some((v, b, n)) => {
+                let map: BTreeMap<DataSourceId, CoreBias> = [(r.sensor, b.clone())].into();
+                let c = correct_plot(&r, &map).unwrap_or(r);
+                let mut cov = n.map_or([[0.0; 2]; 2], |n| n.plane_covariance(o));
+                // the bias estimate's own uncertainty (its terms' variances) adds H_b Σ H_bᵀ
+                let hb = radar_bias_jacobian(o, [0.0, 0.0]);
+                for i in 0..2 {
+                    for j in 0..2 {
+                        for k in 0..5 {
+                            cov[i][j] += hb[i][k] * hb[j][k] * b.sigma[k].powi(2);
+                        }
+                    }
+                }
+                (Some(c), b.estimate, *v, cov)
+            }
+            None => (None, [0.0; 6], 0, [[0.0; 2]; 2]),
+        };
+        let c = corrected.unwrap_or(r);
+        if found.is_none() {
+            cov = [[0.0; 2]; 2];
+        }
+        let g = plane.unproject(&c.position, c.height_m);
+        out.send(CorrectedPlot {
+            header: convert::header_in(self.date_days, c.t_s, &plane),
+            sequence: m.sequence,
+            sac: m.sac,
+            sic: m.sic,
+            target_address: m.target_address,
+            has_target_address: m.has_target_address,
+            mode_3a: m.mode_3a,
+            has_mode_3a: m.has_mode_3a,
+            callsign: m.callsign.clone(),
+            time_s: c.t_s,
+            x_m: c.position.x_m,
+            y_m: c.position.y_m,
+            height_m: c.height_m,
+            latitude_deg: g.lat_deg(),
+            longitude_deg: g.lon_deg(),
+            covariance_m2: [cov[0][0], cov[0][1], cov[1][0], cov[1][1]],
+            bias,
+            bias_version: version,
+            corrected: corrected.is_some(),
+            received: m.received,
+            published: wall_now(),
+        })
+        .await
+    }
+
+    async fn correct_adsb(&mut self, m: AdsbReport) -> anyhow::Result<()> {
+        let (Some(out), Some(plane)) = (&self.adsb_out, self.plane) else {
+            return Ok(());
+        };
+        let r = from_adsb_report(&m);
+        let Observation::Adsb(o) = &r.obs else {
+            return Ok(());
+        };
+        let address = m.has_target_address.then_some(m.target_address);
+        // velocity: the report's ground vector, else the aircraft's last two reports
+        let v = match (o.ground_speed_mps, o.track_rad) {
+            (Some(gs), Some(trk)) => Some(plane_velocity(&plane, &r.position, r.height_m, gs, trk)),
+            _ => address.and_then(|a| {
+                let (t0, x0, y0) = *self.velocity.get(&a)?;
+                let dt = r.t_s - t0;
+                (1.0..=30.0)
+                    .contains(&dt)
+                    .then(|| [(r.position.x_m - x0) / dt, (r.position.y_m - y0) / dt])
+            }),
+        };
+        if let Some(a) = address {
+            let keep = self
+                .velocity
+                .get(&a)
+                .is_none_or(|(t0, _, _)| r.t_s - t0 >= 2.0);
+            if keep {
+                self.velocity
+                    .insert(a, (r.t_s, r.position.x_m, r.position.y_m));
+            }
+        }
+        let ul = address.and_then(|a| self.ul.get(&TrackKey::Address(a)).copied());
+        let (pos, cov, model, corrected) = match (ul, v) {
+            (Some((ul, sigma)), Some(v)) => (
+                PlanePoint {
+                    x_m: r.position.x_m + v[0] * ul,
+                    y_m: r.position.y_m + v[1] * ul,
+                },
+                // what is left along track after the shift: σ_UL·|v| (P_LT with σ_t = σ_UL)
+                self.model.covariance(o, v, sigma),
+                "latency",
+                true,
+            ),
+            _ => (r.position, self.nacp.covariance(o), "nacp", false),
+        };
+        let g = plane.unproject(&pos, r.height_m);
+        out.send(CorrectedAdsbReport {
+            header: convert::header_in(self.date_days, r.t_s, &plane),
+            sequence: m.sequence,
+            sac: m.sac,
+            sic: m.sic,
+            target_address: m.target_address,
+            callsign: m.callsign.clone(),
+            time_s: r.t_s,
+            x_m: pos.x_m,
+            y_m: pos.y_m,
+            height_m: r.height_m,
+            latitude_deg: g.lat_deg(),
+            longitude_deg: g.lon_deg(),
+            covariance_m2: [cov[0][0], cov[0][1], cov[1][0], cov[1][1]],
+            model: model.into(),
+            latency_s: ul.map_or(0.0, |u| u.0),
+            latency_sigma_s: ul.map_or(0.0, |u| u.1),
+            corrected,
+            received: m.received,
+            published: wall_now(),
+        })
+        .await
+    }
+}
+
+impl Node for Corrector {
+    type Params = CorrectorParams;
+    type Input = Input;
+    const EXEC: &'static str = "adsb_latency_corrector";
+    const ABOUT: &'static str = "estimates each aircraft's ADS-B latency, builds reference trajectories, and publishes bias- and latency-corrected reports";
+
+    fn upstream(_: &CorrectorParams) -> Vec<String> {
+        vec![
+            "track_association".into(),
+            "radar_bias_estimator".into(),
+            "asterix_ingest".into(),
+        ]
+    }
+
+    async fn create(p: CorrectorParams, s: &mut Setup<Input>) -> anyhow::Result<Self> {
+        let ap = AdsbParams {
+            reference: ReferenceParams {
+                sigma_accel_mps2: p.reference_sigma_accel_mps2.0,
+                ..Default::default()
+            },
+            settle_sigma_s: p.settle_sigma_s.0,
+            settle_bias_sigma_s: p.settle_bias_sigma_s.0,
+            max_hold_s: p.max_hold_s.0,
+            ..Default::default()
+        };
+        s.subscribe_seq::<Segment>(topics::SEGMENTS, Input::Event, |m| m.sequence)?;
+        s.subscribe_seq::<SensorBias>(topics::SENSOR_BIAS, Input::Bias, |m| m.version)?;
+        let (plots_out, adsb_out) = if p.corrected {
+            s.subscribe_seq::<RadarPlot>(topics::PLOTS, Input::Plot, |m| m.topic_sequence)?;
+            s.subscribe_seq::<AdsbReport>(topics::ADSB, Input::Adsb, |m| m.topic_sequence)?;
+            (
+                Some(s.publisher(topics::PLOTS_CORRECTED)?),
+                Some(s.publisher(topics::ADSB_CORRECTED)?),
+            )
+        } else {
+            (None, None)
+        };
+        Ok(Corrector {
+            stage: AdsbStage::new(ap),
+            pending: VecDeque::new(),
+            versions: BTreeMap::new(),
+            latest: None,
+            final_seen: false,
+            ul: BTreeMap::new(),
+            velocity: BTreeMap::new(),
+            plane: s.common.plane,
+            date_days: s.common.date_days,
+            lat_out: s.publisher(topics::LATENCY)?,
+            ref_out: s.publisher(topics::REFERENCE)?,
+            plots_out,
+            adsb_out,
+            digest: ReferenceDigest::default(),
+            finals: Vec::new(),
+            inexact: 0,
+            malformed: 0,
+            first_version: None,
+            first_event: None,
+            end_s: 0.0,
+            nacp: NacpModel::default(),
+            model: LatencyModel::default(),
+            name: s.name.clone(),
+            p,
+        })
+    }
+
+    async fn on_input(&mut self, i: Input) -> anyhow::Result<()> {
+        match i {
+            Input::Event(m) => {
+                if !self.learn_plane(&m.header.frame_id) {
+                    self.malformed += 1;
+                    return Ok(());
+                }
+                match from_event(&m) {
+                    Ok(ev) => {
+                        self.end_s = self.end_s.max(m.end_s);
+                        self.pending.push_back((ev, Instant::now()));
+                    }
+                    Err(e) => {
+                        self.malformed += 1;
+                        tracing::warn!("{}: skipped an event: {e}", self.name);
+                    }
+                }
+                self.process(false).await
+            }
+            Input::Bias(m) => {
+                let b = from_sensor_bias(&m);
+                self.first_version.get_or_insert(m.version);
+                if m.r#final {
+                    self.final_seen = true;
+                }
+                if self.latest.as_ref().is_none_or(|(v, _, _)| m.version >= *v) {
+                    if self.latest.is_none() {
+                        tracing::info!(
+                            "{}: first sensor biases: {} radars, version {}",
+                            self.name,
+                            b.0.biases.len(),
+                            m.version
+                        );
+                    }
+                    self.latest = Some((m.version, b.clone(), m.clone()));
+                }
+                self.versions.insert(m.version, b);
+                self.process(false).await
+            }
+            Input::Plot(m) => {
+                if self.learn_plane(&m.header.frame_id) {
+                    self.correct_plot(m).await?;
+                }
+                Ok(())
+            }
+            Input::Adsb(m) => {
+                if self.learn_plane(&m.header.frame_id) {
+                    self.correct_adsb(m).await?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    async fn on_tick(&mut self) -> anyhow::Result<()> {
+        if !self.pending.is_empty() {
+            self.process(false).await?;
+        }
+        // aircraft not heard for five minutes are of no more use to the corrected stream
+        let newest = self.velocity.values().map(|v| v.0).fold(f64::MIN, f64::max);
+        self.velocity.retain(|_, v| v.0 >= newest - 300.0);
+        Ok(())
+    }
+
+    async fn on_end(&mut self, _stopped: bool) -> anyhow::Result<Ending> {
+        self.process(true).await?;
+        let biases = self.latest.as_ref().map(|l| l.1.0.clone());
+        let mut outs = Vec::new();
+        if let Some(b) = &biases {
+            self.stage.finish(b, &mut |o| outs.push(o));
+        } else {
+            tracing::error!("{}: no sensor biases received; no final UL", self.name);
+        }
+        self.emit(outs).await?;
+        if let Some(path) = &self.p.results_json {
+            let doc = serde_json::json!({
+                "sensor_bias": self.latest.as_ref().map(|l| &l.2),
+                "latency": self.finals,
+                "reference": self.digest,
+            });
+            std::fs::write(path, serde_json::to_string(&doc)? + "\n")
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        }
+        let lost = self.malformed + u64::from(biases.is_none());
+        Ok(Ending {
+            summary: format!(
+                "{} aircraft with a UL, {} reference pieces ({} waited for their UL), {} corrected plots, {} corrected ADS-B reports; {} events taken with other biases than their own",
+                self.finals.len(),
+                self.stage.pieces,
+                self.stage.held_pieces,
+                self.plots_out.as_ref().map_or(0, Pub::count),
+                self.adsb_out.as_ref().map_or(0, Pub::count),
+                self.inexact
+            ),
+            lost_data: lost > 0,
+            dropped: self.malformed,
+            errors: 0,
+        })
+    }
+
+    fn progress(&self) -> (f64, f64) {
+        (-1.0, self.end_s)
+    }
 }

@@ -4,15 +4,16 @@
 //! | node | in | out |
 //! |---|---|---|
 //! | `asterix_ingest` | a file, pcap, UDP, or `/asterix/packets` | `/surveillance/radar/plots`, `/surveillance/adsb/reports` |
-//! | `track_association` | plots, ADS-B reports | `/surveillance/segments` |
-//! | `radar_bias_estimator` | segments | `/surveillance/radar/trajectory_bias`, `/surveillance/radar/bias` (latched) |
-//! | `adsb_latency_corrector` | segments, biases | `/surveillance/adsb/latency`, `/surveillance/reference` |
+//! | `track_association` | plots, ADS-B reports | `/surveillance/segments` (sections and track pieces, numbered) |
+//! | `radar_bias_estimator` | segments | `/surveillance/radar/trajectory_bias`, `/surveillance/radar/bias` (latched, versioned) |
+//! | `adsb_latency_corrector` | segments, biases, plots, ADS-B reports | `/surveillance/adsb/latency`, `/surveillance/reference`, `/surveillance/radar/plots_corrected`, `/surveillance/adsb/reports_corrected` |
 //!
 //! | `recorder` | any survfuse topics | a rosbag2 MCAP bag |
 //! | `replay` | a bag | its recorded topics |
 //! | `viz` | plots, reports, biases, UL, references, status | Rerun (.rrd file or a viewer) |
 //!
-//! Every node publishes its progress and end of stream on `/surveillance/status`.
+//! Every node publishes its progress and end of stream on `/surveillance/status`. Each node is
+//! written once against [`runner::Node`]; [`runner::run`] owns the lifecycle.
 
 pub mod association;
 pub mod bus;
@@ -22,6 +23,7 @@ pub mod params;
 pub mod radar_bias;
 pub mod recorder;
 pub mod replay;
+pub mod runner;
 pub mod runtime;
 #[cfg(feature = "rerun")]
 pub mod viz;
@@ -40,15 +42,16 @@ pub const EXTRA_NODES: &[&str] = &["recorder", "replay", "viz"];
 
 /// Runs the node `exec` in `ctx`.
 pub async fn run(exec: &str, ctx: NodeContext) -> anyhow::Result<NodeReport> {
+    use runner::run as r;
     match exec {
-        "asterix_ingest" => ingest::run(ctx).await,
-        "track_association" => association::run(ctx).await,
-        "radar_bias_estimator" => radar_bias::run(ctx).await,
-        "adsb_latency_corrector" => latency::run(ctx).await,
-        "recorder" => recorder::run(ctx).await,
-        "replay" => replay::run(ctx).await,
+        "asterix_ingest" => r::<ingest::Ingest>(ctx).await,
+        "track_association" => r::<association::Association>(ctx).await,
+        "radar_bias_estimator" => r::<radar_bias::RadarBias>(ctx).await,
+        "adsb_latency_corrector" => r::<latency::Corrector>(ctx).await,
+        "recorder" => r::<recorder::Recorder>(ctx).await,
+        "replay" => r::<replay::Replay>(ctx).await,
         #[cfg(feature = "rerun")]
-        "viz" => viz::run(ctx).await,
+        "viz" => r::<viz::Viz>(ctx).await,
         #[cfg(not(feature = "rerun"))]
         "viz" => anyhow::bail!(
             "node viz: this survfuse was built without the `rerun` feature (cargo build --features rerun)"
@@ -59,4 +62,20 @@ pub async fn run(exec: &str, ctx: NodeContext) -> anyhow::Result<NodeReport> {
             EXTRA_NODES.join(", ")
         ),
     }
+}
+
+/// The parameter help of the node `exec`.
+pub fn help(exec: &str) -> Option<String> {
+    use runner::help as h;
+    Some(match exec {
+        "asterix_ingest" => h::<ingest::Ingest>(),
+        "track_association" => h::<association::Association>(),
+        "radar_bias_estimator" => h::<radar_bias::RadarBias>(),
+        "adsb_latency_corrector" => h::<latency::Corrector>(),
+        "recorder" => h::<recorder::Recorder>(),
+        "replay" => h::<replay::Replay>(),
+        #[cfg(feature = "rerun")]
+        "viz" => h::<viz::Viz>(),
+        _ => return None,
+    })
 }

@@ -290,24 +290,28 @@ impl NodeArgs {
     /// The DDS settings: `domain_id` (else `ROS_DOMAIN_ID`, else 0) and `interfaces`
     /// (addresses or interface names; loopback if absent).
     pub fn dds(&self) -> Result<super::bus::DdsSettings, ParamError> {
-        let domain = match self.u64("domain_id")? {
+        let c: super::runner::CommonParams = self.typed(&mut BTreeMap::new())?;
+        let domain = match c.domain_id {
             Some(d) => d,
-            None => std::env::var("ROS_DOMAIN_ID")
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(0),
+            None => match std::env::var("ROS_DOMAIN_ID") {
+                Ok(v) => v.trim().parse().map_err(|_| ParamError::Value {
+                    name: "ROS_DOMAIN_ID".into(),
+                    reason: format!("'{v}' is not a domain id"),
+                })?,
+                Err(_) => 0,
+            },
         };
         if domain > 232 {
             return Err(ParamError::Value {
                 name: "domain_id".into(),
-                reason: "ROS 2 domains are 0-232".into(),
+                reason: format!("{domain}: ROS 2 domains are 0-232"),
             });
         }
         let mut interfaces = Vec::new();
-        for i in self.list("interfaces")?.unwrap_or_default() {
+        for i in &c.interfaces {
             let ip: IpAddr = match i.parse() {
                 Ok(ip) => ip,
-                Err(_) => IpAddr::V4(crate::source::interface_ipv4(&i).map_err(|reason| {
+                Err(_) => IpAddr::V4(crate::source::interface_ipv4(i).map_err(|reason| {
                     ParamError::Value {
                         name: "interfaces".into(),
                         reason,
@@ -320,10 +324,326 @@ impl NodeArgs {
             interfaces.push(IpAddr::from([127, 0, 0, 1]));
         }
         Ok(super::bus::DdsSettings {
-            domain_id: domain as u16,
+            domain_id: u16::from(domain),
             interfaces,
         })
     }
+}
+
+/// A parameter type: how a YAML value becomes one (checked), and how its default is shown.
+pub trait ParamValue: Sized {
+    /// A short description of the accepted values, for `--help`.
+    const KIND: &'static str;
+    /// Converts a value; the error says what was wrong (the caller names the parameter).
+    fn from_value(v: &Value) -> Result<Self, String>;
+    /// The value as shown in `--help`.
+    fn show(&self) -> String;
+}
+
+fn number(v: &Value) -> Result<f64, String> {
+    match v {
+        Value::Number(n) => n.as_f64().ok_or_else(|| format!("{n} is not a number")),
+        Value::String(s) => s
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{s}' is not a number")),
+        other => Err(format!("{} is not a number", show_value(other))),
+    }
+}
+
+fn show_value(v: &Value) -> String {
+    serde_json::to_string(v).unwrap_or_else(|_| format!("{v:?}"))
+}
+
+impl ParamValue for f64 {
+    const KIND: &'static str = "number";
+    fn from_value(v: &Value) -> Result<Self, String> {
+        let x = number(v)?;
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(format!("{x} is not finite"))
+        }
+    }
+    fn show(&self) -> String {
+        format!("{self}")
+    }
+}
+
+macro_rules! int_param {
+    ($t:ty, $kind:literal) => {
+        impl ParamValue for $t {
+            const KIND: &'static str = $kind;
+            fn from_value(v: &Value) -> Result<Self, String> {
+                let text = match v {
+                    Value::Number(n) => n.to_string(),
+                    Value::String(s) => s.trim().to_string(),
+                    other => return Err(format!("{} is not an integer", show_value(other))),
+                };
+                text.parse::<$t>().map_err(|_| {
+                    format!("{text} is not an integer in {}..={}", <$t>::MIN, <$t>::MAX)
+                })
+            }
+            fn show(&self) -> String {
+                self.to_string()
+            }
+        }
+    };
+}
+int_param!(u8, "integer 0-255");
+int_param!(u16, "integer 0-65535");
+int_param!(u32, "integer");
+int_param!(u64, "integer");
+int_param!(usize, "integer");
+
+impl ParamValue for bool {
+    const KIND: &'static str = "true/false";
+    fn from_value(v: &Value) -> Result<Self, String> {
+        match v {
+            Value::Bool(b) => Ok(*b),
+            Value::String(s) if s == "true" || s == "false" => Ok(s == "true"),
+            other => Err(format!("{} is not true or false", show_value(other))),
+        }
+    }
+    fn show(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl ParamValue for String {
+    const KIND: &'static str = "text";
+    fn from_value(v: &Value) -> Result<Self, String> {
+        match v {
+            Value::String(s) => Ok(s.clone()),
+            Value::Number(n) => Ok(n.to_string()),
+            Value::Bool(b) => Ok(b.to_string()),
+            other => Err(format!("{} is not text", show_value(other))),
+        }
+    }
+    fn show(&self) -> String {
+        format!("\"{self}\"")
+    }
+}
+
+impl ParamValue for PathBuf {
+    const KIND: &'static str = "path";
+    fn from_value(v: &Value) -> Result<Self, String> {
+        let s = String::from_value(v)?;
+        if s.is_empty() {
+            return Err("an empty path".into());
+        }
+        Ok(PathBuf::from(s))
+    }
+    fn show(&self) -> String {
+        self.display().to_string()
+    }
+}
+
+impl<T: ParamValue> ParamValue for Option<T> {
+    const KIND: &'static str = T::KIND;
+    fn from_value(v: &Value) -> Result<Self, String> {
+        match v {
+            // null or an empty string: unset (a launch argument left empty)
+            Value::Null => Ok(None),
+            Value::String(s) if s.is_empty() => Ok(None),
+            other => T::from_value(other).map(Some),
+        }
+    }
+    fn show(&self) -> String {
+        match self {
+            Some(v) => v.show(),
+            None => "(none)".into(),
+        }
+    }
+}
+
+impl ParamValue for Vec<String> {
+    const KIND: &'static str = "list of text";
+    fn from_value(v: &Value) -> Result<Self, String> {
+        match v {
+            Value::Sequence(items) => items.iter().map(String::from_value).collect(),
+            // one comma-separated string, as ROS 2 command lines often give lists
+            Value::String(s) => Ok(s
+                .split(',')
+                .map(|x| x.trim().to_string())
+                .filter(|x| !x.is_empty())
+                .collect()),
+            Value::Null => Ok(Vec::new()),
+            other => Err(format!("{} is not a list", show_value(other))),
+        }
+    }
+    fn show(&self) -> String {
+        format!("[{}]", self.join(", "))
+    }
+}
+
+/// A duration in seconds: finite and not negative.
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+pub struct Seconds(pub f64);
+
+impl Seconds {
+    /// As a `Duration` (the value is checked, so this cannot fail; capped at a year).
+    pub fn duration(&self) -> std::time::Duration {
+        std::time::Duration::from_secs_f64(self.0.clamp(0.0, 365.0 * 86_400.0))
+    }
+}
+
+impl ParamValue for Seconds {
+    const KIND: &'static str = "seconds ≥ 0";
+    fn from_value(v: &Value) -> Result<Self, String> {
+        let x = number(v)?;
+        if (0.0..=365.0 * 86_400.0).contains(&x) {
+            Ok(Seconds(x))
+        } else {
+            Err(format!("{x} is not a duration (0 to a year, in seconds)"))
+        }
+    }
+    fn show(&self) -> String {
+        format!("{}", self.0)
+    }
+}
+
+/// A positive, finite factor.
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+pub struct Positive(pub f64);
+
+impl ParamValue for Positive {
+    const KIND: &'static str = "number > 0";
+    fn from_value(v: &Value) -> Result<Self, String> {
+        let x = number(v)?;
+        if x.is_finite() && x > 0.0 && x < 1e12 {
+            Ok(Positive(x))
+        } else {
+            Err(format!("{x} is not a positive finite number"))
+        }
+    }
+    fn show(&self) -> String {
+        format!("{}", self.0)
+    }
+}
+
+/// A calendar date, `YYYY-MM-DD` (years 1900-2199), as Unix days.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Date(pub i64);
+
+impl ParamValue for Date {
+    const KIND: &'static str = "YYYY-MM-DD";
+    fn from_value(v: &Value) -> Result<Self, String> {
+        let s = String::from_value(v)?;
+        let days = crate::time::parse_date(&s)?;
+        // 1900-01-01 .. 2199-12-31
+        if !(-25_567..=84_005).contains(&days) {
+            return Err(format!("'{s}' is outside the years 1900-2199"));
+        }
+        Ok(Date(days))
+    }
+    fn show(&self) -> String {
+        let (y, m, d) = crate::time::civil_from_days(self.0);
+        format!("{y:04}-{m:02}-{d:02}")
+    }
+}
+
+/// One parameter as `--help` lists it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamDoc {
+    /// Name.
+    pub name: &'static str,
+    /// Accepted values.
+    pub kind: &'static str,
+    /// The default.
+    pub default: String,
+    /// What it does.
+    pub doc: String,
+}
+
+/// A node's typed parameters: defaults in one place, every value checked.
+pub trait Params: Default + Sized {
+    /// The parameters with their defaults and docs.
+    fn docs() -> Vec<ParamDoc>;
+    /// Sets `name` from `v`; `Ok(false)` if it is not one of these parameters.
+    fn set(&mut self, name: &str, v: &Value) -> Result<bool, ParamError>;
+    /// Checks the parameters together (after every value is set).
+    fn validate(&self) -> Result<(), ParamError> {
+        Ok(())
+    }
+}
+
+/// A field's parameter name (a raw identifier such as `r#loop` is the parameter `loop`).
+pub fn field_name(s: &'static str) -> &'static str {
+    s.strip_prefix("r#").unwrap_or(s)
+}
+
+/// Declares a parameter struct: each field with its type, default and doc comment.
+#[macro_export]
+macro_rules! node_params {
+    ($(#[$m:meta])* $vis:vis struct $name:ident {
+        $( $(#[doc = $doc:literal])+ $field:ident : $ty:ty = $default:expr ),* $(,)?
+    }) => {
+        $(#[$m])*
+        #[derive(Debug, Clone, PartialEq)]
+        $vis struct $name {
+            $( $(#[doc = $doc])+ pub $field: $ty, )*
+        }
+        impl Default for $name {
+            fn default() -> Self {
+                $name { $( $field: $default, )* }
+            }
+        }
+        impl $crate::nodes::params::Params for $name {
+            fn docs() -> Vec<$crate::nodes::params::ParamDoc> {
+                vec![$($crate::nodes::params::ParamDoc {
+                    name: $crate::nodes::params::field_name(stringify!($field)),
+                    kind: <$ty as $crate::nodes::params::ParamValue>::KIND,
+                    default: $crate::nodes::params::ParamValue::show(&{ let d: $ty = $default; d }),
+                    doc: [$($doc),+].iter().map(|l| l.trim()).collect::<Vec<_>>().join(" "),
+                }),*]
+            }
+            fn set(
+                &mut self,
+                name: &str,
+                v: &serde_yaml_ng::Value,
+            ) -> Result<bool, $crate::nodes::params::ParamError> {
+                $(if name == $crate::nodes::params::field_name(stringify!($field)) {
+                    self.$field = <$ty as $crate::nodes::params::ParamValue>::from_value(v)
+                        .map_err(|reason| $crate::nodes::params::ParamError::Value {
+                            name: name.to_string(),
+                            reason,
+                        })?;
+                    return Ok(true);
+                })*
+                Ok(false)
+            }
+        }
+    };
+}
+
+impl NodeArgs {
+    /// Fills `P` from the parameters: each value checked, an error naming the first bad
+    /// one. Returns the parameters and whether each name was taken (`taken[name]`), so
+    /// that names nobody takes can be reported.
+    pub fn typed<P: Params>(&self, taken: &mut BTreeMap<String, bool>) -> Result<P, ParamError> {
+        let mut p = P::default();
+        for (name, v) in &self.params {
+            let used = p.set(name, v)?;
+            let e = taken.entry(name.clone()).or_insert(false);
+            *e |= used;
+        }
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+/// Lists parameters for `--help`.
+pub fn help_table(title: &str, docs: &[ParamDoc]) -> String {
+    use std::fmt::Write as _;
+    let mut t = format!("{title}\n");
+    for d in docs {
+        let _ = writeln!(t, "  {:<28} {} (default {})", d.name, d.kind, d.default);
+        if !d.doc.is_empty() {
+            let _ = writeln!(t, "      {}", d.doc);
+        }
+    }
+    t
 }
 
 fn flatten(prefix: &str, m: &serde_yaml_ng::Mapping, out: &mut BTreeMap<String, Value>) {

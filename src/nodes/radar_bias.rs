@@ -1,148 +1,150 @@
-//! `radar_bias_estimator`: straight Segments in, TrajectoryBias (one per section) and
-//! SensorBias (latched; updated after each section, final at the end) out.
+//! `radar_bias_estimator`: track events in; TrajectoryBias (one per straight section) and
+//! SensorBias out. SensorBias is latched and published after every event, with its version
+//! (the event's number) and whether a section changed it, so that a node that takes the
+//! same events can use, for each, exactly the biases that held after it.
 //!
-//! At the end of the input every section is estimated again, in a fixed order, with the
-//! radar noise from all of them, so that the final biases do not depend on arrival order.
-//! Parameters: `combine` (`information` | `thesis`), `use_adsb` (the ADS-B-referenced
-//! variant), `end_after` (default `track_association`), `eos_timeout_s`, `wait_for_subscribers`
-//! (of the biases, default 1), `startup_timeout_s`, and the common ones.
+//! The node is the streaming core's bias stage ([`crate::stream::BiasStage`]): one
+//! bias-augmented filter per section with the noise the section came with, and an
+//! information accumulator, O(1) per section whatever the length of the recording.
 
-use std::time::Duration;
-
-use super::runtime::{Common, Counters, NodeContext, NodeReport, eos_watch};
-use crate::associate::Segment as CoreSegment;
-use crate::estimate::bias::{self, BiasParams, Combine};
-use crate::estimate::noise::{self, NoiseOptions};
-use crate::ros::convert::{self, from_segment};
-use crate::ros::msg::{Segment, SensorBias, StreamStatus, TrajectoryBias};
+use super::runner::{Ending, Node, Pub, Setup};
+use crate::estimate::bias::{BiasParams, Combine};
+use crate::ros::convert::{self, from_event};
+use crate::ros::msg::{Segment, SensorBias, TrajectoryBias};
 use crate::ros::topics;
+use crate::stream::BiasStage;
 
-/// Runs the node.
-pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
-    let a = &ctx.args;
-    let common = Common::from_args(a)?;
-    let method = match a.str("combine").as_deref() {
-        None | Some("information") => Combine::Information,
-        Some("thesis") => Combine::Thesis,
-        Some(other) => anyhow::bail!("parameter combine: '{other}' (information or thesis)"),
-    };
-    let params = BiasParams {
-        use_adsb: a.bool("use_adsb")?.unwrap_or(false),
-        ..Default::default()
-    };
-    let want = a.u64("wait_for_subscribers")?.unwrap_or(1) as usize;
-    let startup = Duration::from_secs_f64(a.f64("startup_timeout_s")?.unwrap_or(30.0));
-    let mut segs_in = ctx.bus.subscriber::<Segment>(topics::SEGMENTS)?;
-    let mut status_in = ctx.bus.subscriber::<StreamStatus>(topics::STATUS)?;
-    let traj_out = ctx
-        .bus
-        .publisher::<TrajectoryBias>(topics::TRAJECTORY_BIAS)?;
-    let bias_out = ctx.bus.publisher::<SensorBias>(topics::SENSOR_BIAS)?;
-    let status = ctx.bus.publisher::<StreamStatus>(topics::STATUS)?;
-    let mut eos = eos_watch(a, &["track_association"])?;
-    let seg_topic = segs_in.topic().to_string();
-    let mut counters = Counters::default();
-    let node = a.name.clone();
-    let mut segments: Vec<CoreSegment> = Vec::new();
-    let mut provisional = Vec::new();
-    let mut malformed = 0u64;
-    let mut waited = false;
-    let mut missing_at_end = 0u64;
-    let mut tick = tokio::time::interval(Duration::from_millis(200));
-    let method_name = match method {
-        Combine::Information => "information",
-        Combine::Thesis => "thesis_weighted_mean",
-    };
-    loop {
-        tokio::select! {
-            _ = ctx.shutdown.cancelled() => break,
-            m = segs_in.recv() => match m {
-                Some(m) => {
-                    counters.got(&seg_topic);
-                    match from_segment(&m) {
-                        Ok(Ok(seg)) => {
-                            if !waited {
-                                waited = true;
-                                bias_out.wait_for_subscribers(want, startup).await;
-                            }
-                            segments.push(seg);
-                            // provisional: this section with the noise known so far, combined
-                            // with the earlier sections' estimates as they were (the final
-                            // result re-estimates every section with the final noise)
-                            let nz = noise::estimate(&segments, &NoiseOptions::default());
-                            if let Some(tb) = segments.last().and_then(|s| bias::estimate_trajectory(s, &nz, &params)) {
-                                traj_out.publish(convert::trajectory_bias(&tb, common.date_days)).await?;
-                                counters.sent(traj_out.topic());
-                                provisional.push(tb);
-                            }
-                            let trajs = &provisional;
-                            let sb = bias::combine(trajs, method);
-                            bias_out.publish(convert::sensor_bias(&sb, &nz, method_name, trajs.len(), false, common.date_days, m.end_s)).await?;
-                            counters.sent(bias_out.topic());
-                        }
-                        Ok(Err(_track)) => {}
-                        Err(e) => {
-                            malformed += 1;
-                            tracing::warn!("{node}: skipped a segment: {e}");
-                        }
-                    }
-                }
-                None => break,
-            },
-            s = status_in.recv() => {
-                if let Some(s) = s {
-                    eos.on_status(s);
-                }
+crate::node_params! {
+    /// Parameters of `radar_bias_estimator`.
+    pub struct RadarBiasParams {
+        /// How sections are combined: `information` (their full covariances) or `thesis`
+        /// (the thesis' per-term weighted mean, 3.46).
+        combine: String = "information".to_string(),
+        /// Take ADS-B as a reference in the filter (two bias terms per ADS-B sensor), which
+        /// makes the absolute radar biases observable.
+        use_adsb: bool = false,
+    }
+}
+
+/// The node.
+pub struct RadarBias {
+    stage: BiasStage,
+    method: &'static str,
+    traj_out: Pub<TrajectoryBias>,
+    bias_out: Pub<SensorBias>,
+    date_days: i64,
+    malformed: u64,
+    end_s: f64,
+    last: Option<u64>,
+    name: String,
+}
+
+impl RadarBias {
+    fn message(&self, changed: bool, is_final: bool) -> SensorBias {
+        convert::sensor_bias(
+            self.stage.bias_set(),
+            self.stage.noise(),
+            self.method,
+            self.stage.trajectories(),
+            (self.stage.version().unwrap_or(0), changed),
+            is_final,
+            self.date_days,
+            self.end_s,
+        )
+    }
+}
+
+/// Parses the combination method.
+pub fn combine_method(s: &str) -> Result<(Combine, &'static str), super::params::ParamError> {
+    match s {
+        "information" => Ok((Combine::Information, "information")),
+        "thesis" | "thesis_weighted_mean" => Ok((Combine::Thesis, "thesis_weighted_mean")),
+        other => Err(super::params::ParamError::Value {
+            name: "combine".into(),
+            reason: format!("'{other}' (information or thesis)"),
+        }),
+    }
+}
+
+impl Node for RadarBias {
+    type Params = RadarBiasParams;
+    type Input = Segment;
+    const EXEC: &'static str = "radar_bias_estimator";
+    const ABOUT: &'static str =
+        "estimates each radar's six biases section by section (bias-augmented Kalman filter)";
+
+    fn upstream(_: &RadarBiasParams) -> Vec<String> {
+        vec!["track_association".into()]
+    }
+
+    async fn create(p: RadarBiasParams, s: &mut Setup<Segment>) -> anyhow::Result<Self> {
+        let (combine, method) = combine_method(&p.combine)?;
+        let params = BiasParams {
+            use_adsb: p.use_adsb,
+            ..Default::default()
+        };
+        s.subscribe_seq::<Segment>(topics::SEGMENTS, |m| m, |m| m.sequence)?;
+        Ok(RadarBias {
+            stage: BiasStage::new(params, combine),
+            method,
+            traj_out: s.publisher(topics::TRAJECTORY_BIAS)?,
+            bias_out: s.publisher(topics::SENSOR_BIAS)?,
+            date_days: s.common.date_days,
+            malformed: 0,
+            end_s: 0.0,
+            last: None,
+            name: s.name.clone(),
+        })
+    }
+
+    async fn on_input(&mut self, m: Segment) -> anyhow::Result<()> {
+        let ev = match from_event(&m) {
+            Ok(ev) => ev,
+            Err(e) => {
+                self.malformed += 1;
+                tracing::warn!("{}: skipped an event: {e}", self.name);
+                return Ok(());
             }
-            _ = tick.tick() => {}
+        };
+        if self.last.is_some_and(|l| ev.seq() <= l) {
+            tracing::warn!(
+                "{}: event {} after {:?}: out of order, skipped",
+                self.name,
+                ev.seq(),
+                self.last
+            );
+            self.malformed += 1;
+            return Ok(());
         }
-        if let Some(missing) = eos.ready(&counters.received, &[seg_topic.as_str()]) {
-            missing_at_end = missing.values().sum();
-            break;
+        self.last = Some(ev.seq());
+        self.end_s = self.end_s.max(m.end_s);
+        let tb = self.stage.on_event(&ev);
+        let changed = tb.is_some();
+        if let Some(tb) = tb {
+            self.traj_out
+                .send(convert::trajectory_bias(&tb, self.date_days))
+                .await?;
         }
+        self.bias_out.send(self.message(changed, false)).await
     }
-    if !waited {
-        bias_out.wait_for_subscribers(want, startup).await;
+
+    async fn on_end(&mut self, _stopped: bool) -> anyhow::Result<Ending> {
+        self.bias_out.send(self.message(false, true)).await?;
+        Ok(Ending {
+            summary: format!(
+                "{} straight sections, {} trajectory estimates, biases of {} radars ({})",
+                self.stage.sections(),
+                self.stage.trajectories(),
+                self.stage.biases().len(),
+                self.method
+            ),
+            lost_data: self.malformed > 0,
+            dropped: self.malformed,
+            errors: 0,
+        })
     }
-    segments.sort_by_key(|x| (x.key, x.index));
-    let nz = noise::estimate(&segments, &NoiseOptions::default());
-    let trajs: Vec<_> = segments
-        .iter()
-        .filter_map(|s| bias::estimate_trajectory(s, &nz, &params))
-        .collect();
-    let sb = bias::combine(&trajs, method);
-    let end_s = segments.iter().map(|s| s.t_end_s).fold(0.0, f64::max);
-    bias_out
-        .publish(convert::sensor_bias(
-            &sb,
-            &nz,
-            method_name,
-            trajs.len(),
-            true,
-            common.date_days,
-            end_s,
-        ))
-        .await?;
-    counters.sent(bias_out.topic());
-    counters.dropped += missing_at_end;
-    counters.errors += malformed + segs_in.malformed + status_in.malformed;
-    let summary = format!(
-        "{} straight sections, {} trajectory estimates, biases of {} radars",
-        segments.len(),
-        trajs.len(),
-        sb.len()
-    );
-    let linger = Duration::from_secs_f64(a.f64("linger_s")?.unwrap_or(2.0));
-    super::runtime::publish_final(
-        &ctx.bus,
-        &status,
-        counters.status(&node, 1.0, true, summary.clone(), common.date_days, end_s),
-        linger,
-    )
-    .await?;
-    Ok(NodeReport {
-        node,
-        lost_data: missing_at_end > 0 || malformed + segs_in.malformed + status_in.malformed > 0,
-        summary,
-    })
+
+    fn progress(&self) -> (f64, f64) {
+        (-1.0, self.end_s)
+    }
 }

@@ -1,27 +1,42 @@
 //! `recorder`: subscribes to survfuse topics and writes them into a rosbag2 MCAP bag
 //! ([`crate::bag`]).
 //!
-//! Parameters: `bag` (the bag folder to create; default `rosbag2_<UTC date>-<time>`),
-//! `topics` (a list; default every survfuse topic), `topics_regex` (keep only topics that
-//! match), `log_time` (`receive`, the default: the time the recorder took the message, as
-//! `ros2 bag record` does; or `stamp`: the message's `header.stamp`, for offline recordings
-//! whose replay should follow the data's own timing), `flush_interval_s` (finish a chunk at
-//! least this often, default 1, so a crash loses at most that much), `chunk_size` (bytes,
-//! default 1 MiB), `end_after` (nodes whose end of stream ends the recording once their
-//! messages are in; default none: record until SIGINT/SIGTERM), `eos_timeout_s`.
+//! Parameters: `survfuse node recorder --help`. Without `end_after` it records until
+//! SIGINT/SIGTERM; with it, until those nodes have ended and their messages are in.
 //!
-//! The publish time of every message is its `header.stamp`.
+//! The publish time of every message is its `header.stamp`. The bag's `custom_data` keeps
+//! the system reference point the messages name (`survfuse.reference_lat_deg`,
+//! `survfuse.reference_lon_deg`) and the recording date (`survfuse.date`), so that replaying
+//! or viewing the bag needs no parameters.
 
-use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
 
-use super::runtime::{NodeContext, NodeReport, eos_watch};
+use super::params::Seconds;
+use super::runner::{Ending, Node, Setup};
 use crate::bag::{BagTopic, BagWriter, WriterOptions};
-use crate::ros::msg::StreamStatus;
+use crate::geo::SystemPlane;
 use crate::ros::{cdr, topics};
+
+crate::node_params! {
+    /// Parameters of `recorder`.
+    pub struct RecorderParams {
+        /// The bag folder to create (default `rosbag2_<UTC date>-<time>`).
+        bag: Option<std::path::PathBuf> = None,
+        /// Topics to record (default: every survfuse topic).
+        topics: Option<Vec<String>> = None,
+        /// Keep only the topics that match this regular expression.
+        topics_regex: Option<String> = None,
+        /// Log time of each message: `receive` (when the recorder took it, as `ros2 bag
+        /// record` does) or `stamp` (its header.stamp: replays follow the data's own timing).
+        log_time: String = "receive".to_string(),
+        /// Finish a chunk at least this often (a crash loses at most that much), s.
+        flush_interval_s: Seconds = Seconds(1.0),
+        /// Target chunk size, bytes.
+        chunk_size: u64 = 1 << 20,
+    }
+}
 
 enum Item {
     Message {
@@ -30,6 +45,13 @@ enum Item {
         data: Vec<u8>,
     },
     Flush,
+}
+
+/// A message as the recorder takes it.
+pub struct Input {
+    topic: usize,
+    at_ns: u64,
+    data: Vec<u8>,
 }
 
 fn wall_ns() -> u64 {
@@ -51,180 +73,237 @@ fn default_bag_name() -> String {
     )
 }
 
-/// Runs the node.
-pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
-    let a = &ctx.args;
-    let bag = a
-        .path("bag")
-        .unwrap_or_else(|| std::path::PathBuf::from(default_bag_name()));
-    let by_stamp = match a.str("log_time").as_deref() {
-        None | Some("receive") => false,
-        Some("stamp") => true,
-        Some(other) => anyhow::bail!("parameter log_time: '{other}' (receive or stamp)"),
-    };
-    let flush_every = Duration::from_secs_f64(a.f64("flush_interval_s")?.unwrap_or(1.0).max(0.01));
-    let chunk_size = a.u64("chunk_size")?.unwrap_or(1 << 20);
-    let wanted: Vec<String> = match a.list("topics")? {
-        Some(t) => t,
-        None => topics::TOPICS
-            .iter()
-            .map(|(t, _, _)| t.to_string())
-            .collect(),
-    };
-    let regex = match a.str("topics_regex") {
-        Some(r) => Some(regex::Regex::new(&r).with_context(|| format!("topics_regex '{r}'"))?),
-        None => None,
-    };
-    let mut eos = eos_watch(a, &[])?;
-    let mut selected: Vec<(String, &'static str)> = Vec::new();
-    for t in &wanted {
-        let Some((_, ty, _)) = topics::TOPICS.iter().find(|(n, _, _)| *n == t.as_str()) else {
-            anyhow::bail!(
-                "topic {t}: not a survfuse topic (topics: {})",
-                topics::TOPICS
-                    .iter()
-                    .map(|(t, _, _)| *t)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-        };
-        if regex.as_ref().is_none_or(|r| r.is_match(t)) {
-            selected.push((t.clone(), ty));
-        }
-    }
-    if selected.is_empty() {
-        anyhow::bail!("no topic to record (topics {wanted:?}, topics_regex {regex:?})");
+type Written = (crate::bag::BagSummary, u64, u64);
+
+/// The node.
+pub struct Recorder {
+    tx: Option<tokio::sync::mpsc::Sender<Item>>,
+    writer: Option<tokio::task::JoinHandle<anyhow::Result<Written>>>,
+    custom: std::sync::Arc<std::sync::Mutex<Vec<(String, String)>>>,
+    plane: Option<SystemPlane>,
+    date_days: Option<i64>,
+    bag: String,
+}
+
+impl Node for Recorder {
+    type Params = RecorderParams;
+    type Input = Input;
+    const EXEC: &'static str = "recorder";
+    const ABOUT: &'static str = "records survfuse topics into a rosbag2 MCAP bag";
+
+    fn upstream(_: &RecorderParams) -> Vec<String> {
+        Vec::new()
     }
 
-    let mut writer = BagWriter::create(
-        &bag,
-        &WriterOptions {
-            chunk_size,
-            ..Default::default()
-        },
-    )?;
-    let mut handles = Vec::new();
-    let (tx, mut rx) = tokio::sync::mpsc::channel::<Item>(16_384);
-    let received: Arc<Mutex<BTreeMap<String, u64>>> = Arc::default();
-    let mut tasks = Vec::new();
-    let mut recorded_names = Vec::new();
-    for (i, (topic, ty)) in selected.iter().enumerate() {
-        let resolved = ctx.bus.resolve(topic);
-        handles.push(writer.add_topic(BagTopic::ours(&resolved, ty, topics::qos_of(topic))?)?);
-        recorded_names.push(resolved.clone());
-        crate::with_message_type!(ty, T => {
-            let mut sub = ctx.bus.subscriber::<T>(topic)?;
-            let tx = tx.clone();
-            let received = received.clone();
-            tasks.push(tokio::spawn(async move {
-                while let Some(m) = sub.recv().await {
+    async fn create(p: RecorderParams, s: &mut Setup<Input>) -> anyhow::Result<Self> {
+        let bag = p
+            .bag
+            .clone()
+            .unwrap_or_else(|| std::path::PathBuf::from(default_bag_name()));
+        let by_stamp = match p.log_time.as_str() {
+            "receive" => false,
+            "stamp" => true,
+            other => {
+                return Err(super::params::ParamError::Value {
+                    name: "log_time".into(),
+                    reason: format!("'{other}' (receive or stamp)"),
+                }
+                .into());
+            }
+        };
+        let flush_every = Duration::from_secs_f64(p.flush_interval_s.0.max(0.01));
+        let wanted: Vec<String> = match &p.topics {
+            Some(t) => t.clone(),
+            None => topics::TOPICS
+                .iter()
+                .map(|(t, _, _)| t.to_string())
+                .collect(),
+        };
+        let regex = match &p.topics_regex {
+            Some(r) => {
+                Some(
+                    regex::Regex::new(r).map_err(|e| super::params::ParamError::Value {
+                        name: "topics_regex".into(),
+                        reason: e.to_string(),
+                    })?,
+                )
+            }
+            None => None,
+        };
+        let mut selected: Vec<(String, &'static str)> = Vec::new();
+        for t in &wanted {
+            let Some((_, ty, _)) = topics::TOPICS.iter().find(|(n, _, _)| *n == t.as_str()) else {
+                return Err(super::params::ParamError::Value {
+                    name: "topics".into(),
+                    reason: format!(
+                        "{t} is not a survfuse topic (topics: {})",
+                        topics::TOPICS
+                            .iter()
+                            .map(|(t, _, _)| *t)
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                }
+                .into());
+            };
+            if regex.as_ref().is_none_or(|r| r.is_match(t)) {
+                selected.push((t.clone(), ty));
+            }
+        }
+        if selected.is_empty() {
+            anyhow::bail!("no topic to record (topics {wanted:?}, topics_regex {regex:?})");
+        }
+        let mut writer = BagWriter::create(
+            &bag,
+            &WriterOptions {
+                chunk_size: p.chunk_size.max(1024),
+                ..Default::default()
+            },
+        )?;
+        let mut handles = Vec::new();
+        for (i, (topic, ty)) in selected.iter().enumerate() {
+            let resolved = s.bus.resolve(topic);
+            handles.push(writer.add_topic(BagTopic::ours(
+                &resolved,
+                ty,
+                topics::qos_of(topic),
+            )?)?);
+            crate::with_message_type!(ty, T => {
+                s.subscribe_with::<T>(topic, move |m: T| {
                     let at_ns = wall_ns();
-                    let data = match cdr::encode(&m) {
-                        Ok(d) => d,
-                        Err(e) => {
-                            tracing::warn!("{}: not recorded: {e}", sub.topic());
+                    Input { topic: i, at_ns, data: cdr::encode(&m).unwrap_or_default() }
+                })?;
+            }, else => anyhow::bail!("topic {topic}: no message type {ty}"));
+        }
+        tracing::info!(
+            "{}: recording {} topics into {}",
+            s.name,
+            selected.len(),
+            bag.display()
+        );
+        let custom: std::sync::Arc<std::sync::Mutex<Vec<(String, String)>>> = Default::default();
+        let custom_w = custom.clone();
+        let (tx, mut rx) = tokio::sync::mpsc::channel::<Item>(16_384);
+        let writer_task = tokio::task::spawn_blocking(move || -> anyhow::Result<Written> {
+            let mut last_flush = Instant::now();
+            let mut errors = 0u64;
+            while let Some(item) = rx.blocking_recv() {
+                match item {
+                    Item::Message { topic, at_ns, data } => {
+                        if data.is_empty() {
+                            errors += 1;
                             continue;
                         }
-                    };
-                    if let Ok(mut r) = received.lock() {
-                        *r.entry(sub.topic().to_string()).or_default() += 1;
-                    }
-                    if tx.send(Item::Message { topic: i, at_ns, data }).await.is_err() {
-                        break;
-                    }
-                }
-            }));
-        }, else => anyhow::bail!("topic {topic}: no message type {ty}"));
-    }
-    // end of stream comes on the status topic, recorded or not
-    let mut status_in = ctx.bus.subscriber::<StreamStatus>(topics::STATUS)?;
-    ctx.ready.notify_one();
-    let node = a.name.clone();
-    let bag_shown = bag.display().to_string();
-    tracing::info!(
-        "{node}: recording {} topics into {bag_shown}",
-        selected.len()
-    );
-
-    let writer_task = tokio::task::spawn_blocking(move || -> anyhow::Result<_> {
-        let mut last_flush = Instant::now();
-        let mut errors = 0u64;
-        while let Some(item) = rx.blocking_recv() {
-            match item {
-                Item::Message { topic, at_ns, data } => {
-                    let stamp_ns = cdr::header_stamp(&data).and_then(|t| {
-                        (t.sec >= 0).then(|| t.sec as u64 * 1_000_000_000 + u64::from(t.nanosec))
-                    });
-                    let log = if by_stamp {
-                        stamp_ns.unwrap_or(at_ns)
-                    } else {
-                        at_ns
-                    };
-                    if let Err(e) =
-                        writer.write(handles[topic], log, stamp_ns.unwrap_or(at_ns), &data)
-                    {
-                        errors += 1;
-                        if errors == 1 {
-                            tracing::error!("{e}");
+                        let stamp_ns = cdr::header_stamp(&data).and_then(|t| {
+                            (t.sec >= 0)
+                                .then(|| t.sec as u64 * 1_000_000_000 + u64::from(t.nanosec))
+                        });
+                        let log = if by_stamp {
+                            stamp_ns.unwrap_or(at_ns)
+                        } else {
+                            at_ns
+                        };
+                        if let Err(e) =
+                            writer.write(handles[topic], log, stamp_ns.unwrap_or(at_ns), &data)
+                        {
+                            errors += 1;
+                            if errors == 1 {
+                                tracing::error!("{e}");
+                            }
                         }
                     }
+                    Item::Flush => {}
                 }
-                Item::Flush => {}
+                if last_flush.elapsed() >= flush_every {
+                    last_flush = Instant::now();
+                    writer.flush()?;
+                }
             }
-            if last_flush.elapsed() >= flush_every {
-                last_flush = Instant::now();
-                writer.flush()?;
+            if let Ok(c) = custom_w.lock() {
+                for (k, v) in c.iter() {
+                    writer.set_custom(k, v);
+                }
             }
-        }
-        let n = writer.message_count();
-        Ok((writer.finish()?, n, errors))
-    });
+            let n = writer.message_count();
+            Ok((writer.finish()?, n, errors))
+        });
+        Ok(Recorder {
+            tx: Some(tx),
+            writer: Some(writer_task),
+            custom,
+            plane: s.common.plane,
+            date_days: s.common.date_given.then_some(s.common.date_days),
+            bag: bag.display().to_string(),
+        })
+    }
 
-    let mut tick = tokio::time::interval(flush_every.min(Duration::from_millis(200)));
-    let subscribed: Vec<&str> = recorded_names.iter().map(String::as_str).collect();
-    let mut missing_at_end = 0u64;
-    loop {
-        tokio::select! {
-            _ = ctx.shutdown.cancelled() => break,
-            s = status_in.recv() => match s {
-                Some(s) => eos.on_status(s),
-                None => break,
-            },
-            _ = tick.tick() => {
-                let _ = tx.send(Item::Flush).await;
+    async fn on_input(&mut self, i: Input) -> anyhow::Result<()> {
+        if self.plane.is_none()
+            && let Some(p) = cdr::header_frame(&i.data)
+                .as_deref()
+                .and_then(SystemPlane::from_frame_id)
+        {
+            self.plane = Some(p);
+            if self.date_days.is_none()
+                && let Some(t) = cdr::header_stamp(&i.data)
+            {
+                self.date_days = Some(i64::from(t.sec).div_euclid(86_400));
             }
         }
-        let counts = received.lock().map(|r| r.clone()).unwrap_or_default();
-        if let Some(missing) = eos.ready(&counts, &subscribed) {
-            missing_at_end = missing.values().sum();
-            for (t, n) in &missing {
-                tracing::warn!("{node}: {n} messages on {t} never arrived");
-            }
-            break;
+        if let Some(tx) = &self.tx
+            && tx
+                .send(Item::Message {
+                    topic: i.topic,
+                    at_ns: i.at_ns,
+                    data: i.data,
+                })
+                .await
+                .is_err()
+        {
+            anyhow::bail!("the bag writer stopped");
         }
+        Ok(())
     }
-    for t in &tasks {
-        t.abort();
+
+    async fn on_tick(&mut self) -> anyhow::Result<()> {
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(Item::Flush).await;
+        }
+        Ok(())
     }
-    for t in tasks {
-        let _ = t.await;
-    }
-    drop(tx);
-    let (summary, n, errors) = writer_task.await.context("bag writer")??;
-    let size = std::fs::metadata(&summary.file).map_or(0, |m| m.len());
-    Ok(NodeReport {
-        node,
-        lost_data: missing_at_end > 0 || errors > 0,
-        summary: format!(
-            "{n} messages on {} topics into {} ({:.2} MB){}",
-            summary.counts.values().filter(|c| **c > 0).count(),
-            summary.dir.display(),
-            size as f64 / 1e6,
-            if missing_at_end > 0 {
-                format!("; {missing_at_end} messages missing")
-            } else {
-                String::new()
+
+    async fn on_end(&mut self, _stopped: bool) -> anyhow::Result<Ending> {
+        if let Ok(mut c) = self.custom.lock() {
+            if let Some(p) = &self.plane {
+                c.push((
+                    "survfuse.reference_lat_deg".into(),
+                    format!("{:.9}", p.reference.lat_deg()),
+                ));
+                c.push((
+                    "survfuse.reference_lon_deg".into(),
+                    format!("{:.9}", p.reference.lon_deg()),
+                ));
             }
-        ),
-    })
+            if let Some(d) = self.date_days {
+                c.push(("survfuse.date".into(), crate::time::format_date(d)));
+            }
+        }
+        self.tx = None;
+        let Some(w) = self.writer.take() else {
+            anyhow::bail!("{}: ended twice", self.bag);
+        };
+        let (summary, n, errors) = w.await.context("bag writer")??;
+        let size = std::fs::metadata(&summary.file).map_or(0, |m| m.len());
+        Ok(Ending {
+            summary: format!(
+                "{n} messages on {} topics into {} ({:.2} MB)",
+                summary.counts.values().filter(|c| **c > 0).count(),
+                summary.dir.display(),
+                size as f64 / 1e6,
+            ),
+            lost_data: errors > 0,
+            dropped: errors,
+            errors,
+        })
+    }
 }

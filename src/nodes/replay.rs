@@ -3,178 +3,78 @@
 //! subscribers take them, then publishes its end of stream (node name `replay` by default,
 //! which is what `asterix_ingest` in topic mode waits for).
 //!
-//! Parameters: `bag` (required), `rate` (a factor on the recorded timing, 1 = as recorded;
-//! or `max`: no pacing, reliable delivery paces it; default 1), `loop` (start again at the
-//! end, until SIGINT/SIGTERM; default false), `topics` (a list; default every recorded
-//! topic of a survfuse type except `/surveillance/status`), `start_offset_s` (skip the
-//! first seconds of the bag), `wait_for_subscribers` (per topic, default 1),
-//! `startup_timeout_s` (default 30), `linger_s`.
+//! Parameters: `survfuse node replay --help`.
 //!
 //! Topics of a type survfuse does not know are skipped and named in the log.
 
 use std::ops::ControlFlow;
 use std::time::Duration;
 
-use anyhow::Context;
-
-use super::runtime::{Counters, NodeContext, NodeReport};
+use super::params::Seconds;
+use super::runner::{Ending, Feed, FeedEnd, Node, Setup};
 use crate::bag::BagReader;
-use crate::ros::msg::StreamStatus;
 use crate::ros::{cdr, topics};
 
-struct Routed {
+crate::node_params! {
+    /// Parameters of `replay`.
+    pub struct ReplayParams {
+        /// The bag: a rosbag2 folder or a bare .mcap file.
+        bag: Option<std::path::PathBuf> = None,
+        /// A factor on the recorded timing (1 = as recorded), or `max`: no pacing, reliable
+        /// delivery paces it.
+        rate: String = "1".to_string(),
+        /// Start again at the end, until SIGINT/SIGTERM.
+        r#loop: bool = false,
+        /// Topics to replay (default: every recorded topic of a survfuse type except
+        /// /surveillance/status).
+        topics: Option<Vec<String>> = None,
+        /// Skip the first seconds of the bag.
+        start_offset_s: Seconds = Seconds(0.0),
+    }
+}
+
+/// One message of the bag, routed to its topic's publisher.
+pub struct Routed {
     topic: usize,
     log_time_ns: u64,
     data: Vec<u8>,
 }
 
-enum Read {
+/// What the node receives from its bag reader.
+pub enum Input {
+    /// A message.
     Message(Routed),
-    Pass { damaged: Option<String> },
-    Failed(String),
+    /// The end of one pass over the bag.
+    Pass(Option<String>),
 }
 
-/// Runs the node.
-pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
-    let a = &ctx.args;
-    let bag = a
-        .path("bag")
-        .context("parameter bag is required (a bag folder or an .mcap file)")?;
-    let rate = match a.str("rate").as_deref() {
-        None => Some(1.0),
-        Some("max") => None,
-        Some(_) => match a.f64("rate")? {
-            Some(r) if r > 0.0 && r.is_finite() => Some(r),
-            _ => anyhow::bail!("parameter rate: a positive factor or 'max'"),
-        },
-    };
-    let looping = a.bool("loop")?.unwrap_or(false);
-    let offset_ns = (a.f64("start_offset_s")?.unwrap_or(0.0).max(0.0) * 1e9) as u64;
-    let want = a.u64("wait_for_subscribers")?.unwrap_or(1) as usize;
-    let startup = Duration::from_secs_f64(a.f64("startup_timeout_s")?.unwrap_or(30.0));
-    let linger = Duration::from_secs_f64(a.f64("linger_s")?.unwrap_or(2.0));
-    let only = a.list("topics")?;
-    let node = a.name.clone();
+type Keep = Box<dyn std::any::Any + Send>;
 
-    let reader = BagReader::open(&bag)?;
-    let r2 = reader.clone();
-    // one pass for the topics, their counts and first log times
-    let (recorded, counts, firsts) = tokio::task::spawn_blocking(move || {
-        let mut topics = Vec::new();
-        let mut counts: Vec<u64> = Vec::new();
-        let mut firsts: Vec<u64> = Vec::new();
-        r2.read(true, |t, m| {
-            if topics.len() < t.len() {
-                topics = t.to_vec();
-                counts.resize(t.len(), 0);
-                firsts.resize(t.len(), u64::MAX);
-            }
-            counts[m.topic] += 1;
-            firsts[m.topic] = firsts[m.topic].min(m.log_time_ns);
-            ControlFlow::Continue(())
-        })
-        .map(|_| (topics, counts, firsts))
-    })
-    .await
-    .context("reading the bag")??;
-    if let Some(only) = &only {
-        for t in only {
-            if !recorded.iter().any(|r| &r.name == t) {
-                anyhow::bail!(
-                    "topic {t} is not in {} (it has: {})",
-                    bag.display(),
-                    recorded
-                        .iter()
-                        .map(|r| r.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                );
-            }
-        }
-    }
-    // one task per replayed topic: decode, publish (typed), count
-    let mut routes: Vec<Option<tokio::sync::mpsc::Sender<Vec<u8>>>> = Vec::new();
-    let mut tasks = Vec::new();
-    let published: std::sync::Arc<std::sync::Mutex<Counters>> = Default::default();
-    let mut skipped_types = Vec::new();
-    for t in &recorded {
-        let selected = match &only {
-            Some(o) => o.contains(&t.name),
-            None => t.name != topics::STATUS,
-        };
-        if !selected || t.message_encoding != "cdr" {
-            routes.push(None);
-            continue;
-        }
-        let name = t.name.clone();
-        let published = published.clone();
-        let pushed = crate::with_message_type!(&t.type_name, T => {
-            let p = ctx.bus.publisher::<T>(&name)?;
-            let (tx, mut rx) = tokio::sync::mpsc::channel::<Vec<u8>>(1024);
-            let node = node.clone();
-            tasks.push(tokio::spawn(async move {
-                let n = p.wait_for_subscribers(want, startup).await;
-                if n < want {
-                    tracing::warn!("{node}: {n} of {want} subscribers of {name} after {startup:?}; going on");
-                }
-                let mut bad = 0u64;
-                while let Some(b) = rx.recv().await {
-                    match cdr::decode::<T>(&b) {
-                        Ok(m) => {
-                            p.publish(m).await?;
-                            if let Ok(mut c) = published.lock() {
-                                c.sent(&name);
-                            }
-                        }
-                        Err(e) => {
-                            bad += 1;
-                            if bad == 1 {
-                                tracing::warn!("{node}: {name}: a message does not decode ({e}); skipped");
-                            }
-                        }
-                    }
-                }
-                // the writer goes back to the node, which keeps it until it has lingered:
-                // dropping it would discard what the readers have not acknowledged yet
-                let keep: Box<dyn std::any::Any + Send> = Box::new(p);
-                anyhow::Ok((bad, keep))
-            }));
-            Some(tx)
-        }, else => {
-            skipped_types.push(format!("{} ({})", t.name, t.type_name));
-            None
-        });
-        routes.push(pushed);
-    }
-    if !skipped_types.is_empty() {
-        tracing::warn!(
-            "{node}: not replayed, types survfuse does not know: {}",
-            skipped_types.join(", ")
-        );
-    }
-    if routes.iter().all(Option::is_none) {
-        anyhow::bail!("{}: nothing to replay", bag.display());
-    }
-    let total: u64 = counts
-        .iter()
-        .zip(&routes)
-        .filter(|(_, r)| r.is_some())
-        .map(|(c, _)| *c)
-        .sum();
-    let first_ns = firsts
-        .iter()
-        .zip(&routes)
-        .filter(|(_, r)| r.is_some())
-        .map(|(f, _)| *f)
-        .min()
-        .unwrap_or(0);
-    let status = ctx.bus.publisher::<StreamStatus>(topics::STATUS)?;
-    let mut counters = Counters::default();
+/// The node.
+pub struct Replay {
+    routes: Vec<Option<tokio::sync::mpsc::Sender<Vec<u8>>>>,
+    tasks: Vec<tokio::task::JoinHandle<anyhow::Result<(u64, Keep)>>>,
+    writers: Vec<Keep>,
+    rate: Option<f64>,
+    looping: bool,
+    pace: Option<(u64, tokio::time::Instant)>,
+    high_ns: u64,
+    routed: u64,
+    total: u64,
+    damaged: Option<String>,
+    bag: std::path::PathBuf,
+    name: String,
+    _reading: tokio::task::JoinHandle<()>,
+}
 
-    let (tx, mut rx) = tokio::sync::mpsc::channel::<Read>(4096);
-    let stop = ctx.shutdown.clone();
-    let start_ns = first_ns.saturating_add(offset_ns);
-    let reading = tokio::task::spawn_blocking(move || {
+fn spawn_reading(
+    reader: BagReader,
+    start_ns: u64,
+    looping: bool,
+    feed: Feed<Input>,
+    stop: tokio_util::sync::CancellationToken,
+) -> tokio::task::JoinHandle<()> {
+    tokio::task::spawn_blocking(move || {
         loop {
             let r = reader.read(true, |_, m| {
                 if stop.is_cancelled() {
@@ -183,147 +83,281 @@ pub async fn run(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                 if m.log_time_ns < start_ns {
                     return ControlFlow::Continue(());
                 }
-                let item = Read::Message(Routed {
+                let item = Input::Message(Routed {
                     topic: m.topic,
                     log_time_ns: m.log_time_ns,
                     data: m.data,
                 });
-                if tx.blocking_send(item).is_err() {
-                    ControlFlow::Break(())
-                } else {
+                if feed.blocking_send(item) {
                     ControlFlow::Continue(())
+                } else {
+                    ControlFlow::Break(())
                 }
             });
-            let item = match r {
-                Ok(s) => Read::Pass { damaged: s.damaged },
-                Err(e) => Read::Failed(e.to_string()),
-            };
-            let failed = matches!(item, Read::Failed(_));
-            if tx.blocking_send(item).is_err() || failed || !looping || stop.is_cancelled() {
+            match r {
+                Ok(s) => {
+                    if !feed.blocking_send(Input::Pass(s.damaged)) {
+                        return;
+                    }
+                }
+                Err(e) => {
+                    feed.blocking_end(FeedEnd {
+                        dropped: 0,
+                        lost: true,
+                        error: Some(e.to_string()),
+                    });
+                    return;
+                }
+            }
+            if !looping || stop.is_cancelled() {
                 break;
             }
         }
-    });
+        feed.blocking_end(FeedEnd::default());
+    })
+}
 
-    let mut pace: Option<(u64, tokio::time::Instant)> = None;
-    let mut high_ns = 0u64;
-    let mut last_status = tokio::time::Instant::now();
-    let mut routed = 0u64;
-    let mut damaged: Option<String> = None;
-    let mut failure: Option<String> = None;
-    loop {
-        let item = tokio::select! {
-            _ = ctx.shutdown.cancelled() => break,
-            i = rx.recv() => match i { Some(i) => i, None => break },
+impl Node for Replay {
+    type Params = ReplayParams;
+    type Input = Input;
+    const EXEC: &'static str = "replay";
+    const ABOUT: &'static str = "publishes the messages of a bag on their recorded topics";
+
+    fn upstream(_: &ReplayParams) -> Vec<String> {
+        Vec::new()
+    }
+
+    async fn create(p: ReplayParams, s: &mut Setup<Input>) -> anyhow::Result<Self> {
+        let Some(bag) = p.bag.clone() else {
+            return Err(super::params::ParamError::Value {
+                name: "bag".into(),
+                reason: "required: a bag folder or an .mcap file".into(),
+            }
+            .into());
         };
-        match item {
-            Read::Message(m) => {
-                let Some(Some(route)) = routes.get(m.topic) else {
-                    continue;
+        let rate = match p.rate.as_str() {
+            "max" => None,
+            r => match r.parse::<f64>() {
+                Ok(x) if x > 0.0 && x.is_finite() && x < 1e9 => Some(x),
+                _ => {
+                    return Err(super::params::ParamError::Value {
+                        name: "rate".into(),
+                        reason: format!("'{r}': a positive factor or 'max'"),
+                    }
+                    .into());
+                }
+            },
+        };
+        let offset_ns = (p.start_offset_s.0 * 1e9) as u64;
+        let reader = BagReader::open(&bag)?;
+        let r2 = reader.clone();
+        // one pass for the topics, their counts and first log times
+        let (recorded, counts, firsts) = tokio::task::spawn_blocking(move || {
+            let mut topics = Vec::new();
+            let mut counts: Vec<u64> = Vec::new();
+            let mut firsts: Vec<u64> = Vec::new();
+            r2.read(true, |t, m| {
+                if topics.len() < t.len() {
+                    topics = t.to_vec();
+                    counts.resize(t.len(), 0);
+                    firsts.resize(t.len(), u64::MAX);
+                }
+                counts[m.topic] += 1;
+                firsts[m.topic] = firsts[m.topic].min(m.log_time_ns);
+                ControlFlow::Continue(())
+            })
+            .map(|_| (topics, counts, firsts))
+        })
+        .await??;
+        if let Some(only) = &p.topics {
+            for t in only {
+                if !recorded.iter().any(|r| &r.name == t) {
+                    anyhow::bail!(
+                        "topic {t} is not in {} (it has: {})",
+                        bag.display(),
+                        recorded
+                            .iter()
+                            .map(|r| r.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                }
+            }
+        }
+        let mut routes = Vec::new();
+        let mut tasks = Vec::new();
+        let mut skipped_types = Vec::new();
+        for t in &recorded {
+            let selected = match &p.topics {
+                Some(o) => o.contains(&t.name),
+                None => t.name != topics::STATUS,
+            };
+            if !selected || t.message_encoding != "cdr" {
+                routes.push(None);
+                continue;
+            }
+            let name = t.name.clone();
+            let node = s.name.clone();
+            let pushed = crate::with_message_type!(&t.type_name, T => {
+                let p = s.publisher::<T>(&name)?;
+                let (tx, mut rx) = tokio::sync::mpsc::channel::<Vec<u8>>(1024);
+                tasks.push(tokio::spawn(async move {
+                    let mut bad = 0u64;
+                    while let Some(b) = rx.recv().await {
+                        match cdr::decode::<T>(&b) {
+                            Ok(m) => p.send(m).await?,
+                            Err(e) => {
+                                bad += 1;
+                                if bad == 1 {
+                                    tracing::warn!("{node}: {name}: a message does not decode ({e}); skipped");
+                                }
+                            }
+                        }
+                    }
+                    // the writer goes back to the node, which keeps it until it has
+                    // lingered: dropping it would discard what readers have not acknowledged
+                    let keep: Keep = Box::new(p);
+                    anyhow::Ok((bad, keep))
+                }));
+                Some(tx)
+            }, else => {
+                skipped_types.push(format!("{} ({})", t.name, t.type_name));
+                None
+            });
+            routes.push(pushed);
+        }
+        if !skipped_types.is_empty() {
+            tracing::warn!(
+                "{}: not replayed, types survfuse does not know: {}",
+                s.name,
+                skipped_types.join(", ")
+            );
+        }
+        if routes.iter().all(Option::is_none) {
+            anyhow::bail!("{}: nothing to replay", bag.display());
+        }
+        let total: u64 = counts
+            .iter()
+            .zip(&routes)
+            .filter(|(_, r)| r.is_some())
+            .map(|(c, _)| *c)
+            .sum();
+        let first_ns = firsts
+            .iter()
+            .zip(&routes)
+            .filter(|(_, r)| r.is_some())
+            .map(|(f, _)| *f)
+            .min()
+            .unwrap_or(0);
+        let feed = s.feed();
+        let reading = spawn_reading(
+            reader,
+            first_ns.saturating_add(offset_ns),
+            p.r#loop,
+            feed,
+            s.shutdown.clone(),
+        );
+        Ok(Replay {
+            routes,
+            tasks,
+            writers: Vec::new(),
+            rate,
+            looping: p.r#loop,
+            pace: None,
+            high_ns: 0,
+            routed: 0,
+            total,
+            damaged: None,
+            bag,
+            name: s.name.clone(),
+            _reading: reading,
+        })
+    }
+
+    async fn on_input(&mut self, i: Input) -> anyhow::Result<()> {
+        match i {
+            Input::Message(m) => {
+                let Some(Some(route)) = self.routes.get(m.topic) else {
+                    return Ok(());
                 };
-                if let Some(rate) = rate {
-                    high_ns = high_ns.max(m.log_time_ns);
-                    let (t0, w0) = *pace.get_or_insert((high_ns, tokio::time::Instant::now()));
-                    let due = w0 + Duration::from_secs_f64((high_ns - t0) as f64 / 1e9 / rate);
+                if let Some(rate) = self.rate {
+                    self.high_ns = self.high_ns.max(m.log_time_ns);
+                    let (t0, w0) = *self
+                        .pace
+                        .get_or_insert((self.high_ns, tokio::time::Instant::now()));
+                    let due = w0
+                        + Duration::from_secs_f64(
+                            ((self.high_ns - t0) as f64 / 1e9 / rate).min(1e9),
+                        );
                     tokio::time::sleep_until(due).await;
                 }
                 if route.send(m.data).await.is_err() {
-                    failure = Some("a publisher stopped".into());
-                    break;
+                    anyhow::bail!("{}: a publisher stopped", self.name);
                 }
-                routed += 1;
-                if last_status.elapsed() >= Duration::from_secs(1) {
-                    last_status = tokio::time::Instant::now();
-                    if let Ok(c) = published.lock() {
-                        counters.published = c.published.clone();
-                        counters.activity = c.activity;
-                    }
-                    let progress = if total > 0 && !looping {
-                        routed as f64 / total as f64
-                    } else {
-                        -1.0
-                    };
-                    status
-                        .publish(counters.status(
-                            &node,
-                            progress,
-                            false,
-                            String::new(),
-                            0,
-                            high_ns as f64 / 1e9,
-                        ))
-                        .await?;
-                }
+                self.routed += 1;
             }
-            Read::Pass { damaged: d } => {
-                if d.is_some() {
-                    damaged = d;
+            Input::Pass(damaged) => {
+                if damaged.is_some() {
+                    self.damaged = damaged;
                 }
-                pace = None;
-                high_ns = 0;
-                if !looping {
-                    break;
-                }
-            }
-            Read::Failed(e) => {
-                failure = Some(e);
-                break;
+                self.pace = None;
+                self.high_ns = 0;
             }
         }
+        Ok(())
     }
-    drop(rx);
-    let _ = reading.await;
-    // let every topic's queue drain into DDS before the final count
-    routes.clear();
-    let mut undecodable = 0u64;
-    let mut writers = Vec::new();
-    for t in tasks {
-        match t.await {
-            Ok(Ok((bad, w))) => {
-                undecodable += bad;
-                writers.push(w);
+
+    async fn on_end(&mut self, _stopped: bool) -> anyhow::Result<Ending> {
+        // let every topic's queue drain into DDS before the final count
+        self.routes.clear();
+        let mut undecodable = 0u64;
+        let mut failure = None;
+        for t in std::mem::take(&mut self.tasks) {
+            match t.await {
+                Ok(Ok((bad, w))) => {
+                    undecodable += bad;
+                    self.writers.push(w);
+                }
+                Ok(Err(e)) => failure = Some(format!("{e:#}")),
+                Err(e) => failure = Some(format!("publisher task: {e}")),
             }
-            Ok(Err(e)) => failure = Some(format!("{e:#}")),
-            Err(e) => failure = Some(format!("publisher task: {e}")),
         }
+        if let Some(f) = failure {
+            anyhow::bail!("{}: {f}", self.name);
+        }
+        if let Some(d) = &self.damaged {
+            tracing::warn!(
+                "{}: the bag is damaged; replayed up to the damage: {d}",
+                self.name
+            );
+        }
+        Ok(Ending {
+            summary: format!(
+                "{} messages from {}{}{}",
+                self.routed,
+                self.bag.display(),
+                if undecodable > 0 {
+                    format!(", {undecodable} undecodable skipped")
+                } else {
+                    String::new()
+                },
+                match &self.damaged {
+                    Some(_) => ", stopped at damage",
+                    None => "",
+                }
+            ),
+            lost_data: undecodable > 0 || self.damaged.is_some(),
+            dropped: undecodable,
+            errors: 0,
+        })
     }
-    if let Ok(c) = published.lock() {
-        counters.published = c.published.clone();
-        counters.activity = c.activity;
-    }
-    counters.dropped = undecodable;
-    let sent: u64 = counters.published.values().sum();
-    if let Some(d) = &damaged {
-        tracing::warn!("{node}: the bag is damaged; replayed up to the damage: {d}");
-    }
-    let summary = format!(
-        "{sent} messages on {} topics from {}{}{}",
-        counters.published.len(),
-        bag.display(),
-        if undecodable > 0 {
-            format!(", {undecodable} undecodable skipped")
+
+    fn progress(&self) -> (f64, f64) {
+        let p = if self.total > 0 && !self.looping {
+            self.routed as f64 / self.total as f64
         } else {
-            String::new()
-        },
-        match &damaged {
-            Some(_) => ", stopped at damage",
-            None => "",
-        }
-    );
-    super::runtime::publish_final(
-        &ctx.bus,
-        &status,
-        counters.status(&node, 1.0, true, summary.clone(), 0, high_ns as f64 / 1e9),
-        linger,
-    )
-    .await?;
-    drop(writers);
-    if let Some(f) = failure {
-        anyhow::bail!("{node}: {f}");
+            -1.0
+        };
+        (p, self.high_ns as f64 / 1e9)
     }
-    Ok(NodeReport {
-        node,
-        lost_data: undecodable > 0 || damaged.is_some(),
-        summary,
-    })
 }

@@ -1,5 +1,5 @@
-//! What every node shares: its context (arguments, bus, shutdown signal, the system plane
-//! and recording date), its status counters, and the end-of-stream protocol.
+//! What every node shares: its context (arguments, bus, shutdown signal), its status
+//! counters, and the end-of-stream protocol.
 //!
 //! End of stream: a node that has published everything publishes a StreamStatus with
 //! `end_of_stream` and its per-topic publication counts. A downstream node finalises when
@@ -15,75 +15,9 @@ use std::time::Duration;
 use tokio_util::sync::CancellationToken;
 
 use super::bus::Bus;
-use super::params::{NodeArgs, ParamError};
-use crate::geo::{Geodetic, SystemPlane};
+use super::params::NodeArgs;
 use crate::ros::convert::header;
 use crate::ros::msg::{StreamStatus, Time};
-use crate::sensors::Sensors;
-
-/// Settings every node reads: system reference point, recording date, sensor table.
-#[derive(Debug, Clone)]
-pub struct Common {
-    /// The system plane (`reference_lat_deg`, `reference_lon_deg`; else the mean sensor).
-    pub plane: SystemPlane,
-    /// Recording date (`date`, YYYY-MM-DD; default 1970-01-01), Unix days.
-    pub date_days: i64,
-    /// Sensors (`sensors`: a sensors.json), possibly empty.
-    pub sensors: Sensors,
-}
-
-impl Common {
-    /// From parameters.
-    pub fn from_args(a: &NodeArgs) -> Result<Self, ParamError> {
-        let sensors = match a.path("sensors") {
-            Some(p) if !p.as_os_str().is_empty() => {
-                Sensors::load(&p).map_err(|e| ParamError::Value {
-                    name: "sensors".into(),
-                    reason: e.to_string(),
-                })?
-            }
-            _ => Sensors::default(),
-        };
-        let reference = match (a.f64("reference_lat_deg")?, a.f64("reference_lon_deg")?) {
-            (Some(lat), Some(lon)) => {
-                if lat.abs() > 89.0 || lon.abs() > 180.0 {
-                    return Err(ParamError::Value {
-                        name: "reference_lat_deg".into(),
-                        reason: "latitude within ±89°, longitude within ±180°".into(),
-                    });
-                }
-                Geodetic::from_degrees(lat, lon, 0.0)
-            }
-            (None, None) if !sensors.is_empty() => {
-                let n = sensors.len() as f64;
-                Geodetic::from_degrees(
-                    sensors.iter().map(|s| s.lat_deg).sum::<f64>() / n,
-                    sensors.iter().map(|s| s.lon_deg).sum::<f64>() / n,
-                    0.0,
-                )
-            }
-            _ => {
-                return Err(ParamError::Value {
-                    name: "reference_lat_deg".into(),
-                    reason: "set reference_lat_deg and reference_lon_deg (or a sensors file)"
-                        .into(),
-                });
-            }
-        };
-        let date_days = match a.str("date") {
-            Some(d) => crate::time::parse_date(&d).map_err(|reason| ParamError::Value {
-                name: "date".into(),
-                reason,
-            })?,
-            None => 0,
-        };
-        Ok(Common {
-            plane: SystemPlane::new(reference),
-            date_days,
-            sensors,
-        })
-    }
-}
 
 /// A node's context.
 #[derive(Clone)]
@@ -287,16 +221,4 @@ impl EosWatch {
             }
         }
     }
-}
-
-/// `end_after` and `eos_timeout_s` of a node, with its default upstream.
-pub fn eos_watch(a: &NodeArgs, default: &[&str]) -> Result<EosWatch, ParamError> {
-    let wait_for = a
-        .list("end_after")?
-        .unwrap_or_else(|| default.iter().map(|s| s.to_string()).collect());
-    let timeout = a.f64("eos_timeout_s")?.unwrap_or(30.0);
-    Ok(EosWatch::new(
-        wait_for,
-        Duration::from_secs_f64(timeout.max(0.0)),
-    ))
 }

@@ -66,6 +66,19 @@ pub fn header_stamp(bytes: &[u8]) -> Option<Time> {
     Some(Time { sec, nanosec })
 }
 
+/// The `header.frame_id` of a serialized message that starts with a `std_msgs/Header`.
+pub fn header_frame(bytes: &[u8]) -> Option<String> {
+    let b = bytes.get(12..16)?;
+    let len = match (bytes.first()?, bytes.get(1)?) {
+        (0x00, 0x01) => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        (0x00, 0x00) => u32::from_be_bytes([b[0], b[1], b[2], b[3]]),
+        _ => return None,
+    } as usize;
+    // the length counts the terminating NUL
+    let text = bytes.get(16..16 + len.checked_sub(1)?)?;
+    std::str::from_utf8(text).ok().map(str::to_string)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

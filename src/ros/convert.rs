@@ -5,24 +5,43 @@
 use std::collections::BTreeMap;
 
 use super::msg;
-use crate::associate::{Segment, Track, TrackKey};
+use crate::associate::{Segment, TrackKey};
 use crate::asterix::item::{Callsign, DataSourceId};
-use crate::estimate::bias::{RADAR_TERMS, SensorBias, TrajectoryBias};
+use crate::estimate::bias::{BiasSet, RADAR_TERMS, SensorBias, TrajectoryBias};
 use crate::estimate::latency::LatencyEstimate;
 use crate::estimate::noise::RadarNoise;
 use crate::estimate::reference::{ErrorModel, ReferencePoint, ReferenceTrajectory};
 use crate::geo::{PlanePoint, SystemPlane};
 use crate::report::{AdsbObs, Observation, RadarObs, Report};
+use crate::stream::{TrackEvent, TrackPiece};
 
-/// The frame of plane positions.
-pub const FRAME: &str = "system_plane";
-
-/// A header stamped `time_s` after midnight of `date_days`.
+/// A header stamped `time_s` after midnight of `date_days`, with no frame (messages without
+/// positions).
 pub fn header(date_days: i64, time_s: f64) -> msg::Header {
     msg::Header {
         stamp: msg::Time::from_unix_s(date_days as f64 * crate::time::DAY_S + time_s),
-        frame_id: FRAME.into(),
+        frame_id: String::new(),
     }
+}
+
+/// A header for positions in `plane`: frame_id names the plane by its reference point
+/// ([`SystemPlane::frame_id`]).
+pub fn header_in(date_days: i64, time_s: f64, plane: &SystemPlane) -> msg::Header {
+    msg::Header {
+        frame_id: plane.frame_id(),
+        ..header(date_days, time_s)
+    }
+}
+
+/// How ingest numbered a report and when it received it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Ingested {
+    /// Order among every report published.
+    pub sequence: u64,
+    /// Index on its topic.
+    pub topic_sequence: u64,
+    /// Wall-clock receive time.
+    pub received: msg::Time,
 }
 
 /// `SAC/SIC` text.
@@ -65,12 +84,20 @@ fn callsign_of(s: &str) -> Option<Callsign> {
 }
 
 /// A radar report as a message (`None` for an ADS-B report).
-pub fn radar_plot(r: &Report, date_days: i64) -> Option<msg::RadarPlot> {
+pub fn radar_plot(
+    r: &Report,
+    date_days: i64,
+    plane: &SystemPlane,
+    ingested: Ingested,
+) -> Option<msg::RadarPlot> {
     let Observation::Radar(o) = &r.obs else {
         return None;
     };
     Some(msg::RadarPlot {
-        header: header(date_days, r.t_s),
+        header: header_in(date_days, r.t_s, plane),
+        sequence: ingested.sequence,
+        topic_sequence: ingested.topic_sequence,
+        received: ingested.received,
         sac: r.sensor.sac,
         sic: r.sensor.sic,
         target_address: r.address.unwrap_or(0),
@@ -91,13 +118,21 @@ pub fn radar_plot(r: &Report, date_days: i64) -> Option<msg::RadarPlot> {
 }
 
 /// An ADS-B report as a message (`None` for a radar report); `plane` gives lat/lon.
-pub fn adsb_report(r: &Report, date_days: i64, plane: &SystemPlane) -> Option<msg::AdsbReport> {
+pub fn adsb_report(
+    r: &Report,
+    date_days: i64,
+    plane: &SystemPlane,
+    ingested: Ingested,
+) -> Option<msg::AdsbReport> {
     let Observation::Adsb(o) = &r.obs else {
         return None;
     };
     let g = plane.unproject(&r.position, r.height_m);
     Some(msg::AdsbReport {
-        header: header(date_days, r.t_s),
+        header: header_in(date_days, r.t_s, plane),
+        sequence: ingested.sequence,
+        topic_sequence: ingested.topic_sequence,
+        received: ingested.received,
         sac: r.sensor.sac,
         sic: r.sensor.sic,
         target_address: r.address.unwrap_or(0),
@@ -180,49 +215,107 @@ fn split(
     (
         reports
             .iter()
-            .filter_map(|r| radar_plot(r, date_days))
+            .filter_map(|r| radar_plot(r, date_days, plane, Ingested::default()))
             .collect(),
         reports
             .iter()
-            .filter_map(|r| adsb_report(r, date_days, plane))
+            .filter_map(|r| adsb_report(r, date_days, plane, Ingested::default()))
             .collect(),
     )
 }
 
-/// A straight section as a message.
-pub fn segment(s: &Segment, date_days: i64, plane: &SystemPlane) -> msg::Segment {
-    let (plots, adsb) = split(&s.reports, date_days, plane);
-    msg::Segment {
-        header: header(date_days, s.t_end_s),
-        target: s.key.to_string(),
-        kind: "straight".into(),
-        index: s.index,
-        start_s: s.t_start_s,
-        end_s: s.t_end_s,
-        radars: s.radars.iter().map(|r| sensor_name(*r)).collect(),
-        plots,
-        adsb,
+/// Radar noise as messages.
+pub fn noise_msgs(noise: &BTreeMap<DataSourceId, RadarNoise>) -> Vec<msg::RadarNoise> {
+    noise
+        .iter()
+        .map(|(id, n)| msg::RadarNoise {
+            sac: id.sac,
+            sic: id.sic,
+            sigma_range_m: n.sigma_range_m,
+            sigma_azimuth_rad: n.sigma_azimuth_rad,
+            sigma_height_m: n.sigma_height_m,
+            samples: n.samples as u64,
+        })
+        .collect()
+}
+
+/// Radar noise messages back.
+pub fn from_noise_msgs(m: &[msg::RadarNoise]) -> BTreeMap<DataSourceId, RadarNoise> {
+    m.iter()
+        .map(|n| {
+            (
+                DataSourceId {
+                    sac: n.sac,
+                    sic: n.sic,
+                },
+                RadarNoise {
+                    sigma_range_m: n.sigma_range_m,
+                    sigma_azimuth_rad: n.sigma_azimuth_rad,
+                    sigma_height_m: n.sigma_height_m,
+                    samples: n.samples as usize,
+                },
+            )
+        })
+        .collect()
+}
+
+/// A track event as a Segment message.
+pub fn event(ev: &TrackEvent, date_days: i64, plane: &SystemPlane) -> msg::Segment {
+    match ev {
+        TrackEvent::Section {
+            seq,
+            segment: s,
+            noise,
+        } => {
+            let (plots, adsb) = split(&s.reports, date_days, plane);
+            msg::Segment {
+                header: header_in(date_days, s.t_end_s, plane),
+                sequence: *seq,
+                target: s.key.to_string(),
+                kind: "straight".into(),
+                track_instance: 0,
+                index: s.index,
+                start_s: s.t_start_s,
+                end_s: s.t_end_s,
+                last: false,
+                radars: s.radars.iter().map(|r| sensor_name(*r)).collect(),
+                noise: noise_msgs(noise),
+                plots,
+                adsb,
+            }
+        }
+        TrackEvent::Piece { seq, piece, noise } => {
+            let (plots, adsb) = split(&piece.reports, date_days, plane);
+            msg::Segment {
+                header: header_in(date_days, piece.t_end_s, plane),
+                sequence: *seq,
+                target: piece.key.to_string(),
+                kind: "piece".into(),
+                track_instance: piece.instance,
+                index: piece.index,
+                start_s: piece.t_start_s,
+                end_s: piece.t_end_s,
+                last: piece.last,
+                radars: Vec::new(),
+                noise: noise_msgs(noise),
+                plots,
+                adsb,
+            }
+        }
     }
 }
 
-/// A whole track as a Segment message of kind "track".
-pub fn track(t: &Track, date_days: i64, plane: &SystemPlane) -> msg::Segment {
-    let (plots, adsb) = split(&t.reports, date_days, plane);
-    let (a, b) = (
-        t.reports.first().map_or(0.0, |r| r.t_s),
-        t.reports.last().map_or(0.0, |r| r.t_s),
-    );
-    msg::Segment {
-        header: header(date_days, b),
-        target: t.key.to_string(),
-        kind: "track".into(),
-        index: 0,
-        start_s: a,
-        end_s: b,
-        radars: Vec::new(),
-        plots,
-        adsb,
-    }
+/// A straight section as a Segment message (event number 0, no noise).
+pub fn segment(s: &Segment, date_days: i64, plane: &SystemPlane) -> msg::Segment {
+    event(
+        &TrackEvent::Section {
+            seq: 0,
+            segment: s.clone(),
+            noise: BTreeMap::new(),
+        },
+        date_days,
+        plane,
+    )
 }
 
 /// The reports of a Segment message, merged in time order.
@@ -249,16 +342,29 @@ pub struct ConvertError {
     pub value: String,
 }
 
-/// A Segment message back to a section (kind "straight") or a track (kind "track").
-pub fn from_segment(m: &msg::Segment) -> Result<Result<Segment, Track>, ConvertError> {
+/// A Segment message back to the track event it carries.
+pub fn from_event(m: &msg::Segment) -> Result<TrackEvent, ConvertError> {
     let key = parse_key(&m.target).ok_or_else(|| ConvertError {
         message: "Segment",
         field: "target",
         value: m.target.clone(),
     })?;
     let reports = reports_of(m);
+    let noise = from_noise_msgs(&m.noise);
     match m.kind.as_str() {
-        "track" => Ok(Err(Track { key, reports })),
+        "piece" => Ok(TrackEvent::Piece {
+            seq: m.sequence,
+            piece: TrackPiece {
+                key,
+                instance: m.track_instance,
+                index: m.index,
+                t_start_s: m.start_s,
+                t_end_s: m.end_s,
+                last: m.last,
+                reports,
+            },
+            noise,
+        }),
         "straight" => {
             let radars = m
                 .radars
@@ -271,14 +377,18 @@ pub fn from_segment(m: &msg::Segment) -> Result<Result<Segment, Track>, ConvertE
                     })
                 })
                 .collect::<Result<_, _>>()?;
-            Ok(Ok(Segment {
-                key,
-                index: m.index,
-                t_start_s: m.start_s,
-                t_end_s: m.end_s,
-                radars,
-                reports,
-            }))
+            Ok(TrackEvent::Section {
+                seq: m.sequence,
+                segment: Segment {
+                    key,
+                    index: m.index,
+                    t_start_s: m.start_s,
+                    t_end_s: m.end_s,
+                    radars,
+                    reports,
+                },
+                noise,
+            })
         }
         other => Err(ConvertError {
             message: "Segment",
@@ -321,11 +431,13 @@ pub fn trajectory_bias(t: &TrajectoryBias, date_days: i64) -> msg::TrajectoryBia
 }
 
 /// Sensor biases and noise as a message.
+#[allow(clippy::too_many_arguments)]
 pub fn sensor_bias(
-    b: &[SensorBias],
+    set: &BiasSet,
     noise: &BTreeMap<DataSourceId, RadarNoise>,
     method: &str,
     trajectories: usize,
+    version: (u64, bool),
     is_final: bool,
     date_days: i64,
     time_s: f64,
@@ -334,7 +446,9 @@ pub fn sensor_bias(
         header: header(date_days, time_s),
         method: method.into(),
         convention: crate::eval::TIME_CONVENTION.into(),
-        radars: b
+        covariance: set.covariance.clone(),
+        radars: set
+            .biases
             .iter()
             .map(|s| {
                 let n = noise.get(&s.sensor);
@@ -351,14 +465,14 @@ pub fn sensor_bias(
             })
             .collect(),
         trajectories: trajectories as u32,
+        version: version.0,
+        changed: version.1,
         r#final: is_final,
     }
 }
 
-/// A SensorBias message back to biases and noise.
-pub fn from_sensor_bias(
-    m: &msg::SensorBias,
-) -> (Vec<SensorBias>, BTreeMap<DataSourceId, RadarNoise>) {
+/// A SensorBias message back to biases (with their covariance) and noise.
+pub fn from_sensor_bias(m: &msg::SensorBias) -> (BiasSet, BTreeMap<DataSourceId, RadarNoise>) {
     let mut noise = BTreeMap::new();
     let b = m
         .radars
@@ -385,7 +499,16 @@ pub fn from_sensor_bias(
             }
         })
         .collect();
-    (b, noise)
+    let n = m.radars.len() * 6;
+    let set = if m.covariance.len() == n * n {
+        BiasSet {
+            biases: b,
+            covariance: m.covariance.clone(),
+        }
+    } else {
+        BiasSet::diagonal(b)
+    };
+    (set, noise)
 }
 
 /// A UL estimate as a message.
@@ -409,19 +532,21 @@ pub fn latency(
     }
 }
 
-/// A reference trajectory as a message.
+/// A reference trajectory (one piece of a track) as a message.
 pub fn reference(
     r: &ReferenceTrajectory,
-    is_final: bool,
     date_days: i64,
     plane: &SystemPlane,
 ) -> msg::ReferenceTrajectory {
     msg::ReferenceTrajectory {
-        header: header(date_days, r.points.last().map_or(0.0, |p| p.t_s)),
+        header: header_in(date_days, r.points.last().map_or(0.0, |p| p.t_s), plane),
         target: r.key.to_string(),
         model: r.model.name().into(),
         smoothed: r.smoothed,
         latency_s: r.latency_s,
+        track_instance: r.instance,
+        piece: r.piece,
+        last: r.last,
         points: r
             .points
             .iter()
@@ -446,7 +571,6 @@ pub fn reference(
                 }
             })
             .collect(),
-        r#final: is_final,
     }
 }
 
@@ -472,6 +596,9 @@ pub fn from_reference(m: &msg::ReferenceTrajectory) -> Result<ReferenceTrajector
         key,
         model,
         smoothed: m.smoothed,
+        instance: m.track_instance,
+        piece: m.piece,
+        last: m.last,
         points: m
             .points
             .iter()

@@ -51,6 +51,14 @@ macro_rules! with_message_type {
                 type $T = $crate::ros::msg::StreamStatus;
                 $body
             }
+            "CorrectedPlot" => {
+                type $T = $crate::ros::msg::CorrectedPlot;
+                $body
+            }
+            "CorrectedAdsbReport" => {
+                type $T = $crate::ros::msg::CorrectedAdsbReport;
+                $body
+            }
             _ => $other,
         }
     }};

@@ -110,6 +110,12 @@ message!(
     RadarPlot, "RadarPlot.msg" {
         /// Report time (radar clock).
         header: Header,
+        /// Order among every report ingest published.
+        sequence: u64,
+        /// Index on this topic.
+        topic_sequence: u64,
+        /// Wall-clock time ingest received the datagram.
+        received: Time,
         /// SAC.
         sac: u8,
         /// SIC.
@@ -150,6 +156,12 @@ message!(
     AdsbReport, "AdsbReport.msg" {
         /// Time of applicability.
         header: Header,
+        /// Order among every report ingest published.
+        sequence: u64,
+        /// Index on this topic.
+        topic_sequence: u64,
+        /// Wall-clock time ingest received the datagram.
+        received: Time,
         /// SAC.
         sac: u8,
         /// SIC.
@@ -192,22 +204,48 @@ message!(
 );
 
 message!(
-    /// `survfuse_msgs/Segment`.
+    /// `survfuse_msgs/RadarNoise`.
+    RadarNoise, "RadarNoise.msg" {
+        /// SAC.
+        sac: u8,
+        /// SIC.
+        sic: u8,
+        /// Range σ.
+        sigma_range_m: f64,
+        /// Azimuth σ.
+        sigma_azimuth_rad: f64,
+        /// Height σ.
+        sigma_height_m: f64,
+        /// Residuals used.
+        samples: u64,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/Segment`: a track event (a straight section or a track piece).
     Segment, "Segment.msg" {
-        /// Time of the section's end.
+        /// Time of the event's end.
         header: Header,
+        /// Event number.
+        sequence: u64,
         /// Target key.
         target: String,
-        /// "straight" or "track".
+        /// "straight" or "piece".
         kind: String,
+        /// Which track of the target.
+        track_instance: u64,
         /// Index in the track.
         index: u32,
         /// Start, s since midnight.
         start_s: f64,
         /// End.
         end_s: f64,
+        /// Piece: the track's last.
+        last: bool,
         /// Radars seeing a straight section.
         radars: Vec<String>,
+        /// Radar noise with this event.
+        noise: Vec<RadarNoise>,
         /// Radar plots.
         plots: Vec<RadarPlot>,
         /// ADS-B reports.
@@ -282,8 +320,14 @@ message!(
         convention: String,
         /// Per radar.
         radars: Vec<RadarBias>,
+        /// Covariance of all terms, row-major.
+        covariance: Vec<f64>,
         /// Trajectories in all.
         trajectories: u32,
+        /// Sequence number of the last event taken into account.
+        version: u64,
+        /// Whether this version added a section.
+        changed: bool,
         /// Final.
         r#final: bool,
     }
@@ -352,10 +396,14 @@ message!(
         smoothed: bool,
         /// UL applied.
         latency_s: f64,
+        /// Which track of the target.
+        track_instance: u64,
+        /// Piece index in the track.
+        piece: u32,
+        /// The track's last piece.
+        last: bool,
         /// Points.
         points: Vec<ReferencePoint>,
-        /// Final.
-        r#final: bool,
     }
 );
 
@@ -391,11 +439,104 @@ message!(
     }
 );
 
+message!(
+    /// `survfuse_msgs/CorrectedPlot`: a radar plot with its radar's bias removed.
+    CorrectedPlot, "CorrectedPlot.msg" {
+        /// Corrected time.
+        header: Header,
+        /// Ingest's report number.
+        sequence: u64,
+        /// SAC.
+        sac: u8,
+        /// SIC.
+        sic: u8,
+        /// Mode S address.
+        target_address: u32,
+        /// Whether the address is valid.
+        has_target_address: bool,
+        /// Mode 3/A.
+        mode_3a: u16,
+        /// Whether Mode 3/A is valid.
+        has_mode_3a: bool,
+        /// Identification.
+        callsign: String,
+        /// Corrected time, s since midnight.
+        time_s: f64,
+        /// Plane x.
+        x_m: f64,
+        /// Plane y.
+        y_m: f64,
+        /// Height.
+        height_m: f64,
+        /// Latitude.
+        latitude_deg: f64,
+        /// Longitude.
+        longitude_deg: f64,
+        /// Covariance, m² (xx, xy, yx, yy).
+        covariance_m2: [f64; 4],
+        /// The six terms removed.
+        bias: [f64; 6],
+        /// SensorBias version.
+        bias_version: u64,
+        /// Whether a bias was applied.
+        corrected: bool,
+        /// Ingest's receive time.
+        received: Time,
+        /// The corrector's publish time.
+        published: Time,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/CorrectedAdsbReport`: an ADS-B report moved forward by v·UL.
+    CorrectedAdsbReport, "CorrectedAdsbReport.msg" {
+        /// Time of applicability.
+        header: Header,
+        /// Ingest's report number.
+        sequence: u64,
+        /// SAC.
+        sac: u8,
+        /// SIC.
+        sic: u8,
+        /// Mode S address.
+        target_address: u32,
+        /// Identification.
+        callsign: String,
+        /// Seconds since midnight.
+        time_s: f64,
+        /// Plane x.
+        x_m: f64,
+        /// Plane y.
+        y_m: f64,
+        /// Height.
+        height_m: f64,
+        /// Latitude.
+        latitude_deg: f64,
+        /// Longitude.
+        longitude_deg: f64,
+        /// Covariance, m² (xx, xy, yx, yy).
+        covariance_m2: [f64; 4],
+        /// "latency" or "nacp".
+        model: String,
+        /// UL applied.
+        latency_s: f64,
+        /// Its σ.
+        latency_sigma_s: f64,
+        /// Whether a UL was applied.
+        corrected: bool,
+        /// Ingest's receive time.
+        received: Time,
+        /// The corrector's publish time.
+        published: Time,
+    }
+);
+
 /// Every message of the package with its definition, for schemas and tests.
 pub const MESSAGES: &[(&str, &str)] = &[
     ("AsterixPacket", AsterixPacket::DEFINITION),
     ("RadarPlot", RadarPlot::DEFINITION),
     ("AdsbReport", AdsbReport::DEFINITION),
+    ("RadarNoise", RadarNoise::DEFINITION),
     ("Segment", Segment::DEFINITION),
     ("TrajectoryBias", TrajectoryBias::DEFINITION),
     ("RadarBias", RadarBias::DEFINITION),
@@ -404,4 +545,6 @@ pub const MESSAGES: &[(&str, &str)] = &[
     ("ReferencePoint", ReferencePoint::DEFINITION),
     ("ReferenceTrajectory", ReferenceTrajectory::DEFINITION),
     ("StreamStatus", StreamStatus::DEFINITION),
+    ("CorrectedPlot", CorrectedPlot::DEFINITION),
+    ("CorrectedAdsbReport", CorrectedAdsbReport::DEFINITION),
 ];

@@ -7,10 +7,15 @@
 //! | `/surveillance/adsb/reports` | AdsbReport | reliable, keep last 200 000, volatile |
 //! | `/surveillance/segments` | Segment | reliable, keep last 1 000, volatile |
 //! | `/surveillance/radar/trajectory_bias` | TrajectoryBias | reliable, keep last 1 000, volatile |
-//! | `/surveillance/radar/bias` | SensorBias | reliable, keep last 1, transient local (latched) |
+//! | `/surveillance/radar/bias` | SensorBias | reliable, keep last 100, transient local (latched) |
 //! | `/surveillance/adsb/latency` | LatencyEstimate | reliable, keep last 1 000, volatile |
 //! | `/surveillance/reference` | ReferenceTrajectory | reliable, keep last 1 000, volatile |
 //! | `/surveillance/status` | StreamStatus | reliable, keep last 100, volatile |
+//! | `/surveillance/radar/plots_corrected` | CorrectedPlot | reliable, keep last 200 000, volatile |
+//! | `/surveillance/adsb/reports_corrected` | CorrectedAdsbReport | reliable, keep last 200 000, volatile |
+//!
+//! SensorBias keeps its last 100 versions: a subscriber that takes the segment events itself
+//! (the corrector) needs every version, a late one gets the latest.
 //!
 //! Reliable writers block (rather than drop) when their window is full, so a fast input is
 //! slowed to what the subscribers keep up with instead of losing messages.
@@ -33,6 +38,10 @@ pub const LATENCY: &str = "/surveillance/adsb/latency";
 pub const REFERENCE: &str = "/surveillance/reference";
 /// Progress and end of stream.
 pub const STATUS: &str = "/surveillance/status";
+/// Bias-corrected radar plots.
+pub const PLOTS_CORRECTED: &str = "/surveillance/radar/plots_corrected";
+/// Latency-corrected ADS-B reports.
+pub const ADSB_CORRECTED: &str = "/surveillance/adsb/reports_corrected";
 
 /// How a topic is delivered.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,7 +98,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         SENSOR_BIAS,
         "SensorBias",
         TopicQos {
-            depth: 1,
+            depth: 100,
             latched: true,
         },
     ),
@@ -114,6 +123,22 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         "StreamStatus",
         TopicQos {
             depth: 100,
+            latched: false,
+        },
+    ),
+    (
+        PLOTS_CORRECTED,
+        "CorrectedPlot",
+        TopicQos {
+            depth: 200_000,
+            latched: false,
+        },
+    ),
+    (
+        ADSB_CORRECTED,
+        "CorrectedAdsbReport",
+        TopicQos {
+            depth: 200_000,
             latched: false,
         },
     ),

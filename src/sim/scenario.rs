@@ -314,6 +314,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("thesis", include_str!("presets/thesis.yaml")),
     ("smoke", include_str!("presets/smoke.yaml")),
     ("turn", include_str!("presets/turn.yaml")),
+    ("three_radar", include_str!("presets/three_radar.yaml")),
 ];
 
 /// Errors in a scenario.

@@ -870,8 +870,8 @@ impl Logger {
         Ok(())
     }
 
-    /// A reference trajectory: final ones as points (and errors against truth), every one as
-    /// the aircraft's current line.
+    /// A reference trajectory (one piece of a track): its points (and errors against truth),
+    /// and the piece as the aircraft's current line.
     pub fn reference(&mut self, m: &ReferenceTrajectory) -> Result<(), VizError> {
         let id = entity_id(&m.target);
         let latency = m.model == "latency";
@@ -894,9 +894,6 @@ impl Logger {
                 .collect();
             let plane: Vec<(f32, f32)> = m.points.iter().map(|p| plane_km(p.x_m, p.y_m)).collect();
             self.track(&path, layer, geo, plane, 1.0)?;
-        }
-        if !m.r#final {
-            return Ok(());
         }
         let truth = self.truth.take();
         // the truth aircraft, its plane and the radars' mean clock offset, once per message

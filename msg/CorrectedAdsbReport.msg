@@ -1,0 +1,28 @@
+# An ADS-B report moved forward by v·UL of its aircraft (adsb_latency_corrector), with the new
+# error model's covariance, published as each report arrives.
+# header.stamp: time of applicability (UTC); header.frame_id: the system plane, "sterea:LAT,LON".
+std_msgs/Header header
+uint64 sequence
+uint8 sac
+uint8 sic
+uint32 target_address
+string callsign
+float64 time_s
+float64 x_m
+float64 y_m
+float64 height_m
+float64 latitude_deg
+float64 longitude_deg
+# Covariance in the plane, m² (xx, xy, yx, yy): the new (latency) model with its aircraft's
+# UL, or the NACp model when no UL is known yet.
+float64[4] covariance_m2
+# "latency" or "nacp": the error model of the covariance.
+string model
+# UL applied and its σ, s (0 when none).
+float64 latency_s
+float64 latency_sigma_s
+# False: no UL known yet for this aircraft; the report is passed through unchanged.
+bool corrected
+# Host wall-clock times: ingest received the datagram; the corrector published this.
+builtin_interfaces/Time received
+builtin_interfaces/Time published

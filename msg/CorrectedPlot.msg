@@ -1,0 +1,32 @@
+# A radar plot with its radar's current bias estimate removed (adsb_latency_corrector), published
+# as each plot arrives.
+# header.stamp: the corrected time (report time minus the radar's time offset), UTC;
+# header.frame_id: the system plane, "sterea:LAT,LON".
+std_msgs/Header header
+uint64 sequence
+uint8 sac
+uint8 sic
+uint32 target_address
+bool has_target_address
+uint16 mode_3a
+bool has_mode_3a
+string callsign
+# Corrected time, seconds since midnight of the recording date (the radars' mean clock).
+float64 time_s
+float64 x_m
+float64 y_m
+float64 height_m
+float64 latitude_deg
+float64 longitude_deg
+# Covariance of the corrected position in the plane, m² (xx, xy, yx, yy): the radar's
+# noise and the uncertainty of the bias estimate.
+float64[4] covariance_m2
+# The terms removed (range_bias_m, range_gain, azimuth_bias_rad, eccentricity_sin_rad,
+# eccentricity_cos_rad, time_offset_s) and the SensorBias version they come from.
+float64[6] bias
+uint64 bias_version
+# False: no bias known yet for this radar; the plot is passed through unchanged.
+bool corrected
+# Host wall-clock times: ingest received the datagram; the corrector published this.
+builtin_interfaces/Time received
+builtin_interfaces/Time published
