@@ -19,6 +19,7 @@
 mod pcap;
 mod raw;
 mod udp;
+mod window;
 
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -195,17 +196,44 @@ pub fn open(input: &str, options: &SourceOptions) -> Result<Box<dyn DatagramSour
     open_file(Path::new(input), options)
 }
 
-/// Opens a file source, detecting its kind.
+/// Opens a file source, detecting its kind from the first bytes; the file is then read as a
+/// stream (memory does not grow with its length).
 pub fn open_file(
     path: &Path,
     options: &SourceOptions,
 ) -> Result<Box<dyn DatagramSource>, SourceError> {
-    let data = std::fs::read(path).map_err(|source| SourceError::Io {
+    let io = |source| SourceError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
-    Ok(match detect(&data) {
-        FileKind::Pcap | FileKind::PcapNg => Box::new(PcapSource::new(path, data, options.port)?),
-        FileKind::Raw => Box::new(RawFileSource::new(path, data)),
+    };
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let size = file.metadata().ok().map(|m| m.len());
+    let mut head = [0u8; 4];
+    let n = read_head(&mut file, &mut head).map_err(io)?;
+    let kind = detect(&head[..n]);
+    let reader: Box<dyn std::io::Read + Send> = Box::new(std::io::Read::chain(
+        std::io::Cursor::new(head[..n].to_vec()),
+        file,
+    ));
+    let name = path.display().to_string();
+    Ok(match kind {
+        FileKind::Pcap | FileKind::PcapNg => {
+            Box::new(PcapSource::new(&name, reader, size, options.port)?)
+        }
+        FileKind::Raw => Box::new(RawFileSource::new(&name, reader, size)),
     })
+}
+
+/// Reads up to `buf.len()` bytes (fewer only at the end of the input).
+fn read_head(r: &mut impl std::io::Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match r.read(&mut buf[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(n)
 }

@@ -1,45 +1,65 @@
 //! pcap and pcapng captures (through the `pcap-file` crate): Ethernet (with 802.1Q tags),
 //! Linux cooked (SLL and SLL2), raw IPv4 and BSD loopback link types; IPv4/UDP payloads,
 //! optionally only to one destination port. IP fragments and non-UDP packets are skipped
-//! and counted.
+//! and counted. The capture is read as a stream through a sliding window.
 
+use std::io::Read;
 use std::net::{Ipv4Addr, SocketAddr, SocketAddrV4};
 use std::ops::ControlFlow;
-use std::path::Path;
 
-use pcap_file::DataLink;
 use pcap_file::pcap::PcapParser;
 use pcap_file::pcapng::{Block, PcapNgParser};
+use pcap_file::{DataLink, PcapError};
 
+use super::window::Window;
 use super::{DatagramRef, DatagramSource, FileKind, SourceError, SourceStats, detect};
 
-/// A capture held in memory.
-#[derive(Debug)]
+/// Bytes kept ahead of the read position (a record of the usual snap length fits).
+const LOOKAHEAD: usize = 1 << 17;
+/// A record or block that claims more than this is corrupt.
+const MAX_RECORD: usize = 64 << 20;
+
+/// A capture read as a stream through a sliding window.
 pub struct PcapSource {
     name: String,
-    data: Vec<u8>,
+    window: Window,
+    size: Option<u64>,
     port: Option<u16>,
 }
 
 impl PcapSource {
-    /// A source over a capture read from `path`; fails if the global header is unusable.
-    pub fn new(path: &Path, data: Vec<u8>, port: Option<u16>) -> Result<Self, SourceError> {
+    /// A source over the capture `reader` (named `name` in messages); fails if the global
+    /// header is unusable. `size` (if known) feeds progress; `port` keeps only UDP datagrams
+    /// to that destination port.
+    pub fn new(
+        name: &str,
+        reader: Box<dyn Read + Send>,
+        size: Option<u64>,
+        port: Option<u16>,
+    ) -> Result<Self, SourceError> {
         let bad = |reason: String| SourceError::BadCapture {
-            path: path.to_path_buf(),
+            path: name.into(),
             reason,
         };
-        match detect(&data) {
+        let mut window = Window::new(reader);
+        window.fill(LOOKAHEAD).map_err(|source| SourceError::Io {
+            path: name.into(),
+            source,
+        })?;
+        let data = window.data();
+        match detect(data) {
             FileKind::Pcap => {
-                PcapParser::new(&data).map_err(|e| bad(e.to_string()))?;
+                PcapParser::new(data).map_err(|e| bad(e.to_string()))?;
             }
             FileKind::PcapNg => {
-                PcapNgParser::new(&data).map_err(|e| bad(e.to_string()))?;
+                PcapNgParser::new(data).map_err(|e| bad(e.to_string()))?;
             }
             FileKind::Raw => return Err(bad("no pcap or pcapng magic number".into())),
         }
         Ok(PcapSource {
-            name: path.display().to_string(),
-            data,
+            name: name.to_string(),
+            window,
+            size,
             port,
         })
     }
@@ -176,17 +196,20 @@ struct Frame<'a> {
     index: u64,
     link: DataLink,
     data: &'a [u8],
-    offset: usize,
+    /// Input offset of the frame's first byte.
+    offset: u64,
     time_s: f64,
 }
 
-impl PcapSource {
-    fn emit(
-        &self,
-        stats: &mut SourceStats,
-        frame: Frame<'_>,
-        f: &mut dyn FnMut(DatagramRef<'_>) -> ControlFlow<()>,
-    ) -> ControlFlow<()> {
+/// Where frames go: the filter and the consumer.
+struct Sink<'n, 'f> {
+    name: &'n str,
+    port: Option<u16>,
+    f: &'f mut dyn FnMut(DatagramRef<'_>) -> ControlFlow<()>,
+}
+
+impl Sink<'_, '_> {
+    fn emit(&mut self, stats: &mut SourceStats, frame: Frame<'_>) -> ControlFlow<()> {
         let Frame {
             index,
             link,
@@ -202,9 +225,9 @@ impl PcapSource {
                 }
                 stats.datagrams += 1;
                 stats.bytes += udp.payload.len() as u64;
-                f(DatagramRef {
+                (self.f)(DatagramRef {
                     index,
-                    file_offset: Some((offset + udp.offset) as u64),
+                    file_offset: Some(offset + udp.offset as u64),
                     receive_time_s: Some(time_s),
                     source: Some(SocketAddr::V4(udp.src)),
                     destination: Some(SocketAddr::V4(udp.dst)),
@@ -224,12 +247,45 @@ impl PcapSource {
 }
 
 /// Offset of `inner` within `outer` when `inner` is a sub-slice of it, else 0.
-fn offset_in(outer: &[u8], inner: &[u8]) -> usize {
+fn offset_in(outer: &[u8], inner: &[u8]) -> u64 {
     let (o, i) = (outer.as_ptr() as usize, inner.as_ptr() as usize);
     if i >= o && i + inner.len() <= o + outer.len() {
-        i - o
+        (i - o) as u64
     } else {
         0
+    }
+}
+
+/// What to do after a parse error at the window's start.
+enum Step {
+    /// The record may be whole once more bytes are read.
+    More(usize),
+    /// Corrupt: skip the rest of the input.
+    Corrupt,
+}
+
+fn on_error(e: &PcapError, w: &Window) -> Step {
+    let have = w.data().len();
+    if matches!(e, PcapError::IncompleteBuffer) && !w.eof() && have < MAX_RECORD {
+        Step::More((have * 2).max(LOOKAHEAD))
+    } else {
+        Step::Corrupt
+    }
+}
+
+/// Skips (and counts) everything left in the window's input.
+fn skip_rest(w: &mut Window) -> Result<u64, std::io::Error> {
+    let mut n = 0u64;
+    loop {
+        n += w.data().len() as u64;
+        w.consume(usize::MAX);
+        if w.eof() {
+            return Ok(n);
+        }
+        w.fill(LOOKAHEAD)?;
+        if w.data().is_empty() {
+            return Ok(n);
+        }
     }
 }
 
@@ -239,7 +295,7 @@ impl DatagramSource for PcapSource {
     }
 
     fn size_hint(&self) -> Option<u64> {
-        Some(self.data.len() as u64)
+        self.size
     }
 
     fn run(
@@ -247,99 +303,136 @@ impl DatagramSource for PcapSource {
         f: &mut dyn FnMut(DatagramRef<'_>) -> ControlFlow<()>,
     ) -> Result<SourceStats, SourceError> {
         let mut stats = SourceStats::default();
-        let data = &self.data[..];
+        let name = self.name.as_str();
         let bad = |reason: String| SourceError::BadCapture {
-            path: self.name.clone().into(),
+            path: name.into(),
             reason,
         };
-        match detect(data) {
+        let io = |source| SourceError::Io {
+            path: name.into(),
+            source,
+        };
+        let mut sink = Sink {
+            name,
+            port: self.port,
+            f,
+        };
+        let w = &mut self.window;
+        w.fill(LOOKAHEAD).map_err(io)?;
+        match detect(w.data()) {
             FileKind::Pcap => {
-                let (mut rest, parser) = PcapParser::new(data).map_err(|e| bad(e.to_string()))?;
+                let (rest, parser) = PcapParser::new(w.data()).map_err(|e| bad(e.to_string()))?;
                 let link = parser.header().datalink;
+                let header = w.data().len() - rest.len();
+                w.consume(header);
                 let mut index = 0u64;
-                while !rest.is_empty() {
-                    let pos = data.len() - rest.len();
-                    match parser.next_packet(rest) {
+                loop {
+                    w.fill(LOOKAHEAD).map_err(io)?;
+                    let data = w.data();
+                    if data.is_empty() {
+                        break;
+                    }
+                    let pos = w.offset();
+                    match parser.next_packet(data) {
                         Ok((rem, packet)) => {
+                            let used = data.len() - rem.len();
                             let frame = Frame {
                                 index,
                                 link,
                                 data: &packet.data,
-                                offset: offset_in(data, &packet.data),
+                                offset: pos + offset_in(data, &packet.data),
                                 time_s: packet.timestamp.as_secs_f64(),
                             };
-                            if self.emit(&mut stats, frame, f).is_break() {
+                            let flow = sink.emit(&mut stats, frame);
+                            w.consume(used);
+                            if flow.is_break() {
                                 break;
                             }
                             index += 1;
-                            rest = rem;
                         }
-                        Err(e) => {
-                            stats.issue(
-                                "bad_packet_record",
-                                format!("{}: packet {index} (byte {pos}): {e}; {} bytes to the end skipped", self.name, rest.len()),
-                            );
-                            stats.skipped_bytes += rest.len() as u64;
-                            break;
-                        }
+                        Err(e) => match on_error(&e, w) {
+                            Step::More(want) => w.fill(want).map_err(io)?,
+                            Step::Corrupt => {
+                                let n = skip_rest(w).map_err(io)?;
+                                stats.issue(
+                                    "bad_packet_record",
+                                    format!("{name}: packet {index} (byte {pos}): {e}; {n} bytes to the end skipped"),
+                                );
+                                stats.skipped_bytes += n;
+                                break;
+                            }
+                        },
                     }
                 }
             }
             FileKind::PcapNg => {
-                let (mut rest, mut parser) =
-                    PcapNgParser::new(data).map_err(|e| bad(e.to_string()))?;
+                let (rest, mut parser) =
+                    PcapNgParser::new(w.data()).map_err(|e| bad(e.to_string()))?;
+                let header = w.data().len() - rest.len();
+                w.consume(header);
                 let mut index = 0u64;
-                while !rest.is_empty() {
-                    let pos = data.len() - rest.len();
-                    match parser.next_block(rest) {
+                loop {
+                    w.fill(LOOKAHEAD).map_err(io)?;
+                    let data = w.data();
+                    if data.is_empty() {
+                        break;
+                    }
+                    let pos = w.offset();
+                    match parser.next_block(data) {
                         Ok((rem, block)) => {
-                            rest = rem;
-                            let (iface, time, frame) = match &block {
-                                Block::EnhancedPacket(p) => {
-                                    (p.interface_id as usize, p.timestamp.as_secs_f64(), &p.data)
-                                }
-                                Block::SimplePacket(p) => (0, 0.0, &p.data),
-                                Block::Packet(p) => {
-                                    (p.interface_id as usize, p.timestamp as f64 * 1e-6, &p.data)
-                                }
-                                _ => continue,
+                            let used = data.len() - rem.len();
+                            let packet = match &block {
+                                Block::EnhancedPacket(p) => Some((
+                                    p.interface_id as usize,
+                                    p.timestamp.as_secs_f64(),
+                                    &p.data,
+                                )),
+                                Block::SimplePacket(p) => Some((0, 0.0, &p.data)),
+                                Block::Packet(p) => Some((
+                                    p.interface_id as usize,
+                                    p.timestamp as f64 * 1e-6,
+                                    &p.data,
+                                )),
+                                _ => None,
                             };
-                            let Some(link) = parser.interfaces().get(iface).map(|i| i.linktype)
-                            else {
-                                stats.issue(
-                                    "unknown_interface",
-                                    format!(
-                                        "{}: packet {index} (byte {pos}): no interface {iface}",
-                                        self.name
+                            let mut flow = ControlFlow::Continue(());
+                            if let Some((iface, time, frame)) = packet {
+                                match parser.interfaces().get(iface).map(|i| i.linktype) {
+                                    Some(link) => {
+                                        let frame = Frame {
+                                            index,
+                                            link,
+                                            data: frame,
+                                            offset: pos + offset_in(data, frame),
+                                            time_s: time,
+                                        };
+                                        flow = sink.emit(&mut stats, frame);
+                                    }
+                                    None => stats.issue(
+                                        "unknown_interface",
+                                        format!("{name}: packet {index} (byte {pos}): no interface {iface}"),
                                     ),
-                                );
+                                }
                                 index += 1;
-                                continue;
-                            };
-                            let frame = Frame {
-                                index,
-                                link,
-                                data: frame,
-                                offset: offset_in(data, frame),
-                                time_s: time,
-                            };
-                            if self.emit(&mut stats, frame, f).is_break() {
+                            }
+                            drop(block);
+                            w.consume(used);
+                            if flow.is_break() {
                                 break;
                             }
-                            index += 1;
                         }
-                        Err(e) => {
-                            stats.issue(
-                                "bad_block",
-                                format!(
-                                    "{}: block at byte {pos}: {e}; {} bytes to the end skipped",
-                                    self.name,
-                                    rest.len()
-                                ),
-                            );
-                            stats.skipped_bytes += rest.len() as u64;
-                            break;
-                        }
+                        Err(e) => match on_error(&e, w) {
+                            Step::More(want) => w.fill(want).map_err(io)?,
+                            Step::Corrupt => {
+                                let n = skip_rest(w).map_err(io)?;
+                                stats.issue(
+                                    "bad_block",
+                                    format!("{name}: block at byte {pos}: {e}; {n} bytes to the end skipped"),
+                                );
+                                stats.skipped_bytes += n;
+                                break;
+                            }
+                        },
                     }
                 }
             }

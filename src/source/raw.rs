@@ -1,34 +1,38 @@
-//! Raw files of concatenated ASTERIX data blocks (`.ast`, `.raw`, `.bin`), with
-//! resynchronisation after a corrupt block header.
+//! Raw files of concatenated ASTERIX data blocks (`.ast`, `.raw`, `.bin`), read as a stream
+//! through a sliding window, with resynchronisation after a corrupt block header.
 
+use std::io::Read;
 use std::ops::ControlFlow;
-use std::path::Path;
 
+use super::window::Window;
 use super::{DatagramRef, DatagramSource, SourceError, SourceStats};
 use crate::asterix::framing::RawRecord;
 
-/// A raw ASTERIX file held in memory; each data block is handed out as one datagram.
-#[derive(Debug)]
+/// Bytes kept ahead of the read position: a whole block (LEN ≤ 65 535) beyond any position
+/// resynchronisation looks at.
+const LOOKAHEAD: usize = 2 * 65_536;
+
+/// A raw ASTERIX input read as a stream; each data block is handed out as one datagram.
 pub struct RawFileSource {
     name: String,
-    data: Vec<u8>,
+    window: Window,
+    size: Option<u64>,
 }
 
 impl RawFileSource {
-    /// A source over `data`, read from `path`.
-    pub fn new(path: &Path, data: Vec<u8>) -> Self {
+    /// A source over `reader`, named `name` in messages; `size` (if known) feeds progress.
+    pub fn new(name: &str, reader: Box<dyn Read + Send>, size: Option<u64>) -> Self {
         RawFileSource {
-            name: path.display().to_string(),
-            data,
+            name: name.to_string(),
+            window: Window::new(reader),
+            size,
         }
     }
 
     /// A source over bytes already in memory.
     pub fn from_bytes(name: &str, data: Vec<u8>) -> Self {
-        RawFileSource {
-            name: name.to_string(),
-            data,
-        }
+        let size = Some(data.len() as u64);
+        Self::new(name, Box::new(std::io::Cursor::new(data)), size)
     }
 }
 
@@ -57,7 +61,7 @@ impl DatagramSource for RawFileSource {
     }
 
     fn size_hint(&self) -> Option<u64> {
-        Some(self.data.len() as u64)
+        self.size
     }
 
     fn run(
@@ -65,11 +69,19 @@ impl DatagramSource for RawFileSource {
         f: &mut dyn FnMut(DatagramRef<'_>) -> ControlFlow<()>,
     ) -> Result<SourceStats, SourceError> {
         let mut stats = SourceStats::default();
-        let data = &self.data[..];
-        let mut pos = 0usize;
+        let io = |source| SourceError::Io {
+            path: self.name.clone().into(),
+            source,
+        };
+        let w = &mut self.window;
         let mut index = 0u64;
-        while pos < data.len() {
-            let rest = &data[pos..];
+        loop {
+            w.fill(LOOKAHEAD).map_err(io)?;
+            let rest = w.data();
+            if rest.is_empty() {
+                break;
+            }
+            let pos = w.offset();
             let len = match rest {
                 [_, hi, lo, ..] => u16::from_be_bytes([*hi, *lo]) as usize,
                 _ => 0,
@@ -77,7 +89,7 @@ impl DatagramSource for RawFileSource {
             if len >= 3 && len <= rest.len() {
                 let d = DatagramRef {
                     index,
-                    file_offset: Some(pos as u64),
+                    file_offset: Some(pos),
                     receive_time_s: None,
                     source: None,
                     destination: None,
@@ -86,15 +98,15 @@ impl DatagramSource for RawFileSource {
                 index += 1;
                 stats.datagrams += 1;
                 stats.bytes += len as u64;
-                pos += len;
-                if f(d).is_break() {
+                let flow = f(d);
+                w.consume(len);
+                if flow.is_break() {
                     break;
                 }
                 continue;
             }
-            // Corrupt or truncated header: look for the next plausible block.
-            let found = (pos + 1..data.len()).find(|&p| plausible_block(&data[p..]).is_some());
-            let next = found.unwrap_or(data.len());
+            // Corrupt or truncated header: look for the next plausible block, a window at a
+            // time (a position is only judged with a whole block's worth of bytes after it).
             let reason = if rest.len() < 3 {
                 format!("{} bytes left, fewer than a block header", rest.len())
             } else if len < 3 {
@@ -102,26 +114,43 @@ impl DatagramSource for RawFileSource {
             } else {
                 format!("block LEN {len} exceeds the {} bytes left", rest.len())
             };
-            let kind = if found.is_some() {
-                "resync"
-            } else {
-                "truncated"
+            let mut skipped = 1u64;
+            w.consume(1);
+            let found = loop {
+                w.fill(LOOKAHEAD).map_err(io)?;
+                let data = w.data();
+                let limit = if w.eof() {
+                    data.len()
+                } else {
+                    data.len().saturating_sub(65_536).max(1)
+                };
+                if let Some(p) =
+                    (0..limit.min(data.len())).find(|&p| plausible_block(&data[p..]).is_some())
+                {
+                    skipped += p as u64;
+                    w.consume(p);
+                    break true;
+                }
+                let n = limit.min(data.len());
+                skipped += n as u64;
+                w.consume(n);
+                if w.eof() && w.data().is_empty() {
+                    break false;
+                }
             };
             stats.issue(
-                kind,
+                if found { "resync" } else { "truncated" },
                 format!(
-                    "{}: byte {pos}: {reason}; skipped {} bytes{}",
+                    "{}: byte {pos}: {reason}; skipped {skipped} bytes{}",
                     self.name,
-                    next - pos,
-                    if found.is_some() {
+                    if found {
                         " to the next plausible block"
                     } else {
                         " to the end"
                     }
                 ),
             );
-            stats.skipped_bytes += (next - pos) as u64;
-            pos = next;
+            stats.skipped_bytes += skipped;
         }
         Ok(stats)
     }
