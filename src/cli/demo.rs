@@ -20,7 +20,7 @@ const DEMO_LAUNCH: &str = include_str!("../../launch_cfg/demo.yaml");
 /// Arguments of `survfuse demo`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A preset (thesis, smoke, turn) or a scenario YAML file.
+    /// A preset (thesis, smoke, turn, three_radar, fir) or a scenario YAML file.
     #[arg(long, default_value = "thesis")]
     pub scenario: String,
     /// Override the scenario's seed.

@@ -12,7 +12,7 @@ use survfuse::sim::{Scenario, Simulation, scenario::PRESETS};
 /// Arguments of `survfuse simulate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A preset (thesis, smoke, turn) or a scenario YAML file.
+    /// A preset (thesis, smoke, turn, three_radar, fir) or a scenario YAML file.
     #[arg(long, default_value = "thesis")]
     pub scenario: String,
     /// Output directory (created).
@@ -21,6 +21,11 @@ pub struct Args {
     /// Override the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Override the duration, s; the generated traffic's aircraft count scales with it, so
+    /// the traffic density stays the same (scale measurements: `--scenario fir
+    /// --duration-s 14400`).
+    #[arg(long)]
+    pub duration_s: Option<f64>,
     /// Print the scenario as YAML (a preset is a good start for a file) and exit.
     #[arg(long)]
     pub print_scenario: bool,
@@ -39,6 +44,9 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     })?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
+    }
+    if let Some(d) = args.duration_s {
+        scenario.set_duration(d)?;
     }
     if args.print_scenario {
         print!("{}", serde_yaml_ng::to_string(&scenario)?);

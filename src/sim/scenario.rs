@@ -315,6 +315,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("smoke", include_str!("presets/smoke.yaml")),
     ("turn", include_str!("presets/turn.yaml")),
     ("three_radar", include_str!("presets/three_radar.yaml")),
+    ("fir", include_str!("presets/fir.yaml")),
 ];
 
 /// Errors in a scenario.
@@ -528,6 +529,20 @@ impl Scenario {
         self.start_time_of_day_s + self.duration_s
     }
 
+    /// Sets the duration, scaling the generated traffic's aircraft count with it (same
+    /// density); checks the result like a loaded scenario.
+    pub fn set_duration(&mut self, duration_s: f64) -> Result<(), ScenarioError> {
+        let old = self.duration_s;
+        self.duration_s = duration_s;
+        if let Some(r) = &mut self.traffic.random
+            && old > 0.0
+            && duration_s.is_finite()
+        {
+            r.count = ((r.count as f64) * duration_s / old).round().max(1.0) as usize;
+        }
+        self.validate(&format!("{} (--duration-s {duration_s})", self.name))
+    }
+
     /// The aircraft: the explicit ones, then the generated ones, with their trajectories.
     pub fn aircraft(&self) -> Result<Vec<Aircraft>, ScenarioError> {
         let mut out = Vec::new();
@@ -596,7 +611,16 @@ fn generate(s: &Scenario, r: &RandomTraffic, out: &mut Vec<Aircraft>) -> Result<
     let mut rng = stream(s.seed, "traffic");
     let mut used_addresses: std::collections::BTreeSet<u32> =
         out.iter().filter_map(|a| a.address).collect();
+    // Mode 3/A codes: unique while there are enough (3 072 in 1000..6777 octal); past that a
+    // code is reused once its previous holder has been gone long enough for no track or
+    // association to confuse the two (a busy FIR over hours has more aircraft than codes).
     let mut used_codes: std::collections::BTreeSet<u16> = out.iter().map(|a| a.mode_3a).collect();
+    let mut code_busy: std::collections::BTreeMap<u16, Vec<(f64, f64)>> = out
+        .iter()
+        .map(|a| (a.mode_3a, vec![(f64::NEG_INFINITY, f64::INFINITY)]))
+        .collect();
+    const CODES: usize = 0o7000 - 0o1000;
+    const CODE_REUSE_GAP_S: f64 = 1800.0;
     let deg = |a: f64, b: f64, rng: &mut rand_chacha::ChaCha8Rng| {
         if b > a { rng.random_range(a..b) } else { a }
     };
@@ -703,12 +727,39 @@ fn generate(s: &Scenario, r: &RandomTraffic, out: &mut Vec<Aircraft>) -> Result<
                 }
             }
         };
-        let mode_3a = loop {
-            let c = rng.random_range(0o1000u16..0o7000);
-            if used_codes.insert(c) && c != 0o7000 {
-                break c;
+        let (t0, t1) = (trajectory.start_s(), trajectory.end_s());
+        let mode_3a = if used_codes.len() < CODES {
+            loop {
+                let c = rng.random_range(0o1000u16..0o7000);
+                if used_codes.insert(c) {
+                    break c;
+                }
             }
+        } else {
+            let free = |c: &u16| {
+                code_busy.get(c).is_none_or(|v| {
+                    v.iter()
+                        .all(|&(a, b)| t1 + CODE_REUSE_GAP_S < a || b + CODE_REUSE_GAP_S < t0)
+                })
+            };
+            let mut pick = None;
+            for _ in 0..20 * CODES {
+                let c = rng.random_range(0o1000u16..0o7000);
+                if free(&c) {
+                    pick = Some(c);
+                    break;
+                }
+            }
+            pick.ok_or_else(|| ScenarioError::Invalid {
+                path: s.name.clone(),
+                what: format!("traffic.random aircraft {k}"),
+                reason: format!(
+                    "no Mode 3/A code is free for {:.0} s around its flight: more than {CODES} aircraft airborne at once",
+                    CODE_REUSE_GAP_S
+                ),
+            })?
         };
+        code_busy.entry(mode_3a).or_default().push((t0, t1));
         let adsb = address.is_some() && !rng.random_bool(r.without_adsb_fraction.clamp(0.0, 1.0));
         let callsign = address.map(|_| {
             format!(
@@ -776,6 +827,42 @@ mod tests {
             .to_string();
         assert!(e.contains("bogus"), "{e}");
     }
+
+    #[test]
+    fn longer_runs_keep_the_density_and_reuse_codes_apart() {
+        let mut s = Scenario::load("fir").unwrap();
+        let n1 = s.aircraft().unwrap().len();
+        s.set_duration(4.0 * 3600.0).unwrap();
+        let ac = s.aircraft().unwrap();
+        assert_eq!(ac.len(), 4 * n1);
+        assert!(ac.len() > CODES_FOR_TEST, "{} aircraft", ac.len());
+        let mut by_code: std::collections::BTreeMap<u16, Vec<(f64, f64)>> = Default::default();
+        for a in &ac {
+            by_code
+                .entry(a.mode_3a)
+                .or_default()
+                .push((a.trajectory.start_s(), a.trajectory.end_s()));
+        }
+        let mut reused = 0;
+        for v in by_code.values_mut() {
+            v.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for w in v.windows(2) {
+                assert!(w[1].0 - w[0].1 > 1800.0, "{w:?}");
+                reused += 1;
+            }
+        }
+        assert!(reused > 0);
+        // airborne at once, at mid-run: the preset promises a busy FIR
+        let mid = s.start_s() + 2.0 * 3600.0;
+        let airborne = ac
+            .iter()
+            .filter(|a| a.trajectory.start_s() <= mid && mid <= a.trajectory.end_s())
+            .count();
+        assert!(airborne >= 500, "{airborne} airborne");
+        assert!(s.set_duration(f64::NAN).is_err());
+    }
+
+    const CODES_FOR_TEST: usize = 0o7000 - 0o1000;
 
     #[test]
     fn generation_is_deterministic() {
