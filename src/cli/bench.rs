@@ -1,7 +1,9 @@
 //! `survfuse bench`: the project's own throughput figures on a simulated feed — typed
 //! ASTERIX decode, the whole offline chain, the four nodes as separate processes over DDS on
-//! loopback (with a loss check), bag recording and reading, and replaying a bag of the raw
-//! feed through the four processes — printed as a table.
+//! loopback (with a loss check), bag recording and reading, replaying a bag of the raw
+//! feed through the four processes, and (`live`, asked for by name since it is paced) the
+//! per-report latency of the corrected streams and when the first estimates appear —
+//! printed as a table.
 //!
 //! The criterion benches (`cargo bench`) measure the same kernels with statistics; this
 //! command measures what a user runs, end to end, on their machine.
@@ -39,12 +41,16 @@ pub enum What {
     Bag,
     /// Replaying a bag of the raw feed, as fast as possible, through the four processes.
     Replay,
+    /// A paced replay (`--rate`) through the four processes: per-report latency from ingest
+    /// receiving a datagram to the corrected report being published, and the data time at
+    /// which the first radar biases and the first UL appear.
+    Live,
 }
 
 /// Arguments of `survfuse bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Figures to measure (default: all).
+    /// Figures to measure (default: all but `live`, which takes the feed's duration / --rate).
     #[arg(value_enum)]
     pub what: Vec<What>,
     /// The scenario whose feed is measured: a preset or a scenario YAML file.
@@ -56,6 +62,12 @@ pub struct Args {
     /// DDS domain of the node-set figure (pick a free one if 77 is in use).
     #[arg(long, default_value_t = 77)]
     pub domain_id: u16,
+    /// `live`: the pace, a factor on real time (1 = as recorded).
+    #[arg(long, default_value_t = 30.0)]
+    pub rate: f64,
+    /// `live`: replay only the first minutes of the feed (default: all of it).
+    #[arg(long)]
+    pub minutes: Option<f64>,
 }
 
 /// One line of the table.
@@ -79,6 +91,12 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     }
     what.sort();
     what.dedup();
+    if !(args.rate.is_finite() && args.rate > 0.0 && args.rate < 1e6) {
+        anyhow::bail!("--rate {}: a positive factor on real time", args.rate);
+    }
+    if args.minutes.is_some_and(|m| !(m.is_finite() && m > 0.0)) {
+        anyhow::bail!("--minutes: a positive number of minutes");
+    }
     let scenario = Scenario::load(&args.scenario)?;
     let sim = Simulation::run(&scenario)?;
     let mut rows = Vec::new();
@@ -95,22 +113,43 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             What::Decode => rows.push(decode(&sim, args.min_seconds)),
             What::Chain => rows.push(chain(&scenario, &sim, args.min_seconds)),
             What::Dds => {
-                let (r, l) = dds(&scenario, &sim, args.domain_id, false)?;
+                let (r, l) = dds(&scenario, &sim, args.domain_id, Mode::Direct)?;
                 lost |= l;
                 rows.extend(r);
             }
             What::Bag => rows.extend(bag(&scenario, &sim)?),
             What::Replay => {
-                let (r, l) = dds(&scenario, &sim, args.domain_id, true)?;
+                let (r, l) = dds(&scenario, &sim, args.domain_id, Mode::Replay)?;
+                lost |= l;
+                rows.extend(r);
+            }
+            What::Live => {
+                let mode = Mode::Live {
+                    rate: args.rate,
+                    minutes: args.minutes,
+                };
+                let (r, l) = dds(&scenario, &sim, args.domain_id, mode)?;
                 lost |= l;
                 rows.extend(r);
             }
         }
     }
-    println!("{:<36} {:<44} {:>9}  rate", "figure", "work", "time (s)");
+    let fw = rows
+        .iter()
+        .map(|r| r.figure.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(6);
+    let ww = rows
+        .iter()
+        .map(|r| r.work.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(4);
+    println!("{:<fw$} {:<ww$} {:>9}  rate", "figure", "work", "time (s)");
     for r in &rows {
         println!(
-            "{:<36} {:<44} {:>9.3}  {}",
+            "{:<fw$} {:<ww$} {:>9.3}  {}",
             r.figure, r.work, r.seconds, r.rate
         );
     }
@@ -348,20 +387,123 @@ fn bag(scenario: &Scenario, sim: &Simulation) -> anyhow::Result<Vec<Row>> {
     ])
 }
 
+/// How the node set is fed.
+#[derive(Debug, Clone, Copy)]
+enum Mode {
+    /// ingest reads the raw file.
+    Direct,
+    /// replay a bag of the packets, unpaced.
+    Replay,
+    /// replay a bag of the packets at `rate` × real time, watching the corrected streams.
+    Live { rate: f64, minutes: Option<f64> },
+}
+
+/// What a subscriber of the corrected streams and the estimates saw.
+#[derive(Debug, Default)]
+struct Watched {
+    /// published − received (ingest), s, per corrected report.
+    in_nodes_s: Vec<f64>,
+    /// arrival at this subscriber − received (ingest), s.
+    to_subscriber_s: Vec<f64>,
+    /// Corrected reports that carried a correction.
+    corrected: u64,
+    /// Data time (UTC, s) of the first SensorBias with radars and of the first UL.
+    first_bias_s: Option<f64>,
+    first_ul_s: Option<f64>,
+}
+
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let k = ((v.len() - 1) as f64 * q).round() as usize;
+    v[k.min(v.len() - 1)]
+}
+
+fn wall_now_s() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
+}
+
+/// Subscribes to the corrected streams and the estimates, recording into `w`.
+fn watch_live(
+    bus: &Bus,
+    w: std::sync::Arc<std::sync::Mutex<Watched>>,
+) -> anyhow::Result<Vec<tokio::task::JoinHandle<()>>> {
+    use survfuse::ros::msg::{CorrectedAdsbReport, CorrectedPlot, LatencyEstimate, SensorBias};
+    let mut plots = bus.subscriber::<CorrectedPlot>(topics::PLOTS_CORRECTED)?;
+    let mut adsb = bus.subscriber::<CorrectedAdsbReport>(topics::ADSB_CORRECTED)?;
+    let mut bias = bus.subscriber::<SensorBias>(topics::SENSOR_BIAS)?;
+    let mut ul = bus.subscriber::<LatencyEstimate>(topics::LATENCY)?;
+    let record = |w: &std::sync::Arc<std::sync::Mutex<Watched>>, rec: Time, publ: Time, c: bool| {
+        let now = wall_now_s();
+        if let Ok(mut w) = w.lock() {
+            w.in_nodes_s.push(publ.unix_s() - rec.unix_s());
+            w.to_subscriber_s.push(now - rec.unix_s());
+            w.corrected += u64::from(c);
+        }
+    };
+    let (w1, w2, w3, w4) = (w.clone(), w.clone(), w.clone(), w);
+    Ok(vec![
+        tokio::spawn(async move {
+            while let Some(m) = plots.recv().await {
+                record(&w1, m.received, m.published, m.corrected);
+            }
+        }),
+        tokio::spawn(async move {
+            while let Some(m) = adsb.recv().await {
+                record(&w2, m.received, m.published, m.corrected);
+            }
+        }),
+        tokio::spawn(async move {
+            while let Some(m) = bias.recv().await {
+                if !m.radars.is_empty()
+                    && m.trajectories > 0
+                    && let Ok(mut w) = w3.lock()
+                {
+                    w.first_bias_s.get_or_insert(m.header.stamp.unix_s());
+                }
+            }
+        }),
+        tokio::spawn(async move {
+            while let Some(m) = ul.recv().await {
+                if m.pieces > 0
+                    && let Ok(mut w) = w4.lock()
+                {
+                    w.first_ul_s.get_or_insert(m.header.stamp.unix_s());
+                }
+            }
+        }),
+    ])
+}
+
 fn dds(
     scenario: &Scenario,
     sim: &Simulation,
     domain: u16,
-    replay: bool,
+    mode: Mode,
 ) -> anyhow::Result<(Vec<Row>, bool)> {
+    let replay = !matches!(mode, Mode::Direct);
     let dir = Scratch(std::env::temp_dir().join(format!("survfuse-bench-{}", std::process::id())));
     std::fs::create_dir_all(&dir.0).with_context(|| format!("creating {}", dir.0.display()))?;
     let input = dir.0.join("asterix.ast");
     survfuse::sim::output::write_raw(&input, &sim.datagrams)
         .with_context(|| format!("writing {}", input.display()))?;
     let bag_dir = dir.0.join("packets");
+    let mut pk = packets(scenario, sim);
+    if let Mode::Live {
+        minutes: Some(m), ..
+    } = mode
+        && let Some(t0) = pk.first().map(|p| p.header.stamp.unix_s())
+    {
+        pk.retain(|p| p.header.stamp.unix_s() - t0 <= m * 60.0);
+    }
+    let data_start_s = pk.first().map_or(0.0, |p| p.header.stamp.unix_s());
+    let data_span_s = pk.last().map_or(0.0, |p| p.header.stamp.unix_s()) - data_start_s;
     if replay {
-        write_packets_bag(&bag_dir, &packets(scenario, sim))?;
+        write_packets_bag(&bag_dir, &pk)?;
     }
     let common = [
         (
@@ -381,7 +523,11 @@ fn dds(
         ingest.push(("input", Value::from("topic")));
         let mut r = common.to_vec();
         r.push(("bag", Value::from(path_str(&bag_dir))));
-        r.push(("rate", Value::from("max")));
+        let rate = match mode {
+            Mode::Live { rate, .. } => rate.to_string(),
+            _ => "max".to_string(),
+        };
+        r.push(("rate", Value::from(rate)));
         specs.push(spec("replay", &r));
     } else {
         ingest.push(("input", Value::from(path_str(&input))));
@@ -401,6 +547,7 @@ fn dds(
         .worker_threads(2)
         .enable_all()
         .build()?;
+    let watched = std::sync::Arc::new(std::sync::Mutex::new(Watched::default()));
     let (result, finals, wall) = rt.block_on(async {
         let settings = DdsSettings {
             domain_id: domain,
@@ -408,6 +555,11 @@ fn dds(
         };
         let bus = Bus::dds(&settings, "/", "survfuse_bench", BTreeMap::new())?;
         let mut status = bus.subscriber::<StreamStatus>(topics::STATUS)?;
+        let watchers = if matches!(mode, Mode::Live { .. }) {
+            watch_live(&bus, watched.clone())?
+        } else {
+            Vec::new()
+        };
         let shutdown = super::node::shutdown_on_signals();
         let t0 = Instant::now();
         let finals = std::sync::Arc::new(std::sync::Mutex::new(BTreeMap::new()));
@@ -427,6 +579,9 @@ fn dds(
         // the nodes repeat their final status until they exit; give the last one a moment
         tokio::time::sleep(Duration::from_millis(500)).await;
         watch.abort();
+        for w in watchers {
+            w.abort();
+        }
         let finals: BTreeMap<String, StreamStatus> =
             finals.lock().map(|f| f.clone()).unwrap_or_default();
         anyhow::Ok((result, finals, wall))
@@ -444,12 +599,69 @@ fn dds(
     let ing = get("asterix_ingest")?;
     let ass = get("track_association")?;
     let cor = get("adsb_latency_corrector")?;
+    if let Mode::Live { rate, .. } = mode {
+        let rep = get("replay")?;
+        let sent = count(rep, true, topics::PACKETS);
+        let got = count(ing, false, topics::PACKETS);
+        let published =
+            count(cor, true, topics::PLOTS_CORRECTED) + count(cor, true, topics::ADSB_CORRECTED);
+        let mut w = watched
+            .lock()
+            .map_err(|_| anyhow::anyhow!("live watcher panicked"))?;
+        let seen = w.in_nodes_s.len() as u64;
+        let lossy = sent > got
+            || seen < published
+            || result
+                .nodes
+                .iter()
+                .any(|(_, r)| r.as_ref().is_ok_and(|r| r.lost_data));
+        let ms = |v: &mut Vec<f64>| {
+            (
+                percentile(v, 0.5) * 1e3,
+                percentile(v, 0.99) * 1e3,
+                v.iter().copied().fold(f64::NAN, f64::max) * 1e3,
+            )
+        };
+        let (n50, n99, nmax) = ms(&mut w.in_nodes_s);
+        let (s50, s99, smax) = ms(&mut w.to_subscriber_s);
+        let first = |t: Option<f64>| {
+            t.map_or("none".to_string(), |t| {
+                format!("{:.1} min of data", (t - data_start_s) / 60.0)
+            })
+        };
+        let label = format!("live {rate}×");
+        return Ok((
+            vec![
+                Row {
+                    figure: format!("{label}: ingest → corrected published"),
+                    work: format!(
+                        "{seen} of {published} reports seen ({} corrected)",
+                        w.corrected
+                    ),
+                    seconds: data_span_s / rate,
+                    rate: format!("p50 {n50:.2} ms, p99 {n99:.2} ms, max {nmax:.1} ms"),
+                },
+                Row {
+                    figure: format!("{label}: ingest → a subscriber"),
+                    work: format!("{got} of {sent} packets, {data_span_s:.0} s of data"),
+                    seconds: data_span_s / rate,
+                    rate: format!("p50 {s50:.2} ms, p99 {s99:.2} ms, max {smax:.1} ms"),
+                },
+                Row {
+                    figure: format!("{label}: first SensorBias / first UL"),
+                    work: format!("{} / {}", first(w.first_bias_s), first(w.first_ul_s)),
+                    seconds: wall,
+                    rate: String::new(),
+                },
+            ],
+            lossy,
+        ));
+    }
     if replay {
         let rep = get("replay")?;
         let sent = count(rep, true, topics::PACKETS);
         let got = count(ing, false, topics::PACKETS);
-        let span_s = sim.datagrams.last().map_or(0.0, |d| d.t_emit_s)
-            - sim.datagrams.first().map_or(0.0, |d| d.t_emit_s);
+        let span_s = data_span_s;
         let e2e_s = cor.last_activity.unix_s() - rep.first_activity.unix_s();
         let lost = sent.saturating_sub(got);
         let lossy = lost > 0
