@@ -79,3 +79,25 @@ pub fn help(exec: &str) -> Option<String> {
         _ => return None,
     })
 }
+
+/// The parameters of the node `exec` (its own, then those of every node), for tools and
+/// tests that go through all of them.
+pub fn param_docs(exec: &str) -> Option<Vec<params::ParamDoc>> {
+    use params::Params;
+    fn of<N: runner::Node>() -> Vec<params::ParamDoc> {
+        let mut d = N::Params::docs();
+        d.extend(runner::CommonParams::docs());
+        d
+    }
+    Some(match exec {
+        "asterix_ingest" => of::<ingest::Ingest>(),
+        "track_association" => of::<association::Association>(),
+        "radar_bias_estimator" => of::<radar_bias::RadarBias>(),
+        "adsb_latency_corrector" => of::<latency::Corrector>(),
+        "recorder" => of::<recorder::Recorder>(),
+        "replay" => of::<replay::Replay>(),
+        #[cfg(feature = "rerun")]
+        "viz" => of::<viz::Viz>(),
+        _ => return None,
+    })
+}
