@@ -40,5 +40,8 @@ rosbag2_bagfile_information:
     duration:
       nanoseconds: 3600000000000
     message_count: 15026
-  custom_data: null
+  custom_data:
+    survfuse.date: 2026-03-02
+    survfuse.reference_lat_deg: '44.500000000'
+    survfuse.reference_lon_deg: '5.000000000'
   ros_distro: survfuse

@@ -103,11 +103,28 @@ pub fn run_on_dds(exec: &str, a: NodeArgs) -> anyhow::Result<Outcome> {
         tokio::time::sleep(std::time::Duration::from_millis(300)).await;
         r
     })?;
-    eprintln!("{}: {}", report.node, report.summary);
+    match peak_rss_bytes() {
+        Some(b) => eprintln!(
+            "{}: {}; peak memory {:.0} MB",
+            report.node,
+            report.summary,
+            b as f64 / 1e6
+        ),
+        None => eprintln!("{}: {}", report.node, report.summary),
+    }
     rt.shutdown_timeout(std::time::Duration::from_secs(2));
     Ok(if report.lost_data {
         Outcome::LostData
     } else {
         Outcome::Ok
     })
+}
+
+/// This process's peak resident memory (getrusage), for the node summaries.
+pub fn peak_rss_bytes() -> Option<u64> {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    let rc = unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    // ru_maxrss is in kilobytes on Linux
+    (rc == 0 && u.ru_maxrss > 0).then(|| u.ru_maxrss as u64 * 1024)
 }

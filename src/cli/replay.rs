@@ -40,6 +40,12 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         a.load_params_file(p)?;
     }
     a.apply_ros_args(&args.ros_args)?;
+    if let Ok(reader) = survfuse::bag::BagReader::open(&args.bag) {
+        // what the bag was recorded with, unless the files or arguments say otherwise
+        for (k, v) in recorded_params(&reader.custom_data) {
+            a.params.entry(k).or_insert(v);
+        }
+    }
     a.params
         .insert("bag".into(), Value::from(args.bag.display().to_string()));
     a.params
@@ -59,4 +65,28 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         );
     }
     super::node::run_on_dds("replay", a)
+}
+
+/// The parameters a bag recorded by survfuse carries in its `custom_data` (reference point,
+/// date), as node parameters.
+pub fn recorded_params(
+    custom: &std::collections::BTreeMap<String, String>,
+) -> Vec<(String, Value)> {
+    let mut out = Vec::new();
+    let num = |k: &str| custom.get(k).and_then(|v| v.trim().parse::<f64>().ok());
+    if let (Some(lat), Some(lon)) = (
+        num("survfuse.reference_lat_deg"),
+        num("survfuse.reference_lon_deg"),
+    ) && lat.is_finite()
+        && lon.is_finite()
+    {
+        out.push(("reference_lat_deg".to_string(), Value::from(lat)));
+        out.push(("reference_lon_deg".to_string(), Value::from(lon)));
+    }
+    if let Some(d) = custom.get("survfuse.date")
+        && survfuse::time::parse_date(d).is_ok()
+    {
+        out.push(("date".to_string(), Value::from(d.clone())));
+    }
+    out
 }

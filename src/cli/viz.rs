@@ -25,7 +25,8 @@ pub struct Args {
     #[arg(long, num_args = 0..=1, default_missing_value = "default")]
     pub connect: Option<String>,
     /// ROS 2 parameter file(s) for the nodes (system reference point, date, sensors), e.g.
-    /// launch_cfg/params/thesis.yaml.
+    /// launch_cfg/params/thesis.yaml. A bag survfuse recorded carries its reference point
+    /// and date, so it needs none; other inputs default to what the data say.
     #[arg(long)]
     pub params: Vec<PathBuf>,
     /// A survfuse truth file to show with the estimates (default: truth.jsonl beside the
@@ -72,9 +73,20 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         "adsb_latency_corrector",
     ];
     let mut specs = Vec::new();
+    let mut from_bag: Vec<(String, Value)> = Vec::new();
     let upstream: Vec<&str> = if is_bag(&args.input) {
         let reader = survfuse::bag::BagReader::open(&args.input)
             .with_context(|| format!("opening {}", args.input.display()))?;
+        if args.params.is_empty() {
+            from_bag = super::replay::recorded_params(&reader.custom_data);
+            if !from_bag.is_empty() {
+                let shown: Vec<String> = from_bag
+                    .iter()
+                    .map(|(k, v)| format!("{k}:={}", show(v)))
+                    .collect();
+                eprintln!("from the bag's metadata: {}", shown.join(" "));
+            }
+        }
         let (recorded, _) = reader.topics(false)?;
         let has = |t: &str| recorded.iter().any(|r| r.name == t);
         if has(topics::PLOTS) || has(topics::REFERENCE) {
@@ -164,5 +176,21 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         }
     }
     specs.insert(0, viz_spec);
+    for sp in &mut specs {
+        for (k, v) in &from_bag {
+            if !sp.params.iter().any(|(n, _)| n == k) {
+                sp.params.push((k.clone(), v.clone()));
+            }
+        }
+    }
     super::launch::run_in_process(&specs)
+}
+
+fn show(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        other => serde_yaml_ng::to_string(other)
+            .map(|s| s.trim().to_string())
+            .unwrap_or_default(),
+    }
 }
