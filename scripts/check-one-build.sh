@@ -30,11 +30,18 @@ def artifacts(path):
                 out.append(m)
     return out
 
+# A crate is keyed by package and optimisation level: a build script's dependency (opt-level 0
+# under the release profile's build-override) that a test also links for the target (opt-level
+# 3) is two different builds by design; the same package at the same level built again means
+# its features changed.
+def key(m):
+    return (m["package_id"], m.get("profile", {}).get("opt_level"))
+
 ours = os.path.realpath("Cargo.toml")
-built = {m["package_id"] for m in artifacts(sys.argv[1])
+built = {key(m) for m in artifacts(sys.argv[1])
          if os.path.realpath(m.get("manifest_path", "")) != ours}
-again = sorted({m["package_id"] for m in artifacts(sys.argv[2])
-                if not m.get("fresh", True) and m["package_id"] in built})
+again = sorted({"%s (opt-level %s)" % key(m) for m in artifacts(sys.argv[2])
+                if not m.get("fresh", True) and key(m) in built})
 if again:
     print("check-one-build: the test build compiled again %d crate(s) the release build had compiled:" % len(again))
     for p in again[:30]:
