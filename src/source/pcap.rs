@@ -273,20 +273,29 @@ fn on_error(e: &PcapError, w: &Window) -> Step {
     }
 }
 
-/// Skips (and counts) everything left in the window's input.
-fn skip_rest(w: &mut Window) -> Result<u64, std::io::Error> {
+/// Gives up on the rest of the input after a corrupt record or block at `place`: skips and
+/// counts every byte left and records the issue.
+fn skip_rest(
+    w: &mut Window,
+    stats: &mut SourceStats,
+    kind: &'static str,
+    place: String,
+) -> Result<(), std::io::Error> {
     let mut n = 0u64;
     loop {
         n += w.data().len() as u64;
         w.consume(usize::MAX);
         if w.eof() {
-            return Ok(n);
+            break;
         }
         w.fill(LOOKAHEAD)?;
         if w.data().is_empty() {
-            return Ok(n);
+            break;
         }
     }
+    stats.issue(kind, format!("{place}; {n} bytes to the end skipped"));
+    stats.skipped_bytes += n;
+    Ok(())
 }
 
 impl DatagramSource for PcapSource {
@@ -353,12 +362,8 @@ impl DatagramSource for PcapSource {
                         Err(e) => match on_error(&e, w) {
                             Step::More(want) => w.fill(want).map_err(io)?,
                             Step::Corrupt => {
-                                let n = skip_rest(w).map_err(io)?;
-                                stats.issue(
-                                    "bad_packet_record",
-                                    format!("{name}: packet {index} (byte {pos}): {e}; {n} bytes to the end skipped"),
-                                );
-                                stats.skipped_bytes += n;
+                                let place = format!("{name}: packet {index} (byte {pos}): {e}");
+                                skip_rest(w, &mut stats, "bad_packet_record", place).map_err(io)?;
                                 break;
                             }
                         },
@@ -424,12 +429,8 @@ impl DatagramSource for PcapSource {
                         Err(e) => match on_error(&e, w) {
                             Step::More(want) => w.fill(want).map_err(io)?,
                             Step::Corrupt => {
-                                let n = skip_rest(w).map_err(io)?;
-                                stats.issue(
-                                    "bad_block",
-                                    format!("{name}: block at byte {pos}: {e}; {n} bytes to the end skipped"),
-                                );
-                                stats.skipped_bytes += n;
+                                let place = format!("{name}: block at byte {pos}: {e}");
+                                skip_rest(w, &mut stats, "bad_block", place).map_err(io)?;
                                 break;
                             }
                         },
