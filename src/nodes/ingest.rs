@@ -166,7 +166,9 @@ impl Ingest {
                 let (t0, w0) = *self
                     .pace
                     .get_or_insert((r.t_s, tokio::time::Instant::now()));
-                let due = w0 + Duration::from_secs_f64(((r.t_s - t0) / rate.0).clamp(0.0, 1e9));
+                let due = w0
+                    + Duration::try_from_secs_f64(((r.t_s - t0) / rate.0).clamp(0.0, 1e9))
+                        .unwrap_or_default();
                 tokio::time::sleep_until(due).await;
             }
             let k = usize::from(!r.is_radar());
