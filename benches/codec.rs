@@ -63,6 +63,7 @@ fn bench(c: &mut Criterion) {
         datagram: 0,
         offset: 0,
         receive_time_s: None,
+        recorded_time_of_day_s: None,
         source: None,
     };
     for r in &records {
@@ -79,6 +80,7 @@ fn bench(c: &mut Criterion) {
                     datagram: i as u64,
                     offset: 0,
                     receive_time_s: None,
+                    recorded_time_of_day_s: None,
                     source: None,
                 };
                 write_line(&mut sink, &place, r).expect("vec");

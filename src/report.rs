@@ -195,6 +195,9 @@ pub enum Reject {
     NotFinite,
     /// CAT034 and other non-target messages (not an error).
     ServiceMessage,
+    /// Records that are not sensor reports the chain uses: system tracks (CAT062), SDPS
+    /// status (CAT063, CAT065), radar tracks (CAT001 tracks).
+    NotASensorReport,
 }
 
 impl Reject {
@@ -210,6 +213,7 @@ impl Reject {
             Reject::Geometry => "geometry",
             Reject::NotFinite => "not_finite",
             Reject::ServiceMessage => "service_message",
+            Reject::NotASensorReport => "not_a_sensor_report",
         }
     }
 }
@@ -383,6 +387,12 @@ impl ReportBuilder {
                 }
                 Err(e) => self.reject(e),
             },
+            Record::Cat002(_) => self.reject(Reject::ServiceMessage),
+            Record::Cat001Plot(_)
+            | Record::Cat001Track(_)
+            | Record::Cat062(_)
+            | Record::Cat063(_)
+            | Record::Cat065(_) => self.reject(Reject::NotASensorReport),
         }
     }
 
@@ -570,6 +580,7 @@ impl PlaneFinder {
                         time(t.time_of_day_s);
                     }
                 }
+                _ => {}
             },
             |_| {},
         );

@@ -414,7 +414,7 @@ fn pcap_records_match_independent_decoder() {
                 assert!(n.get() > 0, "record {i}: nothing compared");
                 compared += n.get();
             }
-            Record::Cat021(_) => panic!("record {i}: unexpected CAT021"),
+            other => panic!("record {i}: unexpected CAT{:03}", other.category()),
         }
     }
     eprintln!("compared {compared} values in 162 records");

@@ -360,6 +360,7 @@ fn expected(rec: &Record) -> Value {
                     .map(|c| json!({"RNG": nm(c.range_error_m), "AZM": deg(c.azimuth_error_rad)})),
             );
         }
+        other => panic!("no libasterix comparison for CAT{:03}", other.category()),
     }
     Value::Object(m)
 }

@@ -346,6 +346,7 @@ fn written_asterix_decodes_to_the_truth() {
                 );
                 n34 += 1;
             }
+            other => panic!("unexpected CAT{:03}", other.category()),
         }
     }
     assert_eq!(n48, sim.radar_reports.len());

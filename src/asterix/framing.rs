@@ -36,6 +36,9 @@ pub enum Format {
     Repetitive(usize),
     /// Elements of one octet chained by FX (I048/030): structurally the same as `Extended`.
     RepetitiveFx,
+    /// Elements of the given octet size chained by the FX bit of each element's last octet
+    /// (I062/510).
+    RepetitiveFxN(usize),
     /// A primary subfield (FX-chained presence bits, 7 per octet) followed by the flagged
     /// subfields; `None` marks an unused subfield position.
     Compound(&'static [Option<Format>]),
@@ -78,6 +81,20 @@ pub(crate) fn item_len(format: Format, data: &[u8]) -> Result<usize, LenError> {
             }
         }
         Format::Extended | Format::RepetitiveFx => fx_chain_len(data),
+        Format::RepetitiveFxN(size) => {
+            let size = size.max(1);
+            let mut pos = 0;
+            loop {
+                let last = pos + size - 1;
+                let Some(&octet) = data.get(last) else {
+                    return Err(LenError::Short(last + 1));
+                };
+                pos += size;
+                if octet & 1 == 0 {
+                    return Ok(pos);
+                }
+            }
+        }
         Format::Repetitive(size) => {
             let rep = *data.first().ok_or(LenError::Short(1))? as usize;
             let n = 1 + rep * size;
@@ -229,6 +246,7 @@ impl<'a> Block<'a> {
     /// The records of this block, or `None` if the category has no UAP here.
     pub fn records(&self) -> Option<Records<'a>> {
         let uap = super::uap_for(self.category)?;
+        // CAT001 chooses its UAP per record (plot or track): `Records` looks each one up.
         Some(Records::new(
             self.category,
             uap,
@@ -282,7 +300,12 @@ impl<'a> Iterator for Records<'a> {
         }
         let rest = &self.data[self.pos..];
         let offset = self.base + self.pos;
-        match RawRecord::parse(self.category, self.uap, rest, offset) {
+        let uap = if self.category == 1 {
+            super::cat001::uap_of(rest)
+        } else {
+            self.uap
+        };
+        match RawRecord::parse(self.category, uap, rest, offset) {
             Ok(record) => {
                 self.pos += record.bytes.len();
                 Some(Ok(record))
@@ -536,6 +559,15 @@ mod tests {
             Err(LenError::Short(17))
         );
         assert_eq!(item_len(Format::Repetitive(8), &[0]), Ok(1));
+        // 3-octet elements chained by the FX of each element's last octet
+        assert_eq!(
+            item_len(Format::RepetitiveFxN(3), &[9, 9, 1, 9, 9, 0, 7]),
+            Ok(6)
+        );
+        assert_eq!(
+            item_len(Format::RepetitiveFxN(3), &[9, 9, 1, 9]),
+            Err(LenError::Short(6))
+        );
         assert_eq!(item_len(Format::Explicit, &[3, 0, 0, 0]), Ok(3));
         assert_eq!(
             item_len(Format::Explicit, &[0, 0]),

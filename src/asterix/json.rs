@@ -1,5 +1,5 @@
 //! JSON-lines output of decoded records: one object per record, the place first
-//! (`datagram`, `offset`, `receive_time_s`, `source`), then `category` and every item
+//! (`datagram`, `offset`, `receive_time_s`, `recorded_time_of_day_s`, `source`), then `category` and every item
 //! keyed by its name (`"I040"`), fields in SI units with the unit in the name, codes by
 //! their mnemonic.
 //!
@@ -8,7 +8,7 @@
 //! use survfuse::asterix::{Record, cat034::Cat034Record, item::DataSourceId};
 //! let r = Record::Cat034(Cat034Record { i010: Some(DataSourceId { sac: 1, sic: 2 }), ..Default::default() });
 //! let mut out = Vec::new();
-//! write_line(&mut out, &Place { datagram: 0, offset: 3, receive_time_s: None, source: None }, &r).unwrap();
+//! write_line(&mut out, &Place { datagram: 0, offset: 3, receive_time_s: None, recorded_time_of_day_s: None, source: None }, &r).unwrap();
 //! assert_eq!(String::from_utf8(out).unwrap(), "{\"datagram\":0,\"offset\":3,\"category\":34,\"I010\":{\"sac\":1,\"sic\":2}}\n");
 //! ```
 
@@ -28,6 +28,8 @@ pub struct Place {
     pub offset: u64,
     /// Receive time, Unix seconds, if known.
     pub receive_time_s: Option<f64>,
+    /// Time of day the recording framing stamped the frame with (FINAL, GPS), seconds.
+    pub recorded_time_of_day_s: Option<f64>,
     /// Sender, if known.
     pub source: Option<SocketAddr>,
 }
@@ -44,6 +46,9 @@ impl serde::Serialize for Line<'_> {
         m.serialize_entry("offset", &self.place.offset)?;
         if let Some(t) = self.place.receive_time_s {
             m.serialize_entry("receive_time_s", &t)?;
+        }
+        if let Some(t) = self.place.recorded_time_of_day_s {
+            m.serialize_entry("recorded_time_of_day_s", &t)?;
         }
         if let Some(a) = &self.place.source {
             m.serialize_entry("source", &a.to_string())?;

@@ -36,9 +36,14 @@
 //! assert_eq!(decoder.stats.records_total(), 1);
 //! ```
 
+pub mod cat001;
+pub mod cat002;
 pub mod cat021;
 pub mod cat034;
 pub mod cat048;
+pub mod cat062;
+pub mod cat063;
+pub mod cat065;
 pub mod error;
 pub mod framing;
 pub mod item;
@@ -51,31 +56,74 @@ pub use error::{DecodeError, EncodeError};
 use framing::{Blocks, RawRecord, Uap};
 
 /// The UAP of a category this codec knows, or `None`.
+/// (For CAT001 this is the plot UAP; [`cat001::uap_of`] picks a record's.)
 pub fn uap_for(category: u8) -> Option<&'static Uap> {
     match category {
+        1 => Some(cat001::uap()),
+        2 => Some(cat002::uap()),
         21 => Some(cat021::uap()),
         34 => Some(cat034::uap()),
         48 => Some(cat048::uap()),
+        62 => Some(cat062::uap()),
+        63 => Some(cat063::uap()),
+        65 => Some(cat065::uap()),
         _ => None,
     }
 }
+
+/// The categories this codec decodes.
+pub const CATEGORIES: [u8; 8] = [1, 2, 21, 34, 48, 62, 63, 65];
 
 /// A typed record of one of the supported categories.
 #[derive(Debug, Clone, PartialEq)]
 #[allow(clippy::large_enum_variant)]
 pub enum Record {
+    /// Legacy monoradar plot.
+    Cat001Plot(cat001::Cat001PlotRecord),
+    /// Legacy monoradar track.
+    Cat001Track(cat001::Cat001TrackRecord),
+    /// Legacy monoradar service message.
+    Cat002(cat002::Cat002Record),
     /// ADS-B target report.
     Cat021(cat021::Cat021Record),
     /// Monoradar service message.
     Cat034(cat034::Cat034Record),
     /// Monoradar target report.
     Cat048(cat048::Cat048Record),
+    /// SDPS system track.
+    Cat062(cat062::Cat062Record),
+    /// SDPS sensor status.
+    Cat063(cat063::Cat063Record),
+    /// SDPS service status.
+    Cat065(cat065::Cat065Record),
+}
+
+/// Calls `$body` with `$r` bound to the inner record of every variant.
+macro_rules! each_record {
+    ($e:expr, $r:ident => $body:expr) => {
+        match $e {
+            Record::Cat001Plot($r) => $body,
+            Record::Cat001Track($r) => $body,
+            Record::Cat002($r) => $body,
+            Record::Cat021($r) => $body,
+            Record::Cat034($r) => $body,
+            Record::Cat048($r) => $body,
+            Record::Cat062($r) => $body,
+            Record::Cat063($r) => $body,
+            Record::Cat065($r) => $body,
+        }
+    };
 }
 
 impl Record {
     /// Decodes a checked raw record.
     pub fn decode(raw: &RawRecord<'_>) -> Result<Self, DecodeError> {
         match raw.category {
+            1 => Record::decode_bytes(1, raw.bytes, raw.offset).map(|(r, _)| r),
+            2 => cat002::Cat002Record::decode(raw).map(Record::Cat002),
+            62 => cat062::Cat062Record::decode(raw).map(Record::Cat062),
+            63 => cat063::Cat063Record::decode(raw).map(Record::Cat063),
+            65 => cat065::Cat065Record::decode(raw).map(Record::Cat065),
             21 => cat021::Cat021Record::decode(raw).map(Record::Cat021),
             34 => cat034::Cat034Record::decode(raw).map(Record::Cat034),
             48 => cat048::Cat048Record::decode(raw).map(Record::Cat048),
@@ -98,6 +146,20 @@ impl Record {
         offset: usize,
     ) -> Result<(Self, usize), DecodeError> {
         match category {
+            1 if cat001::is_track(data) == Some(true) => {
+                cat001::Cat001TrackRecord::decode_bytes(data, offset)
+                    .map(|(r, n)| (Record::Cat001Track(r), n))
+            }
+            1 => cat001::Cat001PlotRecord::decode_bytes(data, offset)
+                .map(|(r, n)| (Record::Cat001Plot(r), n)),
+            2 => cat002::Cat002Record::decode_bytes(data, offset)
+                .map(|(r, n)| (Record::Cat002(r), n)),
+            62 => cat062::Cat062Record::decode_bytes(data, offset)
+                .map(|(r, n)| (Record::Cat062(r), n)),
+            63 => cat063::Cat063Record::decode_bytes(data, offset)
+                .map(|(r, n)| (Record::Cat063(r), n)),
+            65 => cat065::Cat065Record::decode_bytes(data, offset)
+                .map(|(r, n)| (Record::Cat065(r), n)),
             21 => cat021::Cat021Record::decode_bytes(data, offset)
                 .map(|(r, n)| (Record::Cat021(r), n)),
             34 => cat034::Cat034Record::decode_bytes(data, offset)
@@ -127,6 +189,10 @@ impl Record {
             (21, Record::Cat021(r)) => return r.decode_into(data, offset),
             (34, Record::Cat034(r)) => return r.decode_into(data, offset),
             (48, Record::Cat048(r)) => return r.decode_into(data, offset),
+            (62, Record::Cat062(r)) => return r.decode_into(data, offset),
+            (1, Record::Cat001Plot(r)) if cat001::is_track(data) != Some(true) => {
+                return r.decode_into(data, offset);
+            }
             _ => {}
         }
         let (record, len) = Record::decode_bytes(category, data, offset)?;
@@ -137,28 +203,25 @@ impl Record {
     /// The category number.
     pub fn category(&self) -> u8 {
         match self {
+            Record::Cat001Plot(_) | Record::Cat001Track(_) => 1,
+            Record::Cat002(_) => 2,
             Record::Cat021(_) => 21,
             Record::Cat034(_) => 34,
             Record::Cat048(_) => 48,
+            Record::Cat062(_) => 62,
+            Record::Cat063(_) => 63,
+            Record::Cat065(_) => 65,
         }
     }
 
     /// The data source identifier, if the record carries one.
     pub fn data_source(&self) -> Option<item::DataSourceId> {
-        match self {
-            Record::Cat021(r) => r.i010,
-            Record::Cat034(r) => r.i010,
-            Record::Cat048(r) => r.i010,
-        }
+        each_record!(self, r => r.i010)
     }
 
     /// Appends the record's bytes (FSPEC and items).
     pub fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        match self {
-            Record::Cat021(r) => r.encode(out),
-            Record::Cat034(r) => r.encode(out),
-            Record::Cat048(r) => r.encode(out),
-        }
+        each_record!(self, r => r.encode(out))
     }
 }
 
@@ -168,21 +231,13 @@ impl Record {
         &self,
         m: &mut M,
     ) -> Result<(), M::Error> {
-        match self {
-            Record::Cat021(r) => r.serialize_entries(m),
-            Record::Cat034(r) => r.serialize_entries(m),
-            Record::Cat048(r) => r.serialize_entries(m),
-        }
+        each_record!(self, r => r.serialize_entries(m))
     }
 }
 
 impl serde::Serialize for Record {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self {
-            Record::Cat021(r) => r.serialize(s),
-            Record::Cat034(r) => r.serialize(s),
-            Record::Cat048(r) => r.serialize(s),
-        }
+        each_record!(self, r => r.serialize(s))
     }
 }
 
@@ -217,6 +272,9 @@ pub struct DecodedRecord<'a, 'r> {
     pub bytes: &'a [u8],
     /// The typed record.
     pub record: &'r Record,
+    /// Its data source: its own I010, or for a CAT001 record without one, the last one
+    /// given earlier in the same block.
+    pub source: Option<item::DataSourceId>,
 }
 
 /// Counters of a decoding run.
@@ -361,6 +419,7 @@ impl Decoder {
             }
             let payload = block.payload();
             let mut pos = 0;
+            let mut carried = None;
             while pos < payload.len() {
                 let rest = &payload[pos..];
                 match self
@@ -369,10 +428,15 @@ impl Decoder {
                 {
                     Ok(len) => {
                         self.stats.records[block.category as usize] += 1;
+                        let own = self.scratch.data_source();
+                        if own.is_some() {
+                            carried = own;
+                        }
                         on_record(DecodedRecord {
                             offset: block.offset + 3 + pos,
                             bytes: &rest[..len],
                             record: &self.scratch,
+                            source: if block.category == 1 { carried } else { own },
                         });
                         pos += len;
                     }

@@ -9,7 +9,7 @@ use anyhow::Context;
 use super::Outcome;
 use survfuse::asterix::json::{Place, write_line};
 use survfuse::asterix::{DecodeError, Decoder};
-use survfuse::source::{self, SourceOptions, SourceStats};
+use survfuse::source::{self, Framing, SourceOptions, SourceStats};
 
 /// Output format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -23,7 +23,8 @@ pub enum Format {
 /// Arguments of `survfuse decode`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Input: a file (raw ASTERIX, pcap or pcapng, detected from its content) or
+    /// Input: a file (plain ASTERIX blocks, pcap, pcapng, FINAL, GPS or ORADIS, detected
+    /// from its content) or
     /// `udp://[ADDR]:PORT[?iface=NAME]` (ADDR defaults to 127.0.0.1; a multicast group is
     /// joined on the named interface).
     pub input: String,
@@ -36,6 +37,11 @@ pub struct Args {
     /// pcap: keep only UDP datagrams to this destination port.
     #[arg(long)]
     pub port: Option<u16>,
+    /// How the input is framed: detected from the content by default (plain blocks, pcap,
+    /// FINAL, GPS, ORADIS; per datagram for UDP payloads), or forced. On a capture or live
+    /// UDP, `oradis` reads ORADIS frames inside every payload.
+    #[arg(long, value_enum, default_value_t = Framing::Auto)]
+    pub framing: Framing,
     /// UDP: stop after this many seconds without data.
     #[arg(long, value_name = "S")]
     pub idle_timeout: Option<f64>,
@@ -54,6 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let options = SourceOptions {
         port: args.port,
         idle_timeout_s: args.idle_timeout,
+        framing: args.framing,
     };
     let mut src = source::open(&args.input, &options)?;
     let name = src.name().to_string();
@@ -75,7 +82,12 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             return ControlFlow::Continue(());
         }
         let base = d.file_offset.unwrap_or(0) as usize;
-        let (index, time_s, source_addr) = (d.index, d.receive_time_s, d.source);
+        let (index, time_s, tod_s, source_addr) = (
+            d.index,
+            d.receive_time_s,
+            d.recorded_time_of_day_s,
+            d.source,
+        );
         decoder.decode(
             d.payload,
             base,
@@ -87,6 +99,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                     datagram: index,
                     offset: rec.offset as u64,
                     receive_time_s: time_s,
+                    recorded_time_of_day_s: tod_s,
                     source: source_addr,
                 };
                 if let Err(e) = write_line(&mut out, &place, rec.record) {
@@ -124,14 +137,48 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     })?;
     drop(out);
 
-    let summary = summary_text(&name, &decoder, &stats, &errors);
+    let verdict = verdict(&decoder, &stats, args.categories.is_empty());
+    let mut summary = summary_text(&name, &decoder, &stats, &errors);
+    if let Some(why) = &verdict {
+        summary.push_str(&format!("  not fully read: {why}\n"));
+    }
     if args.format == Format::Summary {
         print!("{summary}");
     } else {
         eprint!("{summary}");
     }
-    let lost = decoder.stats.errors_total() > 0 || stats.lost_data();
-    Ok(if lost { Outcome::LostData } else { Outcome::Ok })
+    Ok(if verdict.is_some() {
+        Outcome::LostData
+    } else {
+        Outcome::Ok
+    })
+}
+
+/// Why the input was not fully read (exit status 3), if it was not: nothing decoded, bytes
+/// skipped, decode errors, or a framing that had to be detected and was not recognised.
+fn verdict(decoder: &Decoder, src: &SourceStats, unfiltered: bool) -> Option<String> {
+    let s = &decoder.stats;
+    let mut why = Vec::new();
+    if src.framing_unknown {
+        why.push("the framing is unknown (see above; --framing chooses one)".to_string());
+    }
+    if s.records_total() == 0 && unfiltered {
+        why.push(if s.blocks == 0 {
+            "no data block found".to_string()
+        } else {
+            "no record of a category survfuse decodes".to_string()
+        });
+    }
+    if src.skipped_bytes > 0 {
+        why.push(format!("{} input bytes skipped", src.skipped_bytes));
+    }
+    if s.errors_total() > 0 {
+        why.push(format!("{} decode errors", s.errors_total()));
+    }
+    if src.lost_data() && src.skipped_bytes == 0 {
+        why.push("packets or datagrams skipped".to_string());
+    }
+    (!why.is_empty()).then(|| why.join("; "))
 }
 
 fn summary_text(name: &str, decoder: &Decoder, src: &SourceStats, errors: &[String]) -> String {
@@ -143,6 +190,17 @@ fn summary_text(name: &str, decoder: &Decoder, src: &SourceStats, errors: &[Stri
         "{name}: {} datagrams, {} bytes, {} data blocks",
         src.datagrams, src.bytes, s.blocks
     );
+    if !src.framing.is_empty() {
+        let _ = writeln!(t, "  framing: {}", src.framing);
+    }
+    if !src.payload_framings.is_empty() {
+        let list: Vec<String> = src
+            .payload_framings
+            .iter()
+            .map(|(k, n)| format!("{n} {k}"))
+            .collect();
+        let _ = writeln!(t, "  datagrams: {}", list.join(", "));
+    }
     for (cat, n) in s.records_by_category() {
         let _ = writeln!(t, "  CAT{cat:03}: {n} records");
     }

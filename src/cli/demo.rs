@@ -321,6 +321,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             truth: Some(sim.join("truth.jsonl")),
             reference: None,
             port: None,
+            framing: survfuse::source::Framing::Auto,
         },
         json: Some(out.join("eval.json")),
         plots: Some(plots.clone()),

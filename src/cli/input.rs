@@ -14,7 +14,7 @@ use survfuse::geo::{Geodetic, SystemPlane};
 use survfuse::report::{PlaneFinder, Report, ReportBuilder, ReportOptions};
 use survfuse::sensors::Sensors;
 use survfuse::sim::truth::Truth;
-use survfuse::source::{self, SourceOptions, SourceStats};
+use survfuse::source::{self, Framing, SourceOptions, SourceStats};
 
 /// Flags shared by the offline commands.
 #[derive(Debug, Clone, clap::Args)]
@@ -36,6 +36,9 @@ pub struct InputArgs {
     /// pcap: only UDP datagrams to this destination port.
     #[arg(long)]
     pub port: Option<u16>,
+    /// How the input is framed (default: detected from its content).
+    #[arg(long, value_enum, default_value_t = Framing::Auto)]
+    pub framing: Framing,
 }
 
 fn parse_lat_lon(s: &str) -> Result<(f64, f64), String> {
@@ -61,7 +64,7 @@ pub struct Input {
     /// The truth, if given.
     pub truth: Option<Truth>,
     path: PathBuf,
-    port: Option<u16>,
+    options: SourceOptions,
 }
 
 /// What reading the input gave besides the reports.
@@ -124,7 +127,7 @@ impl InputArgs {
             sensors,
             truth,
             path: self.input.clone(),
-            port: self.port,
+            options: self.source_options(),
         })
     }
 
@@ -132,6 +135,7 @@ impl InputArgs {
         SourceOptions {
             port: self.port,
             idle_timeout_s: None,
+            framing: self.framing,
         }
     }
 }
@@ -157,13 +161,7 @@ impl Input {
         let mut options = ReportOptions::for_plane(self.plane);
         options.sensors = self.sensors.clone();
         let mut b = ReportBuilder::new(options);
-        let mut src = source::open_file(
-            &self.path,
-            &SourceOptions {
-                port: self.port,
-                idle_timeout_s: None,
-            },
-        )?;
+        let mut src = source::open_file(&self.path, &self.options)?;
         let pb = progress_bar(src.size_hint().unwrap_or(0));
         let (mut n, mut radar) = (0u64, 0u64);
         let mut count = |r: Report| {

@@ -26,11 +26,15 @@ use crate::source::{self, SourceOptions};
 crate::node_params! {
     /// Parameters of `asterix_ingest`.
     pub struct IngestParams {
-        /// What to read: a file (raw ASTERIX, pcap, pcapng), `udp://ADDR:PORT[?iface=NAME]`,
+        /// What to read: a file (raw ASTERIX, pcap, pcapng, FINAL, GPS, ORADIS), `udp://ADDR:PORT[?iface=NAME]`,
         /// or `topic` for the `/asterix/packets` topic (a replayed bag).
         input: String = String::new(),
         /// pcap: only UDP datagrams to this destination port.
         port: Option<u16> = None,
+        /// How the input is framed: `auto` (detected from the content: plain blocks, pcap,
+        /// FINAL, GPS, ORADIS; per datagram for UDP), or one of raw, pcap, final, gps,
+        /// oradis (on a capture or live UDP: ORADIS inside every payload).
+        framing: crate::source::Framing = crate::source::Framing::Auto,
         /// Added to Mode C pressure altitude to get height above the ellipsoid, m.
         mode_c_offset_m: f64 = 0.0,
         /// Also publish the raw datagrams on `/asterix/packets` (to record them in a bag).
@@ -310,6 +314,7 @@ impl Node for Ingest {
                 SourceOptions {
                     port: p.port,
                     idle_timeout_s: None,
+                    framing: p.framing,
                 },
                 feed,
                 s.shutdown.clone(),

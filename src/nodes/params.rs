@@ -396,6 +396,19 @@ int_param!(u32, "integer");
 int_param!(u64, "integer");
 int_param!(usize, "integer");
 
+impl ParamValue for crate::source::Framing {
+    const KIND: &'static str = "auto, raw, pcap, final, gps or oradis";
+    fn from_value(v: &Value) -> Result<Self, String> {
+        match v {
+            Value::String(s) => s.parse(),
+            other => Err(format!("{} is not a framing", show_value(other))),
+        }
+    }
+    fn show(&self) -> String {
+        self.name().to_string()
+    }
+}
+
 impl ParamValue for bool {
     const KIND: &'static str = "true/false";
     fn from_value(v: &Value) -> Result<Self, String> {

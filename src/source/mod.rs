@@ -16,6 +16,7 @@
 //! println!("{} datagrams", stats.datagrams);
 //! ```
 
+pub mod framed;
 mod pcap;
 mod raw;
 mod udp;
@@ -26,6 +27,7 @@ use std::net::SocketAddr;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
+pub use framed::{Detection, FileFraming, Framing, PayloadFraming};
 pub use pcap::{PcapSource, ethernet_udp as pcap_udp_of_ethernet};
 pub use raw::RawFileSource;
 pub use udp::{UdpSource, UdpSpec, interface_ipv4};
@@ -39,6 +41,8 @@ pub struct DatagramRef<'a> {
     pub file_offset: Option<u64>,
     /// Receive (capture) time, seconds since the Unix epoch, when the source knows it.
     pub receive_time_s: Option<f64>,
+    /// Time of day the recording framing stamped the frame with (FINAL, GPS), seconds.
+    pub recorded_time_of_day_s: Option<f64>,
     /// Sender address, when known.
     pub source: Option<SocketAddr>,
     /// Destination address, when known.
@@ -71,6 +75,13 @@ pub struct SourceStats {
     pub issues: Vec<SourceIssue>,
     /// Issues in all, including the ones not kept.
     pub issue_count: u64,
+    /// The input's framing and why it was chosen (files), for summaries.
+    pub framing: String,
+    /// Datagrams by payload framing (`plain`, `oradis`) for captures and live UDP.
+    pub payload_framings: BTreeMap<&'static str, u64>,
+    /// True when the framing was to be detected and none fitted (the input was then read as
+    /// plain blocks with resynchronisation).
+    pub framing_unknown: bool,
 }
 
 impl SourceStats {
@@ -142,6 +153,20 @@ pub struct SourceOptions {
     pub port: Option<u16>,
     /// For live UDP: stop after this long without data (None: run until stopped).
     pub idle_timeout_s: Option<f64>,
+    /// The framing (default: detected from the content).
+    pub framing: Framing,
+}
+
+impl SourceOptions {
+    /// The payload framing UDP datagrams are read with: forced by `oradis`/`raw`, else
+    /// detected per datagram.
+    pub fn payload_framing(&self) -> Option<PayloadFraming> {
+        match self.framing {
+            Framing::Oradis => Some(PayloadFraming::Oradis),
+            Framing::Raw => Some(PayloadFraming::Plain),
+            _ => None,
+        }
+    }
 }
 
 /// A source of datagrams.
@@ -191,13 +216,30 @@ pub fn open(input: &str, options: &SourceOptions) -> Result<Box<dyn DatagramSour
             input: input.to_string(),
             reason,
         })?;
-        return Ok(Box::new(UdpSource::bind(spec, options.idle_timeout_s)?));
+        if matches!(
+            options.framing,
+            Framing::Final | Framing::Gps | Framing::Pcap
+        ) {
+            return Err(SourceError::BadSpec {
+                input: input.to_string(),
+                reason: format!(
+                    "framing {} is a file format; live UDP takes auto, raw or oradis",
+                    options.framing
+                ),
+            });
+        }
+        return Ok(Box::new(
+            UdpSource::bind(spec, options.idle_timeout_s)?
+                .with_payload_framing(options.payload_framing()),
+        ));
     }
     open_file(Path::new(input), options)
 }
 
-/// Opens a file source, detecting its kind from the first bytes; the file is then read as a
-/// stream (memory does not grow with its length).
+/// Opens a file source: a capture (pcap, pcapng) from its magic number, else a file of data
+/// blocks in the framing of `options` or, by default, the one detected from its first bytes
+/// ([`framed::detect`]); the file is then read as a stream (memory does not grow with its
+/// length).
 pub fn open_file(
     path: &Path,
     options: &SourceOptions,
@@ -208,21 +250,78 @@ pub fn open_file(
     };
     let mut file = std::fs::File::open(path).map_err(io)?;
     let size = file.metadata().ok().map(|m| m.len());
-    let mut head = [0u8; 4];
+    let mut head = vec![0u8; DETECT_BYTES];
     let n = read_head(&mut file, &mut head).map_err(io)?;
-    let kind = detect(&head[..n]);
-    let reader: Box<dyn std::io::Read + Send> = Box::new(std::io::Read::chain(
-        std::io::Cursor::new(head[..n].to_vec()),
-        file,
-    ));
+    head.truncate(n);
+    let eof = n < DETECT_BYTES;
+    let kind = detect(&head);
     let name = path.display().to_string();
-    Ok(match kind {
-        FileKind::Pcap | FileKind::PcapNg => {
-            Box::new(PcapSource::new(&name, reader, size, options.port)?)
+    let capture = matches!(kind, FileKind::Pcap | FileKind::PcapNg);
+    let (file_framing, note, recognised) = match (options.framing, capture) {
+        (Framing::Pcap, false) => {
+            return Err(SourceError::BadCapture {
+                path: path.to_path_buf(),
+                reason: "--framing pcap given, but the file has no pcap or pcapng magic number"
+                    .into(),
+            });
         }
-        FileKind::Raw => Box::new(RawFileSource::new(&name, reader, size)),
+        (Framing::Final | Framing::Gps, true) => {
+            return Err(SourceError::BadSpec {
+                input: name,
+                reason: format!(
+                    "framing {} is a recording file format, but this file is a capture (use auto, pcap, or oradis for ORADIS inside the UDP payloads)",
+                    options.framing
+                ),
+            });
+        }
+        (Framing::Auto | Framing::Pcap | Framing::Oradis, true) => (None, String::new(), true),
+        (Framing::Raw, _) => (
+            Some(FileFraming::Raw),
+            format!("{} (--framing raw)", FileFraming::Raw.describe()),
+            true,
+        ),
+        (Framing::Final, false) => (
+            Some(FileFraming::Final),
+            format!("{} (--framing final)", FileFraming::Final.describe()),
+            true,
+        ),
+        (Framing::Gps, false) => (
+            Some(FileFraming::Gps),
+            format!("{} (--framing gps)", FileFraming::Gps.describe()),
+            true,
+        ),
+        (Framing::Oradis, false) => (
+            Some(FileFraming::Oradis),
+            format!("{} (--framing oradis)", FileFraming::Oradis.describe()),
+            true,
+        ),
+        (Framing::Auto, false) => {
+            let d = framed::detect(&head, eof);
+            (
+                Some(d.framing),
+                format!("detected {}", d.reason),
+                d.recognised,
+            )
+        }
+    };
+    let reader: Box<dyn std::io::Read + Send> =
+        Box::new(std::io::Read::chain(std::io::Cursor::new(head), file));
+    Ok(match file_framing {
+        None => Box::new(PcapSource::new(
+            &name,
+            reader,
+            size,
+            options.port,
+            options.payload_framing(),
+        )?),
+        Some(ff) => Box::new(RawFileSource::with_framing(
+            &name, reader, size, ff, note, recognised,
+        )),
     })
 }
+
+/// Bytes of a file's start that framing detection looks at.
+const DETECT_BYTES: usize = 256 << 10;
 
 /// Reads up to `buf.len()` bytes (fewer only at the end of the input).
 fn read_head(r: &mut impl std::io::Read, buf: &mut [u8]) -> std::io::Result<usize> {

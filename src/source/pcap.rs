@@ -1,16 +1,24 @@
-//! pcap and pcapng captures (through the `pcap-file` crate): Ethernet (with 802.1Q tags),
-//! Linux cooked (SLL and SLL2), raw IPv4 and BSD loopback link types; IPv4/UDP payloads,
-//! optionally only to one destination port. IP fragments and non-UDP packets are skipped
-//! and counted. The capture is read as a stream through a sliding window.
+//! pcap and pcapng captures (through the `pcap-file` crate), their link layers through
+//! `etherparse`: Ethernet II (with 802.1Q/QinQ tags), IEEE 802.3 + LLC (ASTERIX straight
+//! after the LLC header, or SNAP carrying IP), Linux cooked (SLL and SLL2), raw IPv4/IPv6 and
+//! BSD loopback; UDP over IPv4 or IPv6, IPv4 and IPv6 fragments reassembled (bounded: a
+//! datagram waits at most 30 s of capture time for its fragments), optionally only to one
+//! destination port. UDP payloads are plain data blocks or ORADIS frames, detected per
+//! datagram or forced. Non-UDP packets are skipped and counted. The capture is read as a
+//! stream through a sliding window.
 
 use std::io::Read;
-use std::net::{Ipv4Addr, SocketAddr, SocketAddrV4};
+use std::net::{IpAddr, SocketAddr};
 use std::ops::ControlFlow;
+
+use etherparse::defrag::IpDefragPool;
+use etherparse::{EtherType, IpNumber, NetSlice, SlicedPacket, TransportSlice};
 
 use pcap_file::pcap::PcapParser;
 use pcap_file::pcapng::{Block, PcapNgParser};
 use pcap_file::{DataLink, PcapError};
 
+use super::framed::{PayloadFraming, payload_framing, split_payload};
 use super::window::Window;
 use super::{DatagramRef, DatagramSource, FileKind, SourceError, SourceStats, detect};
 
@@ -25,6 +33,7 @@ pub struct PcapSource {
     window: Window,
     size: Option<u64>,
     port: Option<u16>,
+    payload_framing: Option<PayloadFraming>,
 }
 
 impl PcapSource {
@@ -36,6 +45,7 @@ impl PcapSource {
         reader: Box<dyn Read + Send>,
         size: Option<u64>,
         port: Option<u16>,
+        payload_framing: Option<PayloadFraming>,
     ) -> Result<Self, SourceError> {
         let bad = |reason: String| SourceError::BadCapture {
             path: name.into(),
@@ -61,134 +71,176 @@ impl PcapSource {
             window,
             size,
             port,
+            payload_framing,
         })
     }
 }
 
-/// A UDP datagram found in a link-layer frame.
+/// ASTERIX bytes found in a link-layer frame.
 #[derive(Debug, PartialEq, Eq)]
-pub(crate) struct Udp<'a> {
-    pub src: SocketAddrV4,
-    pub dst: SocketAddrV4,
+pub(crate) struct Carried<'a> {
+    /// Sender (UDP), if any.
+    pub src: Option<SocketAddr>,
+    /// Destination (UDP), if any.
+    pub dst: Option<SocketAddr>,
+    /// The bytes.
     pub payload: &'a [u8],
     /// Offset of the payload in the frame.
     pub offset: usize,
 }
 
-/// Why a frame carried no usable UDP datagram.
+/// Why a frame carried no usable ASTERIX bytes.
 #[derive(Debug, PartialEq, Eq)]
 pub(crate) enum Skip {
     Truncated,
-    NotIpv4,
+    NotIp,
     NotUdp,
-    Fragment,
     LinkType,
-}
-
-/// The destination port and payload of an Ethernet/IPv4/UDP frame (for tests and tools).
-pub fn ethernet_udp(frame: &[u8]) -> Option<(u16, Vec<u8>)> {
-    udp_of_frame(DataLink::ETHERNET, frame)
-        .ok()
-        .map(|u| (u.dst.port(), u.payload.to_vec()))
+    /// A fragment of an IP datagram, kept for reassembly (not a loss).
+    Fragment,
+    /// A fragment that could not be reassembled.
+    BadFragment,
 }
 
 impl Skip {
     fn kind(&self) -> &'static str {
         match self {
             Skip::Truncated => "truncated_frame",
-            Skip::NotIpv4 => "not_ipv4",
+            Skip::NotIp => "not_ip",
             Skip::NotUdp => "not_udp",
-            Skip::Fragment => "ip_fragment",
             Skip::LinkType => "unsupported_link_type",
+            Skip::Fragment => "ip_fragment",
+            Skip::BadFragment => "bad_ip_fragment",
         }
     }
 }
 
-/// Extracts the IPv4/UDP payload of a frame of link type `link`.
-pub(crate) fn udp_of_frame(link: DataLink, frame: &[u8]) -> Result<Udp<'_>, Skip> {
-    let (ethertype, ip_start) = match link {
+/// The destination port and payload of an Ethernet/IP/UDP frame (for tests and tools).
+pub fn ethernet_udp(frame: &[u8]) -> Option<(u16, Vec<u8>)> {
+    match parse_frame(DataLink::ETHERNET, frame) {
+        Ok(Parsed::Carried(c)) => Some((c.dst?.port(), c.payload.to_vec())),
+        _ => None,
+    }
+}
+
+/// A frame, parsed.
+enum Parsed<'a> {
+    /// ASTERIX bytes.
+    Carried(Carried<'a>),
+    /// An IP fragment, to be reassembled.
+    Fragment(SlicedPacket<'a>),
+}
+
+/// Source and destination addresses of a sliced IP packet.
+fn ip_addrs(net: &NetSlice<'_>) -> Option<(IpAddr, IpAddr)> {
+    match net {
+        NetSlice::Ipv4(v4) => Some((
+            IpAddr::V4(v4.header().source_addr()),
+            IpAddr::V4(v4.header().destination_addr()),
+        )),
+        NetSlice::Ipv6(v6) => Some((
+            IpAddr::V6(v6.header().source_addr()),
+            IpAddr::V6(v6.header().destination_addr()),
+        )),
+        NetSlice::Arp(_) => None,
+    }
+}
+
+/// Parses a frame of link type `link` (through `etherparse`, except the IEEE 802.3/LLC and
+/// SLL2 headers it does not read): Ethernet II with 802.1Q/QinQ tags, 802.3 length + LLC
+/// (ASTERIX directly after the LLC header, or SNAP with an IP ether type), Linux SLL and SLL2,
+/// raw IPv4/IPv6, BSD loopback; IPv4 and IPv6 with UDP.
+fn parse_frame(link: DataLink, frame: &[u8]) -> Result<Parsed<'_>, Skip> {
+    let sliced = match link {
         DataLink::ETHERNET => {
-            let mut pos = 12;
-            let mut et = u16::from_be_bytes([
-                *frame.get(12).ok_or(Skip::Truncated)?,
-                *frame.get(13).ok_or(Skip::Truncated)?,
-            ]);
-            while et == 0x8100 || et == 0x88A8 {
-                pos += 4;
-                et = u16::from_be_bytes([
-                    *frame.get(pos).ok_or(Skip::Truncated)?,
-                    *frame.get(pos + 1).ok_or(Skip::Truncated)?,
-                ]);
+            let len_or_type = frame.get(12..14).ok_or(Skip::Truncated)?;
+            let len_or_type = usize::from(u16::from_be_bytes([len_or_type[0], len_or_type[1]]));
+            if len_or_type <= 1500 {
+                return llc(frame, len_or_type);
             }
-            (et, pos + 2)
+            SlicedPacket::from_ethernet(frame)
         }
-        DataLink::LINUX_SLL => {
-            let et = u16::from_be_bytes([
-                *frame.get(14).ok_or(Skip::Truncated)?,
-                *frame.get(15).ok_or(Skip::Truncated)?,
-            ]);
-            (et, 16)
-        }
+        DataLink::LINUX_SLL => SlicedPacket::from_linux_sll(frame),
         DataLink::LINUX_SLL2 => {
-            let et = u16::from_be_bytes([
-                *frame.first().ok_or(Skip::Truncated)?,
-                *frame.get(1).ok_or(Skip::Truncated)?,
-            ]);
-            (et, 20)
+            let et = frame.get(..2).ok_or(Skip::Truncated)?;
+            let et = EtherType(u16::from_be_bytes([et[0], et[1]]));
+            SlicedPacket::from_ether_type(et, frame.get(20..).ok_or(Skip::Truncated)?)
         }
-        DataLink::RAW | DataLink::IPV4 => (0x0800, 0),
+        DataLink::RAW | DataLink::IPV4 | DataLink::IPV6 => SlicedPacket::from_ip(frame),
         DataLink::NULL | DataLink::LOOP => {
             let fam = frame.get(..4).ok_or(Skip::Truncated)?;
             let le = u32::from_le_bytes([fam[0], fam[1], fam[2], fam[3]]);
             let be = u32::from_be_bytes([fam[0], fam[1], fam[2], fam[3]]);
-            (if le == 2 || be == 2 { 0x0800 } else { 0 }, 4)
+            // AF_INET is 2 everywhere; AF_INET6 is 24, 28 or 30 depending on the BSD.
+            if !([2, 24, 28, 30].contains(&le) || [2, 24, 28, 30].contains(&be)) {
+                return Err(Skip::NotIp);
+            }
+            SlicedPacket::from_ip(&frame[4..])
         }
         _ => return Err(Skip::LinkType),
+    }
+    .map_err(|e| match e {
+        etherparse::err::packet::SliceError::Len(_) => Skip::Truncated,
+        _ => Skip::NotIp,
+    })?;
+    carried(sliced, frame)
+}
+
+/// What a sliced packet carries.
+fn carried<'a>(sliced: SlicedPacket<'a>, frame: &'a [u8]) -> Result<Parsed<'a>, Skip> {
+    let Some(net) = &sliced.net else {
+        return Err(Skip::NotIp);
     };
-    if ethertype != 0x0800 {
-        return Err(Skip::NotIpv4);
+    if !net.is_ip() {
+        return Err(Skip::NotIp);
     }
-    let ip = frame.get(ip_start..).ok_or(Skip::Truncated)?;
-    let (&vihl, _) = ip.split_first().ok_or(Skip::Truncated)?;
-    if vihl >> 4 != 4 {
-        return Err(Skip::NotIpv4);
+    if sliced.is_ip_payload_fragmented() {
+        return Ok(Parsed::Fragment(sliced));
     }
-    let ihl = usize::from(vihl & 0xF) * 4;
-    if ihl < 20 || ip.len() < ihl {
+    let (src, dst) = ip_addrs(net).ok_or(Skip::NotIp)?;
+    match &sliced.transport {
+        Some(TransportSlice::Udp(udp)) => {
+            let payload = udp.payload();
+            Ok(Parsed::Carried(Carried {
+                src: Some(SocketAddr::new(src, udp.source_port())),
+                dst: Some(SocketAddr::new(dst, udp.destination_port())),
+                payload,
+                offset: offset_in(frame, payload) as usize,
+            }))
+        }
+        Some(_) => Err(Skip::NotUdp),
+        None => match sliced.ip_payload() {
+            Some(p) if p.ip_number == IpNumber::UDP => Err(Skip::Truncated),
+            _ => Err(Skip::NotUdp),
+        },
+    }
+}
+
+/// An IEEE 802.3 frame (length `len` instead of an ether type): LLC, then either SNAP with an
+/// IP ether type, or ASTERIX data blocks directly (as French and other radar networks send
+/// them, with no IP at all).
+fn llc(frame: &[u8], len: usize) -> Result<Parsed<'_>, Skip> {
+    let end = (14 + len).min(frame.len());
+    let body = frame.get(14..end).ok_or(Skip::Truncated)?;
+    let [dsap, ssap, control, ..] = *body else {
         return Err(Skip::Truncated);
-    }
-    let total = usize::from(u16::from_be_bytes([ip[2], ip[3]]));
-    let flags_frag = u16::from_be_bytes([ip[6], ip[7]]);
-    if flags_frag & 0x2000 != 0 || flags_frag & 0x1FFF != 0 {
-        return Err(Skip::Fragment);
-    }
-    if ip[9] != 17 {
-        return Err(Skip::NotUdp);
-    }
-    let src_ip = Ipv4Addr::new(ip[12], ip[13], ip[14], ip[15]);
-    let dst_ip = Ipv4Addr::new(ip[16], ip[17], ip[18], ip[19]);
-    // Trust the IP total length when it fits (Ethernet pads short frames).
-    let ip_end = if total >= ihl && total <= ip.len() {
-        total
-    } else {
-        ip.len()
     };
-    let udp = ip.get(ihl..ip_end).ok_or(Skip::Truncated)?;
-    if udp.len() < 8 {
-        return Err(Skip::Truncated);
+    // Control field: 1 octet for U frames (low bits 11), 2 for I and S frames.
+    let llc_len = if control & 0x03 == 0x03 { 3 } else { 4 };
+    if dsap == 0xAA && ssap == 0xAA {
+        let snap = body.get(llc_len..llc_len + 5).ok_or(Skip::Truncated)?;
+        let et = EtherType(u16::from_be_bytes([snap[3], snap[4]]));
+        let ip = &body[llc_len + 5..];
+        let sliced = SlicedPacket::from_ether_type(et, ip).map_err(|_| Skip::NotIp)?;
+        return carried(sliced, frame);
     }
-    let sport = u16::from_be_bytes([udp[0], udp[1]]);
-    let dport = u16::from_be_bytes([udp[2], udp[3]]);
-    let ulen = usize::from(u16::from_be_bytes([udp[4], udp[5]]));
-    if ulen < 8 || ulen > udp.len() {
-        return Err(Skip::Truncated);
-    }
-    Ok(Udp {
-        src: SocketAddrV4::new(src_ip, sport),
-        dst: SocketAddrV4::new(dst_ip, dport),
-        payload: &udp[8..ulen],
-        offset: ip_start + ihl + 8,
-    })
+    let payload = body.get(llc_len..).ok_or(Skip::Truncated)?;
+    Ok(Parsed::Carried(Carried {
+        src: None,
+        dst: None,
+        payload,
+        offset: 14 + llc_len,
+    }))
 }
 
 /// A captured frame.
@@ -201,11 +253,22 @@ struct Frame<'a> {
     time_s: f64,
 }
 
-/// Where frames go: the filter and the consumer.
+/// How long fragments of an IP datagram wait for the rest, seconds of capture time.
+const FRAGMENT_TIMEOUT_S: f64 = 30.0;
+/// Datagrams being reassembled at once, at most (beyond, the oldest are dropped).
+const MAX_REASSEMBLIES: usize = 1024;
+
+/// Where frames go: the filter, IP reassembly, payload framing and the consumer.
 struct Sink<'n, 'f> {
     name: &'n str,
     port: Option<u16>,
+    payload_framing: Option<PayloadFraming>,
     f: &'f mut dyn FnMut(DatagramRef<'_>) -> ControlFlow<()>,
+    defrag: IpDefragPool<f64, ()>,
+    /// Fragments in the pool, roughly (to bound it).
+    pending: usize,
+    /// Capture time of the last expiry pass.
+    last_expiry_s: f64,
 }
 
 impl Sink<'_, '_> {
@@ -217,22 +280,11 @@ impl Sink<'_, '_> {
             offset,
             time_s,
         } = frame;
-        match udp_of_frame(link, data) {
-            Ok(udp) => {
-                if self.port.is_some_and(|p| p != udp.dst.port()) {
-                    *stats.skipped.entry("filtered_port").or_default() += 1;
-                    return ControlFlow::Continue(());
-                }
-                stats.datagrams += 1;
-                stats.bytes += udp.payload.len() as u64;
-                (self.f)(DatagramRef {
-                    index,
-                    file_offset: Some(offset + udp.offset as u64),
-                    receive_time_s: Some(time_s),
-                    source: Some(SocketAddr::V4(udp.src)),
-                    destination: Some(SocketAddr::V4(udp.dst)),
-                    payload: udp.payload,
-                })
+        let parsed = parse_frame(link, data);
+        let carried = match parsed {
+            Ok(Parsed::Carried(c)) => c,
+            Ok(Parsed::Fragment(sliced)) => {
+                return self.fragment(stats, &sliced, index, offset, time_s);
             }
             Err(skip) => {
                 let kind = skip.kind();
@@ -240,10 +292,203 @@ impl Sink<'_, '_> {
                     kind,
                     format!("{}: packet {index} (byte {offset}): {kind}", self.name),
                 );
-                ControlFlow::Continue(())
+                return ControlFlow::Continue(());
             }
+        };
+        self.deliver(
+            stats,
+            index,
+            offset + carried.offset as u64,
+            time_s,
+            &carried,
+        )
+    }
+
+    fn deliver(
+        &mut self,
+        stats: &mut SourceStats,
+        index: u64,
+        payload_offset: u64,
+        time_s: f64,
+        c: &Carried<'_>,
+    ) -> ControlFlow<()> {
+        if let (Some(p), Some(dst)) = (self.port, c.dst)
+            && p != dst.port()
+        {
+            *stats.skipped.entry("filtered_port").or_default() += 1;
+            return ControlFlow::Continue(());
+        }
+        if self.port.is_some() && c.dst.is_none() {
+            *stats.skipped.entry("filtered_port").or_default() += 1;
+            return ControlFlow::Continue(());
+        }
+        stats.datagrams += 1;
+        deliver_payload(
+            stats,
+            self.name,
+            self.payload_framing,
+            DatagramRef {
+                index,
+                file_offset: Some(payload_offset),
+                receive_time_s: Some(time_s),
+                recorded_time_of_day_s: None,
+                source: c.src,
+                destination: c.dst,
+                payload: c.payload,
+            },
+            self.f,
+        )
+    }
+
+    fn fragment(
+        &mut self,
+        stats: &mut SourceStats,
+        sliced: &SlicedPacket<'_>,
+        index: u64,
+        offset: u64,
+        time_s: f64,
+    ) -> ControlFlow<()> {
+        *stats
+            .payload_framings
+            .entry(Skip::Fragment.kind())
+            .or_default() += 1;
+        let addrs = sliced.net.as_ref().and_then(ip_addrs);
+        let done = match self.defrag.process_sliced_packet(sliced, time_s, ()) {
+            Ok(done) => done,
+            Err(e) => {
+                let kind = Skip::BadFragment.kind();
+                stats.issue(
+                    kind,
+                    format!("{}: packet {index} (byte {offset}): {e}", self.name),
+                );
+                return ControlFlow::Continue(());
+            }
+        };
+        let Some(whole) = done else {
+            self.pending += 1;
+            if time_s - self.last_expiry_s > FRAGMENT_TIMEOUT_S {
+                self.last_expiry_s = time_s;
+                self.expire(stats, time_s - FRAGMENT_TIMEOUT_S);
+            }
+            if self.pending > MAX_REASSEMBLIES {
+                // Too many at once (a flood of first fragments): keep only the newest.
+                self.expire(stats, time_s);
+            }
+            return ControlFlow::Continue(());
+        };
+        self.pending = self.pending.saturating_sub(1);
+        let flow = if whole.ip_number != IpNumber::UDP {
+            stats.issue(
+                Skip::NotUdp.kind(),
+                format!(
+                    "{}: packet {index} (byte {offset}): reassembled, not UDP",
+                    self.name
+                ),
+            );
+            ControlFlow::Continue(())
+        } else {
+            match (etherparse::UdpSlice::from_slice(&whole.payload), addrs) {
+                (Ok(udp), Some((src, dst))) => {
+                    *stats.payload_framings.entry("reassembled").or_default() += 1;
+                    let c = Carried {
+                        src: Some(SocketAddr::new(src, udp.source_port())),
+                        dst: Some(SocketAddr::new(dst, udp.destination_port())),
+                        payload: udp.payload(),
+                        offset: 0,
+                    };
+                    self.deliver(stats, index, offset, time_s, &c)
+                }
+                _ => {
+                    stats.issue(
+                        Skip::BadFragment.kind(),
+                        format!(
+                            "{}: packet {index} (byte {offset}): reassembled UDP datagram is truncated",
+                            self.name
+                        ),
+                    );
+                    ControlFlow::Continue(())
+                }
+            }
+        };
+        self.defrag.return_buf(whole);
+        flow
+    }
+
+    /// Drops the reassemblies whose first fragment came before `cutoff` (capture time),
+    /// counting each as a lost datagram.
+    fn expire(&mut self, stats: &mut SourceStats, cutoff: f64) {
+        let dropped = std::cell::Cell::new(0u64);
+        self.defrag.retain(|t| {
+            let keep = *t >= cutoff;
+            if !keep {
+                dropped.set(dropped.get() + 1);
+            }
+            keep
+        });
+        let n = dropped.get();
+        self.pending = self.pending.saturating_sub(n as usize);
+        for _ in 0..n {
+            stats.issue(
+                "incomplete_ip_datagram",
+                format!(
+                    "{}: an IP datagram whose fragments did not all arrive within {FRAGMENT_TIMEOUT_S} s was dropped",
+                    self.name
+                ),
+            );
         }
     }
+
+    /// At the end of the input: every reassembly still open is a lost datagram.
+    fn finish(&mut self, stats: &mut SourceStats) {
+        self.expire(stats, f64::INFINITY);
+    }
+}
+
+/// Hands a datagram's payload to `f`, split by its payload framing (plain data blocks, or
+/// ORADIS frames, forced or detected per datagram), counting the framings seen.
+pub(crate) fn deliver_payload(
+    stats: &mut SourceStats,
+    name: &str,
+    forced: Option<PayloadFraming>,
+    d: DatagramRef<'_>,
+    f: &mut dyn FnMut(DatagramRef<'_>) -> ControlFlow<()>,
+) -> ControlFlow<()> {
+    if d.payload.is_empty() {
+        return f(d);
+    }
+    let framing = payload_framing(d.payload, forced);
+    *stats.payload_framings.entry(framing.name()).or_default() += 1;
+    if framing == PayloadFraming::Plain {
+        stats.bytes += d.payload.len() as u64;
+        return f(d);
+    }
+    let (parts, rest) = split_payload(d.payload, framing);
+    if rest > 0 {
+        let at = d
+            .file_offset
+            .map(|o| format!(" (byte {o})"))
+            .unwrap_or_default();
+        stats.issue(
+            "bad_oradis_header",
+            format!(
+                "{name}: datagram {}{at}: ORADIS byte count does not fit; {rest} bytes skipped",
+                d.index
+            ),
+        );
+        stats.skipped_bytes += rest as u64;
+    }
+    for (off, part) in parts {
+        stats.bytes += part.len() as u64;
+        let flow = f(DatagramRef {
+            file_offset: d.file_offset.map(|o| o + off as u64),
+            payload: part,
+            ..d
+        });
+        if flow.is_break() {
+            return flow;
+        }
+    }
+    ControlFlow::Continue(())
 }
 
 /// Offset of `inner` within `outer` when `inner` is a sub-slice of it, else 0.
@@ -313,6 +558,11 @@ impl DatagramSource for PcapSource {
     ) -> Result<SourceStats, SourceError> {
         let mut stats = SourceStats::default();
         let name = self.name.as_str();
+        stats.framing = match self.payload_framing {
+            Some(PayloadFraming::Oradis) => "capture, ORADIS frames in every UDP payload".into(),
+            Some(PayloadFraming::Plain) => "capture, plain data blocks in every UDP payload".into(),
+            None => "capture, UDP payload framing (plain or ORADIS) detected per datagram".into(),
+        };
         let bad = |reason: String| SourceError::BadCapture {
             path: name.into(),
             reason,
@@ -324,7 +574,11 @@ impl DatagramSource for PcapSource {
         let mut sink = Sink {
             name,
             port: self.port,
+            payload_framing: self.payload_framing,
             f,
+            defrag: IpDefragPool::new(),
+            pending: 0,
+            last_expiry_s: f64::NEG_INFINITY,
         };
         let w = &mut self.window;
         w.fill(LOOKAHEAD).map_err(io)?;
@@ -439,6 +693,15 @@ impl DatagramSource for PcapSource {
             }
             FileKind::Raw => return Err(bad("no pcap or pcapng magic number".into())),
         }
+        sink.finish(&mut stats);
+        if stats.payload_framings.contains_key("oradis") {
+            stats.framing = format!(
+                "{}: {} plain, {} ORADIS",
+                stats.framing,
+                stats.payload_framings.get("plain").copied().unwrap_or(0),
+                stats.payload_framings["oradis"]
+            );
+        }
         Ok(stats)
     }
 }
@@ -479,25 +742,73 @@ mod tests {
         ip
     }
 
+    fn udp_payload(link: DataLink, frame: &[u8]) -> Result<Vec<u8>, Skip> {
+        match parse_frame(link, frame)? {
+            Parsed::Carried(c) => Ok(c.payload.to_vec()),
+            Parsed::Fragment(_) => Err(Skip::Fragment),
+        }
+    }
+
     #[test]
-    fn ethernet_vlan_sll_and_fragments() {
+    fn ethernet_vlan_sll_llc_and_fragments() {
         let ip = ipv4_udp(b"abc", 0);
         let mut eth = vec![0u8; 12];
         eth.extend_from_slice(&[0x81, 0x00, 0, 5, 0x08, 0x00]);
         eth.extend_from_slice(&ip);
         eth.extend_from_slice(&[0; 10]); // padding
-        let u = udp_of_frame(DataLink::ETHERNET, &eth).unwrap();
+        let Ok(Parsed::Carried(u)) = parse_frame(DataLink::ETHERNET, &eth) else {
+            panic!("no UDP")
+        };
         assert_eq!(u.payload, b"abc");
-        assert_eq!(u.dst.port(), 8081);
-        let mut sll = vec![0u8; 14];
+        assert_eq!(u.dst.unwrap().port(), 8081);
+        assert_eq!(&eth[u.offset..u.offset + 3], b"abc");
+        // QinQ
+        let mut qinq = vec![0u8; 12];
+        qinq.extend_from_slice(&[0x88, 0xA8, 0, 7, 0x81, 0x00, 0, 5, 0x08, 0x00]);
+        qinq.extend_from_slice(&ip);
+        assert_eq!(udp_payload(DataLink::ETHERNET, &qinq).unwrap(), b"abc");
+        // SLL: packet type 0 (to us), ARPHRD_ETHER, address length 6, address, protocol
+        let mut sll = vec![0, 0, 0, 1, 0, 6, 2, 0, 0, 0, 0, 1, 0, 0];
         sll.extend_from_slice(&[0x08, 0x00]);
         sll.extend_from_slice(&ip);
+        assert_eq!(udp_payload(DataLink::LINUX_SLL, &sll).unwrap(), b"abc");
+        let mut sll2 = vec![0x08, 0x00];
+        sll2.extend_from_slice(&[0; 18]);
+        sll2.extend_from_slice(&ip);
+        assert_eq!(udp_payload(DataLink::LINUX_SLL2, &sll2).unwrap(), b"abc");
+        // 802.3 length + LLC (U frame), ASTERIX straight after it, padded to 60 octets
+        let mut llc = vec![0u8; 12];
+        let body = [0x2A, 0xA0, 0x03, 34, 0, 7, 0xC0, 1, 2, 1];
+        llc.extend_from_slice(&(body.len() as u16).to_be_bytes());
+        llc.extend_from_slice(&body);
+        llc.resize(60, 0);
         assert_eq!(
-            udp_of_frame(DataLink::LINUX_SLL, &sll).unwrap().payload,
-            b"abc"
+            udp_payload(DataLink::ETHERNET, &llc).unwrap(),
+            [34, 0, 7, 0xC0, 1, 2, 1]
         );
         let frag = ipv4_udp(b"abc", 0x2000);
-        assert_eq!(udp_of_frame(DataLink::RAW, &frag), Err(Skip::Fragment));
-        assert_eq!(udp_of_frame(DataLink::RAW, &ip[..25]), Err(Skip::Truncated));
+        assert_eq!(udp_payload(DataLink::RAW, &frag), Err(Skip::Fragment));
+        assert_eq!(udp_payload(DataLink::RAW, &ip[..25]), Err(Skip::Truncated));
+    }
+
+    #[test]
+    fn ipv6_udp() {
+        let payload = [34u8, 0, 7, 0xC0, 1, 2, 1];
+        let mut ip = vec![0x60, 0, 0, 0];
+        ip.extend_from_slice(&((8 + payload.len()) as u16).to_be_bytes());
+        ip.extend_from_slice(&[17, 64]);
+        ip.extend_from_slice(&[0; 15]);
+        ip.push(1); // ::1
+        ip.extend_from_slice(&[0; 15]);
+        ip.push(1);
+        ip.extend_from_slice(&[0x1F, 0x90, 0x1F, 0x91]);
+        ip.extend_from_slice(&((8 + payload.len()) as u16).to_be_bytes());
+        ip.extend_from_slice(&[0, 0]);
+        ip.extend_from_slice(&payload);
+        let Ok(Parsed::Carried(c)) = parse_frame(DataLink::RAW, &ip) else {
+            panic!("no UDP")
+        };
+        assert_eq!(c.payload, payload);
+        assert_eq!(c.src.unwrap().to_string(), "[::1]:8080");
     }
 }

@@ -1,31 +1,63 @@
-//! Raw files of concatenated ASTERIX data blocks (`.ast`, `.raw`, `.bin`), read as a stream
-//! through a sliding window, with resynchronisation after a corrupt block header.
+//! Files of ASTERIX data blocks — plain (`.ast`, `.raw`, `.bin`) or in a recording framing
+//! (FINAL, GPS, ORADIS: [`super::framed`]) — read as a stream through a sliding window, frame
+//! by frame, with resynchronisation after a corrupt frame or block header.
 
 use std::io::Read;
 use std::ops::ControlFlow;
 
+use super::framed::{FileFraming, FrameAt, chain, frame_at};
 use super::window::Window;
 use super::{DatagramRef, DatagramSource, SourceError, SourceStats};
 use crate::asterix::framing::RawRecord;
 
-/// Bytes kept ahead of the read position: a whole block (LEN ≤ 65 535) beyond any position
+/// The longest frame: a block (LEN ≤ 65 535) and its framing, or two of them (what
+/// resynchronisation looks at past a candidate position).
+const MAX_FRAME: usize = 2 * (65_536 + 16);
+/// Bytes kept ahead of the read position: a whole frame beyond any position
 /// resynchronisation looks at.
-const LOOKAHEAD: usize = 2 * 65_536;
+const LOOKAHEAD: usize = 2 * MAX_FRAME;
 
-/// A raw ASTERIX input read as a stream; each data block is handed out as one datagram.
+/// A file of data blocks read as a stream; each frame's payload (for plain files, each data
+/// block) is handed out as one datagram.
 pub struct RawFileSource {
     name: String,
     window: Window,
     size: Option<u64>,
+    framing: FileFraming,
+    framing_note: String,
+    recognised: bool,
 }
 
 impl RawFileSource {
     /// A source over `reader`, named `name` in messages; `size` (if known) feeds progress.
     pub fn new(name: &str, reader: Box<dyn Read + Send>, size: Option<u64>) -> Self {
+        Self::with_framing(
+            name,
+            reader,
+            size,
+            FileFraming::Raw,
+            FileFraming::Raw.describe().to_string(),
+            true,
+        )
+    }
+
+    /// A source over `reader` in `framing`; `note` (what the framing is and why it was
+    /// chosen) goes into the run's [`SourceStats::framing`].
+    pub fn with_framing(
+        name: &str,
+        reader: Box<dyn Read + Send>,
+        size: Option<u64>,
+        framing: FileFraming,
+        note: String,
+        recognised: bool,
+    ) -> Self {
         RawFileSource {
             name: name.to_string(),
             window: Window::new(reader),
             size,
+            framing,
+            framing_note: note,
+            recognised,
         }
     }
 
@@ -49,7 +81,13 @@ pub(crate) fn plausible_block(data: &[u8]) -> Option<usize> {
     let uap = crate::asterix::uap_for(cat)?;
     let mut pos = 3;
     while pos < len {
-        let rec = RawRecord::parse(cat, uap, &data[pos..len], pos).ok()?;
+        let rest = &data[pos..len];
+        let uap = if cat == 1 {
+            crate::asterix::cat001::uap_of(rest)
+        } else {
+            uap
+        };
+        let rec = RawRecord::parse(cat, uap, rest, pos).ok()?;
         pos += rec.bytes.len();
     }
     Some(len)
@@ -68,13 +106,35 @@ impl DatagramSource for RawFileSource {
         &mut self,
         f: &mut dyn FnMut(DatagramRef<'_>) -> ControlFlow<()>,
     ) -> Result<SourceStats, SourceError> {
-        let mut stats = SourceStats::default();
+        let mut stats = SourceStats {
+            framing: self.framing_note.clone(),
+            framing_unknown: !self.recognised,
+            ..SourceStats::default()
+        };
         let io = |source| SourceError::Io {
             path: self.name.clone().into(),
             source,
         };
+        let framing = self.framing;
         let w = &mut self.window;
         let mut index = 0u64;
+        let header = framing.file_header();
+        if header > 0 {
+            w.fill(header).map_err(io)?;
+            let n = w.data().len().min(header);
+            if n < header {
+                stats.issue(
+                    "truncated",
+                    format!(
+                        "{}: {n} bytes, fewer than the {header}-byte file header of {}",
+                        self.name,
+                        framing.describe()
+                    ),
+                );
+                stats.skipped_bytes += n as u64;
+            }
+            w.consume(n);
+        }
         loop {
             w.fill(LOOKAHEAD).map_err(io)?;
             let rest = w.data();
@@ -82,50 +142,49 @@ impl DatagramSource for RawFileSource {
                 break;
             }
             let pos = w.offset();
-            let len = match rest {
-                [_, hi, lo, ..] => u16::from_be_bytes([*hi, *lo]) as usize,
-                _ => 0,
-            };
-            if len >= 3 && len <= rest.len() {
-                let d = DatagramRef {
-                    index,
-                    file_offset: Some(pos),
-                    receive_time_s: None,
-                    source: None,
-                    destination: None,
-                    payload: &rest[..len],
-                };
-                index += 1;
-                stats.datagrams += 1;
-                stats.bytes += len as u64;
-                let flow = f(d);
-                w.consume(len);
-                if flow.is_break() {
-                    break;
+            let reason = match frame_at(framing, rest) {
+                FrameAt::Frame(fr) => {
+                    let d = DatagramRef {
+                        index,
+                        file_offset: Some(pos + fr.header as u64),
+                        receive_time_s: None,
+                        recorded_time_of_day_s: fr.time_of_day_s,
+                        source: None,
+                        destination: None,
+                        payload: &rest[fr.header..fr.header + fr.payload],
+                    };
+                    index += 1;
+                    stats.datagrams += 1;
+                    stats.bytes += fr.payload as u64;
+                    let flow = f(d);
+                    w.consume(fr.len());
+                    if flow.is_break() {
+                        break;
+                    }
+                    continue;
                 }
-                continue;
-            }
-            // Corrupt or truncated header: look for the next plausible block, a window at a
-            // time (a position is only judged with a whole block's worth of bytes after it).
-            let reason = if rest.len() < 3 {
-                format!("{} bytes left, fewer than a block header", rest.len())
-            } else if len < 3 {
-                format!("block LEN {len} is shorter than its header")
-            } else {
-                format!("block LEN {len} exceeds the {} bytes left", rest.len())
+                FrameAt::NeedMore(n) => format!(
+                    "{} bytes left, fewer than the {n} the {} there needs",
+                    rest.len(),
+                    frame_name(framing)
+                ),
+                FrameAt::Invalid(why) => why.to_string(),
             };
+            // Corrupt or truncated frame: look for the next plausible one, a window at a
+            // time (a position is only judged with a whole frame's worth of bytes after it).
             let mut skipped = 1u64;
             w.consume(1);
             let found = loop {
                 w.fill(LOOKAHEAD).map_err(io)?;
                 let data = w.data();
-                let limit = if w.eof() {
+                let eof = w.eof();
+                let limit = if eof {
                     data.len()
                 } else {
-                    data.len().saturating_sub(65_536).max(1)
+                    data.len().saturating_sub(MAX_FRAME).max(1)
                 };
                 if let Some(p) =
-                    (0..limit.min(data.len())).find(|&p| plausible_block(&data[p..]).is_some())
+                    (0..limit.min(data.len())).find(|&p| resumes(framing, &data[p..], eof))
                 {
                     skipped += p as u64;
                     w.consume(p);
@@ -144,15 +203,53 @@ impl DatagramSource for RawFileSource {
                     "{}: byte {pos}: {reason}; skipped {skipped} bytes{}",
                     self.name,
                     if found {
-                        " to the next plausible block"
+                        format!(" to the next plausible {}", frame_name(framing))
                     } else {
-                        " to the end"
+                        " to the end".to_string()
                     }
                 ),
             );
             stats.skipped_bytes += skipped;
         }
         Ok(stats)
+    }
+}
+
+fn frame_name(framing: FileFraming) -> &'static str {
+    match framing {
+        FileFraming::Raw => "data block",
+        FileFraming::Final => "FINAL frame",
+        FileFraming::Gps => "GPS frame",
+        FileFraming::Oradis => "ORADIS frame",
+    }
+}
+
+/// Whether reading may resume at the start of `data`: a frame whose payload is whole data
+/// blocks, at least one of a category the codec knows and all of those parsing (for plain
+/// blocks: [`plausible_block`]); a frame of unknown categories only when the next one
+/// follows it, or the input ends with it.
+fn resumes(framing: FileFraming, data: &[u8], eof: bool) -> bool {
+    if framing == FileFraming::Raw {
+        return plausible_block(data).is_some();
+    }
+    let FrameAt::Frame(fr) = frame_at(framing, data) else {
+        return false;
+    };
+    let c = chain(&data[fr.header..fr.header + fr.payload]);
+    if !c.is_clean() {
+        return false;
+    }
+    if c.good > 0 {
+        return true;
+    }
+    let next = &data[fr.len()..];
+    if next.is_empty() {
+        return eof;
+    }
+    match frame_at(framing, next) {
+        FrameAt::Frame(n) => chain(&next[n.header..n.header + n.payload]).is_clean(),
+        FrameAt::NeedMore(_) => eof,
+        FrameAt::Invalid(_) => false,
     }
 }
 

@@ -5,6 +5,7 @@ use std::net::{Ipv4Addr, SocketAddr, SocketAddrV4, UdpSocket};
 use std::ops::ControlFlow;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
+use super::framed::PayloadFraming;
 use super::{DatagramRef, DatagramSource, SourceError, SourceStats};
 
 /// What to listen to: `[ADDR]:PORT[?iface=NAME_OR_IPV4]`.
@@ -75,6 +76,7 @@ pub struct UdpSource {
     name: String,
     socket: UdpSocket,
     idle_timeout: Option<Duration>,
+    payload_framing: Option<PayloadFraming>,
 }
 
 impl UdpSource {
@@ -109,8 +111,16 @@ impl UdpSource {
             socket,
             idle_timeout: idle_timeout_s
                 .filter(|t| t.is_finite() && *t > 0.0)
-                .map(Duration::from_secs_f64),
+                .and_then(|t| Duration::try_from_secs_f64(t).ok()),
+            payload_framing: None,
         })
+    }
+
+    /// Reads every payload in `framing` (plain blocks or ORADIS) instead of detecting it per
+    /// datagram.
+    pub fn with_payload_framing(mut self, framing: Option<PayloadFraming>) -> Self {
+        self.payload_framing = framing;
+        self
     }
 
     /// The bound local address.
@@ -144,13 +154,20 @@ impl DatagramSource for UdpSource {
                         index: stats.datagrams,
                         file_offset: None,
                         receive_time_s: t,
+                        recorded_time_of_day_s: None,
                         source: Some(from),
                         destination: local,
                         payload: &buf[..n],
                     };
                     stats.datagrams += 1;
-                    stats.bytes += n as u64;
-                    if f(d).is_break() {
+                    let flow = super::pcap::deliver_payload(
+                        &mut stats,
+                        &self.name,
+                        self.payload_framing,
+                        d,
+                        f,
+                    );
+                    if flow.is_break() {
                         break;
                     }
                 }
@@ -168,6 +185,7 @@ impl DatagramSource for UdpSource {
                         index: stats.datagrams,
                         file_offset: None,
                         receive_time_s: None,
+                        recorded_time_of_day_s: None,
                         source: None,
                         destination: local,
                         payload: &[],
