@@ -28,21 +28,10 @@ if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
     "$venv/bin/pip" install -q --disable-pip-version-check libasterix==0.36.3 filterpy==1.4.5 numpy
 fi
-cli="$root/asterix"
-if [ ! -x "$cli" ]; then
-    echo "== building the CroatiaControl asterix CLI from asterix_decoder's sdist"
-    [ -f /usr/include/expat.h ] || { echo "needs the expat headers (apt-get install libexpat1-dev)" >&2; exit 1; }
-    "$venv/bin/pip" download -q --disable-pip-version-check --no-binary :all: --no-deps \
-        asterix_decoder==0.7.11 -d "$root"
-    tar -xzf "$root/asterix_decoder-0.7.11.tar.gz" -C "$root"
-    src="$root/asterix_decoder-0.7.11/src"
-    g++ -O2 -w -DLINUX -I"$src/asterix" -I"$src/engine" -I"$src/main" \
-        "$src/main/asterix.cpp" "$src"/engine/*.cxx "$src"/asterix/*.cpp "$src"/asterix/*.cxx \
-        -x c "$src/asterix/asterixhdlcparsing.c" -x none -lexpat -o "$cli"
-    cfg="$root/asterix_decoder-0.7.11/asterix/config"
-    (cd "$cfg" && { echo asterix_bds.xml; ls ./*.xml | sed 's|^\./||' | grep -v '^asterix_bds.xml$'; } > asterix.ini)
-fi
-ini="$root/asterix_decoder-0.7.11/asterix/config/asterix.ini"
+echo "== the CroatiaControl asterix CLI"
+scripts/build-asterix-cli.sh "$root/asterix-cli"
+cli="$root/asterix-cli/asterix"
+ini="$root/asterix-cli/config/asterix.ini"
 
 # best of three wall-clock runs, seconds
 best() {

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Creates the Python venvs the interoperability tests use (one per file in
 # tests/interop/requirements/), where the tests look for them:
-#   $SURVFUSE_VENVS/<name>, default <cargo target dir>/tmp/venvs/<name>.
+#   $SURVFUSE_VENVS/<name>, default <cargo target dir>/tmp/venvs/<name>,
+# and builds the CroatiaControl asterix CLI (the real-recordings test's peer) beside them,
+# in $SURVFUSE_VENVS/asterix-cli.
 # The tests create a missing venv themselves; CI runs this first because its test step has
 # no network.
 set -euo pipefail
@@ -23,3 +25,4 @@ for req in tests/interop/requirements/*.txt; do
     "$dir/bin/python" -m pip install -q --disable-pip-version-check -r "$req"
     cp "$req" "$marker"
 done
+scripts/build-asterix-cli.sh "$root/asterix-cli"

@@ -176,3 +176,40 @@ pub fn assert_same(a: &serde_json::Value, b: &serde_json::Value) {
         &d[..d.len().min(10)]
     );
 }
+
+/// The CroatiaControl `asterix` CLI and its definitions list (`-d`), built on first use by
+/// `scripts/build-asterix-cli.sh` (needs the package registry; `scripts/prepare-test-env.sh`
+/// builds it ahead of time, which is what CI does before cutting the network off), in
+/// `$SURVFUSE_VENVS/asterix-cli`, by default `<target>/tmp/venvs/asterix-cli`.
+pub fn asterix_cli() -> (PathBuf, PathBuf) {
+    let root = std::env::var_os("SURVFUSE_VENVS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("venvs"));
+    let dir = root.join("asterix-cli");
+    let (cli, ini) = (dir.join("asterix"), dir.join("config/asterix.ini"));
+    if cli.is_file() && ini.is_file() {
+        return (cli, ini);
+    }
+    std::fs::create_dir_all(&root).unwrap();
+    let lock = root.join("asterix-cli.lock");
+    let mut waited = 0;
+    while std::fs::File::create_new(&lock).is_err() {
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        waited += 1;
+        if cli.is_file() && ini.is_file() {
+            return (cli, ini);
+        }
+        assert!(waited < 3000, "timed out waiting for {}", lock.display());
+    }
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/build-asterix-cli.sh");
+    let st = std::process::Command::new(&script).arg(&dir).status();
+    let _ = std::fs::remove_file(&lock);
+    match st {
+        Ok(s) if s.success() => (cli, ini),
+        other => panic!(
+            "{} {} failed ({other:?}; no network? run scripts/prepare-test-env.sh first)",
+            script.display(),
+            dir.display()
+        ),
+    }
+}
