@@ -17,10 +17,13 @@ use survfuse::asterix::item::{FT_M, NM_M, hex};
 use survfuse::asterix::{CATEGORIES, Decoder, Record};
 use survfuse::source::{self, SourceOptions};
 
+/// One record as survfuse read it: category, hex, record, data source (own or carried over),
+/// the frame's recorded time of day.
+type OurRecord = (u8, String, Record, Option<(u8, u8)>, Option<f64>);
+
 /// What survfuse read from one file.
 struct Ours {
-    /// (category, record hex, record, data source, recorded time of day)
-    records: Vec<(u8, String, Record, Option<(u8, u8)>, Option<f64>)>,
+    records: Vec<OurRecord>,
     errors: u64,
     skipped_bytes: u64,
     framing: String,
