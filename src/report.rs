@@ -250,6 +250,9 @@ pub struct ReportBuilder {
     decoder: Decoder,
     sites: BTreeMap<DataSourceId, RadarSite>,
     clocks: BTreeMap<DataSourceId, TodUnwrapper>,
+    /// The latest full time of day of each legacy radar (CAT002 I030, or a CAT001 plot's
+    /// unwrapped I141), which its next plots' truncated times are read against.
+    legacy_tod: BTreeMap<DataSourceId, f64>,
     pending: BTreeMap<DataSourceId, Vec<Record>>,
     /// Rejected records by reason.
     pub rejected: BTreeMap<Reject, u64>,
@@ -276,6 +279,7 @@ impl ReportBuilder {
             decoder: Decoder::default(),
             sites,
             clocks: BTreeMap::new(),
+            legacy_tod: BTreeMap::new(),
             pending: BTreeMap::new(),
             rejected: BTreeMap::new(),
             learned: BTreeMap::new(),
@@ -317,8 +321,19 @@ impl ReportBuilder {
         mut on_error: impl FnMut(crate::asterix::DecodeError),
     ) {
         let mut records = Vec::new();
-        self.decoder
-            .decode(data, 0, |r| records.push(r.record.clone()), &mut on_error);
+        self.decoder.decode(
+            data,
+            0,
+            |r| {
+                let mut rec = r.record.clone();
+                // a CAT001 record without I010 is from the radar named before it in its block
+                if let (None, Some(id)) = (rec.data_source(), r.source) {
+                    rec.set_carried_data_source(id);
+                }
+                records.push(rec)
+            },
+            &mut on_error,
+        );
         for r in records {
             self.push_record(r, &mut on_report);
         }
@@ -357,8 +372,8 @@ impl ReportBuilder {
                     }
                 }
             }
-            Record::Cat048(ref r) => {
-                let Some(id) = r.i010 else {
+            Record::Cat048(_) | Record::Cat001Plot(_) => {
+                let Some(id) = record.data_source() else {
                     return self.reject(Reject::NoSource);
                 };
                 if !self.sites.contains_key(&id) {
@@ -370,7 +385,12 @@ impl ReportBuilder {
                     }
                     return;
                 }
-                match self.radar_report(r, id) {
+                let rep = match &record {
+                    Record::Cat048(r) => self.radar_report(r, id),
+                    Record::Cat001Plot(r) => self.legacy_radar_report(r, id),
+                    _ => return,
+                };
+                match rep {
                     Ok(rep) => {
                         self.reports += 1;
                         self.latest_time_s = self.latest_time_s.max(rep.t_s);
@@ -387,12 +407,19 @@ impl ReportBuilder {
                 }
                 Err(e) => self.reject(e),
             },
-            Record::Cat002(_) => self.reject(Reject::ServiceMessage),
-            Record::Cat001Plot(_)
-            | Record::Cat001Track(_)
-            | Record::Cat062(_)
-            | Record::Cat063(_)
-            | Record::Cat065(_) => self.reject(Reject::NotASensorReport),
+            Record::Cat002(r) => {
+                self.reject(Reject::ServiceMessage);
+                if let (Some(id), Some(t)) = (r.i010, r.i030)
+                    && t.time_of_day_s.is_finite()
+                {
+                    self.legacy_tod.insert(id, t.time_of_day_s);
+                    let t = self.time(id, t.time_of_day_s);
+                    self.latest_time_s = self.latest_time_s.max(t);
+                }
+            }
+            Record::Cat001Track(_) | Record::Cat062(_) | Record::Cat063(_) | Record::Cat065(_) => {
+                self.reject(Reject::NotASensorReport)
+            }
         }
     }
 
@@ -448,6 +475,50 @@ impl ReportBuilder {
         rep.address = r.i220.map(|a| a.0);
         rep.mode_3a = r.i070.filter(|m| m.v == 0 && m.g == 0).map(|m| m.mode_3a.0);
         rep.callsign = r.i240;
+        Ok(rep)
+    }
+
+    /// A CAT001 plot: like CAT048, with the time of day read from I141 (modulo 512 s)
+    /// against the radar's latest full time (its CAT002 messages, its previous plots, else
+    /// the latest time of any sensor) and no Mode S data.
+    fn legacy_radar_report(
+        &mut self,
+        r: &crate::asterix::cat001::Cat001PlotRecord,
+        id: DataSourceId,
+    ) -> Result<Report, Reject> {
+        let truncated = r.i141.ok_or(Reject::NoTime)?;
+        let near = match self.legacy_tod.get(&id) {
+            Some(t) => *t,
+            None if self.latest_time_s.is_finite() => {
+                self.latest_time_s.rem_euclid(crate::time::DAY_S)
+            }
+            None => return Err(Reject::NoTime),
+        };
+        let tod = truncated.near(near).rem_euclid(crate::time::DAY_S);
+        let polar = r.i040.ok_or(Reject::NoPolarPosition)?;
+        let fl = r.i090.ok_or(Reject::NoModeC)?;
+        let h = flight_level_to_height_m(fl.pressure_altitude_m, self.options.mode_c_offset_m);
+        if !(tod.is_finite()
+            && polar.rho_m.is_finite()
+            && polar.theta_rad.is_finite()
+            && h.is_finite())
+        {
+            return Err(Reject::NotFinite);
+        }
+        let site = *self.sites.get(&id).ok_or(Reject::UnknownRadarPosition)?;
+        self.legacy_tod.insert(id, tod);
+        let t = self.time(id, tod);
+        let mut rep = radar_report(
+            &site,
+            &self.options.plane,
+            id,
+            t,
+            polar.rho_m,
+            polar.theta_rad,
+            h,
+        )
+        .ok_or(Reject::Geometry)?;
+        rep.mode_3a = r.i070.filter(|m| m.v == 0 && m.g == 0).map(|m| m.mode_3a.0);
         Ok(rep)
     }
 

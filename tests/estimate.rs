@@ -348,3 +348,88 @@ fn estimate_cli_writes_json_with_truth() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("zero mean over the radars"), "{text}");
 }
+
+/// A legacy radar end to end: the thesis scenario with its second radar sending CAT001
+/// plots (truncated times, no Mode S) and CAT002 north markers, through `survfuse simulate`
+/// and `survfuse estimate` as a user runs them. Its plots must join the Mode S targets'
+/// tracks by Mode 3/A and gating, and its biases come out as well as when it sends CAT048.
+#[test]
+fn cat001_radar_end_to_end() {
+    let dir = common::scratch("cat001-radar");
+    let mut s = Scenario::load("thesis").unwrap();
+    s.radars[1].format = survfuse::sim::scenario::RadarFormat::Cat001;
+    let yaml = dir.join("scenario.yaml");
+    std::fs::write(&yaml, serde_yaml_ng::to_string(&s).unwrap()).unwrap();
+    let run = |args: &[&std::ffi::OsStr]| {
+        let out = std::process::Command::new(common::bin())
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{:?}: {}",
+            args,
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).to_string()
+    };
+    let sim = dir.join("sim");
+    run(&[
+        "simulate".as_ref(),
+        "--scenario".as_ref(),
+        yaml.as_os_str(),
+        "--out".as_ref(),
+        sim.as_os_str(),
+    ]);
+    let input = sim.join("asterix.pcap");
+    let summary = run(&[
+        "decode".as_ref(),
+        input.as_os_str(),
+        "--format".as_ref(),
+        "summary".as_ref(),
+    ]);
+    assert!(
+        summary.contains("CAT001:") && summary.contains("CAT002:"),
+        "{summary}"
+    );
+    let json = dir.join("est.json");
+    let text = run(&[
+        "estimate".as_ref(),
+        "--input".as_ref(),
+        input.as_os_str(),
+        "--sensors".as_ref(),
+        sim.join("sensors.json").as_os_str(),
+        "--truth".as_ref(),
+        sim.join("truth.jsonl").as_os_str(),
+        "--json".as_ref(),
+        json.as_os_str(),
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let joined = v["counts"]["by_mode_3a_to_address"].as_u64().unwrap();
+    let by_3a = v["counts"]["by_mode_3a"].as_u64().unwrap();
+    eprintln!("{text}");
+    assert!(
+        joined > 5_000 && joined * 10 > by_3a * 8,
+        "{joined} of {by_3a} Mode 3/A plots joined a Mode S target"
+    );
+    let rows: Vec<&serde_json::Value> = ["radar_bias", "radar_bias_adsb_referenced"]
+        .iter()
+        .flat_map(|k| v[*k].as_array().unwrap())
+        .filter(|r| r["sensor"] == "20/2")
+        .collect();
+    assert_eq!(rows.len(), 12);
+    for r in rows {
+        let (term, err, sigma) = (
+            r["term"].as_str().unwrap(),
+            r["error"].as_f64().unwrap(),
+            r["sigma"].as_f64().unwrap(),
+        );
+        assert!(
+            err.abs() <= 3.5 * sigma,
+            "20/2 {term}: error {err}, σ {sigma}"
+        );
+        if term == "range_bias_m" {
+            assert!(err.abs() <= 5.0, "20/2 range bias error {err} m");
+        }
+    }
+}

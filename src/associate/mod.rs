@@ -1,9 +1,12 @@
 //! Gross association and segmentation.
 //!
 //! Gross association ([`Associator`]) puts every report into a target track: by Mode S
-//! address when the report has one; otherwise by Mode 3/A code plus a time and position gate
-//! against the tracks already holding that code. Reports with neither are counted as
-//! unassociated, not dropped silently. A track holds the reports of every sensor.
+//! address when the report has one; otherwise by Mode 3/A code plus a time and position gate,
+//! first against the Mode S targets last seen with that code (so that the plots of a legacy
+//! radar — CAT001, or Mode 3/A-only CAT048 — join the track of the aircraft's ADS-B and
+//! Mode S reports), then against the tracks already holding that code. Reports with neither
+//! are counted as unassociated, not dropped silently. A track holds the reports of every
+//! sensor.
 //!
 //! Segmentation ([`segment`]) cuts a track into straight, constant-velocity, constant-level
 //! sections where enough radars see the target: the material of the bias estimators.
@@ -72,18 +75,81 @@ pub struct AssociationStats {
     pub by_address: u64,
     /// Reports put into a track by Mode 3/A and gating.
     pub by_mode_3a: u64,
+    /// Of them, reports without an address put into a Mode S target's track (same code,
+    /// within the gate).
+    pub by_mode_3a_to_address: u64,
     /// Reports with neither address nor Mode 3/A.
     pub unassociated: u64,
     /// Reports with non-finite values.
     pub not_finite: u64,
 }
 
+/// Where a target was last seen and roughly how it moves: what a Mode 3/A report is gated
+/// against.
 #[derive(Debug, Clone)]
-struct Mode3ATrack {
-    index: u32,
+struct Gated {
     last_t: f64,
     last: crate::geo::PlanePoint,
     velocity: [f64; 2],
+}
+
+impl Gated {
+    fn new(r: &Report) -> Self {
+        Gated {
+            last_t: r.t_s,
+            last: r.position,
+            velocity: [0.0, 0.0],
+        }
+    }
+
+    /// Distance of `r` from the predicted position, if within the gate.
+    fn distance(&self, r: &Report, p: &AssociationParams) -> Option<f64> {
+        let dt = r.t_s - self.last_t;
+        if dt.abs() > p.max_gap_s {
+            return None;
+        }
+        let pred = (
+            self.last.x_m + self.velocity[0] * dt,
+            self.last.y_m + self.velocity[1] * dt,
+        );
+        let d = (r.position.x_m - pred.0).hypot(r.position.y_m - pred.1);
+        (d <= p.gate_m + p.gate_growth_mps * dt.abs()).then_some(d)
+    }
+
+    /// Moves the gate to `r`.
+    fn update(&mut self, r: &Report) {
+        let dt = r.t_s - self.last_t;
+        if dt > 1.0 {
+            // a crude velocity for the gate only; the estimators never see it
+            let v = [
+                (r.position.x_m - self.last.x_m) / dt,
+                (r.position.y_m - self.last.y_m) / dt,
+            ];
+            if v[0].hypot(v[1]) < 400.0 {
+                self.velocity = [
+                    0.5 * (self.velocity[0] + v[0]),
+                    0.5 * (self.velocity[1] + v[1]),
+                ];
+            }
+        }
+        if dt >= 0.0 {
+            self.last_t = r.t_s;
+            self.last = r.position;
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Mode3ATrack {
+    index: u32,
+    gate: Gated,
+}
+
+/// A Mode S target last seen with a Mode 3/A code.
+#[derive(Debug, Clone)]
+struct AddressByCode {
+    address: u32,
+    gate: Gated,
 }
 
 /// Gross association, fed report by report (any order; tracks are sorted on output).
@@ -93,6 +159,7 @@ pub struct Associator {
     tracks: BTreeMap<TrackKey, Vec<Report>>,
     last_t: BTreeMap<TrackKey, f64>,
     open_3a: BTreeMap<u16, Vec<Mode3ATrack>>,
+    by_code: BTreeMap<u16, Vec<AddressByCode>>,
     next_index: u32,
     /// Counters.
     pub stats: AssociationStats,
@@ -116,9 +183,16 @@ impl Associator {
         }
         if let Some(a) = r.address {
             self.stats.by_address += 1;
+            if let Some(code) = r.mode_3a {
+                self.remember_code(a, code, r);
+            }
             Some(TrackKey::Address(a))
         } else if let Some(code) = r.mode_3a {
             self.stats.by_mode_3a += 1;
+            if let Some(a) = self.address_by_code(code, r) {
+                self.stats.by_mode_3a_to_address += 1;
+                return Some(TrackKey::Address(a));
+            }
             Some(TrackKey::Mode3A(code, self.gate(code, r)))
         } else {
             self.stats.unassociated += 1;
@@ -135,53 +209,57 @@ impl Associator {
         Some(key)
     }
 
+    /// Notes that target `address` replies with `code` (bounded: entries idle for longer
+    /// than the gap are dropped whenever the code is seen again).
+    fn remember_code(&mut self, address: u32, code: u16, r: &Report) {
+        let p = self.params;
+        let list = self.by_code.entry(code).or_default();
+        if let Some(e) = list.iter_mut().find(|e| e.address == address) {
+            e.gate.update(r);
+            return;
+        }
+        list.retain(|e| (r.t_s - e.gate.last_t).abs() <= p.max_gap_s);
+        list.push(AddressByCode {
+            address,
+            gate: Gated::new(r),
+        });
+    }
+
+    /// The Mode S target with `code` nearest to `r` within the gate, if any.
+    fn address_by_code(&self, code: u16, r: &Report) -> Option<u32> {
+        let p = self.params;
+        self.by_code
+            .get(&code)?
+            .iter()
+            .filter_map(|e| e.gate.distance(r, &p).map(|d| (e.address, d)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(a, _)| a)
+    }
+
     fn gate(&mut self, code: u16, r: &Report) -> u32 {
         let p = self.params;
         let candidates = self.open_3a.entry(code).or_default();
         let mut best: Option<(usize, f64)> = None;
         for (i, t) in candidates.iter().enumerate() {
-            let dt = r.t_s - t.last_t;
-            if dt.abs() > p.max_gap_s {
-                continue;
-            }
-            let pred = (
-                t.last.x_m + t.velocity[0] * dt,
-                t.last.y_m + t.velocity[1] * dt,
-            );
-            let d = (r.position.x_m - pred.0).hypot(r.position.y_m - pred.1);
-            if d <= p.gate_m + p.gate_growth_mps * dt.abs() && best.is_none_or(|(_, bd)| d < bd) {
+            if let Some(d) = t.gate.distance(r, &p)
+                && best.is_none_or(|(_, bd)| d < bd)
+            {
                 best = Some((i, d));
             }
         }
         match best {
             Some((i, _)) => {
                 let t = &mut candidates[i];
-                let dt = r.t_s - t.last_t;
-                if dt > 1.0 {
-                    // a crude velocity for the gate only; the estimators never see it
-                    let v = [
-                        (r.position.x_m - t.last.x_m) / dt,
-                        (r.position.y_m - t.last.y_m) / dt,
-                    ];
-                    if v[0].hypot(v[1]) < 400.0 {
-                        t.velocity = [0.5 * (t.velocity[0] + v[0]), 0.5 * (t.velocity[1] + v[1])];
-                    }
-                }
-                if dt >= 0.0 {
-                    t.last_t = r.t_s;
-                    t.last = r.position;
-                }
+                t.gate.update(r);
                 t.index
             }
             None => {
                 let index = self.next_index;
                 self.next_index += 1;
-                candidates.retain(|t| (r.t_s - t.last_t).abs() <= p.max_gap_s);
+                candidates.retain(|t| (r.t_s - t.gate.last_t).abs() <= p.max_gap_s);
                 candidates.push(Mode3ATrack {
                     index,
-                    last_t: r.t_s,
-                    last: r.position,
-                    velocity: [0.0, 0.0],
+                    gate: Gated::new(r),
                 });
                 index
             }

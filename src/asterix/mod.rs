@@ -219,6 +219,16 @@ impl Record {
         each_record!(self, r => r.i010)
     }
 
+    /// Gives a CAT001 record without I010 the data source carried over from an earlier
+    /// record of its block ([`DecodedRecord::source`]); other records are left as they are.
+    pub fn set_carried_data_source(&mut self, id: item::DataSourceId) {
+        match self {
+            Record::Cat001Plot(r) if r.i010.is_none() => r.i010 = Some(id),
+            Record::Cat001Track(r) if r.i010.is_none() => r.i010 = Some(id),
+            _ => {}
+        }
+    }
+
     /// Appends the record's bytes (FSPEC and items).
     pub fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
         each_record!(self, r => r.encode(out))

@@ -78,9 +78,10 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         .collect();
     let a = &stats.association;
     println!(
-        "association: {} by address, {} by Mode 3/A, {} unassociated; rejected reports: {}",
+        "association: {} by address, {} by Mode 3/A ({} of them joined to a Mode S target), {} unassociated; rejected reports: {}",
         a.by_address,
         a.by_mode_3a,
+        a.by_mode_3a_to_address,
         a.unassociated,
         if lost.is_empty() {
             "none".to_string()
@@ -147,6 +148,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                 "trajectories": info.trajectories(),
                 "by_address": a.by_address,
                 "by_mode_3a": a.by_mode_3a,
+                "by_mode_3a_to_address": a.by_mode_3a_to_address,
                 "unassociated": a.unassociated,
             },
             "rejected": rejected.iter().map(|(k, n)| (k.name().to_string(), *n)).collect::<std::collections::BTreeMap<_, _>>(),

@@ -168,26 +168,35 @@ impl Simulation {
             let ports = (40_000 + i as u16, cfg.udp_port);
             let sector_s = cfg.rotation_period_s / 16.0;
             let mut recs = Vec::with_capacity(reports.len());
+            let legacy = cfg.format == scenario::RadarFormat::Cat001;
             for r in &reports {
                 let mut bytes = Vec::new();
-                radar::encode_report(cfg, r, &aircraft[r.aircraft])
-                    .encode(&mut bytes)
-                    .map_err(enc(format!(
-                        "radar {} report at {:.3} s",
-                        cfg.name, r.t_report_s
-                    )))?;
+                let a = &aircraft[r.aircraft];
+                if legacy {
+                    radar::encode_legacy_report(cfg, r, a).encode(&mut bytes)
+                } else {
+                    radar::encode_report(cfg, r, a).encode(&mut bytes)
+                }
+                .map_err(enc(format!(
+                    "radar {} report at {:.3} s",
+                    cfg.name, r.t_report_s
+                )))?;
                 let sector = ((r.t_detect_s - scenario.start_s()) / sector_s).floor() as u64;
                 recs.push((r.t_detect_s + RADAR_DELAY_S, sector, bytes));
             }
-            blocks(48, recs, i, ports, &mut datagrams)
+            let (plots, service) = if legacy { (1, 2) } else { (48, 34) };
+            blocks(plots, recs, i, ports, &mut datagrams)
                 .map_err(enc(format!("radar {} blocks", cfg.name)))?;
             for (k, m) in markers.iter().enumerate() {
                 let mut bytes = Vec::new();
-                radar::encode_north_marker(cfg, m)
-                    .encode(&mut bytes)
-                    .map_err(enc(format!("radar {} north marker", cfg.name)))?;
+                if legacy {
+                    radar::encode_legacy_north_marker(cfg, m).encode(&mut bytes)
+                } else {
+                    radar::encode_north_marker(cfg, m).encode(&mut bytes)
+                }
+                .map_err(enc(format!("radar {} north marker", cfg.name)))?;
                 blocks(
-                    34,
+                    service,
                     vec![(m.t_true_s + RADAR_DELAY_S, k as u64, bytes)],
                     i,
                     ports,

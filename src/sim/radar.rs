@@ -250,6 +250,70 @@ pub fn encode_report(cfg: &RadarConfig, r: &RadarReport, a: &Aircraft) -> Cat048
     }
 }
 
+/// The CAT001 plot of a detection, as a legacy radar sends it: polar position (LSB 1/128 NM),
+/// Mode 3/A, Mode C and the truncated time of day (modulo 512 s); no Mode S data.
+pub fn encode_legacy_report(
+    cfg: &RadarConfig,
+    r: &RadarReport,
+    a: &Aircraft,
+) -> crate::asterix::cat001::Cat001PlotRecord {
+    use crate::asterix::cat001;
+    cat001::Cat001PlotRecord {
+        i010: Some(DataSourceId {
+            sac: cfg.sac,
+            sic: cfg.sic,
+        }),
+        i020: Some(cat001::TargetReportDescriptor {
+            extents: 1,
+            typ: 0,
+            ssr_psr: 2,
+            ..Default::default()
+        }),
+        i040: Some(cat001::MeasuredPolar {
+            rho_m: r.range_m,
+            theta_rad: r.azimuth_rad,
+        }),
+        i070: Some(cat048::Mode3A {
+            mode_3a: Mode3ACode(a.mode_3a),
+            ..Default::default()
+        }),
+        i090: Some(cat048::FlightLevel {
+            v: 0,
+            g: 0,
+            pressure_altitude_m: r.height_m,
+        }),
+        i141: Some(cat001::TruncatedTime {
+            truncated_s: r.t_report_s.rem_euclid(cat001::TRUNCATED_TIME_PERIOD_S),
+        }),
+        ..Default::default()
+    }
+}
+
+/// The CAT002 north marker of a legacy radar (full time of day, rotation period; CAT002
+/// carries no position: the radar's site comes from the sensor table).
+pub fn encode_legacy_north_marker(
+    cfg: &RadarConfig,
+    m: &NorthMarker,
+) -> crate::asterix::cat002::Cat002Record {
+    use crate::asterix::cat002;
+    cat002::Cat002Record {
+        i010: Some(DataSourceId {
+            sac: cfg.sac,
+            sic: cfg.sic,
+        }),
+        i000: Some(cat002::MessageType {
+            message_type: cat002::MessageType::NORTH_MARKER,
+        }),
+        i030: Some(TimeOfDay {
+            time_of_day_s: m.t_report_s.rem_euclid(crate::time::DAY_S),
+        }),
+        i041: Some(AntennaRotationPeriod {
+            period_s: cfg.rotation_period_s,
+        }),
+        ..Default::default()
+    }
+}
+
 /// The CAT034 north marker of a radar, with its position.
 pub fn encode_north_marker(cfg: &RadarConfig, m: &NorthMarker) -> Cat034Record {
     Cat034Record {

@@ -81,6 +81,28 @@ pub struct RadarConfig {
     pub time_offset_s: f64,
     /// Destination UDP port of its datagrams in the pcap.
     pub udp_port: u16,
+    /// What it sends: `cat048` (plots, with CAT034 north markers carrying its position;
+    /// the default) or `cat001` (a legacy radar: CAT001 plots with truncated times and no
+    /// Mode S data, CAT002 north markers without a position).
+    #[serde(default, skip_serializing_if = "RadarFormat::is_default")]
+    pub format: RadarFormat,
+}
+
+/// The ASTERIX categories a simulated radar sends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RadarFormat {
+    /// CAT048 plots and CAT034 service messages.
+    #[default]
+    Cat048,
+    /// CAT001 plots and CAT002 service messages.
+    Cat001,
+}
+
+impl RadarFormat {
+    fn is_default(&self) -> bool {
+        *self == RadarFormat::Cat048
+    }
 }
 
 impl RadarConfig {
