@@ -105,5 +105,74 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The payloads of a real recording in `../shared/asterix-samples/real` (read through the
+/// framing survfuse detects), if the shared fixtures are there.
+fn real(name: &str) -> Option<(std::path::PathBuf, Vec<Vec<u8>>)> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/asterix-samples/real")
+        .join(name);
+    if !path.is_file() {
+        eprintln!("SKIPPED: {} not found", path.display());
+        return None;
+    }
+    let mut src = survfuse::source::open_file(&path, &Default::default()).ok()?;
+    let mut out = Vec::new();
+    src.run(&mut |d| {
+        out.push(d.payload.to_vec());
+        std::ops::ControlFlow::Continue(())
+    })
+    .ok()?;
+    Some((path, out))
+}
+
+/// CAT001 (a real 2-hour GPS recording of a Spanish radar) and CAT062 (30 min of system
+/// tracks in FINAL frames) typed decode, and the cost of reading through a detected framing.
+fn bench_real(c: &mut Criterion) {
+    for (label, name) in [
+        ("CAT001 (canalB.gps)", "ifsnop_reader_network_canalB.gps"),
+        (
+            "CAT062 (final_frame_062_30min.ff)",
+            "jlgconsulting_JADE-JavaAsterixDecoderEncoder_final_frame_062_30min.ff",
+        ),
+    ] {
+        let Some((path, payloads)) = real(name) else {
+            continue;
+        };
+        let mut count = Decoder::default();
+        for d in &payloads {
+            count.decode(d, 0, |_| {}, |_| {});
+        }
+        let n = count.stats.records_total();
+        let mut g = c.benchmark_group("real");
+        g.throughput(Throughput::Elements(n));
+        g.bench_function(format!("{label}: typed decode ({n} records)"), |b| {
+            b.iter(|| {
+                let mut d = Decoder::default();
+                let mut sum = 0u64;
+                for dg in &payloads {
+                    d.decode(dg, 0, |r| sum += r.bytes.len() as u64, |_| {});
+                }
+                black_box(sum)
+            })
+        });
+        // the whole file: detection, frames, decode (the file is in the page cache)
+        g.bench_function(format!("{label}: file, framing detected, decoded"), |b| {
+            b.iter(|| {
+                let mut src =
+                    survfuse::source::open_file(&path, &Default::default()).expect("opens");
+                let mut d = Decoder::default();
+                let mut sum = 0u64;
+                src.run(&mut |dg| {
+                    d.decode(dg.payload, 0, |r| sum += r.bytes.len() as u64, |_| {});
+                    std::ops::ControlFlow::Continue(())
+                })
+                .expect("reads");
+                black_box(sum)
+            })
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench, bench_real);
 criterion_main!(benches);

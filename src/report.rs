@@ -229,6 +229,8 @@ pub struct ReportOptions {
     pub mode_c_offset_m: f64,
     /// Radar reports held while their radar's position is unknown, at most, per radar.
     pub max_pending: usize,
+    /// Category editions to decode with (default: auto).
+    pub editions: crate::asterix::Editions,
 }
 
 impl ReportOptions {
@@ -239,6 +241,7 @@ impl ReportOptions {
             sensors: Sensors::default(),
             mode_c_offset_m: 0.0,
             max_pending: 100_000,
+            editions: crate::asterix::Editions::default(),
         }
     }
 }
@@ -274,9 +277,11 @@ impl ReportBuilder {
             .filter(|s| s.kind == SensorKind::Radar)
             .map(|s| (s.id(), RadarSite::new(s.position())))
             .collect();
+        let mut decoder = Decoder::default();
+        decoder.editions = options.editions.clone();
         ReportBuilder {
             options,
-            decoder: Decoder::default(),
+            decoder,
             sites,
             clocks: BTreeMap::new(),
             legacy_tod: BTreeMap::new(),
@@ -399,6 +404,14 @@ impl ReportBuilder {
                     Err(e) => self.reject(e),
                 }
             }
+            Record::Cat021Legacy(ref r) => match self.adsb_report(&r.to_v2()) {
+                Ok(rep) => {
+                    self.reports += 1;
+                    self.latest_time_s = self.latest_time_s.max(rep.t_s);
+                    on_report(rep)
+                }
+                Err(e) => self.reject(e),
+            },
             Record::Cat021(ref r) => match self.adsb_report(r) {
                 Ok(rep) => {
                     self.reports += 1;

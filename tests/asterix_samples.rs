@@ -509,9 +509,18 @@ fn unknown_categories_are_skipped_by_length() {
     let Some(shared) = common::shared_dir() else {
         return;
     };
-    let (r, d) = decode_all(&shared.join("asterix-samples/cat_062_065.pcap"));
-    assert!(r.is_empty());
-    assert_eq!(d.stats.unknown_category_blocks[62], 1);
-    assert_eq!(d.stats.unknown_category_blocks[65], 1);
+    // a real French feed with CAT030, CAT032 and CAT255 blocks among CAT001/002/034/048
+    let (r, d) =
+        decode_all(&shared.join("asterix-samples/real/mokhtarimokhtar_goasterix_sample.ast"));
+    assert_eq!(r.len(), 18);
+    for cat in [30, 32, 255] {
+        assert_eq!(d.stats.unknown_category_blocks[cat], 1, "CAT{cat:03}");
+    }
     assert_eq!(d.stats.errors_total(), 0);
+    // CAT062/065, once skipped, are decoded now
+    let (r, d) = decode_all(&shared.join("asterix-samples/cat_062_065.pcap"));
+    assert_eq!(
+        (r.len(), d.stats.records[62], d.stats.records[65]),
+        (3, 2, 1)
+    );
 }

@@ -277,6 +277,8 @@ fn values(rec: &Record, source: Option<(u8, u8)>) -> Vec<(&'static str, V)> {
                 v.push(("I010/SAC", n(s.sac.into(), 0.0)));
             }
         }
+        // no CLI reference: it has only CAT021 2.6
+        Record::Cat021Legacy(_) => {}
     }
     let _ = source;
     v
@@ -455,8 +457,25 @@ fn every_real_recording_matches_the_croatiacontrol_cli() {
                 continue;
             }
             // CAT021 edition 0.26: the CLI only has 2.6, under which the one record reads as
-            // two; not a reference for this file.
-            "hpuhr_jASTERIX_cat021ed0.26.bin" => continue,
+            // two. survfuse's auto edition must read it as one 0.26 record; the values are
+            // the ones jASTERIX's test of this file expects (FM012, 496C2E).
+            "hpuhr_jASTERIX_cat021ed0.26.bin" => {
+                let o = ours(path);
+                assert_eq!(
+                    (o.errors, o.skipped_bytes, o.records.len()),
+                    (0, 0, 1),
+                    "{name}"
+                );
+                let Record::Cat021Legacy(r) = &o.records[0].2 else {
+                    panic!("{name}: not read as edition 0.26")
+                };
+                assert_eq!(r.i080.unwrap().to_string(), "496C2E");
+                assert_eq!(r.i170.unwrap().trimmed(), "FM012");
+                assert_eq!(r.i010.map(|s| (s.sac, s.sic)), Some((0, 5)));
+                records += 1;
+                checked += 1;
+                continue;
+            }
             // IEEE 802.3 + LLC frames with no IP: the CLI reads nothing from the capture.
             // Its project ships the same data as plain blocks (sample.ast): the capture must
             // give exactly those records.

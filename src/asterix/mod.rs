@@ -39,6 +39,7 @@
 pub mod cat001;
 pub mod cat002;
 pub mod cat021;
+pub mod cat021v0;
 pub mod cat034;
 pub mod cat048;
 pub mod cat062;
@@ -71,6 +72,145 @@ pub fn uap_for(category: u8) -> Option<&'static Uap> {
     }
 }
 
+/// A CAT021 edition (the UAPs that differ).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Cat021Edition {
+    /// Editions 2.1–2.7 (the 2.6 UAP).
+    V2,
+    /// Edition 0.26 (0.23 reads the same for the items typed).
+    V026,
+}
+
+impl Cat021Edition {
+    /// As written on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Cat021Edition::V2 => "2.6",
+            Cat021Edition::V026 => "0.26",
+        }
+    }
+}
+
+/// Which edition blocks are read with: per category and data source, per category, or
+/// chosen per source from the first block (`auto`, the default: the edition under which
+/// every record of the block parses exactly and has a data source and a time of day, 2.x
+/// when both do).
+///
+/// Parsed from `CAT=EDITION` or `CAT@SAC/SIC=EDITION`, e.g. `21=0.26`, `21@20/5=0.26`,
+/// `21=auto`. Only CAT021 has editions with different UAPs here.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Editions {
+    /// CAT021 for every source (None: auto).
+    pub cat021: Option<Cat021Edition>,
+    /// CAT021 for one source.
+    pub cat021_by_source: BTreeMap<item::DataSourceId, Cat021Edition>,
+    /// What `auto` chose per source (and why: the reason is the same for all).
+    pub chosen: BTreeMap<item::DataSourceId, Cat021Edition>,
+}
+
+impl Editions {
+    /// Adds one `CAT[@SAC/SIC]=EDITION` setting.
+    pub fn set(&mut self, spec: &str) -> Result<(), String> {
+        let (lhs, ed) = spec
+            .split_once('=')
+            .ok_or_else(|| format!("'{spec}': expected CAT=EDITION or CAT@SAC/SIC=EDITION"))?;
+        let (cat, source) = match lhs.split_once('@') {
+            Some((c, s)) => (c, Some(s)),
+            None => (lhs, None),
+        };
+        let cat: u8 = cat
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{spec}': category '{cat}' is not a number"))?;
+        if cat != 21 {
+            return Err(format!(
+                "'{spec}': only CAT021 has editions with different UAPs here (CAT{cat:03} is read with one UAP)"
+            ));
+        }
+        let edition = match ed.trim() {
+            "auto" => None,
+            e if e.starts_with("0.2") => Some(Cat021Edition::V026),
+            e if e.starts_with("2.") => Some(Cat021Edition::V2),
+            e => {
+                return Err(format!(
+                    "'{spec}': unknown CAT021 edition '{e}' (0.23, 0.26, 2.1–2.7 or auto)"
+                ));
+            }
+        };
+        match source {
+            None => self.cat021 = edition,
+            Some(s) => {
+                let (sac, sic) = s
+                    .split_once('/')
+                    .and_then(|(a, b)| Some((a.trim().parse().ok()?, b.trim().parse().ok()?)))
+                    .ok_or_else(|| format!("'{spec}': source '{s}' is not SAC/SIC"))?;
+                let id = item::DataSourceId { sac, sic };
+                match edition {
+                    Some(e) => {
+                        self.cat021_by_source.insert(id, e);
+                    }
+                    None => {
+                        self.cat021_by_source.remove(&id);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Parses several settings.
+    pub fn parse<'a>(specs: impl IntoIterator<Item = &'a str>) -> Result<Self, String> {
+        let mut e = Editions::default();
+        for s in specs {
+            e.set(s)?;
+        }
+        Ok(e)
+    }
+}
+
+/// The data source of the record at the start of `data`, if it begins with I010 (FRN 1 in
+/// every UAP here).
+fn leading_source(data: &[u8]) -> Option<item::DataSourceId> {
+    let first = *data.first()?;
+    if first & 0x80 == 0 {
+        return None;
+    }
+    let mut fspec = 1;
+    while data.get(fspec - 1)? & 1 == 1 {
+        fspec += 1;
+    }
+    Some(item::DataSourceId {
+        sac: *data.get(fspec)?,
+        sic: *data.get(fspec + 1)?,
+    })
+}
+
+/// Whether every record of a CAT021 block payload parses exactly under `edition` and reads
+/// as a report (a data source and a time of day).
+fn cat021_block_reads_as(payload: &[u8], edition: Cat021Edition) -> bool {
+    let mut pos = 0;
+    let mut n = 0;
+    while pos < payload.len() {
+        let rest = &payload[pos..];
+        let ok = match edition {
+            Cat021Edition::V2 => cat021::Cat021Record::decode_bytes(rest, pos).map(|(r, len)| {
+                let timed = r.i071.or(r.i073).or(r.i075).or(r.i077).is_some();
+                (r.i010.is_some() && timed, len)
+            }),
+            Cat021Edition::V026 => cat021v0::Cat021LegacyRecord::decode_bytes(rest, pos)
+                .map(|(r, len)| (cat021v0::plausible(&r), len)),
+        };
+        match ok {
+            Ok((true, len)) => {
+                pos += len;
+                n += 1;
+            }
+            _ => return false,
+        }
+    }
+    n > 0
+}
+
 /// The categories this codec decodes.
 pub const CATEGORIES: [u8; 8] = [1, 2, 21, 34, 48, 62, 63, 65];
 
@@ -86,6 +226,8 @@ pub enum Record {
     Cat002(cat002::Cat002Record),
     /// ADS-B target report.
     Cat021(cat021::Cat021Record),
+    /// ADS-B target report, edition 0.26.
+    Cat021Legacy(cat021v0::Cat021LegacyRecord),
     /// Monoradar service message.
     Cat034(cat034::Cat034Record),
     /// Monoradar target report.
@@ -106,6 +248,7 @@ macro_rules! each_record {
             Record::Cat001Track($r) => $body,
             Record::Cat002($r) => $body,
             Record::Cat021($r) => $body,
+            Record::Cat021Legacy($r) => $body,
             Record::Cat034($r) => $body,
             Record::Cat048($r) => $body,
             Record::Cat062($r) => $body,
@@ -205,7 +348,7 @@ impl Record {
         match self {
             Record::Cat001Plot(_) | Record::Cat001Track(_) => 1,
             Record::Cat002(_) => 2,
-            Record::Cat021(_) => 21,
+            Record::Cat021(_) | Record::Cat021Legacy(_) => 21,
             Record::Cat034(_) => 34,
             Record::Cat048(_) => 48,
             Record::Cat062(_) => 62,
@@ -378,6 +521,8 @@ pub struct Decoder {
     pub stats: DecodeStats,
     /// If non-empty, only these categories are decoded; other blocks are skipped and counted.
     pub categories: Vec<u8>,
+    /// Editions to read blocks with (default: auto).
+    pub editions: Editions,
     scratch: Record,
 }
 
@@ -393,6 +538,7 @@ impl Decoder {
         Decoder {
             stats: DecodeStats::default(),
             categories,
+            editions: Editions::default(),
             scratch: Record::Cat034(Default::default()),
         }
     }
@@ -428,14 +574,22 @@ impl Decoder {
                 continue;
             }
             let payload = block.payload();
+            let legacy =
+                block.category == 21 && self.cat021_edition(payload) == Cat021Edition::V026;
             let mut pos = 0;
             let mut carried = None;
             while pos < payload.len() {
                 let rest = &payload[pos..];
-                match self
-                    .scratch
-                    .decode_into(block.category, rest, block.offset + 3 + pos)
-                {
+                let at = block.offset + 3 + pos;
+                let decoded = if legacy {
+                    cat021v0::Cat021LegacyRecord::decode_bytes(rest, at).map(|(r, n)| {
+                        self.scratch = Record::Cat021Legacy(r);
+                        n
+                    })
+                } else {
+                    self.scratch.decode_into(block.category, rest, at)
+                };
+                match decoded {
                     Ok(len) => {
                         self.stats.records[block.category as usize] += 1;
                         let own = self.scratch.data_source();
@@ -458,6 +612,32 @@ impl Decoder {
                 }
             }
         }
+    }
+
+    /// The CAT021 edition of a block, by its first record's data source.
+    fn cat021_edition(&mut self, payload: &[u8]) -> Cat021Edition {
+        let e = &mut self.editions;
+        let source = leading_source(payload);
+        if let Some(ed) = source.and_then(|s| e.cat021_by_source.get(&s)) {
+            return *ed;
+        }
+        if let Some(ed) = e.cat021 {
+            return ed;
+        }
+        if let Some(ed) = source.and_then(|s| e.chosen.get(&s)) {
+            return *ed;
+        }
+        let ed = if cat021_block_reads_as(payload, Cat021Edition::V2) {
+            Some(Cat021Edition::V2)
+        } else if cat021_block_reads_as(payload, Cat021Edition::V026) {
+            Some(Cat021Edition::V026)
+        } else {
+            None
+        };
+        if let (Some(s), Some(ed)) = (source, ed) {
+            e.chosen.insert(s, ed);
+        }
+        ed.unwrap_or(Cat021Edition::V2)
     }
 
     fn count_error(&mut self, e: &DecodeError) {

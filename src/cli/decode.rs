@@ -42,6 +42,11 @@ pub struct Args {
     /// UDP, `oradis` reads ORADIS frames inside every payload.
     #[arg(long, value_enum, default_value_t = Framing::Auto)]
     pub framing: Framing,
+    /// Edition of a category, for every source or one: `21=0.26`, `21@20/5=0.26`,
+    /// `21=auto` (repeatable; default auto: per source, the edition under which its first
+    /// block reads as reports, named in the summary).
+    #[arg(long = "edition", value_name = "CAT[@SAC/SIC]=EDITION")]
+    pub editions: Vec<String>,
     /// UDP: stop after this many seconds without data.
     #[arg(long, value_name = "S")]
     pub idle_timeout: Option<f64>,
@@ -74,6 +79,8 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         (None, _) => Box::new(BufWriter::with_capacity(1 << 20, std::io::stdout().lock())),
     };
     let mut decoder = Decoder::with_categories(args.categories.clone());
+    decoder.editions = survfuse::asterix::Editions::parse(args.editions.iter().map(|s| s.as_str()))
+        .map_err(|e| anyhow::anyhow!("--edition {e}"))?;
     let mut errors: Vec<String> = Vec::new();
     let mut write_error: Option<std::io::Error> = None;
     let mut seen = 0u64;
@@ -203,6 +210,15 @@ fn summary_text(name: &str, decoder: &Decoder, src: &SourceStats, errors: &[Stri
     }
     for (cat, n) in s.records_by_category() {
         let _ = writeln!(t, "  CAT{cat:03}: {n} records");
+    }
+    for (id, ed) in &decoder.editions.chosen {
+        if *ed != survfuse::asterix::Cat021Edition::V2 {
+            let _ = writeln!(
+                t,
+                "  CAT021 from {id}: edition {} (auto: its blocks read as reports only under it; --edition 21@{id}=2.6 overrides)",
+                ed.name()
+            );
+        }
     }
     for (cat, n) in s.unknown_by_category() {
         let _ = writeln!(

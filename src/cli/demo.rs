@@ -322,6 +322,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             reference: None,
             port: None,
             framing: survfuse::source::Framing::Auto,
+            editions: Vec::new(),
         },
         json: Some(out.join("eval.json")),
         plots: Some(plots.clone()),

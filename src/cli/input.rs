@@ -39,6 +39,14 @@ pub struct InputArgs {
     /// How the input is framed (default: detected from its content).
     #[arg(long, value_enum, default_value_t = Framing::Auto)]
     pub framing: Framing,
+    /// Edition of a category: `21=0.26`, `21@SAC/SIC=0.26` (repeatable; default auto).
+    #[arg(long = "edition", value_name = "CAT[@SAC/SIC]=EDITION", value_parser = parse_edition)]
+    pub editions: Vec<String>,
+}
+
+fn parse_edition(s: &str) -> Result<String, String> {
+    survfuse::asterix::Editions::default().set(s)?;
+    Ok(s.to_string())
 }
 
 fn parse_lat_lon(s: &str) -> Result<(f64, f64), String> {
@@ -65,6 +73,7 @@ pub struct Input {
     pub truth: Option<Truth>,
     path: PathBuf,
     options: SourceOptions,
+    editions: survfuse::asterix::Editions,
 }
 
 /// What reading the input gave besides the reports.
@@ -128,6 +137,8 @@ impl InputArgs {
             truth,
             path: self.input.clone(),
             options: self.source_options(),
+            editions: survfuse::asterix::Editions::parse(self.editions.iter().map(|s| s.as_str()))
+                .map_err(|e| anyhow::anyhow!("--edition {e}"))?,
         })
     }
 
@@ -160,6 +171,7 @@ impl Input {
     pub fn read(&self, mut on_report: impl FnMut(Report)) -> anyhow::Result<Read> {
         let mut options = ReportOptions::for_plane(self.plane);
         options.sensors = self.sensors.clone();
+        options.editions = self.editions.clone();
         let mut b = ReportBuilder::new(options);
         let mut src = source::open_file(&self.path, &self.options)?;
         let pb = progress_bar(src.size_hint().unwrap_or(0));

@@ -35,6 +35,9 @@ crate::node_params! {
         /// FINAL, GPS, ORADIS; per datagram for UDP), or one of raw, pcap, final, gps,
         /// oradis (on a capture or live UDP: ORADIS inside every payload).
         framing: crate::source::Framing = crate::source::Framing::Auto,
+        /// Category editions, e.g. `[21=0.26]` or `[21@20/5=0.26]` (default: auto, per
+        /// source).
+        editions: Vec<String> = Vec::new(),
         /// Added to Mode C pressure altitude to get height above the ellipsoid, m.
         mode_c_offset_m: f64 = 0.0,
         /// Also publish the raw datagrams on `/asterix/packets` (to record them in a bag).
@@ -297,6 +300,11 @@ impl Node for Ingest {
         }));
         options.sensors = s.common.sensors.clone();
         options.mode_c_offset_m = p.mode_c_offset_m;
+        options.editions = crate::asterix::Editions::parse(p.editions.iter().map(|s| s.as_str()))
+            .map_err(|reason| super::params::ParamError::Value {
+            name: "editions".into(),
+            reason,
+        })?;
         let plots = s.publisher(topics::PLOTS)?;
         let adsb = s.publisher(topics::ADSB)?;
         let packets = if p.publish_packets {
