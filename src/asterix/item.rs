@@ -553,9 +553,11 @@ macro_rules! asterix_record {
                 offset: usize,
             ) -> Result<usize, $crate::asterix::DecodeError> {
                 $( self.$field = None; )*
-                self.raw_items.clear();
+                // Raw items reuse the buffers of the previous record's (a decoder decodes
+                // every record into the same one): no allocation per item once warm.
+                let mut raw = 0usize;
                 let out = self;
-                let (len, _) = $crate::asterix::framing::walk_record($cat, &$uap, data, offset, |frn, def, item_offset, bytes| {
+                let walked = $crate::asterix::framing::walk_record($cat, &$uap, data, offset, |frn, def, item_offset, bytes| {
                     match frn {
                         $( $frn => {
                             out.$field = Some(
@@ -570,13 +572,24 @@ macro_rules! asterix_record {
                                 )?,
                             );
                         } )*
-                        _ => out.raw_items.push($crate::asterix::item::RawItem {
-                            frn: frn as u8,
-                            bytes: bytes.to_vec(),
-                        }),
+                        _ => {
+                            if let Some(r) = out.raw_items.get_mut(raw) {
+                                r.frn = frn as u8;
+                                r.bytes.clear();
+                                r.bytes.extend_from_slice(bytes);
+                            } else {
+                                out.raw_items.push($crate::asterix::item::RawItem {
+                                    frn: frn as u8,
+                                    bytes: bytes.to_vec(),
+                                });
+                            }
+                            raw += 1;
+                        }
                     }
                     Ok(())
-                })?;
+                });
+                out.raw_items.truncate(raw);
+                let (len, _) = walked?;
                 Ok(len)
             }
 

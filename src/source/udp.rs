@@ -244,4 +244,33 @@ mod tests {
         .unwrap();
         assert_eq!(got, vec![vec![34, 0, 7, 0xC0, 1, 2, 1]]);
     }
+
+    #[test]
+    fn unwraps_oradis_payloads_per_datagram() {
+        let mut src = UdpSource::bind(UdpSpec::parse("127.0.0.1:0").unwrap(), Some(0.5)).unwrap();
+        let to = src.local_addr().unwrap();
+        let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let block = [34u8, 0, 7, 0xC0, 1, 2, 1];
+        // two ORADIS frames in one datagram, then a plain one
+        let mut oradis = Vec::new();
+        for _ in 0..2 {
+            oradis.extend_from_slice(&[0, 13, 0, 0, 0, 9]);
+            oradis.extend_from_slice(&block);
+        }
+        tx.send_to(&oradis, to).unwrap();
+        tx.send_to(&block, to).unwrap();
+        let mut got = Vec::new();
+        let stats = src
+            .run(&mut |d| {
+                if !d.payload.is_empty() {
+                    got.push(d.payload.to_vec());
+                }
+                ControlFlow::Continue(())
+            })
+            .unwrap();
+        assert_eq!(got, vec![block.to_vec(); 3]);
+        assert_eq!(stats.payload_framings.get("oradis"), Some(&1));
+        assert_eq!(stats.payload_framings.get("plain"), Some(&1));
+        assert_eq!(stats.datagrams, 2);
+    }
 }
