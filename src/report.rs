@@ -201,6 +201,12 @@ pub enum Reject {
 }
 
 impl Reject {
+    /// Whether the record was not lost but is simply not a sensor report (service
+    /// messages, system tracks, status).
+    pub fn is_not_a_loss(&self) -> bool {
+        matches!(self, Reject::ServiceMessage | Reject::NotASensorReport)
+    }
+
     /// A short name for tables and JSON.
     pub fn name(&self) -> &'static str {
         match self {

@@ -73,7 +73,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let rejected = &read.builder.rejected;
     let lost: Vec<String> = rejected
         .iter()
-        .filter(|(k, _)| k.name() != "service_message")
+        .filter(|(k, _)| !k.is_not_a_loss())
         .map(|(k, n)| format!("{} {n}", k.name()))
         .collect();
     let a = &stats.association;

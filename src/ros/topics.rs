@@ -90,7 +90,8 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TRAJECTORY_BIAS,
         "TrajectoryBias",
         TopicQos {
-            depth: 1_000,
+            // small messages: room for the end-of-stream burst of every open section's
+            depth: 10_000,
             latched: false,
         },
     ),
@@ -98,7 +99,8 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         SENSOR_BIAS,
         "SensorBias",
         TopicQos {
-            depth: 100,
+            // one per new bias version; a subscriber that falls behind must not miss one
+            depth: 1_000,
             latched: true,
         },
     ),
