@@ -116,7 +116,7 @@ enum V {
 }
 
 /// Values of our record to compare with the CLI's: (path under `CATnnn`, value).
-fn values(rec: &Record, source: Option<(u8, u8)>) -> Vec<(&'static str, V)> {
+fn values(rec: &Record) -> Vec<(&'static str, V)> {
     let mut v: Vec<(&'static str, V)> = Vec::new();
     let n = |x: f64, lsb: f64| V::Num(x, lsb);
     let deg = |r: f64| r.to_degrees();
@@ -280,7 +280,6 @@ fn values(rec: &Record, source: Option<(u8, u8)>) -> Vec<(&'static str, V)> {
         // no CLI reference: it has only CAT021 2.6
         Record::Cat021Legacy(_) => {}
     }
-    let _ = source;
     v
 }
 
@@ -335,7 +334,7 @@ fn compare(path: &Path, reference: &Path, flag: Option<&str>) -> (usize, usize) 
         }
         j += 1;
         let body = &tv[format!("CAT{cat:03}")];
-        for (p, val) in values(rec, *source) {
+        for (p, val) in values(rec) {
             let theirs =
                 at(body, p).unwrap_or_else(|| panic!("{name}: record {i}: CLI has no {p}: {body}"));
             match val {

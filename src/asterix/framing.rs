@@ -300,11 +300,7 @@ impl<'a> Iterator for Records<'a> {
         }
         let rest = &self.data[self.pos..];
         let offset = self.base + self.pos;
-        let uap = if self.category == 1 {
-            super::cat001::uap_of(rest)
-        } else {
-            self.uap
-        };
+        let uap = super::uap_for_record(self.category, rest).unwrap_or(self.uap);
         match RawRecord::parse(self.category, uap, rest, offset) {
             Ok(record) => {
                 self.pos += record.bytes.len();

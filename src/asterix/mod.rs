@@ -211,6 +211,15 @@ fn cat021_block_reads_as(payload: &[u8], edition: Cat021Edition) -> bool {
     n > 0
 }
 
+/// The UAP of the record of `category` at the start of `data`: [`uap_for`], except that
+/// CAT001 picks plot or track by the record's I020 TYP.
+pub fn uap_for_record(category: u8, data: &[u8]) -> Option<&'static Uap> {
+    if category == 1 {
+        return Some(cat001::uap_of(data));
+    }
+    uap_for(category)
+}
+
 /// The categories this codec decodes.
 pub const CATEGORIES: [u8; 8] = [1, 2, 21, 34, 48, 62, 63, 65];
 

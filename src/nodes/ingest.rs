@@ -290,7 +290,6 @@ fn spawn_reader(
 /// or has ended, no longer holds anyone back.
 struct Credit {
     window: u64,
-    topics: [String; 2],
     state: std::sync::Arc<std::sync::Mutex<CreditState>>,
     /// Published count up to which no check is needed, per topic.
     free_until: [u64; 2],
@@ -348,7 +347,6 @@ impl Credit {
     ) -> Self {
         let state = std::sync::Arc::new(std::sync::Mutex::new(CreditState::default()));
         let st = state.clone();
-        let names = topics.clone();
         let task = tokio::spawn(async move {
             while let Some(s) = statuses.recv().await {
                 if s.node == own_name {
@@ -357,7 +355,7 @@ impl Credit {
                 let Ok(mut g) = st.lock() else { break };
                 let published = g.published;
                 let entry = g.nodes.entry(s.node.clone()).or_default();
-                for (k, topic) in names.iter().enumerate() {
+                for (k, topic) in topics.iter().enumerate() {
                     let Some(i) = s.topics_in.iter().position(|t| t == topic) else {
                         continue;
                     };
@@ -384,7 +382,6 @@ impl Credit {
         });
         Credit {
             window,
-            topics,
             state,
             free_until: [0; 2],
             held: Duration::ZERO,
@@ -415,7 +412,6 @@ impl Credit {
             tokio::time::sleep(Duration::from_millis(5)).await;
         }
         self.held += t0.elapsed();
-        let _ = &self.topics;
     }
 }
 

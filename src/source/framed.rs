@@ -490,20 +490,17 @@ pub fn payload_framing(payload: &[u8], forced: Option<PayloadFraming>) -> Payloa
     if plain.is_clean() {
         return PayloadFraming::Plain;
     }
-    let mut pos = 0;
+    let (parts, rest) = split_payload(payload, PayloadFraming::Oradis);
+    if rest > 0 {
+        return PayloadFraming::Plain;
+    }
     let mut good = 0;
-    while pos < payload.len() {
-        match frame_at(FileFraming::Oradis, &payload[pos..]) {
-            FrameAt::Frame(fr) => {
-                let c = chain(&payload[pos + fr.header..pos + fr.len()]);
-                if !c.exact {
-                    return PayloadFraming::Plain;
-                }
-                good += c.good;
-                pos += fr.len();
-            }
-            _ => return PayloadFraming::Plain,
+    for (_, part) in parts {
+        let c = chain(part);
+        if !c.exact {
+            return PayloadFraming::Plain;
         }
+        good += c.good;
     }
     if good > plain.good {
         PayloadFraming::Oradis

@@ -78,15 +78,10 @@ pub(crate) fn plausible_block(data: &[u8]) -> Option<usize> {
     if len < 4 || len > data.len() {
         return None;
     }
-    let uap = crate::asterix::uap_for(cat)?;
     let mut pos = 3;
     while pos < len {
         let rest = &data[pos..len];
-        let uap = if cat == 1 {
-            crate::asterix::cat001::uap_of(rest)
-        } else {
-            uap
-        };
+        let uap = crate::asterix::uap_for_record(cat, rest)?;
         let rec = RawRecord::parse(cat, uap, rest, pos).ok()?;
         pos += rec.bytes.len();
     }
