@@ -23,5 +23,6 @@ pub mod sim;
 pub mod source;
 pub mod stream;
 pub mod time;
+pub mod track;
 #[cfg(feature = "rerun")]
 pub mod viz;

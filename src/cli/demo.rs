@@ -327,6 +327,8 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         json: Some(out.join("eval.json")),
         plots: Some(plots.clone()),
         reference_sigma_accel: 6.0,
+        tracks_period: 1.0,
+        no_tracker: false,
     };
     let e = super::eval::evaluate(&eval_args)?;
     std::fs::write(

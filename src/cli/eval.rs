@@ -15,12 +15,16 @@ use super::input::InputArgs;
 use survfuse::estimate::bias::{BiasParams, Combine};
 use survfuse::estimate::latency::LatencyEstimate;
 use survfuse::estimate::reference::{ErrorModel, ReferenceParams};
+use survfuse::eval::tracks::{TrackScore, TrackScoreParams, TrackScorer};
 use survfuse::eval::{
     self, EvalParams, ReferenceDigest, ReferenceErrors, ReferenceScorer, TIME_CONVENTION,
     bias_rows, bias_table, latency_rows,
 };
 use survfuse::stream::stages::AdsbParams;
 use survfuse::stream::{AdsbOutput, Chain, ChainOutput, StreamParams, TrackEvent};
+use survfuse::track::TrackerParams;
+use survfuse::track::TrackerStats;
+use survfuse::track::fusion::{Fusion, FusionOutput, Variant};
 
 /// Arguments of `survfuse eval`.
 #[derive(Debug, clap::Args)]
@@ -36,6 +40,12 @@ pub struct Args {
     /// Acceleration σ of the reference trajectories' CV model, m/s².
     #[arg(long, default_value_t = 6.0)]
     pub reference_sigma_accel: f64,
+    /// Output period of the system tracker, s (its tracks are scored at each output).
+    #[arg(long, default_value_t = 1.0, value_parser = super::positive_f64)]
+    pub tracks_period: f64,
+    /// Do not run the system tracker.
+    #[arg(long)]
+    pub no_tracker: bool,
 }
 
 /// What `eval` computed, for the demo to reuse.
@@ -110,6 +120,101 @@ pub fn reference_table(
     t
 }
 
+/// The table of system tracks: accuracy and continuity with and without corrections.
+pub fn tracks_table(
+    scores: Option<&[TrackScore; 2]>,
+    corrected: &TrackerStats,
+    raw: Option<&TrackerStats>,
+    period_s: f64,
+    cost_p50_us: f32,
+    cost_p99_us: f32,
+) -> String {
+    use std::fmt::Write as _;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "4. System tracks (IMM CV + CT, every report; output every {period_s} s) against truth, with corrections and without (m, m/s)"
+    );
+    if let Some(s) = scores {
+        let _ = writeln!(
+            t,
+            "  {:<10} {:<9} {:>8} {:>9} {:>8} {:>9} {:>9} {:>10} {:>9}",
+            "reports",
+            "part",
+            "samples",
+            "RMS horiz",
+            "p95",
+            "RMS along",
+            "RMS cross",
+            "mean along",
+            "RMS vel"
+        );
+        for (v, sc) in [(Variant::Corrected, &s[0]), (Variant::Raw, &s[1])] {
+            for (part, p) in [
+                ("straight", &sc.straight),
+                ("turn", &sc.turn),
+                ("all", &sc.all),
+                ("ADS-B", &sc.with_adsb),
+                ("radar", &sc.radar_only),
+                ("ADS-B UL", &sc.adsb_corrected),
+            ] {
+                if p.n == 0 {
+                    continue;
+                }
+                let _ = writeln!(
+                    t,
+                    "  {:<10} {:<9} {:>8} {:>9.1} {:>8.0} {:>9.1} {:>9.1} {:>10.1} {:>9.2}",
+                    v.name(),
+                    part,
+                    p.n,
+                    p.rms_horizontal_m,
+                    p.p95_horizontal_m,
+                    p.rms_along_m,
+                    p.rms_cross_m,
+                    p.mean_along_m,
+                    p.rms_velocity_mps
+                );
+            }
+        }
+        for (v, sc) in [(Variant::Corrected, &s[0]), (Variant::Raw, &s[1])] {
+            let _ = writeln!(
+                t,
+                "  {:<10} coverage {:.2} % of {} aircraft-seconds, {:.2} tracks per aircraft ({} aircraft), {} swaps, {} false tracks, {} instants with duplicates",
+                v.name(),
+                100.0 * sc.coverage,
+                sc.truth_instants as f64 * period_s,
+                sc.tracks_per_aircraft,
+                sc.aircraft,
+                sc.swaps,
+                sc.false_tracks,
+                sc.duplicate_instants
+            );
+        }
+    }
+    for (name, st) in [("corrected", Some(corrected)), ("raw", raw)] {
+        let Some(st) = st else { continue };
+        let _ = writeln!(
+            t,
+            "  {name:<10} {} reports: {} by address, {} by Mode 3/A, {} by gate; {} tracks started, {} confirmed, {} deleted, peak {}; {} late reports reprocessed, {} too late",
+            st.reports,
+            st.by_address,
+            st.by_mode_3a,
+            st.by_gate,
+            st.started,
+            st.confirmed,
+            st.deleted,
+            st.peak_tracks,
+            st.reprocessed,
+            st.too_late
+        );
+    }
+    let _ = writeln!(
+        t,
+        "  cost per report, correction and both trackers: p50 {cost_p50_us:.1} µs, p99 {cost_p99_us:.1} µs"
+    );
+    t
+}
+
 /// Runs the chain on the input and builds the report.
 pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     use std::fmt::Write as _;
@@ -135,29 +240,89 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     };
     let mut digest = ReferenceDigest::default();
     let mut finals: Vec<LatencyEstimate> = Vec::new();
-    let mut on = |o: ChainOutput<'_>| match o {
-        ChainOutput::Event(TrackEvent::Piece { piece, .. }) => {
-            if let Some(p) = picker.as_mut() {
-                p.on_piece(piece);
-            }
-        }
-        ChainOutput::Adsb(AdsbOutput::Reference(r)) => {
-            digest.add(r);
-            if let Some(s) = scorer.as_mut() {
-                s.add(r);
-            }
-            if let Some(p) = picker.as_mut() {
-                p.on_reference(r);
-            }
-        }
-        ChainOutput::Adsb(AdsbOutput::Latency {
-            estimate,
-            final_estimate: true,
-        }) => finals.push(estimate.clone()),
-        _ => {}
+    let fusion = std::cell::RefCell::new((!args.no_tracker).then(|| {
+        Fusion::new(
+            input.plane,
+            TrackerParams::default(),
+            args.tracks_period,
+            true,
+        )
+    }));
+    let score_p = TrackScoreParams {
+        period_s: args.tracks_period,
+        ..Default::default()
     };
-    let read = input.read(|r| chain.push(r, &mut on))?;
+    let mut tscore = truth.map(|t| {
+        [
+            TrackScorer::new(t, &input.plane, score_p),
+            TrackScorer::new(t, &input.plane, score_p),
+        ]
+    });
+    let mut cost: Vec<f32> = Vec::new();
+    let mut snapshots = 0u64;
+    let mut fuse = |r: &survfuse::report::Report| {
+        let mut f = fusion.borrow_mut();
+        let Some(f) = f.as_mut() else { return };
+        let t0 = std::time::Instant::now();
+        f.push(r, &mut |o| match o {
+            FusionOutput::Measurement(v, c, m) => {
+                if let Some(s) = tscore.as_mut() {
+                    s[v as usize].on_report(m, c.corrected);
+                }
+            }
+            FusionOutput::Tracks(v, t, tracks) => {
+                snapshots += u64::from(v == Variant::Corrected);
+                if let Some(s) = tscore.as_mut() {
+                    s[v as usize].on_snapshot(t, tracks);
+                }
+            }
+            FusionOutput::Deleted(..) => {}
+        });
+        // the cost of correcting and tracking one report, both trackers (µs)
+        let us = t0.elapsed().as_secs_f64() * 1e6;
+        if cost.len() < 2_000_000 {
+            cost.push(us as f32);
+        }
+    };
+    let mut on = |o: ChainOutput<'_>| {
+        if let Some(f) = fusion.borrow_mut().as_mut() {
+            f.on_chain(&o);
+        }
+        match o {
+            ChainOutput::Event(TrackEvent::Piece { piece, .. }) => {
+                if let Some(p) = picker.as_mut() {
+                    p.on_piece(piece);
+                }
+            }
+            ChainOutput::Adsb(AdsbOutput::Reference(r)) => {
+                digest.add(r);
+                if let Some(s) = scorer.as_mut() {
+                    s.add(r);
+                }
+                if let Some(p) = picker.as_mut() {
+                    p.on_reference(r);
+                }
+            }
+            ChainOutput::Adsb(AdsbOutput::Latency {
+                estimate,
+                final_estimate: true,
+            }) => finals.push(estimate.clone()),
+            _ => {}
+        }
+    };
+    let read = input.read(|r| {
+        fuse(&r);
+        chain.push(r, &mut on)
+    })?;
     chain.finish(&mut on);
+    if let Some(f) = fusion.borrow_mut().as_mut() {
+        f.finish(&mut |o| {
+            if let (FusionOutput::Tracks(v, t, tracks), Some(s)) = (o, tscore.as_mut()) {
+                s[v as usize].on_snapshot(t, tracks);
+            }
+        });
+    }
+
     let stats = chain.track.stats();
     let biases = chain.bias.biases().to_vec();
     let mut text = String::new();
@@ -280,6 +445,27 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
             digest.trajectories()
         );
     }
+    let mut tracks_json = serde_json::Value::Null;
+    if let Some(f) = fusion.borrow().as_ref() {
+        let (sc, sr) = f.stats();
+        cost.sort_by(f32::total_cmp);
+        let q = |p: f64| {
+            cost.get(((cost.len() as f64 - 1.0) * p).round() as usize)
+                .copied()
+                .unwrap_or(0.0)
+        };
+        let (c50, c99) = (q(0.5), q(0.99));
+        let scores = tscore.as_ref().map(|s| [s[0].score(), s[1].score()]);
+        let _ = writeln!(text);
+        text += &tracks_table(scores.as_ref(), &sc, sr.as_ref(), f.period_s(), c50, c99);
+        tracks_json = json!({
+            "period_s": f.period_s(),
+            "outputs": snapshots,
+            "corrected": {"score": scores.as_ref().map(|s| &s[0]), "stats": sc},
+            "raw": {"score": scores.as_ref().map(|s| &s[1]), "stats": sr},
+            "update_cost_us": {"p50": c50, "p99": c99},
+        });
+    }
     if !verdict.is_empty() {
         let _ = writeln!(text, "\n{verdict}");
     }
@@ -298,6 +484,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         "latency_error_mean_s": ul_mean,
         "reference": errs_json,
         "reference_digest": digest,
+        "tracks": tracks_json,
         "verdict": verdict,
         "counts": {
             "reports": read.reports,

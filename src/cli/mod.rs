@@ -126,6 +126,15 @@ pub fn progress_bar(total: u64, min_total: u64, what: &str) -> indicatif::Progre
     bar
 }
 
+/// A clap value parser for a finite number > 0.
+pub fn positive_f64(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("{v} is not a finite number > 0")),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,6 +1,7 @@
 //! Evaluation against simulated truth, and the tables and JSON the commands print.
 
 pub mod plots;
+pub mod tracks;
 
 use serde::Serialize;
 

@@ -17,22 +17,19 @@ use std::time::Instant;
 
 use super::params::{Positive, Seconds};
 use super::runner::{Ending, Node, Pub, Setup};
-use crate::associate::TrackKey;
 use crate::asterix::item::DataSourceId;
-use crate::estimate::adsb::{LatencyModel, NacpModel};
-use crate::estimate::bias::{BiasSet, SensorBias as CoreBias};
-use crate::estimate::latency::{correct_plot, radar_bias_jacobian};
+use crate::estimate::bias::BiasSet;
 use crate::estimate::noise::RadarNoise;
 use crate::estimate::reference::ReferenceParams;
 use crate::eval::ReferenceDigest;
-use crate::geo::{PlanePoint, SystemPlane};
-use crate::report::Observation;
+use crate::geo::SystemPlane;
 use crate::ros::convert::{self, from_adsb_report, from_event, from_radar_plot, from_sensor_bias};
 use crate::ros::msg::{
     AdsbReport, CorrectedAdsbReport, CorrectedPlot, LatencyEstimate, RadarPlot,
     ReferenceTrajectory, Segment, SensorBias, Time,
 };
 use crate::ros::topics;
+use crate::stream::correct::Corrections;
 use crate::stream::stages::AdsbParams;
 use crate::stream::{AdsbOutput, AdsbStage, TrackEvent};
 
@@ -82,8 +79,7 @@ pub struct Corrector {
     versions: BTreeMap<u64, Biases>,
     latest: Option<(u64, Biases, SensorBias)>,
     final_seen: bool,
-    ul: BTreeMap<TrackKey, (f64, f64)>,
-    velocity: BTreeMap<u32, (f64, f64, f64)>,
+    corrections: Corrections,
     plane: Option<SystemPlane>,
     date_days: i64,
     lat_out: Pub<LatencyEstimate>,
@@ -97,8 +93,7 @@ pub struct Corrector {
     first_version: Option<u64>,
     first_event: Option<u64>,
     end_s: f64,
-    nacp: NacpModel,
-    model: LatencyModel,
+    newest_s: f64,
     name: String,
 }
 
@@ -108,22 +103,6 @@ fn wall_now() -> Time {
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0.0, |d| d.as_secs_f64()),
     )
-}
-
-/// The plane velocity of a ground vector (speed, track angle from true north) at a
-/// position: a 1 s step along the track, projected.
-fn plane_velocity(plane: &SystemPlane, at: &PlanePoint, h: f64, gs: f64, trk: f64) -> [f64; 2] {
-    let g = plane.unproject(at, h);
-    let lat = g.lat_rad;
-    let m = crate::geo::meridian_radius_m(lat);
-    let n = crate::geo::prime_vertical_radius_m(lat);
-    let ahead = crate::geo::Geodetic {
-        lat_rad: lat + gs * trk.cos() / m,
-        lon_rad: g.lon_rad + gs * trk.sin() / (n * lat.cos()),
-        height_m: h,
-    };
-    let p = plane.project(&ahead);
-    [p.x_m - at.x_m, p.y_m - at.y_m]
 }
 
 impl Corrector {
@@ -186,8 +165,11 @@ impl Corrector {
                     estimate,
                     final_estimate,
                 } => {
-                    self.ul
-                        .insert(estimate.key, (estimate.latency_s, estimate.sigma_s));
+                    self.corrections.set_latency(
+                        estimate.key,
+                        estimate.latency_s,
+                        estimate.sigma_s,
+                    );
                     let end = estimate.pieces.last().map_or(self.end_s, |p| p.t_end_s);
                     let m = convert::latency(&estimate, final_estimate, self.date_days, end);
                     if final_estimate {
@@ -210,6 +192,7 @@ impl Corrector {
         match (SystemPlane::from_frame_id(frame), &self.plane) {
             (Some(p), None) => {
                 self.plane = Some(p);
+                self.corrections.set_plane(p);
                 true
             }
             (Some(p), Some(q)) => p.same_as(q),
@@ -223,38 +206,14 @@ impl Corrector {
             return Ok(());
         };
         let r = from_radar_plot(&m);
-        let Observation::Radar(o) = &r.obs else {
+        if !r.is_radar() {
             return Ok(());
-        };
-        let found = self.latest.as_ref().and_then(|(v, (b, n), _)| {
-            b.get(r.sensor)
-                .map(|x| (*v, x.clone(), n.get(&r.sensor).copied()))
-        });
-        let (corrected, bias, version, mut cov) = match &found {
-            Some((v, b, n)) => {
-                let map: BTreeMap<DataSourceId, CoreBias> = [(r.sensor, b.clone())].into();
-                let c = correct_plot(&r, &map).unwrap_or(r);
-                let mut cov = n.map_or([[0.0; 2]; 2], |n| n.plane_covariance(o));
-                // the bias estimate's own uncertainty (its terms' variances) adds H_b Σ H_bᵀ
-                let hb = radar_bias_jacobian(o, [0.0, 0.0]);
-                for i in 0..2 {
-                    for j in 0..2 {
-                        for k in 0..5 {
-                            cov[i][j] += hb[i][k] * hb[j][k] * b.sigma[k].powi(2);
-                        }
-                    }
-                }
-                (Some(c), b.estimate, *v, cov)
-            }
-            None => (None, [0.0; 6], 0, [[0.0; 2]; 2]),
-        };
-        let c = corrected.unwrap_or(r);
-        if found.is_none() {
-            cov = [[0.0; 2]; 2];
         }
-        let g = plane.unproject(&c.position, c.height_m);
+        let c = self.corrections.correct(&r);
+        let cov = c.covariance_m2;
+        let g = plane.unproject(&c.report.position, c.report.height_m);
         out.send(CorrectedPlot {
-            header: convert::header_in(self.date_days, c.t_s, &plane),
+            header: convert::header_in(self.date_days, c.report.t_s, &plane),
             sequence: m.sequence,
             sac: m.sac,
             sic: m.sic,
@@ -263,16 +222,16 @@ impl Corrector {
             mode_3a: m.mode_3a,
             has_mode_3a: m.has_mode_3a,
             callsign: m.callsign.clone(),
-            time_s: c.t_s,
-            x_m: c.position.x_m,
-            y_m: c.position.y_m,
-            height_m: c.height_m,
+            time_s: c.report.t_s,
+            x_m: c.report.position.x_m,
+            y_m: c.report.position.y_m,
+            height_m: c.report.height_m,
             latitude_deg: g.lat_deg(),
             longitude_deg: g.lon_deg(),
             covariance_m2: [cov[0][0], cov[0][1], cov[1][0], cov[1][1]],
-            bias,
-            bias_version: version,
-            corrected: corrected.is_some(),
+            bias: c.bias,
+            bias_version: c.bias_version,
+            corrected: c.corrected,
             received: m.received,
             published: wall_now(),
         })
@@ -284,45 +243,13 @@ impl Corrector {
             return Ok(());
         };
         let r = from_adsb_report(&m);
-        let Observation::Adsb(o) = &r.obs else {
+        if r.is_radar() {
             return Ok(());
-        };
-        let address = m.has_target_address.then_some(m.target_address);
-        // velocity: the report's ground vector, else the aircraft's last two reports
-        let v = match (o.ground_speed_mps, o.track_rad) {
-            (Some(gs), Some(trk)) => Some(plane_velocity(&plane, &r.position, r.height_m, gs, trk)),
-            _ => address.and_then(|a| {
-                let (t0, x0, y0) = *self.velocity.get(&a)?;
-                let dt = r.t_s - t0;
-                (1.0..=30.0)
-                    .contains(&dt)
-                    .then(|| [(r.position.x_m - x0) / dt, (r.position.y_m - y0) / dt])
-            }),
-        };
-        if let Some(a) = address {
-            let keep = self
-                .velocity
-                .get(&a)
-                .is_none_or(|(t0, _, _)| r.t_s - t0 >= 2.0);
-            if keep {
-                self.velocity
-                    .insert(a, (r.t_s, r.position.x_m, r.position.y_m));
-            }
         }
-        let ul = address.and_then(|a| self.ul.get(&TrackKey::Address(a)).copied());
-        let (pos, cov, model, corrected) = match (ul, v) {
-            (Some((ul, sigma)), Some(v)) => (
-                PlanePoint {
-                    x_m: r.position.x_m + v[0] * ul,
-                    y_m: r.position.y_m + v[1] * ul,
-                },
-                // what is left along track after the shift: σ_UL·|v| (P_LT with σ_t = σ_UL)
-                self.model.covariance(o, v, sigma),
-                "latency",
-                true,
-            ),
-            _ => (r.position, self.nacp.covariance(o), "nacp", false),
-        };
+        self.newest_s = self.newest_s.max(r.t_s);
+        let c = self.corrections.correct(&r);
+        let cov = c.covariance_m2;
+        let pos = c.report.position;
         let g = plane.unproject(&pos, r.height_m);
         out.send(CorrectedAdsbReport {
             header: convert::header_in(self.date_days, r.t_s, &plane),
@@ -338,10 +265,10 @@ impl Corrector {
             latitude_deg: g.lat_deg(),
             longitude_deg: g.lon_deg(),
             covariance_m2: [cov[0][0], cov[0][1], cov[1][0], cov[1][1]],
-            model: model.into(),
-            latency_s: ul.map_or(0.0, |u| u.0),
-            latency_sigma_s: ul.map_or(0.0, |u| u.1),
-            corrected,
+            model: if c.corrected { "latency" } else { "nacp" }.into(),
+            latency_s: c.latency.map_or(0.0, |u| u.0),
+            latency_sigma_s: c.latency.map_or(0.0, |u| u.1),
+            corrected: c.corrected,
             received: m.received,
             published: wall_now(),
         })
@@ -392,8 +319,7 @@ impl Node for Corrector {
             versions: BTreeMap::new(),
             latest: None,
             final_seen: false,
-            ul: BTreeMap::new(),
-            velocity: BTreeMap::new(),
+            corrections: Corrections::new(s.common.plane),
             plane: s.common.plane,
             date_days: s.common.date_days,
             lat_out: s.publisher(topics::LATENCY)?,
@@ -407,8 +333,7 @@ impl Node for Corrector {
             first_version: None,
             first_event: None,
             end_s: 0.0,
-            nacp: NacpModel::default(),
-            model: LatencyModel::default(),
+            newest_s: f64::MIN,
             name: s.name.clone(),
             p,
         })
@@ -448,6 +373,8 @@ impl Node for Corrector {
                             m.version
                         );
                     }
+                    self.corrections
+                        .set_biases(m.version, b.0.clone(), b.1.clone());
                     self.latest = Some((m.version, b.clone(), m.clone()));
                 }
                 self.versions.insert(m.version, b);
@@ -473,8 +400,7 @@ impl Node for Corrector {
             self.process(false).await?;
         }
         // aircraft not heard for five minutes are of no more use to the corrected stream
-        let newest = self.velocity.values().map(|v| v.0).fold(f64::MIN, f64::max);
-        self.velocity.retain(|_, v| v.0 >= newest - 300.0);
+        self.corrections.prune(self.newest_s);
         Ok(())
     }
 

@@ -23,6 +23,7 @@
 //! the node set reproduce `survfuse eval` exactly (ingest numbers its reports; the
 //! association node merges its two input topics back into that order).
 
+pub mod correct;
 pub mod stages;
 pub mod track;
 

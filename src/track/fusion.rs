@@ -1,0 +1,178 @@
+//! The fused air picture as the feed runs: each report corrected with the estimates as they
+//! stand when it arrives ([`Corrections`]), tracked ([`Tracker`]), and the confirmed tracks
+//! put out at a fixed period of data time — with corrections, and (for the evaluation of
+//! what they buy) the same tracker on the raw reports beside it.
+//!
+//! The output instants are the multiples of the period: when the first report at or after
+//! the next instant arrives, every confirmed track is predicted to the instant and put out
+//! before that report is used (what an SDPS does at each period), so an output never
+//! contains a report from after its instant. Deletion runs at each instant too.
+
+use std::collections::BTreeMap;
+
+use super::{Measurement, TrackState, Tracker, TrackerParams, TrackerStats};
+use crate::asterix::item::DataSourceId;
+use crate::estimate::bias::BiasSet;
+use crate::estimate::noise::RadarNoise;
+use crate::geo::SystemPlane;
+use crate::report::Report;
+use crate::stream::correct::{Corrected, Corrections};
+use crate::stream::{AdsbOutput, ChainOutput};
+
+/// Which tracker an output comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+pub enum Variant {
+    /// On bias- and latency-corrected reports.
+    Corrected,
+    /// On the raw reports (NACp model for ADS-B).
+    Raw,
+}
+
+impl Variant {
+    /// Name in tables and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Corrected => "corrected",
+            Variant::Raw => "raw",
+        }
+    }
+}
+
+/// What the fusion gives.
+#[derive(Debug)]
+pub enum FusionOutput<'a> {
+    /// A report as one tracker took it.
+    Measurement(Variant, &'a Corrected, &'a Measurement),
+    /// The confirmed tracks at an output instant.
+    Tracks(Variant, f64, &'a [TrackState]),
+    /// Tracks deleted at an output instant.
+    Deleted(Variant, f64, &'a [u16]),
+}
+
+/// The fusion: corrections and one or two trackers.
+#[derive(Debug, Clone)]
+pub struct Fusion {
+    /// The corrections as they stand.
+    pub corrections: Corrections,
+    /// The tracker on corrected reports.
+    pub corrected: Tracker,
+    /// The tracker on raw reports, if run.
+    pub raw: Option<Tracker>,
+    period_s: f64,
+    next_s: Option<f64>,
+    last_noise: BTreeMap<DataSourceId, RadarNoise>,
+    last_seq: u64,
+}
+
+impl Fusion {
+    /// A fusion in `plane`, putting tracks out every `period_s` of data time; with the raw
+    /// tracker beside the corrected one if `with_raw`.
+    pub fn new(plane: SystemPlane, p: TrackerParams, period_s: f64, with_raw: bool) -> Self {
+        Fusion {
+            corrections: Corrections::new(Some(plane)),
+            corrected: Tracker::new(p),
+            raw: with_raw.then(|| Tracker::new(p)),
+            period_s: if period_s.is_finite() && period_s > 0.0 {
+                period_s
+            } else {
+                1.0
+            },
+            next_s: None,
+            last_noise: BTreeMap::new(),
+            last_seq: 0,
+        }
+    }
+
+    /// The output period, s.
+    pub fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    fn output(&mut self, t_s: f64, out: &mut impl FnMut(FusionOutput<'_>)) {
+        for (v, tr) in [
+            (Variant::Corrected, Some(&mut self.corrected)),
+            (Variant::Raw, self.raw.as_mut()),
+        ] {
+            let Some(tr) = tr else { continue };
+            let gone = tr.prune(t_s);
+            if !gone.is_empty() {
+                out(FusionOutput::Deleted(v, t_s, &gone));
+            }
+            let s = tr.snapshot(t_s);
+            out(FusionOutput::Tracks(v, t_s, &s));
+        }
+    }
+
+    fn advance(&mut self, t_s: f64, out: &mut impl FnMut(FusionOutput<'_>)) {
+        let next = *self
+            .next_s
+            .get_or_insert_with(|| (t_s / self.period_s).ceil() * self.period_s);
+        if t_s < next {
+            return;
+        }
+        // a gap of more than 1 000 periods is not filled instant by instant
+        let mut k = next;
+        if (t_s - k) / self.period_s > 1_000.0 {
+            k = (t_s / self.period_s).floor() * self.period_s;
+        }
+        while k <= t_s {
+            self.output(k, out);
+            k += self.period_s;
+        }
+        self.next_s = Some(k);
+    }
+
+    /// Takes one report (in arrival order).
+    pub fn push(&mut self, r: &Report, out: &mut impl FnMut(FusionOutput<'_>)) {
+        if !r.t_s.is_finite() {
+            return;
+        }
+        self.advance(r.t_s, out);
+        let c = self.corrections.correct(r);
+        let m = Measurement::from_corrected(&c);
+        self.corrected.push(&m);
+        out(FusionOutput::Measurement(Variant::Corrected, &c, &m));
+        if let Some(raw) = self.raw.as_mut() {
+            let c = self.corrections.raw(r);
+            let m = Measurement::from_corrected(&c);
+            raw.push(&m);
+            out(FusionOutput::Measurement(Variant::Raw, &c, &m));
+        }
+        self.corrections.prune(r.t_s);
+    }
+
+    /// Takes what the estimation chain gives: new sensor biases and ULs.
+    pub fn on_chain(&mut self, o: &ChainOutput<'_>) {
+        match o {
+            ChainOutput::Event(ev) => {
+                self.last_noise = ev.noise().clone();
+                self.last_seq = ev.seq();
+            }
+            ChainOutput::SensorBias(b) => self.corrections.set_biases(
+                self.last_seq,
+                BiasSet::diagonal(b.to_vec()),
+                self.last_noise.clone(),
+            ),
+            ChainOutput::Adsb(AdsbOutput::Latency { estimate, .. }) => {
+                self.corrections
+                    .set_latency(estimate.key, estimate.latency_s, estimate.sigma_s);
+            }
+            _ => {}
+        }
+    }
+
+    /// The end of the input: one last output at the next instant.
+    pub fn finish(&mut self, out: &mut impl FnMut(FusionOutput<'_>)) {
+        if let Some(k) = self.next_s {
+            self.output(k, out);
+        }
+    }
+
+    /// Counters of both trackers.
+    pub fn stats(&self) -> (TrackerStats, Option<TrackerStats>) {
+        (
+            self.corrected.stats(),
+            self.raw.as_ref().map(Tracker::stats),
+        )
+    }
+}

@@ -1,0 +1,751 @@
+//! The system tracker: one live track per aircraft from every sensor's reports — the fused
+//! air picture an SDPS gives (ASTERIX CAT062) and a ROS 2 stack subscribes to.
+//!
+//! A short loop over swappable parts, in the manner of Stone Soup:
+//! - **association**: by Mode S address; else by Mode 3/A code with a gate on the
+//!   Mahalanobis distance to the track's prediction (Mode S tracks included, so a legacy
+//!   radar's plots join the aircraft's track); else by the gate alone, nearest first
+//!   (primary-only plots). A report with an address that has no track yet first takes over
+//!   a gated track without an address that carries its Mode 3/A code.
+//! - **filter**: an IMM of a constant-velocity and a coordinated-turn model ([`imm`]).
+//! - **initiation, confirmation, deletion**: a report no track takes starts a tentative
+//!   track; [`TrackerParams::confirm_updates`] updates confirm it; a tentative track not
+//!   updated for [`TrackerParams::tentative_timeout_s`], a confirmed one not updated for
+//!   [`TrackerParams::coast_s`] is deleted.
+//! - **out-of-sequence reports**: radar time offsets and ADS-B latency make arrivals
+//!   non-monotonic in time of measurement. Each track keeps the updates of the last
+//!   [`TrackerParams::oos_window_s`] with the estimate before each; a late report is put in
+//!   its place and the updates after it are run again (exact reprocessing, not an
+//!   approximate retrodiction). Reports older than the window are counted and skipped.
+//!
+//! Track numbers are stable for a track's life and unique among live tracks, 1–65535
+//! (CAT062 I040 is 16 bits), reused only after a wrap-around.
+//!
+//! ```
+//! use survfuse::track::{Tracker, TrackerParams, Measurement};
+//! use survfuse::asterix::item::DataSourceId;
+//! let mut t = Tracker::new(TrackerParams::default());
+//! let r = [[900.0, 0.0], [0.0, 900.0]];
+//! for k in 0..5 {
+//!     let m = Measurement {
+//!         t_s: k as f64,
+//!         sensor: DataSourceId { sac: 0, sic: 1 },
+//!         address: Some(0x4CA123),
+//!         mode_3a: None,
+//!         callsign: None,
+//!         position: [200.0 * k as f64, 0.0],
+//!         covariance_m2: r,
+//!         height_m: 11_000.0,
+//!         radar: true,
+//!     };
+//!     t.push(&m);
+//! }
+//! let out = t.snapshot(5.0);
+//! assert_eq!(out.len(), 1);
+//! assert!((out[0].velocity_mps[0] - 200.0).abs() < 20.0);
+//! ```
+
+pub mod fusion;
+pub mod imm;
+
+use std::collections::{BTreeMap, HashMap, VecDeque};
+
+use crate::asterix::item::{Callsign, DataSourceId};
+use imm::{Imm, ImmParams};
+
+/// One report as the tracker takes it: a plane position with its covariance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Time of measurement, s since midnight of the recording date.
+    pub t_s: f64,
+    /// The sensor.
+    pub sensor: DataSourceId,
+    /// Mode S address.
+    pub address: Option<u32>,
+    /// Mode 3/A code.
+    pub mode_3a: Option<u16>,
+    /// Identification.
+    pub callsign: Option<Callsign>,
+    /// Plane position [x east, y north], m.
+    pub position: [f64; 2],
+    /// Its covariance, m².
+    pub covariance_m2: [[f64; 2]; 2],
+    /// Height, m.
+    pub height_m: f64,
+    /// A radar plot (else ADS-B).
+    pub radar: bool,
+}
+
+impl Measurement {
+    /// From a corrected (or raw) report.
+    pub fn from_corrected(c: &crate::stream::correct::Corrected) -> Self {
+        let r = &c.report;
+        Measurement {
+            t_s: r.t_s,
+            sensor: r.sensor,
+            address: r.address,
+            mode_3a: r.mode_3a,
+            callsign: r.callsign,
+            position: [r.position.x_m, r.position.y_m],
+            covariance_m2: c.covariance_m2,
+            height_m: r.height_m,
+            radar: r.is_radar(),
+        }
+    }
+
+    fn is_finite(&self) -> bool {
+        self.t_s.is_finite()
+            && self.position.iter().all(|v| v.is_finite())
+            && self.covariance_m2.iter().flatten().all(|v| v.is_finite())
+            && self.height_m.is_finite()
+    }
+}
+
+/// Parameters of the tracker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackerParams {
+    /// The filter.
+    pub imm: ImmParams,
+    /// Gate on the squared Mahalanobis distance (2 degrees of freedom; 16: 99.97 %).
+    pub gate_chi2: f64,
+    /// A report whose address names a track but which lies this far outside it (squared
+    /// Mahalanobis distance) restarts the track's estimate at the report.
+    pub restart_chi2: f64,
+    /// σ of each velocity component of a new track, m/s.
+    pub init_sigma_speed_mps: f64,
+    /// Updates that confirm a track.
+    pub confirm_updates: u32,
+    /// A tentative track not updated for this long is deleted, s.
+    pub tentative_timeout_s: f64,
+    /// A confirmed track not updated for this long is deleted, s.
+    pub coast_s: f64,
+    /// Late reports up to this much older than a track's newest update are used in their
+    /// place, s.
+    pub oos_window_s: f64,
+}
+
+impl Default for TrackerParams {
+    fn default() -> Self {
+        TrackerParams {
+            imm: ImmParams::default(),
+            gate_chi2: 16.0,
+            restart_chi2: 2_500.0,
+            init_sigma_speed_mps: 300.0,
+            confirm_updates: 2,
+            tentative_timeout_s: 20.0,
+            coast_s: 30.0,
+            oos_window_s: 15.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Update {
+    m: Measurement,
+    before: Option<Imm>,
+}
+
+/// A live system track.
+#[derive(Debug, Clone)]
+pub struct SystemTrack {
+    number: u16,
+    imm: Imm,
+    history: VecDeque<Update>,
+    address: Option<u32>,
+    mode_3a: Option<u16>,
+    callsign: Option<Callsign>,
+    height: Option<(f64, f64)>,
+    vertical_rate_mps: f64,
+    sensors: BTreeMap<DataSourceId, (f64, bool)>,
+    updates: u64,
+    created_s: f64,
+    last_update_s: f64,
+}
+
+/// How a track moves (CAT062 I200).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Turn {
+    /// Constant course.
+    Straight,
+    /// Turning right (clockwise).
+    Right,
+    /// Turning left.
+    Left,
+}
+
+/// A track's state at an output time.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TrackState {
+    /// Track number.
+    pub number: u16,
+    /// Time of the estimate (the output time), s.
+    pub t_s: f64,
+    /// Position [x, y] in the system plane, m.
+    pub position_m: [f64; 2],
+    /// Velocity [vx, vy], m/s.
+    pub velocity_mps: [f64; 2],
+    /// Covariance of [x, y, vx, vy], row-major, SI.
+    pub covariance: [f64; 16],
+    /// Turn rate, rad/s (clockwise positive).
+    pub turn_rate_rad_s: f64,
+    /// Probability of the coordinated-turn model.
+    pub turn_probability: f64,
+    /// Mode of movement, horizontal.
+    pub turn: Turn,
+    /// Mode S address.
+    pub address: Option<u32>,
+    /// Mode 3/A code.
+    pub mode_3a: Option<u16>,
+    /// Callsign.
+    pub callsign: Option<Callsign>,
+    /// Last height, m.
+    pub height_m: Option<f64>,
+    /// Vertical rate, m/s.
+    pub vertical_rate_mps: f64,
+    /// Contributing sensors: id, age of its last update (s), radar or not.
+    pub sensors: Vec<(DataSourceId, f64, bool)>,
+    /// Updates so far.
+    pub updates: u64,
+    /// Time of the last update, s.
+    pub last_update_s: f64,
+    /// Creation time, s.
+    pub created_s: f64,
+    /// Whether it is confirmed.
+    pub confirmed: bool,
+}
+
+/// What the tracker did with a report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Updated track `n`.
+    Updated(u16),
+    /// Updated track `n` out of sequence (later updates run again).
+    Reprocessed(u16),
+    /// Started tentative track `n`.
+    Started(u16),
+    /// Older than the out-of-sequence window of the track it belongs to: skipped.
+    TooLate,
+    /// Not finite: skipped.
+    Invalid,
+}
+
+/// Counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct TrackerStats {
+    /// Reports taken.
+    pub reports: u64,
+    /// By address.
+    pub by_address: u64,
+    /// By Mode 3/A and gate.
+    pub by_mode_3a: u64,
+    /// By gate alone.
+    pub by_gate: u64,
+    /// Out of sequence, reprocessed.
+    pub reprocessed: u64,
+    /// Out of sequence beyond the window, skipped.
+    pub too_late: u64,
+    /// Not finite, skipped.
+    pub invalid: u64,
+    /// Tracks started.
+    pub started: u64,
+    /// Tracks confirmed.
+    pub confirmed: u64,
+    /// Tracks deleted (tentative ones included).
+    pub deleted: u64,
+    /// Track estimates restarted (address report far outside its track).
+    pub restarts: u64,
+    /// Most tracks alive at once.
+    pub peak_tracks: u64,
+}
+
+/// The tracker.
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    p: TrackerParams,
+    tracks: BTreeMap<u16, SystemTrack>,
+    by_address: HashMap<u32, u16>,
+    by_mode_3a: HashMap<u16, Vec<u16>>,
+    next_number: u16,
+    newest_s: f64,
+    stats: TrackerStats,
+}
+
+impl SystemTrack {
+    fn confirmed(&self, p: &TrackerParams) -> bool {
+        self.updates >= u64::from(p.confirm_updates)
+    }
+
+    fn apply(&mut self, m: &Measurement, p: &TrackerParams) -> Result<bool, ()> {
+        let late = m.t_s < self.imm.t_s;
+        if !late {
+            let before = self.imm;
+            self.imm.update(m.t_s, m.position, &m.covariance_m2, &p.imm);
+            self.history.push_back(Update {
+                m: *m,
+                before: Some(before),
+            });
+        } else {
+            if m.t_s < self.imm.t_s - p.oos_window_s {
+                return Err(());
+            }
+            let i = self.history.partition_point(|u| u.m.t_s <= m.t_s);
+            let Some(before) = self.history.get(i).and_then(|u| u.before) else {
+                return Err(());
+            };
+            self.imm = before;
+            self.imm.update(m.t_s, m.position, &m.covariance_m2, &p.imm);
+            self.history.insert(
+                i,
+                Update {
+                    m: *m,
+                    before: Some(before),
+                },
+            );
+            for k in i + 1..self.history.len() {
+                let u = self.history[k].m;
+                self.history[k].before = Some(self.imm);
+                self.imm.update(u.t_s, u.position, &u.covariance_m2, &p.imm);
+            }
+        }
+        let newest = self.imm.t_s;
+        while self
+            .history
+            .front()
+            .is_some_and(|u| u.m.t_s < newest - p.oos_window_s)
+            || self.history.len() > 256
+        {
+            self.history.pop_front();
+        }
+        self.updates += 1;
+        self.last_update_s = self.last_update_s.max(m.t_s);
+        let e = self.sensors.entry(m.sensor).or_insert((m.t_s, m.radar));
+        e.0 = e.0.max(m.t_s);
+        if m.callsign.is_some() {
+            self.callsign = m.callsign;
+        }
+        if m.mode_3a.is_some() {
+            self.mode_3a = m.mode_3a;
+        }
+        // vertical rate from heights at least 4 s apart, smoothed
+        match self.height {
+            Some((t0, h0)) if m.t_s - t0 >= 4.0 => {
+                let rate = (m.height_m - h0) / (m.t_s - t0);
+                self.vertical_rate_mps = 0.7 * self.vertical_rate_mps + 0.3 * rate;
+                self.height = Some((m.t_s, m.height_m));
+            }
+            None => self.height = Some((m.t_s, m.height_m)),
+            _ => {}
+        }
+        Ok(late)
+    }
+
+    fn state(&self, t_s: f64, p: &TrackerParams) -> TrackState {
+        let c = self.imm.predicted(t_s.max(self.imm.t_s), &p.imm);
+        let mut cov = [0.0; 16];
+        for i in 0..4 {
+            for j in 0..4 {
+                cov[i * 4 + j] = c.p[(i, j)];
+            }
+        }
+        let w = c.x[4];
+        let turn = if c.turn_probability < 0.5 || w.abs() < 0.3f64.to_radians() {
+            Turn::Straight
+        } else if w > 0.0 {
+            Turn::Right
+        } else {
+            Turn::Left
+        };
+        TrackState {
+            number: self.number,
+            t_s,
+            position_m: [c.x[0], c.x[1]],
+            velocity_mps: [c.x[2], c.x[3]],
+            covariance: cov,
+            turn_rate_rad_s: w,
+            turn_probability: c.turn_probability,
+            turn,
+            address: self.address,
+            mode_3a: self.mode_3a,
+            callsign: self.callsign,
+            height_m: self.height.map(|h| h.1),
+            vertical_rate_mps: self.vertical_rate_mps,
+            sensors: self
+                .sensors
+                .iter()
+                .map(|(id, (t, radar))| (*id, (t_s - t).max(0.0), *radar))
+                .collect(),
+            updates: self.updates,
+            last_update_s: self.last_update_s,
+            created_s: self.created_s,
+            confirmed: self.confirmed(p),
+        }
+    }
+}
+
+impl Tracker {
+    /// An empty tracker.
+    pub fn new(p: TrackerParams) -> Self {
+        Tracker {
+            p,
+            tracks: BTreeMap::new(),
+            by_address: HashMap::new(),
+            by_mode_3a: HashMap::new(),
+            next_number: 1,
+            newest_s: f64::NEG_INFINITY,
+            stats: TrackerStats::default(),
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &TrackerParams {
+        &self.p
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> TrackerStats {
+        self.stats
+    }
+
+    /// Tracks alive (tentative included).
+    pub fn len(&self) -> usize {
+        self.tracks.len()
+    }
+
+    /// Whether there is no track.
+    pub fn is_empty(&self) -> bool {
+        self.tracks.is_empty()
+    }
+
+    /// Newest time of measurement seen, s.
+    pub fn newest_s(&self) -> f64 {
+        self.newest_s
+    }
+
+    fn distance2(&self, n: u16, m: &Measurement) -> f64 {
+        self.tracks.get(&n).map_or(f64::INFINITY, |t| {
+            let c = t.imm.predicted(m.t_s, &self.p.imm);
+            imm::mahalanobis2(&c, m.position, &m.covariance_m2)
+        })
+    }
+
+    fn nearest(&self, candidates: impl Iterator<Item = u16>, m: &Measurement) -> Option<u16> {
+        let mut best: Option<(f64, u16)> = None;
+        for n in candidates {
+            let d = self.distance2(n, m);
+            if d <= self.p.gate_chi2 && best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, n));
+            }
+        }
+        best.map(|b| b.1)
+    }
+
+    fn assign(&mut self, m: &Measurement) -> Option<u16> {
+        if let Some(a) = m.address {
+            if let Some(&n) = self.by_address.get(&a) {
+                self.stats.by_address += 1;
+                return Some(n);
+            }
+            // a track without an address that has this aircraft's code
+            let code = m.mode_3a?;
+            let cands: Vec<u16> = self
+                .by_mode_3a
+                .get(&code)
+                .into_iter()
+                .flatten()
+                .copied()
+                .filter(|n| self.tracks.get(n).is_some_and(|t| t.address.is_none()))
+                .collect();
+            let n = self.nearest(cands.into_iter(), m)?;
+            if let Some(t) = self.tracks.get_mut(&n) {
+                t.address = Some(a);
+            }
+            self.by_address.insert(a, n);
+            self.stats.by_mode_3a += 1;
+            return Some(n);
+        }
+        if let Some(code) = m.mode_3a {
+            let cands: Vec<u16> = self.by_mode_3a.get(&code).cloned().unwrap_or_default();
+            let n = self.nearest(cands.into_iter(), m);
+            if n.is_some() {
+                self.stats.by_mode_3a += 1;
+            }
+            return n;
+        }
+        let cands: Vec<u16> = self.tracks.keys().copied().collect();
+        let n = self.nearest(cands.into_iter(), m);
+        if n.is_some() {
+            self.stats.by_gate += 1;
+        }
+        n
+    }
+
+    fn new_number(&mut self) -> u16 {
+        // unique among live tracks; 65 535 live tracks cannot happen before memory does
+        loop {
+            let n = self.next_number;
+            self.next_number = if n == u16::MAX { 1 } else { n + 1 };
+            if !self.tracks.contains_key(&n) {
+                return n;
+            }
+        }
+    }
+
+    fn index_code(&mut self, n: u16, old: Option<u16>, new: Option<u16>) {
+        if old == new {
+            return;
+        }
+        if let Some(o) = old
+            && let Some(v) = self.by_mode_3a.get_mut(&o)
+        {
+            v.retain(|x| *x != n);
+            if v.is_empty() {
+                self.by_mode_3a.remove(&o);
+            }
+        }
+        if let Some(c) = new {
+            self.by_mode_3a.entry(c).or_default().push(n);
+        }
+    }
+
+    /// Takes one report.
+    pub fn push(&mut self, m: &Measurement) -> Outcome {
+        if !m.is_finite() {
+            self.stats.invalid += 1;
+            return Outcome::Invalid;
+        }
+        self.stats.reports += 1;
+        self.newest_s = self.newest_s.max(m.t_s);
+        let Some(n) = self.assign(m) else {
+            return self.start(m);
+        };
+        let restart = m.address.is_some() && self.distance2(n, m) > self.p.restart_chi2;
+        let p = self.p;
+        let Some(t) = self.tracks.get_mut(&n) else {
+            return self.start(m);
+        };
+        if restart && m.t_s >= t.imm.t_s {
+            t.imm = Imm::new(
+                m.t_s,
+                m.position,
+                &m.covariance_m2,
+                None,
+                p.init_sigma_speed_mps,
+                &p.imm,
+            );
+            t.history.clear();
+            t.history.push_back(Update {
+                m: *m,
+                before: None,
+            });
+            t.last_update_s = m.t_s;
+            self.stats.restarts += 1;
+            return Outcome::Updated(n);
+        }
+        let was_confirmed = t.confirmed(&p);
+        let old_code = t.mode_3a;
+        let r = t.apply(m, &p);
+        let now_confirmed = t.confirmed(&p);
+        let new_code = t.mode_3a;
+        self.index_code(n, old_code, new_code);
+        if now_confirmed && !was_confirmed {
+            self.stats.confirmed += 1;
+        }
+        match r {
+            Ok(false) => Outcome::Updated(n),
+            Ok(true) => {
+                self.stats.reprocessed += 1;
+                Outcome::Reprocessed(n)
+            }
+            Err(()) => {
+                self.stats.too_late += 1;
+                Outcome::TooLate
+            }
+        }
+    }
+
+    fn start(&mut self, m: &Measurement) -> Outcome {
+        let n = self.new_number();
+        let imm = Imm::new(
+            m.t_s,
+            m.position,
+            &m.covariance_m2,
+            None,
+            self.p.init_sigma_speed_mps,
+            &self.p.imm,
+        );
+        let mut history = VecDeque::new();
+        history.push_back(Update {
+            m: *m,
+            before: None,
+        });
+        let t = SystemTrack {
+            number: n,
+            imm,
+            history,
+            address: m.address,
+            mode_3a: m.mode_3a,
+            callsign: m.callsign,
+            height: Some((m.t_s, m.height_m)),
+            vertical_rate_mps: 0.0,
+            sensors: [(m.sensor, (m.t_s, m.radar))].into(),
+            updates: 1,
+            created_s: m.t_s,
+            last_update_s: m.t_s,
+        };
+        if let Some(a) = m.address {
+            self.by_address.insert(a, n);
+        }
+        self.tracks.insert(n, t);
+        self.index_code(n, None, m.mode_3a);
+        self.stats.started += 1;
+        if self.p.confirm_updates <= 1 {
+            self.stats.confirmed += 1;
+        }
+        self.stats.peak_tracks = self.stats.peak_tracks.max(self.tracks.len() as u64);
+        Outcome::Started(n)
+    }
+
+    /// Deletes the tracks that have not been updated for their timeout before `now_s`;
+    /// returns their numbers.
+    pub fn prune(&mut self, now_s: f64) -> Vec<u16> {
+        let p = self.p;
+        let gone: Vec<u16> = self
+            .tracks
+            .values()
+            .filter(|t| {
+                let limit = if t.confirmed(&p) {
+                    p.coast_s
+                } else {
+                    p.tentative_timeout_s
+                };
+                now_s - t.last_update_s > limit
+            })
+            .map(|t| t.number)
+            .collect();
+        for n in &gone {
+            if let Some(t) = self.tracks.remove(n) {
+                if let Some(a) = t.address
+                    && self.by_address.get(&a) == Some(n)
+                {
+                    self.by_address.remove(&a);
+                }
+                self.index_code(*n, t.mode_3a, None);
+                self.stats.deleted += 1;
+            }
+        }
+        gone
+    }
+
+    /// Every confirmed track, predicted to `t_s`, by track number.
+    pub fn snapshot(&self, t_s: f64) -> Vec<TrackState> {
+        self.tracks
+            .values()
+            .filter(|t| t.confirmed(&self.p))
+            .map(|t| t.state(t_s, &self.p))
+            .collect()
+    }
+
+    /// One track's state at its last update.
+    pub fn track(&self, n: u16) -> Option<TrackState> {
+        self.tracks.get(&n).map(|t| t.state(t.imm.t_s, &self.p))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn m(t: f64, x: f64, y: f64, address: Option<u32>, code: Option<u16>) -> Measurement {
+        Measurement {
+            t_s: t,
+            sensor: DataSourceId { sac: 0, sic: 1 },
+            address,
+            mode_3a: code,
+            callsign: None,
+            position: [x, y],
+            covariance_m2: [[2500.0, 0.0], [0.0, 2500.0]],
+            height_m: 10_000.0,
+            radar: true,
+        }
+    }
+
+    #[test]
+    fn association_by_address_code_and_gate() {
+        let mut t = Tracker::new(TrackerParams::default());
+        // two aircraft 20 km apart flying east at 200 m/s: one Mode S, one Mode 3/A only
+        for k in 0..10 {
+            let s = k as f64 * 4.0;
+            t.push(&m(s, 200.0 * s, 0.0, Some(0xABCDEF), Some(0o1234)));
+            t.push(&m(s + 0.1, 200.0 * s, 20_000.0, None, Some(0o4321)));
+        }
+        assert_eq!(t.len(), 2);
+        // a primary-only plot near the second one joins it by gate
+        let o = t.push(&m(40.0, 8_000.0, 20_050.0, None, None));
+        assert!(matches!(o, Outcome::Updated(2)), "{o:?}");
+        // a Mode 3/A-only plot with the first one's code joins the Mode S track
+        let o = t.push(&m(41.0, 8_200.0, 30.0, None, Some(0o1234)));
+        assert!(matches!(o, Outcome::Updated(1)), "{o:?}");
+        // a primary plot far from both starts a tentative track, deleted after its timeout
+        let o = t.push(&m(42.0, 100_000.0, 100_000.0, None, None));
+        assert_eq!(o, Outcome::Started(3));
+        assert_eq!(t.snapshot(42.0).len(), 2, "tentative track not output");
+        assert_eq!(t.prune(42.0 + 21.0), vec![3]);
+        // the Mode 3/A track takes an address when one comes with its code
+        let o = t.push(&m(44.0, 8_800.0, 20_000.0, Some(0x111111), Some(0o4321)));
+        assert_eq!(o, Outcome::Updated(2));
+        let s = t.track(2).unwrap();
+        assert_eq!(s.address, Some(0x111111));
+        let st = t.stats();
+        assert_eq!((st.by_gate, st.started), (1, 3));
+    }
+
+    #[test]
+    fn late_reports_are_reprocessed_to_the_same_estimate() {
+        let p = TrackerParams::default();
+        let mut in_order = Tracker::new(p);
+        let mut shuffled = Tracker::new(p);
+        let ms: Vec<Measurement> = (0..60)
+            .map(|k| {
+                let s = k as f64 * 0.7;
+                m(s, 220.0 * s + (k % 3) as f64 * 20.0, 5.0 * s, Some(1), None)
+            })
+            .collect();
+        for x in &ms {
+            in_order.push(x);
+        }
+        // swap neighbours pairwise: every second report arrives late
+        let mut order: Vec<usize> = (0..60).collect();
+        for k in (1..59).step_by(2) {
+            order.swap(k, k + 1);
+        }
+        let mut reprocessed = 0;
+        for &k in &order {
+            if let Outcome::Reprocessed(_) = shuffled.push(&ms[k]) {
+                reprocessed += 1;
+            }
+        }
+        assert!(reprocessed >= 29);
+        let (a, b) = (in_order.track(1).unwrap(), shuffled.track(1).unwrap());
+        for i in 0..2 {
+            assert!((a.position_m[i] - b.position_m[i]).abs() < 1e-6);
+            assert!((a.velocity_mps[i] - b.velocity_mps[i]).abs() < 1e-6);
+        }
+        // older than the window: skipped and counted
+        let o = shuffled.push(&m(1.0, 220.0, 5.0, Some(1), None));
+        assert_eq!(o, Outcome::TooLate);
+        assert_eq!(shuffled.stats().too_late, 1);
+    }
+
+    #[test]
+    fn numbers_wrap_and_stay_unique() {
+        let mut t = Tracker::new(TrackerParams::default());
+        t.next_number = u16::MAX;
+        t.push(&m(0.0, 0.0, 0.0, Some(1), None));
+        t.push(&m(0.0, 1e6, 0.0, Some(2), None));
+        let mut ns: Vec<u16> = t.tracks.keys().copied().collect();
+        ns.sort();
+        assert_eq!(ns, vec![1, u16::MAX]);
+        let bad = m(f64::NAN, 0.0, 0.0, Some(3), None);
+        assert_eq!(t.push(&bad), Outcome::Invalid);
+    }
+}
