@@ -62,3 +62,245 @@ fn thesis_tracks_with_and_without_corrections() {
     let st = &t["corrected"]["stats"];
     assert_eq!(st["reports"], v["counts"]["reports"]);
 }
+
+/// Every CAT062 field survfuse writes decodes to the track's value, within one LSB, in the
+/// CroatiaControl `asterix` CLI and in libasterix.
+#[test]
+fn cat062_decodes_alike_in_both_independent_decoders() {
+    use serde_json::Value;
+    let dir = common::scratch("tracker-cat062");
+    let ok = std::process::Command::new(common::bin())
+        .args(["simulate", "--scenario", "turn", "--out"])
+        .arg(&dir)
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let st = std::process::Command::new(common::bin())
+        .args(["eval", "-q", "--input"])
+        .arg(dir.join("asterix.ast"))
+        .arg("--sensors")
+        .arg(dir.join("sensors.json"))
+        .arg("--cat062")
+        .arg(dir.join("tracks.ast"))
+        .arg("--tracks-jsonl")
+        .arg(dir.join("tracks.jsonl"))
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(st.success());
+    // the tracks as put out, by (track number, time)
+    let key = |n: u64, t: f64| (n, (t * 128.0).round() as i64);
+    let mut expected = std::collections::BTreeMap::new();
+    for l in std::fs::read_to_string(dir.join("tracks.jsonl"))
+        .unwrap()
+        .lines()
+    {
+        let v: Value = serde_json::from_str(l).unwrap();
+        let k = key(v["number"].as_u64().unwrap(), v["t_s"].as_f64().unwrap());
+        expected.insert(k, v);
+    }
+    assert!(expected.len() > 100, "{} track outputs", expected.len());
+
+    // (name, value from the decoder, expected, tolerance)
+    fn near(what: &str, got: f64, want: f64, tol: f64) {
+        assert!(
+            (got - want).abs() <= tol * 1.0001,
+            "{what}: decoded {got}, track {want}"
+        );
+    }
+    let check = |decoder: &str, items: &Value, cli: bool| -> bool {
+        let g = |path: &[&str]| -> Option<&Value> {
+            let mut v = items;
+            for p in path {
+                v = v.get(*p)?;
+            }
+            Some(v)
+        };
+        let f = |path: &[&str]| g(path).and_then(Value::as_f64).unwrap_or(f64::NAN);
+        let (i040, i070): (&[&str], &[&str]) = if cli {
+            (&["I040", "TrkN"], &["I070", "ToT"])
+        } else {
+            (&["040"], &["070"])
+        };
+        let n = g(i040).and_then(Value::as_u64).unwrap();
+        let t = f(i070);
+        let tse = if cli {
+            g(&["I080", "TSE"])
+        } else {
+            g(&["080", "TSE"])
+        };
+        if tse.and_then(Value::as_u64) == Some(1) {
+            return false; // the last message of a deleted track: not in the JSON lines
+        }
+        let Some(e) = expected.get(&key(n, t)) else {
+            panic!("{decoder}: track {n} at {t}: no such output");
+        };
+        let ef = |k: &str| e[k].as_f64().unwrap();
+        let name = |a: &str, b: &str| format!("{decoder} track {n} t {t}: {a}/{b}");
+        let p = |cli_path: [&str; 2], lib_path: &[&str]| {
+            if cli { f(&cli_path) } else { f(lib_path) }
+        };
+        near(&name("070", "ToT"), t, ef("t_s"), 1.0 / 128.0);
+        near(
+            &name("105", "lat"),
+            p(["I105", "Lat"], &["105", "LAT"]),
+            ef("latitude_deg"),
+            180.0 / 2f64.powi(25),
+        );
+        near(
+            &name("105", "lon"),
+            p(["I105", "Lon"], &["105", "LON"]),
+            ef("longitude_deg"),
+            180.0 / 2f64.powi(25),
+        );
+        near(
+            &name("100", "X"),
+            p(["I100", "X"], &["100", "X"]),
+            e["position_m"][0].as_f64().unwrap(),
+            0.5,
+        );
+        near(
+            &name("100", "Y"),
+            p(["I100", "Y"], &["100", "Y"]),
+            e["position_m"][1].as_f64().unwrap(),
+            0.5,
+        );
+        near(
+            &name("185", "Vx"),
+            p(["I185", "Vx"], &["185", "VX"]),
+            e["velocity_mps"][0].as_f64().unwrap(),
+            0.25,
+        );
+        near(
+            &name("185", "Vy"),
+            p(["I185", "Vy"], &["185", "VY"]),
+            e["velocity_mps"][1].as_f64().unwrap(),
+            0.25,
+        );
+        if let Some(c) = e["mode_3a"].as_u64() {
+            let got = if cli {
+                g(&["I060", "Mode3A"])
+            } else {
+                g(&["060", "MODE3A"])
+            };
+            assert_eq!(
+                got.and_then(Value::as_str),
+                Some(format!("{c:04o}").as_str()),
+                "{}",
+                name("060", "Mode3A")
+            );
+        }
+        if let Some(a) = e["address"].as_u64() {
+            let got = if cli {
+                g(&["I380", "ADR", "ADR"])
+                    .and_then(Value::as_str)
+                    .and_then(|s| u64::from_str_radix(s, 16).ok())
+            } else {
+                g(&["380", "ADR"]).and_then(Value::as_u64)
+            };
+            assert_eq!(got, Some(a), "{}", name("380", "ADR"));
+        }
+        if let Some(c) = e["callsign"].as_str() {
+            let (id, tid) = if cli {
+                (g(&["I380", "ID", "ACID"]), g(&["I245", "TId"]))
+            } else {
+                (g(&["380", "ID"]), g(&["245", "CHR"]))
+            };
+            assert_eq!(id.and_then(Value::as_str), Some(c), "{}", name("380", "ID"));
+            assert_eq!(
+                tid.and_then(Value::as_str),
+                Some(c),
+                "{}",
+                name("245", "CHR")
+            );
+        }
+        if let Some(h) = e["height_m"].as_f64() {
+            // libasterix: FL; the CLI: feet
+            let fl = if cli {
+                f(&["I136", "MFL"]) / 100.0
+            } else {
+                f(&["136"])
+            };
+            near(&name("136", "MFL"), fl, h / 0.3048 / 100.0, 0.25);
+        }
+        let roc = if cli {
+            f(&["I220", "RoC"])
+        } else {
+            f(&["220"])
+        };
+        near(
+            &name("220", "RoC"),
+            roc,
+            ef("vertical_rate_mps") * 60.0 / 0.3048,
+            6.25,
+        );
+        let trk = p(["I290", "TRK"], &["290", "TRK"]);
+        let trk = if cli { f(&["I290", "TRK", "TRK"]) } else { trk };
+        near(
+            &name("290", "TRK"),
+            trk,
+            ef("t_s") - ef("last_update_s"),
+            0.25,
+        );
+        let cov = e["covariance"].as_array().unwrap();
+        let sx = cov[0].as_f64().unwrap().sqrt();
+        let apc = if cli {
+            f(&["I500", "APC", "APC_X"])
+        } else {
+            f(&["500", "APC", "X"])
+        };
+        near(&name("500", "APC X"), apc, sx.min(32_767.5), 0.5);
+        let cnf = if cli {
+            f(&["I080", "CNF"])
+        } else {
+            f(&["080", "CNF"])
+        };
+        assert_eq!(cnf, 0.0, "{}", name("080", "CNF"));
+        true
+    };
+
+    let (cli, ini) = common::asterix_cli();
+    let out = std::process::Command::new(cli)
+        .arg("-d")
+        .arg(ini)
+        .arg("-j")
+        .arg("-f")
+        .arg(dir.join("tracks.ast"))
+        .output()
+        .unwrap();
+    let mut n_cli = 0;
+    for l in String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter(|l| l.starts_with('{'))
+    {
+        let v: Value = serde_json::from_str(l).unwrap();
+        n_cli += usize::from(check("asterix CLI", &v["CAT062"], true));
+    }
+    assert_eq!(n_cli, expected.len(), "CLI records compared");
+
+    let python = common::venv("libasterix");
+    let out = std::process::Command::new(python)
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/interop/libasterix_dump.py"
+        ))
+        .arg(dir.join("tracks.ast"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut n_lib = 0;
+    for l in String::from_utf8_lossy(&out.stdout).lines() {
+        let v: Value = serde_json::from_str(l).unwrap();
+        assert_eq!(v["cat"], 62);
+        n_lib += usize::from(check("libasterix", &v["items"], false));
+    }
+    assert_eq!(n_lib, expected.len(), "libasterix records compared");
+    eprintln!(
+        "{} track outputs compared field by field in both decoders",
+        expected.len()
+    );
+}

@@ -329,6 +329,8 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         reference_sigma_accel: 6.0,
         tracks_period: 1.0,
         no_tracker: false,
+        cat062: None,
+        tracks_jsonl: None,
     };
     let e = super::eval::evaluate(&eval_args)?;
     std::fs::write(

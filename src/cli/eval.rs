@@ -12,6 +12,7 @@ use serde_json::json;
 
 use super::Outcome;
 use super::input::InputArgs;
+use survfuse::asterix::item::DataSourceId;
 use survfuse::estimate::bias::{BiasParams, Combine};
 use survfuse::estimate::latency::LatencyEstimate;
 use survfuse::estimate::reference::{ErrorModel, ReferenceParams};
@@ -24,6 +25,7 @@ use survfuse::stream::stages::AdsbParams;
 use survfuse::stream::{AdsbOutput, Chain, ChainOutput, StreamParams, TrackEvent};
 use survfuse::track::TrackerParams;
 use survfuse::track::TrackerStats;
+use survfuse::track::cat062::Cat062Writer;
 use survfuse::track::fusion::{Fusion, FusionOutput, Variant};
 
 /// Arguments of `survfuse eval`.
@@ -46,6 +48,13 @@ pub struct Args {
     /// Do not run the system tracker.
     #[arg(long)]
     pub no_tracker: bool,
+    /// Write the system tracks (with corrections) as ASTERIX CAT062 1.20 here.
+    #[arg(long, value_name = "FILE")]
+    pub cat062: Option<PathBuf>,
+    /// Write the system tracks (with corrections) as JSON lines here, one per track and
+    /// output instant.
+    #[arg(long, value_name = "FILE")]
+    pub tracks_jsonl: Option<PathBuf>,
 }
 
 /// What `eval` computed, for the demo to reuse.
@@ -118,6 +127,39 @@ pub fn reference_table(
         }
     }
     t
+}
+
+/// Appends CAT062 blocks of `recs` and JSON lines of `tracks` to the outputs given.
+fn write_tracks(
+    cat062: &mut Option<std::io::BufWriter<std::fs::File>>,
+    jsonl: &mut Option<std::io::BufWriter<std::fs::File>>,
+    recs: &[survfuse::asterix::cat062::Cat062Record],
+    tracks: &[survfuse::track::TrackState],
+    plane: &survfuse::geo::SystemPlane,
+) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    if let Some(w) = cat062.as_mut() {
+        for b in Cat062Writer::blocks(recs, 1400)? {
+            w.write_all(&b)?;
+        }
+    }
+    if let Some(w) = jsonl.as_mut() {
+        for t in tracks {
+            let mut v = serde_json::to_value(t)?;
+            let g = plane.unproject(
+                &survfuse::geo::PlanePoint {
+                    x_m: t.position_m[0],
+                    y_m: t.position_m[1],
+                },
+                t.height_m.unwrap_or(0.0),
+            );
+            v["latitude_deg"] = json!(g.lat_deg());
+            v["longitude_deg"] = json!(g.lon_deg());
+            serde_json::to_writer(&mut *w, &v)?;
+            w.write_all(b"\n")?;
+        }
+    }
+    Ok(())
 }
 
 /// The table of system tracks: accuracy and continuity with and without corrections.
@@ -259,6 +301,19 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         ]
     });
     let mut cost: Vec<f32> = Vec::new();
+    let open = |p: &Option<PathBuf>| -> anyhow::Result<Option<std::io::BufWriter<std::fs::File>>> {
+        p.as_ref()
+            .map(|p| {
+                std::fs::File::create(p)
+                    .map(std::io::BufWriter::new)
+                    .with_context(|| format!("creating {}", p.display()))
+            })
+            .transpose()
+    };
+    let mut cat062_out = open(&args.cat062)?;
+    let mut jsonl_out = open(&args.tracks_jsonl)?;
+    let mut writer = Cat062Writer::new(input.plane, DataSourceId { sac: 0, sic: 100 }, 1);
+    let mut write_err: Option<anyhow::Error> = None;
     let mut snapshots = 0u64;
     let mut fuse = |r: &survfuse::report::Report| {
         let mut f = fusion.borrow_mut();
@@ -275,8 +330,28 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
                 if let Some(s) = tscore.as_mut() {
                     s[v as usize].on_snapshot(t, tracks);
                 }
+                if v == Variant::Corrected && (cat062_out.is_some() || jsonl_out.is_some()) {
+                    let recs: Vec<_> = tracks
+                        .iter()
+                        .filter_map(|s| writer.record(s, false).ok())
+                        .collect();
+                    if let Err(e) =
+                        write_tracks(&mut cat062_out, &mut jsonl_out, &recs, tracks, &input.plane)
+                    {
+                        write_err.get_or_insert(e);
+                    }
+                }
             }
-            FusionOutput::Deleted(..) => {}
+            FusionOutput::Deleted(v, t, numbers) => {
+                if v == Variant::Corrected && cat062_out.is_some() {
+                    let recs = writer.ended(numbers, t);
+                    if let Err(e) =
+                        write_tracks(&mut cat062_out, &mut None, &recs, &[], &input.plane)
+                    {
+                        write_err.get_or_insert(e);
+                    }
+                }
+            }
         });
         // the cost of correcting and tracking one report, both trackers (µs)
         let us = t0.elapsed().as_secs_f64() * 1e6;
@@ -315,6 +390,16 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         chain.push(r, &mut on)
     })?;
     chain.finish(&mut on);
+    if let Some(e) = write_err {
+        return Err(e);
+    }
+    for w in [cat062_out.as_mut(), jsonl_out.as_mut()]
+        .into_iter()
+        .flatten()
+    {
+        use std::io::Write as _;
+        w.flush().context("writing the tracks")?;
+    }
     if let Some(f) = fusion.borrow_mut().as_mut() {
         f.finish(&mut |o| {
             if let (FusionOutput::Tracks(v, t, tracks), Some(s)) = (o, tscore.as_mut()) {

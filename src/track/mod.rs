@@ -45,6 +45,7 @@
 //! assert!((out[0].velocity_mps[0] - 200.0).abs() < 20.0);
 //! ```
 
+pub mod cat062;
 pub mod fusion;
 pub mod imm;
 

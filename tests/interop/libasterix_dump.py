@@ -3,7 +3,7 @@ one JSON object per record: {"cat": N, "items": {"040": {"RHO": 12.5, ...}, ...}
 
 Quantities are printed in libasterix's units (those of the specification: NM, deg, s, FL,
 ft, kt ...); tables, raw and integer fields as integers; strings as strings.
-Editions: CAT021 2.6, CAT034 1.29, CAT048 1.31 (the ones survfuse implements).
+Editions: CAT021 2.6, CAT034 1.29, CAT048 1.31, CAT062 1.20 (the ones survfuse writes).
 """
 import json
 import sys
@@ -15,7 +15,7 @@ from asterix.base import (
 )
 import asterix.generated as gen
 
-SPECS = {21: gen.Cat_021_2_6, 34: gen.Cat_034_1_29, 48: gen.Cat_048_1_31}
+SPECS = {21: gen.Cat_021_2_6, 34: gen.Cat_034_1_29, 48: gen.Cat_048_1_31, 62: gen.Cat_062_1_20}
 
 
 def element(e):
