@@ -1,5 +1,6 @@
 //! Estimation throughput on the `thesis` preset: association + segmentation + noise +
-//! bias filter over all reports, and one step of the 18-state augmented filter.
+//! bias filter over all reports, one step of the 18-state augmented filter, and the system
+//! tracker (IMM) over every report.
 //!
 //! `cargo bench --bench estimate`
 
@@ -76,5 +77,36 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn bench_tracker(c: &mut Criterion) {
+    use survfuse::stream::correct::Corrections;
+    use survfuse::track::{Measurement, Tracker, TrackerParams};
+    let s = Scenario::load("thesis").expect("preset");
+    let sim = Simulation::run(&s).expect("simulation");
+    let mut o = ReportOptions::for_plane(s.plane());
+    o.sensors = sim.sensors();
+    let reports = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
+    let corr = Corrections::new(Some(s.plane()));
+    let ms: Vec<Measurement> = reports
+        .iter()
+        .map(|r| Measurement::from_corrected(&corr.raw(r)))
+        .collect();
+    let mut g = c.benchmark_group("tracker");
+    g.throughput(Throughput::Elements(ms.len() as u64));
+    g.sample_size(20);
+    g.bench_function(
+        format!("IMM CV+CT, association, OOS ({} reports)", ms.len()),
+        |b| {
+            b.iter(|| {
+                let mut t = Tracker::new(TrackerParams::default());
+                for m in &ms {
+                    t.push(m);
+                }
+                black_box(t.len())
+            })
+        },
+    );
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_tracker);
 criterion_main!(benches);

@@ -3,6 +3,9 @@
 # header.stamp: time of applicability (UTC); header.frame_id: the system plane, "sterea:LAT,LON".
 std_msgs/Header header
 uint64 sequence
+# Index of this message on its topic (from 0), so that a subscriber can merge the two
+# corrected topics back into ingest's order (sequence) and knows what it missed.
+uint64 topic_sequence
 uint8 sac
 uint8 sic
 uint32 target_address

@@ -160,6 +160,7 @@ fn the_demo_runs_the_nodes_over_dds_and_agrees_with_eval() {
         "track_association",
         "radar_bias_estimator",
         "adsb_latency_corrector",
+        "fusion_tracker",
     ] {
         assert!(err.contains(&format!("/{n}: ")), "{n}:\n{err}");
     }
@@ -184,6 +185,8 @@ fn the_demo_runs_the_nodes_over_dds_and_agrees_with_eval() {
         t.lines()
             .skip_while(|l| !l.starts_with("1. Radar biases"))
             .take_while(|l| !l.starts_with("Verdict"))
+            // the one line that is a timing, not a result
+            .filter(|l| !l.contains("cost per report"))
             .collect::<Vec<_>>()
             .join("\n")
     };
@@ -197,4 +200,26 @@ fn the_demo_runs_the_nodes_over_dds_and_agrees_with_eval() {
     ] {
         assert!(dir.join(f).exists(), "{f}");
     }
+    // the tracker node's system tracks: every report taken, CAT062 that decodes
+    let t: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("tracks.json")).unwrap()).unwrap();
+    let eval_json: serde_json::Value = {
+        let j = dir.join("eval.json");
+        serde_json::from_slice(&std::fs::read(j).unwrap()).unwrap()
+    };
+    assert_eq!(t["stats"]["reports"], eval_json["counts"]["reports"]);
+    assert_eq!(t["stats"]["too_late"], 0, "{t}");
+    let records = t["cat062_records"].as_u64().unwrap();
+    assert!(records > 1000, "{t}");
+    let dec = Command::new(common::bin())
+        .args(["decode", "--format", "summary"])
+        .arg(dir.join("tracks.ast"))
+        .output()
+        .unwrap();
+    assert!(dec.status.success());
+    let summary = String::from_utf8_lossy(&dec.stdout);
+    assert!(
+        summary.contains(&format!("CAT062: {records} records")),
+        "{summary}"
+    );
 }

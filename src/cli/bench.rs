@@ -410,6 +410,9 @@ struct Watched {
     /// Data time (UTC, s) of the first SensorBias with radars and of the first UL.
     first_bias_s: Option<f64>,
     first_ul_s: Option<f64>,
+    /// published − received (ingest, of the report of the last update), s, per system
+    /// track published on update.
+    tracks_s: Vec<f64>,
 }
 
 fn percentile(v: &mut [f64], q: f64) -> f64 {
@@ -437,6 +440,7 @@ fn watch_live(
     let mut adsb = bus.subscriber::<CorrectedAdsbReport>(topics::ADSB_CORRECTED)?;
     let mut bias = bus.subscriber::<SensorBias>(topics::SENSOR_BIAS)?;
     let mut ul = bus.subscriber::<LatencyEstimate>(topics::LATENCY)?;
+    let mut tracks = bus.subscriber::<survfuse::ros::msg::SystemTrack>(topics::TRACKS)?;
     let record = |w: &std::sync::Arc<std::sync::Mutex<Watched>>, rec: Time, publ: Time, c: bool| {
         let now = wall_now_s();
         if let Ok(mut w) = w.lock() {
@@ -445,7 +449,7 @@ fn watch_live(
             w.corrected += u64::from(c);
         }
     };
-    let (w1, w2, w3, w4) = (w.clone(), w.clone(), w.clone(), w);
+    let (w1, w2, w3, w4, w5) = (w.clone(), w.clone(), w.clone(), w.clone(), w);
     Ok(vec![
         tokio::spawn(async move {
             while let Some(m) = plots.recv().await {
@@ -473,6 +477,15 @@ fn watch_live(
                     && let Ok(mut w) = w4.lock()
                 {
                     w.first_ul_s.get_or_insert(m.header.stamp.unix_s());
+                }
+            }
+        }),
+        tokio::spawn(async move {
+            while let Some(m) = tracks.recv().await {
+                if m.received.unix_s() > 0.0
+                    && let Ok(mut w) = w5.lock()
+                {
+                    w.tracks_s.push(m.published.unix_s() - m.received.unix_s());
                 }
             }
         }),
@@ -538,6 +551,13 @@ fn dds(
         spec("radar_bias_estimator", &common),
         spec("adsb_latency_corrector", &common),
     ]);
+    if matches!(mode, Mode::Live { .. }) {
+        let mut t = common.to_vec();
+        t.push(("on_every_update", Value::from(true)));
+        // no periodic output: every track message then stands for one update
+        t.push(("period_s", Value::from(0.0)));
+        specs.push(spec("fusion_tracker", &t));
+    }
     let names: Vec<String> = specs.iter().map(|s| s.args.name.clone()).collect();
     eprintln!(
         "  dds: starting {} node processes on DDS domain {domain} (loopback)…",
@@ -624,6 +644,8 @@ fn dds(
         };
         let (n50, n99, nmax) = ms(&mut w.in_nodes_s);
         let (s50, s99, smax) = ms(&mut w.to_subscriber_s);
+        let n_tracks = w.tracks_s.len();
+        let (t50, t99, tmax) = ms(&mut w.tracks_s);
         let first = |t: Option<f64>| {
             t.map_or("none".to_string(), |t| {
                 format!("{:.1} min of data", (t - data_start_s) / 60.0)
@@ -640,6 +662,12 @@ fn dds(
                     ),
                     seconds: data_span_s / rate,
                     rate: format!("p50 {n50:.2} ms, p99 {n99:.2} ms, max {nmax:.1} ms"),
+                },
+                Row {
+                    figure: format!("{label}: ingest → system track published"),
+                    work: format!("{n_tracks} track updates (fusion_tracker, on every update)"),
+                    seconds: data_span_s / rate,
+                    rate: format!("p50 {t50:.2} ms, p99 {t99:.2} ms, max {tmax:.1} ms"),
                 },
                 Row {
                     figure: format!("{label}: ingest → a subscriber"),

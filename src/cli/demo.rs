@@ -191,7 +191,13 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let launch_file = out.join("demo.yaml");
     std::fs::write(&launch_file, DEMO_LAUNCH)
         .with_context(|| format!("writing {}", launch_file.display()))?;
-    for f in ["bag", "survfuse.rrd", "results.json"] {
+    for f in [
+        "bag",
+        "survfuse.rrd",
+        "results.json",
+        "tracks.ast",
+        "tracks.json",
+    ] {
         let p = out.join(f);
         if p.is_dir() {
             std::fs::remove_dir_all(&p)?;
@@ -272,7 +278,11 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                             pb.set_message(if done.is_empty() {
                                 "ingesting".to_string()
                             } else {
-                                format!("{} of 4 nodes done", done.len())
+                                format!(
+                                    "{} of {} nodes done",
+                                    done.len(),
+                                    survfuse::nodes::NODES.len()
+                                )
                             });
                         }
                     }))
@@ -403,6 +413,13 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     println!(
         "  results  {} (the nodes' final results)",
         results.display()
+    );
+    let tracks = out.join("tracks.ast");
+    println!(
+        "  tracks   {} ({}; fusion_tracker's system tracks as ASTERIX CAT062; `survfuse decode {}`)",
+        tracks.display(),
+        size(&tracks),
+        tracks.display()
     );
     println!("  eval     {}", out.join("eval.json").display());
     for p in &e.plots {

@@ -320,9 +320,9 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         let Some(f) = f.as_mut() else { return };
         let t0 = std::time::Instant::now();
         f.push(r, &mut |o| match o {
-            FusionOutput::Measurement(v, c, m) => {
+            FusionOutput::Measurement(v, corrected, m) => {
                 if let Some(s) = tscore.as_mut() {
-                    s[v as usize].on_report(m, c.corrected);
+                    s[v as usize].on_report(m, corrected);
                 }
             }
             FusionOutput::Tracks(v, t, tracks) => {

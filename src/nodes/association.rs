@@ -56,9 +56,9 @@ pub enum Input {
 /// overall and `i` on its own topic had `g − i` messages of the other topic before it, so
 /// it is taken once those have been. Messages that never come (a node joining late, a
 /// loss) are given up on when the other topic has nothing queued for [`GIVE_UP`].
-#[derive(Debug, Default)]
-pub struct SeqMerge {
-    queues: [VecDeque<(u64, u64, Report, String)>; 2],
+#[derive(Debug)]
+pub struct SeqMerge<T = (Report, String)> {
+    queues: [VecDeque<(u64, u64, T)>; 2],
     taken: [u64; 2],
     waiting_since: Option<std::time::Instant>,
     /// Messages of a topic that never came (given up on).
@@ -69,19 +69,30 @@ pub struct SeqMerge {
 /// queued.
 pub const GIVE_UP: std::time::Duration = std::time::Duration::from_secs(2);
 
-impl SeqMerge {
+impl<T> Default for SeqMerge<T> {
+    fn default() -> Self {
+        SeqMerge {
+            queues: [VecDeque::new(), VecDeque::new()],
+            taken: [0; 2],
+            waiting_since: None,
+            skipped: 0,
+        }
+    }
+}
+
+impl<T> SeqMerge<T> {
     /// Queues a message of topic `k` (0 plots, 1 ADS-B).
-    pub fn push(&mut self, k: usize, seq: u64, topic_seq: u64, r: Report, frame: String) {
-        self.queues[k].push_back((seq, topic_seq, r, frame));
+    pub fn push(&mut self, k: usize, seq: u64, topic_seq: u64, item: T) {
+        self.queues[k].push_back((seq, topic_seq, item));
     }
 
     fn ready(&self, k: usize) -> Option<u64> {
-        let &(g, i, _, _) = self.queues[k].front()?;
+        let &(g, i, _) = self.queues[k].front()?;
         (self.taken[1 - k] >= g.saturating_sub(i)).then_some(g)
     }
 
     /// Takes every message that is due, in order; `force` takes everything queued (the end).
-    pub fn pop(&mut self, force: bool, out: &mut impl FnMut(Report, String)) {
+    pub fn pop(&mut self, force: bool, out: &mut impl FnMut(T)) {
         loop {
             let k = match (self.ready(0), self.ready(1)) {
                 (Some(a), Some(b)) => usize::from(b < a),
@@ -103,7 +114,7 @@ impl SeqMerge {
                     };
                     let Some(k) = stuck else { return };
                     // give up on what the other topic owes before this message
-                    let Some(&(g, i, _, _)) = self.queues[k].front() else {
+                    let Some(&(g, i, _)) = self.queues[k].front() else {
                         return;
                     };
                     let owed = g.saturating_sub(i);
@@ -113,11 +124,11 @@ impl SeqMerge {
                 }
             };
             self.waiting_since = None;
-            let Some((_, i, r, f)) = self.queues[k].pop_front() else {
+            let Some((_, i, item)) = self.queues[k].pop_front() else {
                 return;
             };
             self.taken[k] = self.taken[k].max(i + 1);
-            out(r, f);
+            out(item);
         }
     }
 
@@ -192,7 +203,7 @@ impl Association {
 
     async fn drain(&mut self, force: bool) -> anyhow::Result<()> {
         let mut taken = Vec::new();
-        self.merge.pop(force, &mut |r, f| taken.push((r, f)));
+        self.merge.pop(force, &mut |rf| taken.push(rf));
         let mut evs = Vec::new();
         for (r, f) in taken {
             evs.extend(self.take(r, &f));
@@ -245,12 +256,12 @@ impl Node for Association {
             Input::Plot(m) => {
                 let f = frame(&m.header);
                 self.merge
-                    .push(0, m.sequence, m.topic_sequence, from_radar_plot(&m), f)
+                    .push(0, m.sequence, m.topic_sequence, (from_radar_plot(&m), f))
             }
             Input::Adsb(m) => {
                 let f = frame(&m.header);
                 self.merge
-                    .push(1, m.sequence, m.topic_sequence, from_adsb_report(&m), f)
+                    .push(1, m.sequence, m.topic_sequence, (from_adsb_report(&m), f))
             }
         }
         self.drain(false).await

@@ -215,6 +215,7 @@ impl Corrector {
         out.send(CorrectedPlot {
             header: convert::header_in(self.date_days, c.report.t_s, &plane),
             sequence: m.sequence,
+            topic_sequence: out.count(),
             sac: m.sac,
             sic: m.sic,
             target_address: m.target_address,
@@ -254,6 +255,7 @@ impl Corrector {
         out.send(CorrectedAdsbReport {
             header: convert::header_in(self.date_days, r.t_s, &plane),
             sequence: m.sequence,
+            topic_sequence: out.count(),
             sac: m.sac,
             sic: m.sic,
             target_address: m.target_address,

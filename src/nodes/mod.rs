@@ -7,6 +7,7 @@
 //! | `track_association` | plots, ADS-B reports | `/surveillance/segments` (sections and track pieces, numbered) |
 //! | `radar_bias_estimator` | segments | `/surveillance/radar/trajectory_bias`, `/surveillance/radar/bias` (latched, versioned) |
 //! | `adsb_latency_corrector` | segments, biases, plots, ADS-B reports | `/surveillance/adsb/latency`, `/surveillance/reference`, `/surveillance/radar/plots_corrected`, `/surveillance/adsb/reports_corrected` |
+//! | `fusion_tracker` | corrected plots and ADS-B reports | `/surveillance/tracks` (SystemTrack), ASTERIX CAT062 (file, UDP) |
 //!
 //! | `recorder` | any survfuse topics | a rosbag2 MCAP bag |
 //! | `replay` | a bag | its recorded topics |
@@ -25,6 +26,7 @@ pub mod recorder;
 pub mod replay;
 pub mod runner;
 pub mod runtime;
+pub mod tracker;
 #[cfg(feature = "rerun")]
 pub mod viz;
 
@@ -36,6 +38,7 @@ pub const NODES: &[&str] = &[
     "track_association",
     "radar_bias_estimator",
     "adsb_latency_corrector",
+    "fusion_tracker",
 ];
 /// The other node kinds (recording, replay, visualization).
 pub const EXTRA_NODES: &[&str] = &["recorder", "replay", "viz"];
@@ -48,6 +51,7 @@ pub async fn run(exec: &str, ctx: NodeContext) -> anyhow::Result<NodeReport> {
         "track_association" => r::<association::Association>(ctx).await,
         "radar_bias_estimator" => r::<radar_bias::RadarBias>(ctx).await,
         "adsb_latency_corrector" => r::<latency::Corrector>(ctx).await,
+        "fusion_tracker" => r::<tracker::FusionTracker>(ctx).await,
         "recorder" => r::<recorder::Recorder>(ctx).await,
         "replay" => r::<replay::Replay>(ctx).await,
         #[cfg(feature = "rerun")]
@@ -72,6 +76,7 @@ pub fn help(exec: &str) -> Option<String> {
         "track_association" => h::<association::Association>(),
         "radar_bias_estimator" => h::<radar_bias::RadarBias>(),
         "adsb_latency_corrector" => h::<latency::Corrector>(),
+        "fusion_tracker" => h::<tracker::FusionTracker>(),
         "recorder" => h::<recorder::Recorder>(),
         "replay" => h::<replay::Replay>(),
         #[cfg(feature = "rerun")]
@@ -94,6 +99,7 @@ pub fn param_docs(exec: &str) -> Option<Vec<params::ParamDoc>> {
         "track_association" => of::<association::Association>(),
         "radar_bias_estimator" => of::<radar_bias::RadarBias>(),
         "adsb_latency_corrector" => of::<latency::Corrector>(),
+        "fusion_tracker" => of::<tracker::FusionTracker>(),
         "recorder" => of::<recorder::Recorder>(),
         "replay" => of::<replay::Replay>(),
         #[cfg(feature = "rerun")]

@@ -59,6 +59,10 @@ macro_rules! with_message_type {
                 type $T = $crate::ros::msg::CorrectedAdsbReport;
                 $body
             }
+            "SystemTrack" => {
+                type $T = $crate::ros::msg::SystemTrack;
+                $body
+            }
             _ => $other,
         }
     }};

@@ -446,6 +446,8 @@ message!(
         header: Header,
         /// Ingest's report number.
         sequence: u64,
+        /// Index on its topic.
+        topic_sequence: u64,
         /// SAC.
         sac: u8,
         /// SIC.
@@ -494,6 +496,8 @@ message!(
         header: Header,
         /// Ingest's report number.
         sequence: u64,
+        /// Index on its topic.
+        topic_sequence: u64,
         /// SAC.
         sac: u8,
         /// SIC.
@@ -531,6 +535,72 @@ message!(
     }
 );
 
+message!(
+    /// `survfuse_msgs/SystemTrack`: a system track of the fused air picture.
+    SystemTrack, "SystemTrack.msg" {
+        /// Output instant.
+        header: Header,
+        /// Track number.
+        track_number: u16,
+        /// Seconds since midnight.
+        time_s: f64,
+        /// Plane x.
+        x_m: f64,
+        /// Plane y.
+        y_m: f64,
+        /// Latitude.
+        latitude_deg: f64,
+        /// Longitude.
+        longitude_deg: f64,
+        /// Velocity east.
+        vx_mps: f64,
+        /// Velocity north.
+        vy_mps: f64,
+        /// Covariance of (x, y, vx, vy).
+        covariance: [f64; 16],
+        /// Turn rate.
+        turn_rate_rad_s: f64,
+        /// Probability of the CT model.
+        turn_probability: f64,
+        /// "straight", "right", "left".
+        turn: String,
+        /// Mode S address.
+        target_address: u32,
+        /// Whether the address is known.
+        has_target_address: bool,
+        /// Mode 3/A.
+        mode_3a: u16,
+        /// Whether Mode 3/A is known.
+        has_mode_3a: bool,
+        /// Identification.
+        callsign: String,
+        /// Last height.
+        height_m: f64,
+        /// Flight level.
+        flight_level: f64,
+        /// Whether a height is known.
+        has_height: bool,
+        /// Vertical rate.
+        vertical_rate_mps: f64,
+        /// Contributing sensors, "SAC/SIC".
+        sensors: Vec<String>,
+        /// Age of each one's last update.
+        sensor_ages_s: Vec<f64>,
+        /// Radar or not.
+        sensor_is_radar: Vec<bool>,
+        /// Updates.
+        updates: u64,
+        /// Last update time.
+        last_update_s: f64,
+        /// Creation time.
+        created_s: f64,
+        /// Ingest's receive time of the last update's report.
+        received: Time,
+        /// Publish time.
+        published: Time,
+    }
+);
+
 /// Every message of the package with its definition, for schemas and tests.
 pub const MESSAGES: &[(&str, &str)] = &[
     ("AsterixPacket", AsterixPacket::DEFINITION),
@@ -547,4 +617,5 @@ pub const MESSAGES: &[(&str, &str)] = &[
     ("StreamStatus", StreamStatus::DEFINITION),
     ("CorrectedPlot", CorrectedPlot::DEFINITION),
     ("CorrectedAdsbReport", CorrectedAdsbReport::DEFINITION),
+    ("SystemTrack", SystemTrack::DEFINITION),
 ];

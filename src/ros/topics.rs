@@ -13,6 +13,7 @@
 //! | `/surveillance/status` | StreamStatus | reliable, keep last 100, volatile |
 //! | `/surveillance/radar/plots_corrected` | CorrectedPlot | reliable, keep last 200 000, volatile |
 //! | `/surveillance/adsb/reports_corrected` | CorrectedAdsbReport | reliable, keep last 200 000, volatile |
+//! | `/surveillance/tracks` | SystemTrack | reliable, keep last 10 000, volatile |
 //!
 //! SensorBias keeps its last 100 versions: a subscriber that takes the segment events itself
 //! (the corrector) needs every version, a late one gets the latest.
@@ -42,6 +43,9 @@ pub const STATUS: &str = "/surveillance/status";
 pub const PLOTS_CORRECTED: &str = "/surveillance/radar/plots_corrected";
 /// Latency-corrected ADS-B reports.
 pub const ADSB_CORRECTED: &str = "/surveillance/adsb/reports_corrected";
+
+/// System tracks.
+pub const TRACKS: &str = "/surveillance/tracks";
 
 /// How a topic is delivered.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -141,6 +145,14 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         "CorrectedAdsbReport",
         TopicQos {
             depth: 200_000,
+            latched: false,
+        },
+    ),
+    (
+        TRACKS,
+        "SystemTrack",
+        TopicQos {
+            depth: 10_000,
             latched: false,
         },
     ),

@@ -41,8 +41,8 @@ impl Variant {
 /// What the fusion gives.
 #[derive(Debug)]
 pub enum FusionOutput<'a> {
-    /// A report as one tracker took it.
-    Measurement(Variant, &'a Corrected, &'a Measurement),
+    /// A report as one tracker took it, and whether it came corrected.
+    Measurement(Variant, bool, &'a Measurement),
     /// The confirmed tracks at an output instant.
     Tracks(Variant, f64, &'a [TrackState]),
     /// Tracks deleted at an output instant.
@@ -131,14 +131,36 @@ impl Fusion {
         let c = self.corrections.correct(r);
         let m = Measurement::from_corrected(&c);
         self.corrected.push(&m);
-        out(FusionOutput::Measurement(Variant::Corrected, &c, &m));
+        out(FusionOutput::Measurement(
+            Variant::Corrected,
+            c.corrected,
+            &m,
+        ));
         if let Some(raw) = self.raw.as_mut() {
-            let c = self.corrections.raw(r);
+            let c: Corrected = self.corrections.raw(r);
             let m = Measurement::from_corrected(&c);
             raw.push(&m);
-            out(FusionOutput::Measurement(Variant::Raw, &c, &m));
+            out(FusionOutput::Measurement(Variant::Raw, false, &m));
         }
         self.corrections.prune(r.t_s);
+    }
+
+    /// Takes one report that comes already corrected (or not: `corrected`), for the
+    /// corrected tracker only (what the `fusion_tracker` node does with the corrected
+    /// streams).
+    pub fn push_measurement(
+        &mut self,
+        m: &Measurement,
+        corrected: bool,
+        out: &mut impl FnMut(FusionOutput<'_>),
+    ) -> super::Outcome {
+        if !m.t_s.is_finite() {
+            return self.corrected.push(m);
+        }
+        self.advance(m.t_s, out);
+        let o = self.corrected.push(m);
+        out(FusionOutput::Measurement(Variant::Corrected, corrected, m));
+        o
     }
 
     /// Takes what the estimation chain gives: new sensor biases and ULs.

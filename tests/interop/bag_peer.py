@@ -44,6 +44,8 @@ def rosbags(bag, msg_dir):
     counts = {}
     hashes = {}
     with Reader(bag) as reader:
+        # a topic recorded with no message counts as 0, as metadata.yaml says
+        counts = {c.topic: 0 for c in reader.connections}
         for c in reader.connections:
             hashes[c.topic] = {"metadata": c.digest, "rosbags": store.hash_rihs01(c.msgtype)}
         for conn, t, raw in reader.messages():
@@ -63,7 +65,8 @@ def mcap_check(path):
         r = make_reader(f, validate_crcs=True)
         header = r.get_header()
         summary = r.get_summary()
-        counts = {}
+        # every channel of the summary, with no message: 0
+        counts = {c.topic: 0 for c in summary.channels.values()}
         for schema, channel, message in r.iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
         schemas = {s.name: s.encoding for s in summary.schemas.values()}
