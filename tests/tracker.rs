@@ -21,6 +21,8 @@ fn thesis_tracks_with_and_without_corrections() {
         .arg(dir.join("sensors.json"))
         .arg("--json")
         .arg(dir.join("eval.json"))
+        .arg("--cat062")
+        .arg(dir.join("tracks.ast"))
         .output()
         .unwrap();
     assert!(
@@ -61,6 +63,42 @@ fn thesis_tracks_with_and_without_corrections() {
     assert!(f(&c["radar_only"]["rms_horizontal_m"]) < f(&r["radar_only"]["rms_horizontal_m"]));
     let st = &t["corrected"]["stats"];
     assert_eq!(st["reports"], v["counts"]["reports"]);
+
+    // the same tracks read back from their CAT062 as another SDPS's output score alike
+    let out = std::process::Command::new(common::bin())
+        .args(["eval", "-q", "--input"])
+        .arg(dir.join("asterix.ast"))
+        .arg("--truth")
+        .arg(dir.join("truth.jsonl"))
+        .arg("--sensors")
+        .arg(dir.join("sensors.json"))
+        .arg("--tracks")
+        .arg(dir.join("tracks.ast"))
+        .arg("--json")
+        .arg(dir.join("eval-other.json"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let w: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("eval-other.json")).unwrap()).unwrap();
+    let o = &w["tracks"]["other"]["score"];
+    assert!(w["tracks"]["other"]["records"].as_u64().unwrap() > 50_000);
+    for part in ["straight", "turn", "all"] {
+        let (a, b) = (
+            f(&o[part]["rms_horizontal_m"]),
+            f(&c[part]["rms_horizontal_m"]),
+        );
+        assert!(
+            (a - b).abs() < 1.0,
+            "{part}: from CAT062 {a:.2} m, tracker {b:.2} m"
+        );
+    }
+    assert!((f(&o["coverage"]) - f(&c["coverage"])).abs() < 0.005);
+    assert_eq!(o["swaps"], 0);
 }
 
 /// Every CAT062 field survfuse writes decodes to the track's value, within one LSB, in the

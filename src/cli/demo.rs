@@ -341,6 +341,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         no_tracker: false,
         cat062: None,
         tracks_jsonl: None,
+        tracks: None,
     };
     let e = super::eval::evaluate(&eval_args)?;
     std::fs::write(

@@ -55,6 +55,15 @@ pub struct Args {
     /// output instant.
     #[arg(long, value_name = "FILE")]
     pub tracks_jsonl: Option<PathBuf>,
+    /// Also score another SDPS's system tracks (ASTERIX CAT062: a file or a capture) against
+    /// the truth; its records are gathered into instants of --tracks-period.
+    #[arg(
+        long,
+        value_name = "CAT062",
+        requires = "truth",
+        conflicts_with = "no_tracker"
+    )]
+    pub tracks: Option<PathBuf>,
 }
 
 /// What `eval` computed, for the demo to reuse.
@@ -126,6 +135,100 @@ pub fn reference_table(
             }
         }
     }
+    t
+}
+
+/// Scores the CAT062 system tracks in `path` with `scorer` (which has seen the feed's
+/// reports): records gathered into instants of `period_s`. Returns the path and the records.
+fn score_cat062(
+    path: &std::path::Path,
+    scorer: &mut TrackScorer<'_>,
+    truth: &survfuse::sim::truth::Truth,
+    plane: &survfuse::geo::SystemPlane,
+    period_s: f64,
+) -> anyhow::Result<(String, u64)> {
+    use survfuse::asterix::{Decoder, Record};
+    let name = path.display().to_string();
+    let mut src = survfuse::source::open(&name, &survfuse::source::SourceOptions::default())
+        .with_context(|| format!("--tracks {name}"))?;
+    let mut dec = Decoder::with_categories(vec![62]);
+    let mut instant: Option<f64> = None;
+    let mut batch: Vec<survfuse::track::TrackState> = Vec::new();
+    let mut n = 0u64;
+    let near = truth.start_s + truth.duration_s / 2.0;
+    let mut flush = |k: f64, batch: &mut Vec<survfuse::track::TrackState>| {
+        scorer.on_snapshot(k, batch);
+        batch.clear();
+    };
+    src.run(&mut |d| {
+        dec.decode(
+            d.payload,
+            0,
+            |r| {
+                if let Record::Cat062(c) = r.record
+                    && let Some(t) = survfuse::eval::tracks::track_from_cat062(c, plane, near)
+                {
+                    n += 1;
+                    let k = (t.t_s / period_s).floor() * period_s;
+                    if instant.is_some_and(|i| i != k) {
+                        flush(instant.unwrap_or(k), &mut batch);
+                    }
+                    instant = Some(k);
+                    batch.push(t);
+                }
+            },
+            |_| {},
+        );
+        std::ops::ControlFlow::Continue(())
+    })
+    .with_context(|| format!("--tracks {name}"))?;
+    if let Some(k) = instant {
+        flush(k, &mut batch);
+    }
+    if dec.stats.errors_total() > 0 {
+        tracing::warn!(
+            "--tracks {name}: {} decode errors (the records before each were scored)",
+            dec.stats.errors_total()
+        );
+    }
+    Ok((name, n))
+}
+
+/// The score of another SDPS's tracks.
+fn other_table(path: &str, records: u64, s: &TrackScore, period_s: f64) -> String {
+    use std::fmt::Write as _;
+    let mut t = String::new();
+    let _ = writeln!(t, "  {path}: {records} CAT062 records scored");
+    for (part, p) in [
+        ("straight", &s.straight),
+        ("turn", &s.turn),
+        ("all", &s.all),
+    ] {
+        let _ = writeln!(
+            t,
+            "  {:<10} {:<9} {:>8} {:>9.1} {:>8.0} {:>9.1} {:>9.1} {:>10.1} {:>9.2}",
+            "file",
+            part,
+            p.n,
+            p.rms_horizontal_m,
+            p.p95_horizontal_m,
+            p.rms_along_m,
+            p.rms_cross_m,
+            p.mean_along_m,
+            p.rms_velocity_mps
+        );
+    }
+    let _ = writeln!(
+        t,
+        "  {:<10} coverage {:.2} % of {} aircraft-seconds, {:.2} tracks per aircraft ({} aircraft), {} swaps, {} false tracks",
+        "file",
+        100.0 * s.coverage,
+        s.truth_instants as f64 * period_s,
+        s.tracks_per_aircraft,
+        s.aircraft,
+        s.swaps,
+        s.false_tracks
+    );
     t
 }
 
@@ -298,6 +401,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         [
             TrackScorer::new(t, &input.plane, score_p),
             TrackScorer::new(t, &input.plane, score_p),
+            TrackScorer::new(t, &input.plane, score_p),
         ]
     });
     let mut cost: Vec<f32> = Vec::new();
@@ -323,6 +427,9 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
             FusionOutput::Measurement(v, corrected, m) => {
                 if let Some(s) = tscore.as_mut() {
                     s[v as usize].on_report(m, corrected);
+                    if v == Variant::Raw {
+                        s[2].on_report(m, false);
+                    }
                 }
             }
             FusionOutput::Tracks(v, t, tracks) => {
@@ -530,6 +637,16 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
             digest.trajectories()
         );
     }
+    let other = match (&args.tracks, tscore.as_mut(), truth) {
+        (Some(path), Some(s), Some(t)) => Some(score_cat062(
+            path,
+            &mut s[2],
+            t,
+            &input.plane,
+            args.tracks_period,
+        )?),
+        _ => None,
+    };
     let mut tracks_json = serde_json::Value::Null;
     if let Some(f) = fusion.borrow().as_ref() {
         let (sc, sr) = f.stats();
@@ -550,6 +667,11 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
             "raw": {"score": scores.as_ref().map(|s| &s[1]), "stats": sr},
             "update_cost_us": {"p50": c50, "p99": c99},
         });
+        if let (Some((path, n)), Some(s)) = (&other, tscore.as_ref()) {
+            let o = s[2].score();
+            text += &other_table(path, *n, &o, f.period_s());
+            tracks_json["other"] = json!({"input": path, "records": n, "score": o});
+        }
     }
     if !verdict.is_empty() {
         let _ = writeln!(text, "\n{verdict}");

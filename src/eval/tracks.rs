@@ -102,6 +102,7 @@ struct Acc {
     sc: f64,
     ma: f64,
     sv: f64,
+    nv: u64,
     hist: Vec<u32>,
 }
 
@@ -113,7 +114,10 @@ impl Acc {
         self.sa += along * along;
         self.sc += cross * cross;
         self.ma += along;
-        self.sv += dv2;
+        if dv2.is_finite() {
+            self.sv += dv2;
+            self.nv += 1;
+        }
         let bin = (h2.sqrt() as usize).min(100_000);
         if self.hist.len() <= bin {
             self.hist.resize(bin + 1, 0);
@@ -143,7 +147,11 @@ impl Acc {
             rms_along_m: (self.sa / n).sqrt(),
             rms_cross_m: (self.sc / n).sqrt(),
             mean_along_m: self.ma / n,
-            rms_velocity_mps: (self.sv / n).sqrt(),
+            rms_velocity_mps: if self.nv > 0 {
+                (self.sv / self.nv as f64).sqrt()
+            } else {
+                f64::NAN
+            },
         }
     }
 }
@@ -269,7 +277,8 @@ impl<'a> TrackScorer<'a> {
         best
     }
 
-    /// The confirmed tracks at one output instant.
+    /// The confirmed tracks at one output instant (each scored at its own time `t_s`,
+    /// counted for coverage at the instant).
     pub fn on_snapshot(&mut self, t_s: f64, tracks: &[TrackState]) {
         let mut on: HashMap<usize, u32> = HashMap::new();
         for t in tracks.iter().filter(|t| t.confirmed) {
@@ -287,7 +296,7 @@ impl<'a> TrackScorer<'a> {
             if let Some(a) = self.aircraft.get_mut(&i) {
                 a.tracks.insert(id);
             }
-            let Some(st) = self.truth.aircraft[i].trajectory.state(t_s - self.dt) else {
+            let Some(st) = self.truth.aircraft[i].trajectory.state(t.t_s - self.dt) else {
                 continue;
             };
             let tp = to_plane(&self.tplane, &self.plane, &st.position);
@@ -383,4 +392,53 @@ impl<'a> TrackScorer<'a> {
             duplicate_instants: self.duplicates,
         }
     }
+}
+
+/// A system track read from a CAT062 record (another SDPS's output, to score against truth):
+/// position from I105 (WGS-84) projected into `plane`, else I100 as given; velocity I185;
+/// time I070 placed on the day nearest `near_s`. None without a track number, a time or a
+/// position.
+pub fn track_from_cat062(
+    r: &crate::asterix::cat062::Cat062Record,
+    plane: &SystemPlane,
+    near_s: f64,
+) -> Option<TrackState> {
+    let number = r.i040?.track_number;
+    let tod = r.i070?.time_of_day_s;
+    let day = ((near_s - tod) / 86_400.0).round();
+    let t_s = tod + day * 86_400.0;
+    let position_m = match (r.i105, r.i100) {
+        (Some(g), _) => {
+            let p = plane.project(&crate::geo::Geodetic {
+                lat_rad: g.lat_deg.to_radians(),
+                lon_rad: g.lon_deg.to_radians(),
+                height_m: 0.0,
+            });
+            [p.x_m, p.y_m]
+        }
+        (None, Some(c)) => [c.x_m, c.y_m],
+        (None, None) => return None,
+    };
+    let velocity_mps = r.i185.map_or([f64::NAN; 2], |v| [v.vx_mps, v.vy_mps]);
+    Some(TrackState {
+        number,
+        t_s,
+        position_m,
+        velocity_mps,
+        covariance: [0.0; 16],
+        turn_rate_rad_s: 0.0,
+        turn_probability: 0.0,
+        turn: crate::track::Turn::Straight,
+        address: r.i380.as_ref().and_then(|a| a.address).map(|a| a.0),
+        mode_3a: r.i060.map(|m| m.mode_3a.0),
+        callsign: r.i380.as_ref().and_then(|a| a.identification),
+        height_m: r.i136.map(|h| h.pressure_altitude_m),
+        vertical_rate_mps: 0.0,
+        sensors: Vec::new(),
+        updates: 0,
+        last_update_s: t_s,
+        // one SDPS track number is one track for the scoring
+        created_s: 0.0,
+        confirmed: true,
+    })
 }
