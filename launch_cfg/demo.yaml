@@ -30,7 +30,7 @@ launch:
         - {name: rrd, value: "$(var out)/survfuse.rrd"}
         - {name: truth, value: "$(var truth)"}
         - {name: sensors, value: "$(var sensors)"}
-        - {name: end_after, value: [asterix_ingest, track_association, radar_bias_estimator, adsb_latency_corrector]}
+        - {name: end_after, value: [asterix_ingest, track_association, radar_bias_estimator, adsb_latency_corrector, fusion_tracker]}
   - node:
       pkg: survfuse
       exec: asterix_ingest

@@ -51,6 +51,8 @@ pub enum Item {
     Reference(ReferenceTrajectory),
     /// A node's status.
     Status(StreamStatus),
+    /// A system track.
+    Track(crate::ros::msg::SystemTrack),
     /// Time to send what is buffered.
     Tick,
 }
@@ -61,6 +63,7 @@ impl Item {
             Item::Plot(m) => Some(&m.header.frame_id),
             Item::Adsb(m) => Some(&m.header.frame_id),
             Item::Reference(m) => Some(&m.header.frame_id),
+            Item::Track(m) => Some(&m.header.frame_id),
             _ => None,
         }
     }
@@ -123,6 +126,7 @@ impl Node for Viz {
         s.subscribe::<LatencyEstimate>(topics::LATENCY, Item::Latency)?;
         s.subscribe::<ReferenceTrajectory>(topics::REFERENCE, Item::Reference)?;
         s.subscribe::<StreamStatus>(topics::STATUS, Item::Status)?;
+        s.subscribe::<crate::ros::msg::SystemTrack>(topics::TRACKS, Item::Track)?;
         let shown = sinks
             .iter()
             .map(|s| match s {
@@ -172,6 +176,7 @@ impl Node for Viz {
                     Item::Latency(m) => l.latency(&m)?,
                     Item::Reference(m) => l.reference(&m)?,
                     Item::Status(m) => l.status(&m)?,
+                    Item::Track(m) => l.system_track(&m)?,
                     Item::Tick => l.tick(Duration::from_millis(500))?,
                 }
                 Ok(())
@@ -248,9 +253,10 @@ impl Node for Viz {
             });
         Ok(Ending {
             summary: format!(
-                "{} plots, {} ADS-B reports, {refs} reference points, {} bias and {} UL updates{} to {}{size} in {:.2} s{}",
+                "{} plots, {} ADS-B reports, {refs} reference points, {} system track points, {} bias and {} UL updates{} to {}{size} in {:.2} s{}",
                 counts.plots,
                 counts.adsb,
+                counts.tracks,
                 counts.sensor_bias,
                 counts.latency,
                 if counts.truth_points > 0 {

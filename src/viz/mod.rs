@@ -123,6 +123,8 @@ pub struct VizCounts {
     pub latency: u64,
     /// Reference points compared with truth (error layer).
     pub error_points: u64,
+    /// System track points (fusion_tracker).
+    pub tracks: u64,
     /// Messages that could not be placed (non-finite values).
     pub skipped: u64,
 }
@@ -143,6 +145,7 @@ struct ScalarBuf {
 enum Layer {
     Plots(usize),
     Adsb,
+    Tracks,
     Reference { latency: bool, rts: bool },
     Truth,
 }
@@ -161,6 +164,7 @@ fn layer_style(l: Layer) -> (Color, f32) {
     match l {
         Layer::Plots(i) => (c(RADAR_COLORS[i % RADAR_COLORS.len()]), 1.5),
         Layer::Adsb => (c((120, 120, 120)), 1.5),
+        Layer::Tracks => (c((30, 90, 230)), 2.5),
         Layer::Reference {
             latency: false,
             rts: false,
@@ -731,6 +735,27 @@ impl Logger {
                 row.address = format!("{:06X}", m.target_address);
                 self.table_dirty = true;
             }
+        }
+        Ok(())
+    }
+
+    /// A system track at an output instant: a point of the aircraft's `track` layer, on the
+    /// map and on the plane.
+    pub fn system_track(&mut self, m: &crate::ros::msg::SystemTrack) -> Result<(), VizError> {
+        let key = if m.has_target_address {
+            format!("{:06x}", m.target_address)
+        } else {
+            format!("t{}", m.track_number)
+        };
+        let ns = self.ns(m.header.stamp.unix_s());
+        if self.point(
+            Layer::Tracks,
+            &format!("aircraft/{key}/track"),
+            ns,
+            (m.latitude_deg, m.longitude_deg),
+            (m.x_m, m.y_m),
+        )? {
+            self.counts.tracks += 1;
         }
         Ok(())
     }
