@@ -3,34 +3,41 @@
 
 mod common;
 
-#[test]
-fn thesis_tracks_with_and_without_corrections() {
-    let dir = common::scratch("tracker-thesis");
-    let ok = std::process::Command::new(common::bin())
-        .args(["simulate", "--scenario", "thesis", "--out"])
-        .arg(&dir)
-        .status()
-        .unwrap();
-    assert!(ok.success());
-    let out = std::process::Command::new(common::bin())
-        .args(["eval", "--input"])
+use std::path::Path;
+
+/// `survfuse eval` on the simulation in `dir` with `extra` arguments; its standard output.
+fn eval(dir: &Path, truth: bool, extra: &[&std::ffi::OsStr]) -> String {
+    let mut cmd = std::process::Command::new(common::bin());
+    cmd.args(["eval", "--input"])
         .arg(dir.join("asterix.ast"))
-        .arg("--truth")
-        .arg(dir.join("truth.jsonl"))
         .arg("--sensors")
-        .arg(dir.join("sensors.json"))
-        .arg("--json")
-        .arg(dir.join("eval.json"))
-        .arg("--cat062")
-        .arg(dir.join("tracks.ast"))
-        .output()
-        .unwrap();
+        .arg(dir.join("sensors.json"));
+    if truth {
+        cmd.arg("--truth").arg(dir.join("truth.jsonl"));
+    }
+    let out = cmd.args(extra).output().unwrap();
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let text = String::from_utf8_lossy(&out.stdout);
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn thesis_tracks_with_and_without_corrections() {
+    let dir = common::simulate(&common::scratch("tracker-thesis"), "thesis");
+    let (json, cat062) = (dir.join("eval.json"), dir.join("tracks.ast"));
+    let text = eval(
+        &dir,
+        true,
+        &[
+            "--json".as_ref(),
+            json.as_os_str(),
+            "--cat062".as_ref(),
+            cat062.as_os_str(),
+        ],
+    );
     assert!(text.contains("4. System tracks"), "{text}");
     let v: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("eval.json")).unwrap()).unwrap();
@@ -65,23 +72,16 @@ fn thesis_tracks_with_and_without_corrections() {
     assert_eq!(st["reports"], v["counts"]["reports"]);
 
     // the same tracks read back from their CAT062 as another SDPS's output score alike
-    let out = std::process::Command::new(common::bin())
-        .args(["eval", "-q", "--input"])
-        .arg(dir.join("asterix.ast"))
-        .arg("--truth")
-        .arg(dir.join("truth.jsonl"))
-        .arg("--sensors")
-        .arg(dir.join("sensors.json"))
-        .arg("--tracks")
-        .arg(dir.join("tracks.ast"))
-        .arg("--json")
-        .arg(dir.join("eval-other.json"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let other = dir.join("eval-other.json");
+    eval(
+        &dir,
+        true,
+        &[
+            "--tracks".as_ref(),
+            cat062.as_os_str(),
+            "--json".as_ref(),
+            other.as_os_str(),
+        ],
     );
     let w: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("eval-other.json")).unwrap()).unwrap();
@@ -106,26 +106,18 @@ fn thesis_tracks_with_and_without_corrections() {
 #[test]
 fn cat062_decodes_alike_in_both_independent_decoders() {
     use serde_json::Value;
-    let dir = common::scratch("tracker-cat062");
-    let ok = std::process::Command::new(common::bin())
-        .args(["simulate", "--scenario", "turn", "--out"])
-        .arg(&dir)
-        .status()
-        .unwrap();
-    assert!(ok.success());
-    let st = std::process::Command::new(common::bin())
-        .args(["eval", "-q", "--input"])
-        .arg(dir.join("asterix.ast"))
-        .arg("--sensors")
-        .arg(dir.join("sensors.json"))
-        .arg("--cat062")
-        .arg(dir.join("tracks.ast"))
-        .arg("--tracks-jsonl")
-        .arg(dir.join("tracks.jsonl"))
-        .stdout(std::process::Stdio::null())
-        .status()
-        .unwrap();
-    assert!(st.success());
+    let dir = common::simulate(&common::scratch("tracker-cat062"), "turn");
+    let (cat062, jsonl) = (dir.join("tracks.ast"), dir.join("tracks.jsonl"));
+    eval(
+        &dir,
+        false,
+        &[
+            "--cat062".as_ref(),
+            cat062.as_os_str(),
+            "--tracks-jsonl".as_ref(),
+            jsonl.as_os_str(),
+        ],
+    );
     // the tracks as put out, by (track number, time)
     let key = |n: u64, t: f64| (n, (t * 128.0).round() as i64);
     let mut expected = std::collections::BTreeMap::new();

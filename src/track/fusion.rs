@@ -89,6 +89,7 @@ impl Fusion {
     }
 
     fn output(&mut self, t_s: f64, out: &mut impl FnMut(FusionOutput<'_>)) {
+        self.corrections.prune(t_s);
         for (v, tr) in [
             (Variant::Corrected, Some(&mut self.corrected)),
             (Variant::Raw, self.raw.as_mut()),
@@ -142,7 +143,6 @@ impl Fusion {
             raw.push(&m);
             out(FusionOutput::Measurement(Variant::Raw, false, &m));
         }
-        self.corrections.prune(r.t_s);
     }
 
     /// Takes one report that comes already corrected (or not: `corrected`), for the
