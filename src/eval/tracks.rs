@@ -259,11 +259,14 @@ impl<'a> TrackScorer<'a> {
             let tp = to_plane(&self.tplane, &self.plane, &st.position);
             Some((t.position_m[0] - tp.x_m).hypot(t.position_m[1] - tp.y_m))
         };
-        if let Some(i) = self.identify(t.address, t.mode_3a, t.t_s)
-            && let Some(d) = dist(i)
-            && d <= self.p.assign_m
-        {
-            return Some((i, d));
+        if let Some(i) = self.identify(t.address, t.mode_3a, t.t_s) {
+            match dist(i) {
+                Some(d) if d <= self.p.assign_m => return Some((i, d)),
+                // the aircraft the track names has no truth then (its flight has ended
+                // and the track coasts): the track is on no other aircraft
+                None => return None,
+                Some(_) => {}
+            }
         }
         let mut best: Option<(usize, f64)> = None;
         for &i in self.aircraft.keys() {
