@@ -43,19 +43,15 @@ fn workspace() -> &'static Workspace {
     WS.get_or_init(|| {
         let python = common::venv("ros2");
         let ws = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ros2_ws");
-        let out = Command::new(&python)
-            .arg(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/tests/interop/ros2_workspace.py"
-            ))
-            .arg(env!("CARGO_MANIFEST_DIR"))
-            .arg(&ws)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "building survfuse_msgs with colcon:\n{}",
-            String::from_utf8_lossy(&out.stderr)
+        // builds survfuse_msgs with colcon (or finds it built)
+        let out = common::run_ok(
+            Command::new(&python)
+                .arg(concat!(
+                    env!("CARGO_MANIFEST_DIR"),
+                    "/tests/interop/ros2_workspace.py"
+                ))
+                .arg(env!("CARGO_MANIFEST_DIR"))
+                .arg(&ws),
         );
         let v: Value = serde_json::from_slice(&out.stdout).unwrap();
         eprintln!(
@@ -219,21 +215,16 @@ fn wait_peer(child: std::process::Child, what: &str) -> Value {
 /// `survfuse eval` on the smoke recording: its JSON.
 fn eval(sim: &Path, dir: &Path) -> Value {
     let json = dir.join("eval.json");
-    let out = Command::new(common::bin())
-        .args(["eval", "--input"])
-        .arg(sim.join("asterix.pcap"))
-        .arg("--sensors")
-        .arg(sim.join("sensors.json"))
-        .arg("--truth")
-        .arg(sim.join("truth.jsonl"))
-        .arg("--json")
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    common::run_ok(
+        Command::new(common::bin())
+            .args(["eval", "--input"])
+            .arg(sim.join("asterix.pcap"))
+            .arg("--sensors")
+            .arg(sim.join("sensors.json"))
+            .arg("--truth")
+            .arg(sim.join("truth.jsonl"))
+            .arg("--json")
+            .arg(&json),
     );
     common::read_json(&json)
 }

@@ -15,12 +15,7 @@ fn eval(dir: &Path, truth: bool, extra: &[&std::ffi::OsStr]) -> String {
     if truth {
         cmd.arg("--truth").arg(dir.join("truth.jsonl"));
     }
-    let out = cmd.args(extra).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = common::run_ok(cmd.args(extra));
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
@@ -309,18 +304,13 @@ fn cat062_decodes_alike_in_both_independent_decoders() {
     assert_eq!(n_cli, expected.len(), "CLI records compared");
 
     let python = common::venv("libasterix");
-    let out = std::process::Command::new(python)
-        .arg(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/interop/libasterix_dump.py"
-        ))
-        .arg(dir.join("tracks.ast"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = common::run_ok(
+        std::process::Command::new(python)
+            .arg(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/tests/interop/libasterix_dump.py"
+            ))
+            .arg(dir.join("tracks.ast")),
     );
     let mut n_lib = 0;
     for l in String::from_utf8_lossy(&out.stdout).lines() {

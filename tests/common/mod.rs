@@ -103,18 +103,27 @@ pub fn scratch(test: &str) -> PathBuf {
     dir
 }
 
+/// Runs `cmd` to its end; its output, or a panic with its standard error when it failed.
+pub fn run_ok(cmd: &mut std::process::Command) -> std::process::Output {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("{:?}: {e}", cmd.get_program()));
+    assert!(
+        out.status.success(),
+        "{:?} failed: {}",
+        cmd.get_program(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// Simulates the preset `scenario` into `dir/sim`; returns that folder.
 pub fn simulate(dir: &std::path::Path, scenario: &str) -> PathBuf {
     let out = dir.join("sim");
-    let ok = std::process::Command::new(bin())
-        .args(["simulate", "--scenario", scenario, "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        ok.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ok.stderr)
+    run_ok(
+        std::process::Command::new(bin())
+            .args(["simulate", "--scenario", scenario, "--out"])
+            .arg(&out),
     );
     out
 }
