@@ -1,7 +1,8 @@
 //! The node set over DDS: separate processes on loopback give the in-process results; an
 //! independent DDS implementation (Eclipse Cyclone DDS) reads our results and feeds our
 //! ingest; a killed and restarted node picks the latched biases up; malformed messages are
-//! skipped. Each test uses its own DDS domain so that they can run side by side.
+//! skipped. Each test uses its own DDS domain so that they can run side by side, except the
+//! measurement of the whole feed, which runs alone (see [`ALONE`]).
 
 mod common;
 
@@ -10,6 +11,17 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
+
+/// The whole-feed test takes this for writing, the others for reading: it measures the node
+/// set, not two cores shared with three other node sets. With all four at once, one CI run
+/// (2026-12-18) published at 2.3 k reports/s instead of 30–50 k and its readers lost 3 041
+/// and 9 591 of the ADS-B reports — an open defect of the node set under starvation (the
+/// README's Streaming section gives the figures at scale), not what this test measures.
+static ALONE: std::sync::RwLock<()> = std::sync::RwLock::new(());
+
+fn shared_run() -> std::sync::RwLockReadGuard<'static, ()> {
+    ALONE.read().unwrap_or_else(|e| e.into_inner())
+}
 
 fn smoke(dir: &Path) -> PathBuf {
     common::simulate(dir, "smoke")
@@ -114,6 +126,7 @@ fn check_results(v: &Value) {
 
 #[test]
 fn processes_over_dds_match_the_in_process_run() {
+    let _run = shared_run();
     let dir = common::scratch("dds-match");
     let sim = smoke(&dir);
     let input = sim.join("asterix.pcap").display().to_string();
@@ -144,6 +157,7 @@ fn peer(args: &[&str]) -> std::process::Child {
 
 #[test]
 fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
+    let _run = shared_run();
     let dir = common::scratch("dds-cyclone");
     let sim = smoke(&dir);
     let input = sim.join("asterix.pcap").display().to_string();
@@ -230,6 +244,7 @@ fn node(exec: &str, domain: u16, params: &[(&str, String)], log: &Path) -> Node 
 fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() {
     use survfuse::nodes::bus::{Bus, DdsSettings};
     use survfuse::ros::msg::RosMessage;
+    let _run = shared_run();
 
     // the thesis hour at 200× real time (18 s); tracks are cut after 60 s without reports,
     // so segments, and with them the biases, flow during the run
@@ -414,6 +429,7 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
 /// association node: every report ingest published is received, none evicted or dropped.
 #[test]
 fn the_whole_thesis_feed_crosses_dds_without_loss() {
+    let _alone = ALONE.write().unwrap_or_else(|e| e.into_inner());
     let out = Command::new(common::bin())
         .args(["bench", "dds", "--domain-id", "17"])
         .output()

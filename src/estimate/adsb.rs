@@ -1,10 +1,10 @@
-//! The two ADS-B error models (thesis 3.4).
+//! The two ADS-B error models (section 3.4 of the thesis named in [`crate::estimate`]).
 //!
 //! Current model (3.4.1): the position covariance is σ²·I with σ from the reported NACp
 //! (Table 3.1, configurable).
 //!
-//! New model (3.4.2, as corrected in the design notes): H_b = I₂ (an x, y bias per ADS-B
-//! sensor and trajectory), R = P_q + P_nav + P_LT with
+//! New model (3.4.2, with the thesis' slips corrected as listed below): H_b = I₂ (an x, y
+//! bias per ADS-B sensor and trajectory), R = P_q + P_nav + P_LT with
 //! - P_q = diag(Δλ², Δφ²)/12 in m² — the quantization of the position item actually
 //!   decoded (I021/130: Δ = 180/2²³ °, I021/131: 180/2³⁰ °; the thesis' "94e-9 rad" is
 //!   180/2²⁵ °), converted with the prime-vertical (east) and meridian (north) radii;

@@ -67,7 +67,7 @@ pub struct BiasParams {
     pub gate_chi2: f64,
     /// Also use ADS-B reports, with a bias block per ADS-B sensor.
     pub use_adsb: bool,
-    /// The ADS-B bias block: an x, y offset (the two terms) or a latency.
+    /// The ADS-B bias block: an x, y offset (the thesis' two terms, H_b = I₂) or a latency.
     pub adsb_bias: AdsbBias,
     /// The ADS-B model for the referenced variant (its P_q + P_nav).
     pub adsb_model: LatencyModel,

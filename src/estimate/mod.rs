@@ -1,5 +1,10 @@
 //! Estimators: velocity and track angle, radar noise, radar biases, ADS-B error models,
 //! uncompensated latency, reference trajectories.
+//!
+//! "The thesis" in these modules is J. J. Mata de la Fuente, *Proof-of-concept of an error
+//! model for performance assessment of automatic dependent surveillance systems (ADS)*,
+//! bachelor's thesis, Universitat Politècnica de València, 2021; equation numbers (3.26, A.4 …)
+//! are its chapter 3 and appendix A.
 pub mod adsb;
 pub mod alphabeta;
 pub mod bias;

@@ -1,8 +1,8 @@
 //! The `Bus` the nodes are written against, with two implementations:
 //!
 //! - [`Bus::dds`]: ros2-client over RustDDS, one DDS participant per node process, bound to
-//!   loopback unless the parameters name other interfaces (see the network rule in the
-//!   design notes: DDS discovery multicasts on every interface by default);
+//!   loopback unless the parameters name other interfaces (DDS discovery multicasts on every
+//!   interface by default, so a node reaches no other host unless its parameters say so);
 //! - [`Bus::local`]: tokio channels inside one process. RustDDS does not match readers and
 //!   writers created on one shared participant, so the in-process mode does not use DDS at
 //!   all.
