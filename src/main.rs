@@ -8,7 +8,18 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
-    let args = cli::Cli::parse();
+    // a usage error is an error like any other: exit 1 (clap's own exit would be 2)
+    let args = match cli::Cli::try_parse() {
+        Ok(a) => a,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS // --help, --version
+            };
+        }
+    };
     cli::init_logging(args.verbose, args.quiet);
     match cli::run(args) {
         Ok(cli::Outcome::Ok) => ExitCode::SUCCESS,
