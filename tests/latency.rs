@@ -264,3 +264,118 @@ fn eval_cli_tables_json_and_plots() {
         assert!(bytes.len() > 10_000 && bytes.starts_with(b"\x89PNG"), "{f}");
     }
 }
+
+/// Over 12 seeds of the thesis preset: the UL errors are centred (the +8.3 ms mean of the
+/// preset's own seed is that seed's draw, not a bias of the method), σ is honest, and the
+/// RMS error is at the Cramér–Rao bound of the method's measurement model.
+#[test]
+fn ul_errors_are_centred_honest_and_at_the_bound_over_seeds() {
+    use survfuse::estimate::bias::Combine;
+    use survfuse::eval::montecarlo::{self, MonteCarloParams};
+    let s = Scenario::load("thesis").unwrap();
+    let p = MonteCarloParams {
+        runs: 12,
+        first_seed: 101,
+        methods: vec![Combine::Information],
+        ..MonteCarloParams::default()
+    };
+    let m = montecarlo::run(&s, &p, |_| {}).unwrap();
+    let l = &m.methods[0].latency;
+    eprintln!("{}", montecarlo::table(&m));
+    assert_eq!(l.run_means_s.len(), 12);
+    assert!(l.estimated.n >= 12 * 30, "{} aircraft", l.estimated.n);
+    // centred: within 3 standard errors of zero, and within the ±2 ms goal
+    assert!(
+        l.mean_of_run_means_s.abs() <= (3.0 * l.standard_error_s).max(0.0005)
+            && l.mean_of_run_means_s.abs() <= 0.002,
+        "mean UL error {:.2} ± {:.2} ms",
+        1e3 * l.mean_of_run_means_s,
+        1e3 * l.standard_error_s
+    );
+    // honest σ
+    assert!(
+        (0.8..=1.2).contains(&l.estimated.rms_normalized)
+            && (0.90..=0.99).contains(&l.estimated.within_2_sigma),
+        "{:?}",
+        l.estimated
+    );
+    // at the bound: every aircraft has one, and no estimator does much better than it
+    assert_eq!(l.crlb_n, l.estimated.n);
+    assert!(
+        (0.85..=1.2).contains(&l.rms_error_over_crlb),
+        "RMS error {:.2} ms against a bound of {:.2} ms",
+        1e3 * l.estimated.rms_error,
+        1e3 * l.crlb_rms_s
+    );
+    // what the radar biases' estimation error costs: a little, not the bulk
+    assert!(l.true_radar_biases.rms_error < l.estimated.rms_error);
+    assert!(l.true_radar_biases.rms_error > 0.8 * l.estimated.rms_error);
+}
+
+/// The bound shrinks as it must: more ADS-B noise raises it, less lowers it; an aircraft
+/// with no ADS-B has none.
+#[test]
+fn the_ul_bound_follows_the_noise() {
+    let mut s = Scenario::load("smoke").unwrap();
+    let bound = |s: &Scenario| -> Vec<f64> {
+        let sim = Simulation::run(s).unwrap();
+        sim.aircraft
+            .iter()
+            .filter_map(|a| {
+                let t0 = a.trajectory.start_s().max(s.start_s());
+                let t1 = a.trajectory.end_s().min(t0 + 240.0);
+                survfuse::eval::crlb::ul_bound(&sim, a.index, &[(t0 + 60.0, t1)])
+            })
+            .collect()
+    };
+    let base = bound(&s);
+    assert!(!base.is_empty());
+    s.adsb.gnss_sigma_m *= 4.0;
+    let noisy = bound(&s);
+    assert_eq!(noisy.len(), base.len());
+    for (b, n) in base.iter().zip(&noisy) {
+        assert!(n > b, "{n} ≤ {b}");
+    }
+    s.adsb.gnss_correlation_s = 30.0;
+    assert!(
+        bound(&s).is_empty(),
+        "correlated GNSS noise is not modelled"
+    );
+}
+
+/// `survfuse montecarlo` as a user runs it: the table, the JSON, and clear errors for
+/// nonsense.
+#[test]
+fn montecarlo_cli_table_and_json() {
+    let dir = common::scratch("montecarlo-cli");
+    let json = dir.join("mc.json");
+    let out = common::run_ok(
+        std::process::Command::new(common::bin())
+            .args(["montecarlo", "--scenario", "thesis", "--runs", "3"])
+            .args(["--first-seed", "7", "--method", "information", "--json"])
+            .arg(&json),
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("3 runs (seeds 7–9)"), "{text}");
+    assert!(text.contains("filter + information fusion"), "{text}");
+    assert!(!text.contains("thesis' weighted mean"), "{text}");
+    let v = common::read_json(&json);
+    assert_eq!(v["seeds"], serde_json::json!([7, 8, 9]));
+    let m = &v["methods"][0];
+    // two radars × six terms, each over the three runs
+    assert_eq!(m["terms"].as_array().unwrap().len(), 12);
+    assert!(m["terms"].as_array().unwrap().iter().all(|t| t["n"] == 3));
+    let l = &m["latency"];
+    assert!(l["estimated"]["n"].as_u64().unwrap() >= 90, "{l}");
+    assert!(l["crlb_rms_s"].as_f64().unwrap() > 0.005, "{l}");
+    for bad in [["--runs", "0"], ["--min-coverage-s", "nan"]] {
+        let out = std::process::Command::new(common::bin())
+            .arg("montecarlo")
+            .args(bad)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{bad:?}: {err}");
+        assert!(err.contains(bad[0]), "{bad:?}: {err}");
+    }
+}

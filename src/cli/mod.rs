@@ -9,6 +9,7 @@ mod estimate;
 mod eval;
 mod input;
 mod launch;
+mod montecarlo;
 mod node;
 mod record;
 mod replay;
@@ -46,6 +47,8 @@ pub enum Command {
     Estimate(estimate::Args),
     /// The whole chain: radar biases, ADS-B latency, reference trajectories, against truth.
     Eval(eval::Args),
+    /// Many seeds of one scenario: each estimate's error against the σ it claims.
+    Montecarlo(montecarlo::Args),
     /// Run one node (its own process, over DDS; loopback unless parameters say otherwise).
     Node(node::Args),
     /// Start the nodes of a launch file, as processes over DDS or in one process.
@@ -81,6 +84,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Simulate(args) => simulate::run(args),
         Command::Estimate(args) => estimate::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Montecarlo(args) => montecarlo::run(args),
         Command::Node(args) => node::run(args),
         Command::Launch(args) => launch::run(args),
         Command::Record(args) => record::run(args),

@@ -122,6 +122,20 @@ pub struct LatencyEstimate {
     pub adsb_sensors: Vec<DataSourceId>,
 }
 
+impl LatencyEstimate {
+    /// The UL re-evaluated with `biases`: its pieces' inverse-variance weighted mean, each
+    /// piece at those biases (what [`LatencyAccumulator::estimate`] gives with them); `None`
+    /// without a piece of positive σ.
+    pub fn at(&self, biases: &BiasSet) -> Option<f64> {
+        let pieces = self.pieces.iter().filter(|p| p.sigma_s > 0.0);
+        let (num, den) = pieces.fold((0.0, 0.0), |(n, d), p| {
+            let w = p.sigma_s.powi(-2);
+            (n + w * p.at(biases), d + w)
+        });
+        (den > 0.0).then(|| num / den)
+    }
+}
+
 /// The radar bias Jacobian H_b of a plot (2 × 6, SI terms): ∂(x, y) with respect to range
 /// bias, range gain, azimuth bias, the two eccentricity terms and the time offset (−v).
 pub fn radar_bias_jacobian(o: &RadarObs, v: [f64; 2]) -> [[f64; 6]; 2] {

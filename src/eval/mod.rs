@@ -1,5 +1,7 @@
 //! Evaluation against simulated truth, and the tables and JSON the commands print.
 
+pub mod crlb;
+pub mod montecarlo;
 pub mod plots;
 pub mod tracks;
 
@@ -31,6 +33,32 @@ pub struct BiasRow {
 
 /// The convention the time offsets are reported in.
 pub const TIME_CONVENTION: &str = "time_offset_s has zero mean over the radars: only differences of radar clocks are observable (truth is compared in the same frame: truth minus the mean truth offset over the radars)";
+
+/// The true radar biases of a simulation in the frame of the estimates (time offsets minus
+/// their mean over the radars), σ zero: what the UL would rest on if the biases were known
+/// ([`LatencyEstimate::at`]).
+pub fn true_biases(truth: &Truth) -> crate::estimate::bias::BiasSet {
+    let dt = truth.mean_radar_time_offset_s();
+    crate::estimate::bias::BiasSet::diagonal(
+        truth
+            .radars
+            .iter()
+            .map(|r| SensorBias {
+                sensor: r.id(),
+                estimate: [
+                    r.bias.range_bias_m,
+                    r.bias.range_gain,
+                    r.bias.azimuth_bias_rad,
+                    r.bias.eccentricity_sin_rad,
+                    r.bias.eccentricity_cos_rad,
+                    r.bias.time_offset_s - dt,
+                ],
+                sigma: [0.0; 6],
+                trajectories: 0,
+            })
+            .collect(),
+    )
+}
 
 /// Rows of every term of every radar, with truth when given.
 pub fn bias_rows(biases: &[SensorBias], truth: Option<&Truth>) -> Vec<BiasRow> {

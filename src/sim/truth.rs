@@ -156,6 +156,57 @@ pub struct TruthState {
     pub turn_rate_rad_s: f64,
 }
 
+/// The truth file's lines other than `state`: scenario, radars, stations, aircraft.
+fn header_lines(scenario: &Scenario, aircraft: &[Aircraft]) -> Vec<TruthLine> {
+    let mut out = vec![TruthLine::Scenario {
+        name: scenario.name.clone(),
+        seed: scenario.seed,
+        date: scenario.date.clone(),
+        start_time_of_day_s: scenario.start_time_of_day_s,
+        duration_s: scenario.duration_s,
+        reference_lat_deg: scenario.system_reference.lat_deg,
+        reference_lon_deg: scenario.system_reference.lon_deg,
+    }];
+    for r in &scenario.radars {
+        out.push(TruthLine::Radar(TruthRadar {
+            sac: r.sac,
+            sic: r.sic,
+            name: r.name.clone(),
+            lat_deg: r.lat_deg,
+            lon_deg: r.lon_deg,
+            height_m: r.height_m,
+            rotation_period_s: r.rotation_period_s,
+            sigma_range_m: r.sigma_range_m,
+            sigma_azimuth_rad: r.sigma_azimuth_deg.to_radians(),
+            bias: RadarBias::of(r),
+        }));
+    }
+    for s in &scenario.adsb_stations {
+        out.push(TruthLine::AdsbStation {
+            sac: s.sac,
+            sic: s.sic,
+            name: s.name.clone(),
+            lat_deg: s.lat_deg,
+            lon_deg: s.lon_deg,
+            height_m: s.height_m,
+        });
+    }
+    for a in aircraft {
+        out.push(TruthLine::Aircraft(TruthAircraft {
+            index: a.index,
+            address: a.address.map(|x| format!("{x:06X}")),
+            callsign: a.callsign.clone(),
+            mode_3a: format!("{:04o}", a.mode_3a),
+            adsb: a.adsb,
+            latency_s: a.latency_s,
+            nacp: a.nacp,
+            position_item: a.position_item,
+            plan: a.plan.clone(),
+        }));
+    }
+    out
+}
+
 /// Writes the truth file.
 pub fn write(
     path: &Path,
@@ -168,51 +219,8 @@ pub fn write(
         serde_json::to_writer(&mut w, l).map_err(std::io::Error::other)?;
         w.write_all(b"\n")
     };
-    line(&TruthLine::Scenario {
-        name: scenario.name.clone(),
-        seed: scenario.seed,
-        date: scenario.date.clone(),
-        start_time_of_day_s: scenario.start_time_of_day_s,
-        duration_s: scenario.duration_s,
-        reference_lat_deg: scenario.system_reference.lat_deg,
-        reference_lon_deg: scenario.system_reference.lon_deg,
-    })?;
-    for r in &scenario.radars {
-        line(&TruthLine::Radar(TruthRadar {
-            sac: r.sac,
-            sic: r.sic,
-            name: r.name.clone(),
-            lat_deg: r.lat_deg,
-            lon_deg: r.lon_deg,
-            height_m: r.height_m,
-            rotation_period_s: r.rotation_period_s,
-            sigma_range_m: r.sigma_range_m,
-            sigma_azimuth_rad: r.sigma_azimuth_deg.to_radians(),
-            bias: RadarBias::of(r),
-        }))?;
-    }
-    for s in &scenario.adsb_stations {
-        line(&TruthLine::AdsbStation {
-            sac: s.sac,
-            sic: s.sic,
-            name: s.name.clone(),
-            lat_deg: s.lat_deg,
-            lon_deg: s.lon_deg,
-            height_m: s.height_m,
-        })?;
-    }
-    for a in aircraft {
-        line(&TruthLine::Aircraft(TruthAircraft {
-            index: a.index,
-            address: a.address.map(|x| format!("{x:06X}")),
-            callsign: a.callsign.clone(),
-            mode_3a: format!("{:04o}", a.mode_3a),
-            adsb: a.adsb,
-            latency_s: a.latency_s,
-            nacp: a.nacp,
-            position_item: a.position_item,
-            plan: a.plan.clone(),
-        }))?;
+    for l in header_lines(scenario, aircraft) {
+        line(&l)?;
     }
     for a in aircraft {
         let (t0, t1) = (
@@ -305,6 +313,83 @@ pub enum TruthError {
     },
 }
 
+/// Gathers the lines of a truth file into a [`Truth`].
+#[derive(Default)]
+struct Builder {
+    scenario: Option<(String, i64, f64, f64, Geodetic)>,
+    radars: Vec<TruthRadar>,
+    stations: Vec<(DataSourceId, Geodetic)>,
+    aircraft: Vec<TruthTarget>,
+}
+
+impl Builder {
+    fn add(&mut self, line: TruthLine) -> Result<(), String> {
+        match line {
+            TruthLine::Scenario {
+                name,
+                date,
+                start_time_of_day_s,
+                duration_s,
+                reference_lat_deg,
+                reference_lon_deg,
+                ..
+            } => {
+                let days = crate::time::parse_date(&date)?;
+                self.scenario = Some((
+                    name,
+                    days,
+                    start_time_of_day_s,
+                    duration_s,
+                    Geodetic::from_degrees(reference_lat_deg, reference_lon_deg, 0.0),
+                ));
+            }
+            TruthLine::Radar(r) => self.radars.push(r),
+            TruthLine::AdsbStation {
+                sac,
+                sic,
+                lat_deg,
+                lon_deg,
+                height_m,
+                ..
+            } => self.stations.push((
+                DataSourceId { sac, sic },
+                Geodetic::from_degrees(lat_deg, lon_deg, height_m),
+            )),
+            TruthLine::Aircraft(a) => {
+                let start = self.scenario.as_ref().map_or(0.0, |s| s.2);
+                let trajectory =
+                    Trajectory::from_plan(&a.plan, start).map_err(|e| e.to_string())?;
+                let address = a
+                    .address
+                    .as_deref()
+                    .and_then(|s| u32::from_str_radix(s, 16).ok());
+                self.aircraft.push(TruthTarget {
+                    info: a,
+                    address,
+                    trajectory,
+                });
+            }
+            TruthLine::State(_) => {}
+        }
+        Ok(())
+    }
+
+    fn finish(self, path: String) -> Result<Truth, TruthError> {
+        let (name, date_days, start_s, duration_s, reference) =
+            self.scenario.ok_or(TruthError::NoScenario { path })?;
+        Ok(Truth {
+            name,
+            date_days,
+            start_s,
+            duration_s,
+            reference,
+            radars: self.radars,
+            adsb_stations: self.stations,
+            aircraft: self.aircraft,
+        })
+    }
+}
+
 impl Truth {
     /// Reads a truth file (state lines are skipped: trajectories are rebuilt from the plans).
     pub fn load(path: &Path) -> Result<Self, TruthError> {
@@ -313,10 +398,7 @@ impl Truth {
             path: p.clone(),
             source,
         })?;
-        let mut scenario = None;
-        let mut radars = Vec::new();
-        let mut stations = Vec::new();
-        let mut aircraft = Vec::new();
+        let mut b = Builder::default();
         for (i, line) in std::io::BufReader::new(f).lines().enumerate() {
             let line = line.map_err(|source| TruthError::Io {
                 path: p.clone(),
@@ -330,66 +412,24 @@ impl Truth {
                 line: i + 1,
                 message,
             };
-            match serde_json::from_str::<TruthLine>(&line).map_err(|e| err(e.to_string()))? {
-                TruthLine::Scenario {
-                    name,
-                    date,
-                    start_time_of_day_s,
-                    duration_s,
-                    reference_lat_deg,
-                    reference_lon_deg,
-                    ..
-                } => {
-                    let days = crate::time::parse_date(&date).map_err(err)?;
-                    scenario = Some((
-                        name,
-                        days,
-                        start_time_of_day_s,
-                        duration_s,
-                        Geodetic::from_degrees(reference_lat_deg, reference_lon_deg, 0.0),
-                    ));
-                }
-                TruthLine::Radar(r) => radars.push(r),
-                TruthLine::AdsbStation {
-                    sac,
-                    sic,
-                    lat_deg,
-                    lon_deg,
-                    height_m,
-                    ..
-                } => stations.push((
-                    DataSourceId { sac, sic },
-                    Geodetic::from_degrees(lat_deg, lon_deg, height_m),
-                )),
-                TruthLine::Aircraft(a) => {
-                    let start = scenario.as_ref().map_or(0.0, |s| s.2);
-                    let trajectory =
-                        Trajectory::from_plan(&a.plan, start).map_err(|e| err(e.to_string()))?;
-                    let address = a
-                        .address
-                        .as_deref()
-                        .and_then(|s| u32::from_str_radix(s, 16).ok());
-                    aircraft.push(TruthTarget {
-                        info: a,
-                        address,
-                        trajectory,
-                    });
-                }
-                TruthLine::State(_) => {}
-            }
+            b.add(serde_json::from_str::<TruthLine>(&line).map_err(|e| err(e.to_string()))?)
+                .map_err(err)?;
         }
-        let (name, date_days, start_s, duration_s, reference) =
-            scenario.ok_or(TruthError::NoScenario { path: p })?;
-        Ok(Truth {
-            name,
-            date_days,
-            start_s,
-            duration_s,
-            reference,
-            radars,
-            adsb_stations: stations,
-            aircraft,
-        })
+        b.finish(p)
+    }
+
+    /// The truth of a simulation held in memory: what [`Truth::load`] gives for the truth file
+    /// it would write (`survfuse montecarlo` scores runs without writing them).
+    pub fn of(scenario: &Scenario, aircraft: &[Aircraft]) -> Result<Self, TruthError> {
+        let mut b = Builder::default();
+        for (i, l) in header_lines(scenario, aircraft).into_iter().enumerate() {
+            b.add(l).map_err(|message| TruthError::Line {
+                path: format!("scenario '{}'", scenario.name),
+                line: i + 1,
+                message,
+            })?;
+        }
+        b.finish(format!("scenario '{}'", scenario.name))
     }
 
     /// The truth's system plane.
