@@ -9,7 +9,6 @@ use anyhow::Context;
 use super::Outcome;
 use survfuse::estimate::bias::Combine;
 use survfuse::eval::montecarlo::{self, MonteCarloParams};
-use survfuse::sim::{Scenario, scenario::PRESETS};
 
 /// Arguments of `survfuse montecarlo`.
 #[derive(Debug, clap::Args)]
@@ -55,16 +54,7 @@ fn non_negative_f64(s: &str) -> Result<f64, String> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<Outcome> {
-    let scenario = Scenario::load(&args.scenario).with_context(|| {
-        format!(
-            "loading scenario (presets: {})",
-            PRESETS
-                .iter()
-                .map(|(n, _)| *n)
-                .collect::<Vec<_>>()
-                .join(", ")
-        )
-    })?;
+    let scenario = super::simulate::load_scenario(&args.scenario)?;
     let mut p = MonteCarloParams {
         runs: args.runs as usize,
         first_seed: args.first_seed,

@@ -31,8 +31,9 @@ pub struct Args {
     pub print_scenario: bool,
 }
 
-pub fn run(args: Args) -> anyhow::Result<Outcome> {
-    let mut scenario = Scenario::load(&args.scenario).with_context(|| {
+/// A preset or a scenario file; the error lists the presets.
+pub fn load_scenario(name: &str) -> anyhow::Result<Scenario> {
+    Scenario::load(name).with_context(|| {
         format!(
             "loading scenario (presets: {})",
             PRESETS
@@ -41,7 +42,11 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                 .collect::<Vec<_>>()
                 .join(", ")
         )
-    })?;
+    })
+}
+
+pub fn run(args: Args) -> anyhow::Result<Outcome> {
+    let mut scenario = load_scenario(&args.scenario)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
     }
