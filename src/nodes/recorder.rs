@@ -111,7 +111,7 @@ impl Node for Recorder {
                 .into());
             }
         };
-        let flush_every = Duration::from_secs_f64(p.flush_interval_s.0.max(0.01));
+        let flush_every = p.flush_interval_s.duration().max(Duration::from_millis(10));
         let wanted: Vec<String> = match &p.topics {
             Some(t) => t.clone(),
             None => topics::TOPICS

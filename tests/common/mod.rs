@@ -4,12 +4,18 @@
 use std::path::PathBuf;
 
 /// `../shared` beside the checkout, if present (it is in CI). Tests that need it print why
-/// they skip and return.
+/// they skip and return — unless `SURVFUSE_REQUIRE_SHARED=1` (which `.ci/run` sets): then a
+/// missing `../shared` fails the test instead of letting it pass without having run.
 pub fn shared_dir() -> Option<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared");
     if dir.is_dir() {
         Some(dir)
     } else {
+        assert!(
+            std::env::var_os("SURVFUSE_REQUIRE_SHARED").is_none_or(|v| v != "1"),
+            "{} not found, and SURVFUSE_REQUIRE_SHARED=1 says the tests that need it must run",
+            dir.display()
+        );
         eprintln!(
             "SKIPPED: {} not found (the shared fixtures are present in CI)",
             dir.display()
