@@ -70,8 +70,8 @@ proptest! {
         prop_assert!(Blocks::new(&data).count() <= data.len() / 3 + 1);
     }
 
-    /// Real blocks with bit flips, truncation or an edited LEN never panic; what decodes
-    /// before the damage is still delivered.
+    /// Real blocks with bit flips, truncation or an edited LEN never panic; the records of
+    /// the first block that end before the first damaged byte come out first, unchanged.
     #[test]
     fn mutated_blocks_never_panic(
         seed in any::<u64>(),
@@ -81,21 +81,36 @@ proptest! {
     ) {
         let records = random_records(seed, 5);
         let mut bytes = block_of(&records);
+        // where each record of the first block ends
+        let ends: Vec<usize> = (1..=records.len()).map(|k| block_of(&records[..k]).len()).collect();
         let mut second = block_of(&random_records(seed ^ 1, 3));
         bytes.append(&mut second);
+        let mut damage = bytes.len();
         for (pos, bit) in flips {
             let i = pos % bytes.len();
             bytes[i] ^= 1 << bit;
+            damage = damage.min(i);
         }
         if let Some(len) = len_edit {
             bytes[1..3].copy_from_slice(&len.to_be_bytes());
+            damage = damage.min(1);
         }
         let cut = cut % (bytes.len() + 1);
         bytes.truncate(cut);
+        // a block cut short is dropped whole and counted: its LEN runs past the data, and a
+        // cut cannot be told from a corrupted LEN, after which the next block's bytes would
+        // be read as records
+        let first_len = ends[ends.len() - 1];
+        damage = damage.min(if cut < first_len { 0 } else { cut });
         let mut d = Decoder::default();
-        let mut n = 0usize;
-        d.decode(&bytes, 0, |_| n += 1, |e| assert!(e.offset() <= bytes.len()));
-        prop_assert!(n <= 8 + bytes.len());
+        let mut out = Vec::new();
+        d.decode(&bytes, 0, |r| out.push(r.record.clone()), |e| assert!(e.offset() <= bytes.len()));
+        prop_assert!(out.len() <= 8 + bytes.len());
+        // every record of the first block that ends before the first damaged byte comes out
+        // first, unchanged
+        let intact = ends.iter().filter(|&&e| e <= damage).count();
+        prop_assert!(out.len() >= intact, "{} records out, {intact} intact before byte {damage}", out.len());
+        prop_assert_eq!(&out[..intact], &records[..intact]);
     }
 
     /// Raw-file and pcap readers survive arbitrary content too.
