@@ -127,13 +127,21 @@ impl LatencyEstimate {
     /// piece at those biases (what [`LatencyAccumulator::estimate`] gives with them); `None`
     /// without a piece of positive σ.
     pub fn at(&self, biases: &BiasSet) -> Option<f64> {
-        let pieces = self.pieces.iter().filter(|p| p.sigma_s > 0.0);
-        let (num, den) = pieces.fold((0.0, 0.0), |(n, d), p| {
+        combine(&self.pieces, biases).map(|(ul, _)| ul)
+    }
+}
+
+/// The pieces of positive σ combined at `biases`: (inverse-variance weighted mean of their
+/// UL, Σ 1/σ²), `None` without such a piece.
+fn combine(pieces: &[PieceLatency], biases: &BiasSet) -> Option<(f64, f64)> {
+    let (num, den) = pieces
+        .iter()
+        .filter(|p| p.sigma_s > 0.0)
+        .fold((0.0, 0.0), |(n, d), p| {
             let w = p.sigma_s.powi(-2);
             (n + w * p.at(biases), d + w)
         });
-        (den > 0.0).then(|| num / den)
-    }
+    (den > 0.0).then(|| (num / den, den))
 }
 
 /// The radar bias Jacobian H_b of a plot (2 × 6, SI terms): ∂(x, y) with respect to range
@@ -443,15 +451,8 @@ impl LatencyAccumulator {
     /// The UL of `key`, its pieces re-evaluated with `biases`, if it has pieces.
     pub fn estimate(&self, key: &TrackKey, biases: &BiasSet) -> Option<LatencyEstimate> {
         let a = self.aircraft.get(key)?;
+        let (ul, den) = combine(&a.pieces, biases)?;
         let pieces: Vec<&PieceLatency> = a.pieces.iter().filter(|p| p.sigma_s > 0.0).collect();
-        let den: f64 = pieces.iter().map(|p| 1.0 / p.sigma_s.powi(2)).sum();
-        if den <= 0.0 {
-            return None;
-        }
-        let num: f64 = pieces
-            .iter()
-            .map(|p| p.at(biases) / p.sigma_s.powi(2))
-            .sum();
         // the combination's sensitivity to the biases: the weighted mean of the pieces'
         let mut g: BTreeMap<DataSourceId, [f64; 6]> = BTreeMap::new();
         for p in &pieces {
@@ -469,7 +470,7 @@ impl LatencyAccumulator {
             key: *key,
             address: a.address,
             callsign: a.callsign.clone(),
-            latency_s: num / den,
+            latency_s: ul,
             sigma_s: (1.0 / den + bias_var).sqrt(),
             bias_sigma_s: bias_var.sqrt(),
             pieces: a.pieces.clone(),

@@ -43,18 +43,15 @@ pub fn true_biases(truth: &Truth) -> crate::estimate::bias::BiasSet {
         truth
             .radars
             .iter()
-            .map(|r| SensorBias {
-                sensor: r.id(),
-                estimate: [
-                    r.bias.range_bias_m,
-                    r.bias.range_gain,
-                    r.bias.azimuth_bias_rad,
-                    r.bias.eccentricity_sin_rad,
-                    r.bias.eccentricity_cos_rad,
-                    r.bias.time_offset_s - dt,
-                ],
-                sigma: [0.0; 6],
-                trajectories: 0,
+            .map(|r| {
+                let mut estimate = r.bias.terms();
+                estimate[TIME_TERM] -= dt;
+                SensorBias {
+                    sensor: r.id(),
+                    estimate,
+                    sigma: [0.0; 6],
+                    trajectories: 0,
+                }
             })
             .collect(),
     )
@@ -84,19 +81,12 @@ pub fn bias_rows(biases: &[SensorBias], truth: Option<&Truth>) -> Vec<BiasRow> {
         let tr = truth.and_then(|t| t.radars.iter().find(|r| r.id() == b.sensor));
         for (k, term) in RADAR_TERMS.iter().enumerate() {
             let truth_v = tr.map(|r| {
-                let v = [
-                    r.bias.range_bias_m,
-                    r.bias.range_gain,
-                    r.bias.azimuth_bias_rad,
-                    r.bias.eccentricity_sin_rad,
-                    r.bias.eccentricity_cos_rad,
-                    r.bias.time_offset_s,
-                ];
-                v[k] - if k == TIME_TERM {
-                    mean_t.unwrap_or(0.0)
-                } else {
-                    0.0
-                }
+                r.bias.terms()[k]
+                    - if k == TIME_TERM {
+                        mean_t.unwrap_or(0.0)
+                    } else {
+                        0.0
+                    }
             });
             out.push(BiasRow {
                 sensor: b.sensor.to_string(),

@@ -72,6 +72,19 @@ pub struct RadarBias {
 }
 
 impl RadarBias {
+    /// The six terms in the estimators' order (range bias, range gain, azimuth bias, the
+    /// eccentricity sin and cos terms, time offset; SI).
+    pub fn terms(&self) -> [f64; 6] {
+        [
+            self.range_bias_m,
+            self.range_gain,
+            self.azimuth_bias_rad,
+            self.eccentricity_sin_rad,
+            self.eccentricity_cos_rad,
+            self.time_offset_s,
+        ]
+    }
+
     /// From a scenario radar.
     pub fn of(r: &RadarConfig) -> Self {
         RadarBias {
