@@ -24,6 +24,10 @@ use serde_yaml_ng::Value;
 use crate::ros::msgdef;
 use crate::ros::topics::TopicQos;
 
+mod read;
+use read::{McapFile, ReadState, footer_of, read_stream, summary_of};
+pub use read::{RECORD_LENGTH_LIMIT, read_mcap};
+
 /// Bag errors; each names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum BagError {
@@ -481,8 +485,10 @@ pub struct BagMessage {
 pub struct ReadSummary {
     /// Messages delivered.
     pub messages: u64,
-    /// Set when a tolerant read stopped at damage: where and why.
+    /// Set when a tolerant read met damage: where and why (the first place).
     pub damaged: Option<String>,
+    /// Damaged chunks a tolerant read skipped (the chunks after them were read).
+    pub skipped_chunks: u64,
 }
 
 /// Reads a bag: a rosbag2 folder (with or without `metadata.yaml`) or a bare `.mcap` file.
@@ -518,11 +524,14 @@ impl BagReader {
                 path: yaml.display().to_string(),
                 reason,
             };
+            // a damaged metadata.yaml does not make the messages unreadable
+            let hint = "; its .mcap files can still be read by naming one of them";
+
             let v: Value =
-                serde_yaml_ng::from_str(&text).map_err(|e| bad(format!("not YAML: {e}")))?;
+                serde_yaml_ng::from_str(&text).map_err(|e| bad(format!("not YAML: {e}{hint}")))?;
             let info = v
                 .get("rosbag2_bagfile_information")
-                .ok_or_else(|| bad("no rosbag2_bagfile_information".into()))?;
+                .ok_or_else(|| bad(format!("no rosbag2_bagfile_information{hint}")))?;
             let storage = info
                 .get("storage_identifier")
                 .and_then(Value::as_str)
@@ -543,11 +552,14 @@ impl BagReader {
                 })
                 .unwrap_or_default();
             if files.is_empty() {
-                return Err(bad("relative_file_paths lists no file".into()));
+                return Err(bad(format!("relative_file_paths lists no file{hint}")));
             }
             for f in &files {
                 if !f.exists() {
-                    return Err(bad(format!("lists {}, which is missing", f.display())));
+                    return Err(bad(format!(
+                        "lists {}, which is missing{hint}",
+                        f.display()
+                    )));
                 }
             }
             let counts = info
@@ -608,102 +620,46 @@ impl BagReader {
     }
 
     /// Reads every message in order, calling `each(topics, message)` (`topics` grows as
-    /// channels appear). Strict: any damage is an error. Tolerant: stops at the first damage
-    /// (a file cut short by a crash, a bad chunk) and says where in the summary.
+    /// channels appear). Strict: any damage is an error. Tolerant: a damaged chunk (bad CRC,
+    /// undecodable) is skipped and reading goes on with the next one; reading stops where the
+    /// file's record structure itself is broken (a record cut short by a crash, a length
+    /// field that is not a record's). Either way the summary says where and why.
+    ///
+    /// The files are streamed ([`read_mcap`]): memory is bounded by the largest chunk, not by
+    /// the size of the bag.
     pub fn read(
         &self,
         tolerant: bool,
         mut each: impl FnMut(&[BagTopic], BagMessage) -> ControlFlow<()>,
     ) -> Result<ReadSummary, BagError> {
-        use mcap::read::Options;
-        let mut topics: Vec<BagTopic> = Vec::new();
-        let mut by_key: BTreeMap<(String, String), usize> = BTreeMap::new();
-        let mut summary = ReadSummary::default();
+        let mut state = ReadState::default();
         for f in &self.files {
             let fp = f.display().to_string();
-            let buf = std::fs::read(f).map_err(io_err(f))?;
-            if !buf.starts_with(mcap::MAGIC) {
+            let mut file = File::open(f).map_err(io_err(f))?;
+            let len = file.metadata().map_err(io_err(f))?.len();
+            let Some(footer) = footer_of(&mut file, len).map_err(io_err(f))? else {
                 return Err(BagError::Format {
                     path: fp,
                     reason: "not an MCAP file (bad magic)".into(),
                 });
-            }
-            let complete = mcap::read::footer(&buf).is_ok() && buf.ends_with(mcap::MAGIC);
-            if !complete && !tolerant {
-                return Err(BagError::Format {
-                    path: fp,
-                    reason: format!(
-                        "incomplete MCAP file ({} bytes, no footer: the writer did not finish); \
-                         `survfuse bag recover` gets back its complete chunks",
-                        buf.len()
-                    ),
-                });
-            }
-            let mut opts = Options::ValidateChunkCrcs.into();
-            if tolerant {
-                opts |= Options::IgnoreEndMagic;
-            }
-            let stream = mcap::MessageStream::new_with_options(&buf, opts).map_err(|e| {
-                BagError::Format {
-                    path: fp.clone(),
-                    reason: mcap_reason(&e),
-                }
-            })?;
-            for (in_file, m) in stream.enumerate() {
-                let m = match m {
-                    Ok(m) => m,
-                    Err(e) => {
-                        let reason =
-                            format!("{} after {in_file} messages of this file", mcap_reason(&e));
-                        if tolerant {
-                            summary.damaged = Some(format!("{fp}: {reason}"));
-                            return Ok(summary);
-                        }
-                        return Err(BagError::Format { path: fp, reason });
-                    }
-                };
-                let ch = &m.channel;
-                let (type_name, enc, schema) = match &ch.schema {
-                    Some(s) => (s.name.clone(), s.encoding.clone(), s.data.to_vec()),
-                    None => (String::new(), String::new(), Vec::new()),
-                };
-                let key = (ch.topic.clone(), type_name.clone());
-                let idx = match by_key.get(&key) {
-                    Some(&i) => i,
-                    None => {
-                        let short = type_name.replace("/msg/", "/");
-                        let type_hash = msgdef::type_hash(&short).unwrap_or_default();
-                        topics.push(BagTopic {
-                            name: ch.topic.clone(),
-                            type_name,
-                            message_encoding: ch.message_encoding.clone(),
-                            schema_encoding: enc,
-                            schema,
-                            metadata: ch.metadata.clone(),
-                            type_hash,
-                        });
-                        by_key.insert(key, topics.len() - 1);
-                        topics.len() - 1
-                    }
-                };
-                summary.messages += 1;
-                let msg = BagMessage {
-                    topic: idx,
-                    log_time_ns: m.log_time,
-                    publish_time_ns: m.publish_time,
-                    data: m.data.into_owned(),
-                };
-                if each(&topics, msg).is_break() {
-                    return Ok(summary);
-                }
-            }
-            if !complete {
-                summary.damaged = Some(format!(
-                    "{fp}: incomplete MCAP file (no footer); every complete chunk was read"
-                ));
+            };
+            let summary = match &footer {
+                Some(footer) => summary_of(&mut file, len, footer).map_err(io_err(f))?,
+                None => Vec::new(),
+            };
+            let src = std::io::BufReader::with_capacity(1 << 16, file);
+            let file = McapFile {
+                name: &fp,
+                len,
+                complete: footer.is_some(),
+                summary: &summary,
+            };
+            let flow = read_stream(src, &file, tolerant, &mut state, &mut each)?;
+            if flow.is_break() {
+                break;
             }
         }
-        Ok(summary)
+        Ok(state.summary)
     }
 
     /// The topics and their message counts (reads the whole bag).
@@ -722,17 +678,6 @@ impl BagReader {
         })?;
         counts.resize(out.len(), 0);
         Ok((out, counts))
-    }
-}
-
-fn mcap_reason(e: &mcap::McapError) -> String {
-    match e {
-        mcap::McapError::BadMagic => "not an MCAP file (bad magic)".into(),
-        mcap::McapError::UnexpectedEof => "the file ends inside a record (cut short)".into(),
-        mcap::McapError::BadChunkCrc { saved, calculated } => {
-            format!("a chunk's CRC does not match (saved {saved:08x}, computed {calculated:08x})")
-        }
-        other => other.to_string(),
     }
 }
 

@@ -1,5 +1,6 @@
 //! `survfuse bag info BAG`, `survfuse bag dump BAG` and `survfuse bag recover IN OUT`.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use super::Outcome;
@@ -79,22 +80,42 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             for (t, c) in topics.iter().zip(&counts) {
                 println!("  {:<40} {:<40} {c:>9}", t.name, t.type_name);
             }
+            if s.skipped_chunks > 0 {
+                println!("skipped: {} damaged chunks", s.skipped_chunks);
+            }
+            let mut outcome = Outcome::Ok;
             if let Some(d) = &s.damaged {
                 println!("DAMAGED: {d}");
-                return Ok(Outcome::LostData);
+                outcome = Outcome::LostData;
             }
             if let Some(m) = &r.metadata_counts {
-                for (t, c) in topics.iter().zip(&counts) {
-                    if m.get(&t.name).copied().unwrap_or(0) != *c {
+                // topics metadata.yaml names that the files do not have count too
+                let in_file: BTreeMap<&str, u64> = topics
+                    .iter()
+                    .zip(&counts)
+                    .map(|(t, c)| (t.name.as_str(), *c))
+                    .collect();
+                let names: std::collections::BTreeSet<&str> = in_file
+                    .keys()
+                    .copied()
+                    .chain(m.keys().map(String::as_str))
+                    .collect();
+                for name in names {
+                    let (said, has) = (
+                        m.get(name).copied().unwrap_or(0),
+                        in_file.get(name).copied().unwrap_or(0),
+                    );
+                    if said != has {
                         println!(
-                            "metadata.yaml says {} messages on {}, the file has {c}",
-                            m.get(&t.name).copied().unwrap_or(0),
-                            t.name
+                            "metadata.yaml says {said} messages on {name}, the files have {has}"
                         );
+                        if has < said {
+                            outcome = Outcome::LostData;
+                        }
                     }
                 }
             }
-            Ok(Outcome::Ok)
+            Ok(outcome)
         }
         BagCommand::Dump { bag, topics, limit } => {
             use std::io::Write as _;
@@ -153,7 +174,10 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             let (summary, read) = bag::recover(&input, &output)?;
             let n: u64 = summary.counts.values().sum();
             match &read.damaged {
-                Some(d) => eprintln!("recovered {n} messages up to the damage: {d}"),
+                Some(d) => eprintln!(
+                    "recovered {n} messages; {} damaged chunks skipped; first damage: {d}",
+                    read.skipped_chunks
+                ),
                 None => eprintln!("{} was intact: copied {n} messages", input.display()),
             }
             println!("{}", summary.dir.display());
