@@ -25,8 +25,9 @@ pub enum Format {
 pub struct Args {
     /// Input: a file (plain ASTERIX blocks, pcap, pcapng, FINAL, GPS or ORADIS, detected
     /// from its content) or
-    /// `udp://[ADDR]:PORT[?iface=NAME]` (ADDR defaults to 127.0.0.1; a multicast group is
-    /// joined on the named interface).
+    /// `udp://[ADDR]:PORT[?iface=NAME][&allow=NETS][&source=SENDER]` (ADDR defaults to
+    /// 127.0.0.1; a multicast group is joined on the named interface; `allow=` takes only
+    /// these senders, e.g. `10.1.0.0/16,192.0.2.7`; `source=` joins a group for one sender).
     pub input: String,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Jsonl)]
@@ -66,6 +67,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         port: args.port,
         idle_timeout_s: args.idle_timeout,
         framing: args.framing,
+        allow_from: Vec::new(),
     };
     let mut src = source::open(&args.input, &options)?;
     let name = src.name().to_string();

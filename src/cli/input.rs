@@ -147,6 +147,7 @@ impl InputArgs {
             port: self.port,
             idle_timeout_s: None,
             framing: self.framing,
+            allow_from: Vec::new(),
         }
     }
 }

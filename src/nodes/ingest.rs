@@ -26,7 +26,8 @@ use crate::source::{self, SourceOptions};
 crate::node_params! {
     /// Parameters of `asterix_ingest`.
     pub struct IngestParams {
-        /// What to read: a file (raw ASTERIX, pcap, pcapng, FINAL, GPS, ORADIS), `udp://ADDR:PORT[?iface=NAME]`,
+        /// What to read: a file (raw ASTERIX, pcap, pcapng, FINAL, GPS, ORADIS),
+        /// `udp://ADDR:PORT[?iface=NAME][&allow=NETS][&source=SENDER]` (see `survfuse decode --help`),
         /// or `topic` for the `/asterix/packets` topic (a replayed bag).
         input: String = String::new(),
         /// pcap: only UDP datagrams to this destination port.
@@ -50,6 +51,9 @@ crate::node_params! {
         /// counts in its statuses, sent every second), so that no reader falls behind by
         /// more than its history and loses samples. 0: never hold.
         max_in_flight: u64 = 100_000,
+        /// Live UDP: take datagrams only from these senders, addresses or networks
+        /// (`[10.1.0.0/16, 192.0.2.7]`); the others are dropped and counted (default: all).
+        allow_from: Vec<String> = Vec::new(),
     }
 }
 
@@ -459,6 +463,12 @@ impl Node for Ingest {
             s.subscribe::<AsterixPacket>(topics::PACKETS, packet_input)?;
             None
         } else {
+            let allow_from = p
+                .allow_from
+                .iter()
+                .map(|n| crate::source::Ipv4Net::parse(n))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| anyhow::anyhow!("allow_from: {e}"))?;
             let feed = s.feed();
             Some(spawn_reader(
                 p.input.clone(),
@@ -466,6 +476,7 @@ impl Node for Ingest {
                     port: p.port,
                     idle_timeout_s: None,
                     framing: p.framing,
+                    allow_from,
                 },
                 feed,
                 s.shutdown.clone(),

@@ -83,34 +83,6 @@ fn callsign(s: &str) -> Option<Callsign> {
     }
 }
 
-/// IP_MULTICAST_IF: the interface multicast datagrams leave by (std has no setter for it).
-fn set_multicast_if(
-    sock: &std::net::UdpSocket,
-    interface: std::net::Ipv4Addr,
-) -> anyhow::Result<()> {
-    use std::os::fd::AsRawFd as _;
-    let addr = libc::in_addr {
-        s_addr: u32::from_ne_bytes(interface.octets()),
-    };
-    // SAFETY: a valid socket descriptor and a correctly sized in_addr for IP_MULTICAST_IF.
-    let rc = unsafe {
-        libc::setsockopt(
-            sock.as_raw_fd(),
-            libc::IPPROTO_IP,
-            libc::IP_MULTICAST_IF,
-            (&addr as *const libc::in_addr).cast(),
-            std::mem::size_of::<libc::in_addr>() as libc::socklen_t,
-        )
-    };
-    if rc != 0 {
-        anyhow::bail!(
-            "cat062_interface {interface}: {}",
-            std::io::Error::last_os_error()
-        );
-    }
-    Ok(())
-}
-
 fn wall_now() -> Time {
     Time::from_unix_s(
         std::time::SystemTime::now()
@@ -332,7 +304,8 @@ impl Node for FusionTracker {
             if let (std::net::IpAddr::V4(g), std::net::IpAddr::V4(i)) = (ip, bind)
                 && g.is_multicast()
             {
-                set_multicast_if(&sock, i)?;
+                crate::source::set_multicast_if(&sock, i)
+                    .map_err(|e| anyhow::anyhow!("cat062_interface {i}: {e}"))?;
             }
             tracing::info!("{}: CAT062 to udp://{to}", s.name);
             Some((sock, to))

@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 pub use framed::{Detection, FileFraming, Framing, PayloadFraming};
 pub use pcap::{PcapSource, ethernet_udp as pcap_udp_of_ethernet};
 pub use raw::RawFileSource;
-pub use udp::{UdpSource, UdpSpec, interface_ipv4};
+pub use udp::{Ipv4Net, UdpSource, UdpSpec, interface_ipv4, set_multicast_if};
 
 /// One datagram handed out by a source.
 #[derive(Debug, Clone, Copy)]
@@ -155,6 +155,8 @@ pub struct SourceOptions {
     pub idle_timeout_s: Option<f64>,
     /// The framing (default: detected from the content).
     pub framing: Framing,
+    /// Live UDP: senders taken besides those the address's `allow=` names (empty: all).
+    pub allow_from: Vec<Ipv4Net>,
 }
 
 impl SourceOptions {
@@ -212,10 +214,11 @@ pub fn detect(head: &[u8]) -> FileKind {
 /// raw ASTERIX, detected from the content).
 pub fn open(input: &str, options: &SourceOptions) -> Result<Box<dyn DatagramSource>, SourceError> {
     if let Some(rest) = input.strip_prefix("udp://") {
-        let spec = UdpSpec::parse(rest).map_err(|reason| SourceError::BadSpec {
+        let mut spec = UdpSpec::parse(rest).map_err(|reason| SourceError::BadSpec {
             input: input.to_string(),
             reason,
         })?;
+        spec.allow.extend(options.allow_from.iter().copied());
         if matches!(
             options.framing,
             Framing::Final | Framing::Gps | Framing::Pcap
@@ -232,6 +235,12 @@ pub fn open(input: &str, options: &SourceOptions) -> Result<Box<dyn DatagramSour
             UdpSource::bind(spec, options.idle_timeout_s)?
                 .with_payload_framing(options.payload_framing()),
         ));
+    }
+    if !options.allow_from.is_empty() {
+        return Err(SourceError::BadSpec {
+            input: input.to_string(),
+            reason: "a sender allow-list is for live UDP input (udp://…)".into(),
+        });
     }
     open_file(Path::new(input), options)
 }
