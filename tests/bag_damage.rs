@@ -102,6 +102,15 @@ fn chunk_msgs<'a>(msgs: &'a [Msg], r: &Rec) -> impl Iterator<Item = &'a Msg> + '
     msgs.iter().filter(move |m| m.1 >= a && m.1 <= z)
 }
 
+/// Every message but those of chunk `r`.
+fn without(msgs: &[Msg], r: &Rec) -> Vec<Msg> {
+    let (a, z) = r.times.unwrap_or((1, 0));
+    msgs.iter()
+        .filter(|m| m.1 < a || m.1 > z)
+        .cloned()
+        .collect()
+}
+
 /// Messages of the chunks among `recs`.
 fn of_chunks(msgs: &[Msg], recs: &[Rec]) -> Vec<Msg> {
     let mut v: Vec<Msg> = recs
@@ -201,11 +210,7 @@ fn apply(b: &mut Vec<u8>, d: &Damage, msgs: &[Msg]) -> (Expect, bool) {
             if at < r.at + 9 {
                 (Expect::Prefix(before(i)), true)
             } else if r.opcode == 0x06 {
-                let without: Vec<Msg> = all
-                    .iter()
-                    .filter(|m| !chunk_msgs(msgs, r).any(|c| c == *m))
-                    .cloned()
-                    .collect();
+                let without = without(msgs, r);
                 (Expect::EitherOf(all, without), true)
             } else {
                 (Expect::Exactly(all), true)
@@ -215,22 +220,14 @@ fn apply(b: &mut Vec<u8>, d: &Damage, msgs: &[Msg]) -> (Expect, bool) {
             let r = chunks[k % chunks.len()];
             // opcode, length, start time, end time, uncompressed size: then the CRC
             b[r.at + 33] ^= 0x5a;
-            let without: Vec<Msg> = all
-                .iter()
-                .filter(|m| !chunk_msgs(msgs, r).any(|c| c == *m))
-                .cloned()
-                .collect();
+            let without = without(msgs, r);
             (Expect::Exactly(without), false)
         }
         Damage::LongString(k) => {
             let r = chunks[k % chunks.len()];
             // after start and end time, uncompressed size and CRC: the string's u32 length
             b[r.at + 37..r.at + 41].copy_from_slice(&0xe8cd_3c36u32.to_le_bytes());
-            let without: Vec<Msg> = all
-                .iter()
-                .filter(|m| !chunk_msgs(msgs, r).any(|c| c == *m))
-                .cloned()
-                .collect();
+            let without = without(msgs, r);
             (Expect::Exactly(without), false)
         }
         Damage::Huge(k) => {

@@ -313,56 +313,45 @@ pub(super) fn read_stream(
         };
         let at = offset;
         offset += 9 + data.len() as u64;
-        match opcode {
+        batch.clear();
+        let r = match opcode {
             op::CHUNK => {
                 chunks += 1;
-                batch.clear();
-                if let Err(e) = chunk_messages(data, &mut channels, state, &mut batch) {
-                    let reason = format!("chunk {chunks} at byte {at}: {e}");
-                    if !tolerant {
-                        return Err(fail(reason));
-                    }
-                    state.summary.skipped_chunks += 1;
-                    state.damage(format!("{fp}: {reason}"));
-                    continue;
-                }
-                for m in batch.drain(..) {
-                    in_file += 1;
-                    state.summary.messages += 1;
-                    if each(&state.topics, m).is_break() {
-                        return Ok(ControlFlow::Break(()));
-                    }
-                }
+                chunk_messages(data, &mut channels, state, &mut batch)
             }
-            op::SCHEMA | op::CHANNEL | op::MESSAGE => {
-                batch.clear();
-                let r = parse_record(opcode, data).and_then(|r| {
-                    link(r, &mut channels, state, &mut batch).map_err(|e| mcap_reason(&e))
-                });
-                if let Err(e) = r {
-                    // outside chunks nothing checks the bytes: a record that does not parse
-                    // is damage, but its length still leads to the next one
-                    let reason = format!("record at byte {at}: {e}");
-                    if !tolerant {
-                        return Err(fail(reason));
-                    }
-                    state.damage(format!("{fp}: {reason}"));
-                    continue;
-                }
-                for m in batch.drain(..) {
-                    in_file += 1;
-                    state.summary.messages += 1;
-                    if each(&state.topics, m).is_break() {
-                        return Ok(ControlFlow::Break(()));
-                    }
-                }
-            }
+            op::SCHEMA | op::CHANNEL | op::MESSAGE => parse_record(opcode, data).and_then(|r| {
+                link(r, &mut channels, state, &mut batch).map_err(|e| mcap_reason(&e))
+            }),
             // the summary that follows repeats what the data section said
             op::DATA_END => {
                 data_end = true;
                 break;
             }
-            _ => {}
+            _ => continue,
+        };
+        if let Err(e) = r {
+            // a chunk is skipped whole; outside chunks nothing checks the bytes, so a record
+            // that does not parse is damage, but its length still leads to the next one
+            let reason = if opcode == op::CHUNK {
+                format!("chunk {chunks} at byte {at}: {e}")
+            } else {
+                format!("record at byte {at}: {e}")
+            };
+            if !tolerant {
+                return Err(fail(reason));
+            }
+            if opcode == op::CHUNK {
+                state.summary.skipped_chunks += 1;
+            }
+            state.damage(format!("{fp}: {reason}"));
+            continue;
+        }
+        for m in batch.drain(..) {
+            in_file += 1;
+            state.summary.messages += 1;
+            if each(&state.topics, m).is_break() {
+                return Ok(ControlFlow::Break(()));
+            }
         }
     }
     if !complete {
