@@ -319,6 +319,18 @@ proptest! {
     }
 }
 
+/// `survfuse bag info BAG`: its exit status and what it printed.
+fn bag_info(bag: &Path) -> (Option<i32>, String) {
+    let out = Command::new(common::bin())
+        .args(["bag", "info", bag.to_str().unwrap()])
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+    )
+}
+
 #[test]
 fn metadata_that_is_missing_garbled_or_contradicting() {
     let dir = common::scratch("bag-metadata");
@@ -346,25 +358,13 @@ fn metadata_that_is_missing_garbled_or_contradicting() {
     let more = good.replace("message_count: 25", "message_count: 40");
     assert_ne!(more, good, "{good}");
     std::fs::write(&yaml, &more).unwrap();
-    let out = Command::new(common::bin())
-        .args(["bag", "info", folder.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(out.status.code(), Some(3), "{text}");
+    let (code, text) = bag_info(&folder);
+    assert_eq!(code, Some(3), "{text}");
     assert!(text.contains("says 40 messages on"), "{text}");
     // and the bag as written is fine
     std::fs::write(&yaml, &good).unwrap();
-    let out = Command::new(common::bin())
-        .args(["bag", "info", folder.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stdout)
-    );
+    let (code, text) = bag_info(&folder);
+    assert_eq!(code, Some(0), "{text}");
 }
 
 /// A chunk damaged in the middle of a bag costs that chunk only, on the command line too.
@@ -382,12 +382,8 @@ fn bag_info_and_recover_skip_a_bad_chunk_and_read_on() {
     std::fs::write(&file, &b).unwrap();
     let lost = chunk_msgs(&msgs, bad).count();
 
-    let out = Command::new(common::bin())
-        .args(["bag", "info", folder.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(out.status.code(), Some(3), "{text}");
+    let (code, text) = bag_info(&folder);
+    assert_eq!(code, Some(3), "{text}");
     assert!(text.contains("skipped: 1 damaged chunks"), "{text}");
     assert!(
         text.contains(&format!("messages: {}", msgs.len() - lost)),
