@@ -79,30 +79,15 @@ fn run_launch(file: &Path, in_process: bool) -> (i32, String) {
     if in_process {
         cmd.arg("--in-process");
     }
-    let mut child = cmd
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    loop {
-        if let Some(st) = child.try_wait().unwrap() {
-            let out = child.wait_with_output().unwrap();
-            let _ = st;
-            return (
-                out.status.code().unwrap_or(-1),
-                String::from_utf8_lossy(&out.stderr).to_string(),
-            );
-        }
-        if start.elapsed() > Duration::from_secs(150) {
-            let _ = child.kill();
-            let out = child.wait_with_output().unwrap();
-            panic!(
-                "launch timed out:\n{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-        }
-        std::thread::sleep(Duration::from_millis(50));
+    match common::spawn_drained(&mut cmd).wait_for(Duration::from_secs(150)) {
+        Ok(out) => (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).to_string(),
+        ),
+        Err(out) => panic!(
+            "launch timed out:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        ),
     }
 }
 
@@ -140,19 +125,17 @@ fn processes_over_dds_match_the_in_process_run() {
     common::assert_same(&a, &b);
 }
 
-fn peer(args: &[&str]) -> std::process::Child {
+fn peer(args: &[&str]) -> common::Drained {
     let python = common::venv("cyclonedds");
-    Command::new(python)
-        .arg(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/interop/cyclone_peer.py"
-        ))
-        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/msg"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
+    common::spawn_drained(
+        Command::new(python)
+            .arg(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/tests/interop/cyclone_peer.py"
+            ))
+            .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/msg"))
+            .args(args),
+    )
 }
 
 #[test]
@@ -176,7 +159,7 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
         false,
     );
     assert_eq!(code, 0, "{err}");
-    let out = listener.wait_with_output().unwrap();
+    let out = listener.wait();
     assert!(
         out.status.success(),
         "peer: {}",
@@ -202,7 +185,7 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
 
     // 2. Cyclone publishes the raw feed as AsterixPacket; our ingest reads the topic
     let rt = dir.join("topic.json");
-    let mut publisher = peer(&[
+    let publisher = peer(&[
         "13",
         "publish",
         sim.join("asterix.ast").to_str().unwrap(),

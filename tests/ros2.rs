@@ -78,20 +78,18 @@ fn workspace() -> &'static Workspace {
 }
 
 /// An rclpy peer (`tests/interop/rclpy_peer.py`) on `domain`.
-fn rclpy(domain: u16, args: &[&str]) -> std::process::Child {
+fn rclpy(domain: u16, args: &[&str]) -> common::Drained {
     let ws = workspace();
-    Command::new(&ws.python)
-        .arg(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/interop/rclpy_peer.py"
-        ))
-        .args(args)
-        .envs(ws.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
+    common::spawn_drained(
+        Command::new(&ws.python)
+            .arg(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/tests/interop/rclpy_peer.py"
+            ))
+            .args(args)
+            .envs(ws.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
+            .env("ROS_DOMAIN_ID", domain.to_string()),
+    )
 }
 
 /// A launch file of the five nodes on `input`, each also waiting for `extra_peers`, with a
@@ -196,8 +194,8 @@ fn run_launch(file: &Path, limit: Duration) -> Result<(), String> {
     Ok(())
 }
 
-fn wait_peer(child: std::process::Child, what: &str) -> Value {
-    let out = child.wait_with_output().unwrap();
+fn wait_peer(child: common::Drained, what: &str) -> Value {
+    let out = child.wait();
     assert!(
         out.status.success(),
         "rclpy {what}: {}",
@@ -340,7 +338,7 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
             // on every topic, the node set stalls (see "In a ROS 2 workspace" in the
             // README). Said here, then run once more; a second stall fails.
             Err(log) if attempt < 2 => {
-                let _ = listener.kill();
+                listener.kill();
                 let _ = listener.wait();
                 let tail: String = log.lines().rev().take(20).collect::<Vec<_>>().join("\n");
                 eprintln!(

@@ -228,3 +228,72 @@ pub fn asterix_cli() -> (PathBuf, PathBuf) {
         ),
     }
 }
+
+/// A child process whose standard output and error are read by threads while it runs: a
+/// child that writes more than a pipe holds (64 KiB) would otherwise block on the full pipe
+/// until somebody reads it — after it exits, which it then never does.
+pub struct Drained {
+    child: std::process::Child,
+    out: Option<std::thread::JoinHandle<Vec<u8>>>,
+    err: Option<std::thread::JoinHandle<Vec<u8>>>,
+}
+
+/// Starts `cmd` with its standard output and error piped and drained.
+pub fn spawn_drained(cmd: &mut std::process::Command) -> Drained {
+    use std::process::Stdio;
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    fn pump(
+        r: Option<impl std::io::Read + Send + 'static>,
+    ) -> Option<std::thread::JoinHandle<Vec<u8>>> {
+        r.map(|mut r| {
+            std::thread::spawn(move || {
+                let mut v = Vec::new();
+                let _ = r.read_to_end(&mut v);
+                v
+            })
+        })
+    }
+    let out = pump(child.stdout.take());
+    let err = pump(child.stderr.take());
+    Drained { child, out, err }
+}
+
+impl Drained {
+    /// SIGKILL (the output so far is kept).
+    pub fn kill(&mut self) {
+        let _ = self.child.kill();
+    }
+
+    /// Waits for the end: its status and everything it wrote.
+    pub fn wait(mut self) -> std::process::Output {
+        let status = self.child.wait().unwrap();
+        let join = |h: Option<std::thread::JoinHandle<Vec<u8>>>| {
+            h.map(|h| h.join().unwrap_or_default()).unwrap_or_default()
+        };
+        std::process::Output {
+            status,
+            stdout: join(self.out.take()),
+            stderr: join(self.err.take()),
+        }
+    }
+
+    /// Waits at most `limit`; then kills it, and `Err` has what it wrote.
+    pub fn wait_for(
+        mut self,
+        limit: std::time::Duration,
+    ) -> Result<std::process::Output, std::process::Output> {
+        let start = std::time::Instant::now();
+        while self.child.try_wait().unwrap().is_none() {
+            if start.elapsed() > limit {
+                self.kill();
+                return Err(self.wait());
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        Ok(self.wait())
+    }
+}
