@@ -139,6 +139,15 @@ pub fn positive_f64(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A duration in seconds, finite, > 0 and at most a year (as the nodes' duration parameters).
+pub fn positive_seconds(s: &str) -> Result<f64, String> {
+    match positive_f64(s) {
+        Ok(v) if v <= 31_557_600.0 => Ok(v),
+        Ok(v) => Err(format!("{v} s is more than a year")),
+        Err(e) => Err(e),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -40,7 +40,7 @@ pub struct Args {
     #[arg(long)]
     pub results: Option<PathBuf>,
     /// The map and plane views show the last this many seconds.
-    #[arg(long, default_value_t = 120.0)]
+    #[arg(long, default_value_t = 120.0, value_parser = super::positive_seconds)]
     pub trail_secs: f64,
 }
 

@@ -528,6 +528,18 @@ impl Scenario {
                     "inconsistent ranges (min above max, or non-positive)",
                 ));
             }
+            // the shortest trajectory there can be: the shortest length at the top speed
+            let shortest_s = r.length_min_m / r.speed_max_mps;
+            if r.count > 0 && shortest_s > self.duration_s {
+                return Err(bad(
+                    "traffic.random".into(),
+                    &format!(
+                        "its shortest trajectory ({} m at {} m/s) lasts {shortest_s:.0} s, longer \
+                         than duration_s {}: lengthen the scenario or shorten length_min_m",
+                        r.length_min_m, r.speed_max_mps, self.duration_s
+                    ),
+                ));
+            }
         }
         Ok(())
     }
