@@ -81,6 +81,8 @@ const HOSTILE: &[&str] = &[
     "0",
     "-0",
     "5e-324",
+    // found by the random variant: `eval --tracks-period` this small never ended
+    "1.0197904472673695e-205",
     "",
     "18446744073709551616",
     "abc",

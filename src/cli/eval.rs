@@ -43,7 +43,7 @@ pub struct Args {
     #[arg(long, default_value_t = 6.0)]
     pub reference_sigma_accel: f64,
     /// Output period of the system tracker, s (its tracks are scored at each output).
-    #[arg(long, default_value_t = 1.0, value_parser = super::positive_f64)]
+    #[arg(long, default_value_t = 1.0, value_parser = tracks_period)]
     pub tracks_period: f64,
     /// Do not run the system tracker.
     #[arg(long)]
@@ -72,6 +72,16 @@ pub struct Evaluation {
     pub json: serde_json::Value,
     pub plots: Vec<PathBuf>,
     pub lost_data: bool,
+}
+
+/// `--tracks-period`: from a millisecond to a day.
+fn tracks_period(s: &str) -> Result<f64, String> {
+    let v = super::positive_f64(s)?;
+    if (survfuse::track::fusion::MIN_PERIOD_S..=86_400.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} s is not between 0.001 s and a day"))
+    }
 }
 
 pub fn run(args: Args) -> anyhow::Result<Outcome> {

@@ -25,7 +25,8 @@ use crate::track::{Measurement, Outcome, TrackState, TrackerParams, Turn};
 crate::node_params! {
     /// Parameters of `fusion_tracker`.
     pub struct TrackerNodeParams {
-        /// Output period of data time, s: every confirmed track is put out at each multiple.
+        /// Output period of data time, s (at least 1 ms): every confirmed track is put out at
+        /// each multiple.
         period_s: Seconds = Seconds(1.0),
         /// Publish a track on `/surveillance/tracks` on every update too.
         on_every_update: bool = false,

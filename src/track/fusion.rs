@@ -64,16 +64,21 @@ pub struct Fusion {
     last_seq: u64,
 }
 
+/// The shortest output period, s; a shorter one is taken as this.
+pub const MIN_PERIOD_S: f64 = 1e-3;
+
 impl Fusion {
-    /// A fusion in `plane`, putting tracks out every `period_s` of data time; with the raw
-    /// tracker beside the corrected one if `with_raw`.
+    /// A fusion in `plane`, putting tracks out every `period_s` of data time (at least
+    /// [`MIN_PERIOD_S`]); with the raw tracker beside the corrected one if `with_raw`.
     pub fn new(plane: SystemPlane, p: TrackerParams, period_s: f64, with_raw: bool) -> Self {
         Fusion {
             corrections: Corrections::new(Some(plane)),
             corrected: Tracker::new(p),
             raw: with_raw.then(|| Tracker::new(p)),
+            // below a millisecond, `k += period` no longer moves k at a day's worth of
+            // seconds in f64 before long (at 1e-205 s it never does): the loop would not end
             period_s: if period_s.is_finite() && period_s > 0.0 {
-                period_s
+                period_s.max(MIN_PERIOD_S)
             } else {
                 1.0
             },
