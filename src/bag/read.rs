@@ -147,19 +147,10 @@ impl Channels {
     fn from_summary(summary: &[u8]) -> Self {
         let mut c = Channels::default();
         let mut rest = summary;
-        while let [op, l @ ..] = rest {
-            let Some(len) = l
-                .get(..8)
-                .and_then(|b| usize::try_from(u64::from_le_bytes(b.try_into().ok()?)).ok())
-            else {
-                break;
-            };
-            let Some(body) = rest.get(9..9usize.saturating_add(len)) else {
-                break;
-            };
-            let r = match *op {
+        while let Ok(Some((op, body))) = next_record(&mut rest) {
+            let r = match op {
                 mcap::records::op::SCHEMA | mcap::records::op::CHANNEL => {
-                    match parse_record(*op, body) {
+                    match parse_record(op, body) {
                         Ok(mcap::records::Record::Schema { header, data }) => {
                             c.summary.add_schema_from_slice(header, &data).is_ok()
                         }
@@ -172,7 +163,6 @@ impl Channels {
             if !r {
                 break;
             }
-            rest = &rest[9 + body.len()..];
         }
         c
     }
@@ -420,19 +410,7 @@ fn chunk_messages(
         }
     }
     let mut rest = records;
-    while !rest.is_empty() {
-        let (opcode, len) = match rest {
-            [op, l @ ..] if l.len() >= 8 => (
-                *op,
-                u64::from_le_bytes(l[..8].try_into().unwrap_or_default()),
-            ),
-            _ => return Err("ends inside a record header".into()),
-        };
-        let body = usize::try_from(len)
-            .ok()
-            .and_then(|n| rest.get(9..9usize.checked_add(n)?))
-            .ok_or("a record inside runs past its end")?;
-        rest = &rest[9 + body.len()..];
+    while let Some((opcode, body)) = next_record(&mut rest)? {
         use mcap::records::op;
         if matches!(opcode, op::SCHEMA | op::CHANNEL | op::MESSAGE) {
             let r = parse_record(opcode, body)?;
@@ -440,6 +418,26 @@ fn chunk_messages(
         }
     }
     Ok(())
+}
+
+/// The next record of `rest` (opcode, u64 length, body), taking it off `rest`; `None` at
+/// the end.
+fn next_record<'a>(rest: &mut &'a [u8]) -> Result<Option<(u8, &'a [u8])>, String> {
+    let (opcode, len) = match *rest {
+        [] => return Ok(None),
+        [op, l @ ..] if l.len() >= 8 => (
+            *op,
+            u64::from_le_bytes(l[..8].try_into().unwrap_or_default()),
+        ),
+        _ => return Err("ends inside a record header".into()),
+    };
+    let all: &'a [u8] = rest;
+    let body = usize::try_from(len)
+        .ok()
+        .and_then(|n| all.get(9..9usize.checked_add(n)?))
+        .ok_or("a record inside runs past its end")?;
+    *rest = &all[9 + body.len()..];
+    Ok(Some((opcode, body)))
 }
 
 /// `mcap::parse_record`, after checking that every length prefix inside the record fits in
