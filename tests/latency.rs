@@ -312,6 +312,140 @@ fn ul_errors_are_centred_honest_and_at_the_bound_over_seeds() {
     assert!(l.true_radar_biases.rms_error > 0.8 * l.estimated.rms_error);
 }
 
+/// The joint estimate over 12 seeds of the thesis preset, against the Cramér–Rao bounds of
+/// its own measurement model at the truth: the UL centred, honest and at its bound; every
+/// radar term within 1.3× its bound and σ honest over all terms together (per term, 12 runs
+/// are too few to say more); the radar terms 1.5× closer to the truth than the filter's.
+#[test]
+fn the_joint_estimate_reaches_its_bounds_over_seeds() {
+    use survfuse::estimate::bias::Combine;
+    use survfuse::eval::montecarlo::{self, MonteCarloParams};
+    let s = Scenario::load("thesis").unwrap();
+    let p = MonteCarloParams {
+        runs: 12,
+        first_seed: 101,
+        methods: vec![Combine::Joint, Combine::Information],
+        ..MonteCarloParams::default()
+    };
+    let m = montecarlo::run(&s, &p, |_| {}).unwrap();
+    eprintln!("{}", montecarlo::table(&m));
+    let (joint, filter) = (&m.methods[0], &m.methods[1]);
+    let l = &joint.latency;
+    assert!(l.estimated.n >= 12 * 30, "{} aircraft", l.estimated.n);
+    assert!(
+        l.mean_of_run_means_s.abs() <= (3.0 * l.standard_error_s).max(0.0005)
+            && l.mean_of_run_means_s.abs() <= 0.002,
+        "mean UL error {:.2} ± {:.2} ms",
+        1e3 * l.mean_of_run_means_s,
+        1e3 * l.standard_error_s
+    );
+    assert!(
+        (0.8..=1.2).contains(&l.estimated.rms_normalized)
+            && (0.90..=0.99).contains(&l.estimated.within_2_sigma),
+        "{:?}",
+        l.estimated
+    );
+    assert_eq!(l.crlb_joint_n, l.estimated.n);
+    assert!(
+        (0.85..=1.2).contains(&l.rms_error_over_crlb_joint),
+        "UL RMS error {:.2} ms against a bound of {:.2} ms",
+        1e3 * l.estimated.rms_error,
+        1e3 * l.crlb_joint_rms_s
+    );
+    // the bound with unknown radar biases is above the one with them known
+    assert!(l.crlb_joint_rms_s > l.crlb_joint_known_biases_rms_s);
+    assert_eq!(joint.terms.len(), 12);
+    let (mut z2, mut r2, mut ratio_f, mut ratio_j) = (0.0, 0.0, 0.0, 0.0);
+    for (tj, tf) in joint.terms.iter().zip(&filter.terms) {
+        assert_eq!((&tj.sensor, tj.term), (&tf.sensor, tf.term));
+        assert!(tj.crlb > 0.0 && tj.crlb == tf.crlb, "{tj:?} {tf:?}");
+        z2 += tj.stats.rms_normalized.powi(2);
+        r2 += tj.rms_error_over_crlb.powi(2);
+        ratio_j += tj.rms_error_over_crlb;
+        ratio_f += tf.rms_error_over_crlb;
+    }
+    let (z, r) = ((z2 / 12.0).sqrt(), (r2 / 12.0).sqrt());
+    assert!(
+        (0.75..=1.25).contains(&z),
+        "RMS error/σ over the radar terms {z:.2}"
+    );
+    assert!(
+        r <= 1.3,
+        "radar terms' RMS error / CRLB, RMS over the terms {r:.2}"
+    );
+    assert!(
+        ratio_f > 1.5 * ratio_j,
+        "filter {:.2}× its bounds on average, joint {:.2}×",
+        ratio_f / 12.0,
+        ratio_j / 12.0
+    );
+}
+
+/// The joint estimate is a sum over sections: the order they come in does not change it,
+/// and an aircraft folded into the radar block for good (its UL given out) leaves the radar
+/// biases as they were. On the thesis preset's own seed, against truth: its range biases
+/// within 3σ, and its UL of every aircraft within 4σ.
+#[test]
+fn the_joint_estimate_is_order_free_and_folds_aircraft_exactly() {
+    use survfuse::estimate::joint::{JointAccumulator, JointParams};
+    let s = Scenario::load("thesis").unwrap();
+    let sim = Simulation::run(&s).unwrap();
+    let truth = survfuse::sim::truth::Truth::of(&s, &sim.aircraft).unwrap();
+    let mut o = ReportOptions::for_plane(s.plane());
+    o.sensors = sim.sensors();
+    let reports = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
+    let res = pipeline::radar_bias(&reports, &ChainParams::default());
+    let feed = |order: &mut dyn Iterator<Item = &survfuse::associate::Segment>| {
+        let mut acc = JointAccumulator::new(JointParams::default());
+        for seg in order {
+            acc.add_segment(seg, &res.noise);
+        }
+        acc
+    };
+    let fwd = feed(&mut res.segments.iter());
+    let rev = feed(&mut res.segments.iter().rev());
+    assert_eq!(fwd.sections(), res.segments.len());
+    let (a, b) = (fwd.solve_set(), rev.solve_set());
+    assert_eq!(a.biases.len(), 2);
+    for (x, y) in a.biases.iter().zip(&b.biases) {
+        for k in 0..6 {
+            let tol = 1e-6 * x.sigma[k];
+            assert!((x.estimate[k] - y.estimate[k]).abs() <= tol, "{x:?} {y:?}");
+        }
+    }
+    let uls = fwd.estimates(&a);
+    assert!(uls.len() >= 39, "{} aircraft", uls.len());
+    let mut folded = fwd.clone();
+    for u in &uls {
+        folded.remove(&u.key);
+    }
+    assert!(folded.estimates(&a).is_empty());
+    let c = folded.solve_set();
+    for (x, y) in a.biases.iter().zip(&c.biases) {
+        for k in 0..6 {
+            assert!(
+                (x.estimate[k] - y.estimate[k]).abs() <= 1e-6 * x.sigma[k]
+                    && (x.sigma[k] - y.sigma[k]).abs() <= 1e-6 * x.sigma[k],
+                "{x:?} {y:?}"
+            );
+        }
+    }
+    // against truth
+    let rows = eval::bias_rows(&a.biases, Some(&truth));
+    for r in rows.iter().filter(|r| r.term == "range_bias_m") {
+        assert!(r.error.unwrap().abs() <= 3.0 * r.sigma, "{r:?}");
+    }
+    let lrows = eval::latency_rows(&uls, Some(&truth));
+    let mut n = 0;
+    for r in &lrows {
+        if let Some(e) = r.error_s {
+            assert!(e.abs() <= 4.0 * r.sigma_s, "{r:?}");
+            n += 1;
+        }
+    }
+    assert!(n >= 39, "{n} aircraft with truth");
+}
+
 /// The bound shrinks as it must: more ADS-B noise raises it, less lowers it; an aircraft
 /// with no ADS-B has none.
 #[test]
@@ -368,6 +502,8 @@ fn montecarlo_cli_table_and_json() {
     let l = &m["latency"];
     assert!(l["estimated"]["n"].as_u64().unwrap() >= 90, "{l}");
     assert!(l["crlb_rms_s"].as_f64().unwrap() > 0.005, "{l}");
+    assert!(l["crlb_joint_rms_s"].as_f64().unwrap() > 0.005, "{l}");
+    assert!(m["terms"][0]["crlb"].as_f64().unwrap() > 0.0, "{m}");
     for bad in [["--runs", "0"], ["--min-coverage-s", "nan"]] {
         let out = std::process::Command::new(common::bin())
             .arg("montecarlo")

@@ -338,6 +338,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         plots: Some(plots.clone()),
         reference_sigma_accel: 6.0,
         tracks_period: 1.0,
+        method: super::montecarlo::Method::Information,
         no_tracker: false,
         cat062: None,
         tracks_jsonl: None,

@@ -1,6 +1,7 @@
 //! `survfuse estimate`: decode, associate, segment, estimate radar noise and biases; print
 //! the sensor biases (with truth when given) and write them as JSON. The input streams
-//! through the core's track stage once; three bias stages take its sections side by side.
+//! through the core's track stage once; four bias stages take its sections side by side
+//! (the filter with two combinations, the ADS-B-referenced filter, the joint estimate).
 
 use std::path::PathBuf;
 
@@ -50,10 +51,12 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         ..Default::default()
     };
     let mut referenced = BiasStage::new(referenced_params, Combine::Information);
+    let mut joint = BiasStage::new(BiasParams::default(), Combine::Joint);
     let mut on = |ev: survfuse::stream::TrackEvent| {
         info.on_event(&ev);
         thesis.on_event(&ev);
         referenced.on_event(&ev);
+        joint.on_event(&ev);
     };
     let read = input.read(|r| track.push(r, &mut on))?;
     track.finish(&mut on);
@@ -105,6 +108,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let rows = bias_rows(info.biases(), truth);
     let rows_thesis = bias_rows(thesis.biases(), truth);
     let rows_ref = bias_rows(referenced.biases(), truth);
+    let rows_joint = bias_rows(joint.biases(), truth);
     println!();
     print!(
         "{}",
@@ -129,6 +133,14 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             &rows_ref
         )
     );
+    println!();
+    print!(
+        "{}",
+        bias_table(
+            "Radar biases — joint estimate (every radar term and every aircraft's UL at once, radar plots and ADS-B)",
+            &rows_joint
+        )
+    );
     println!("\n{TIME_CONVENTION}");
 
     if let Some(path) = &args.json {
@@ -139,6 +151,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             "radar_bias": rows,
             "radar_bias_thesis_weighted_mean": rows_thesis,
             "radar_bias_adsb_referenced": rows_ref,
+            "radar_bias_joint": rows_joint,
             "radar_noise": noise.iter().map(|(id, n)| json!({"sensor": id.to_string(), "sigma_range_m": n.sigma_range_m, "sigma_azimuth_rad": n.sigma_azimuth_rad, "samples": n.samples})).collect::<Vec<_>>(),
             "counts": {
                 "reports": read.reports,

@@ -13,7 +13,7 @@ use serde_json::json;
 use super::Outcome;
 use super::input::InputArgs;
 use survfuse::asterix::item::DataSourceId;
-use survfuse::estimate::bias::{BiasParams, Combine};
+use survfuse::estimate::bias::BiasParams;
 use survfuse::estimate::latency::LatencyEstimate;
 use survfuse::estimate::reference::{ErrorModel, ReferenceParams};
 use survfuse::eval::tracks::{TrackScore, TrackScoreParams, TrackScorer};
@@ -45,6 +45,11 @@ pub struct Args {
     /// Output period of the system tracker, s (its tracks are scored at each output).
     #[arg(long, default_value_t = 1.0, value_parser = tracks_period)]
     pub tracks_period: f64,
+    /// How the radar biases and the ULs are estimated: `information` (the thesis' filter
+    /// per section, sections fused by their covariances), `thesis` (the filter, the thesis'
+    /// per-term weighted mean) or `joint` (one estimate of every radar term and every UL).
+    #[arg(long, value_enum, default_value = "information")]
+    pub method: super::montecarlo::Method,
     /// Do not run the system tracker.
     #[arg(long)]
     pub no_tracker: bool,
@@ -385,7 +390,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     let mut chain = Chain::new(
         StreamParams::default(),
         BiasParams::default(),
-        Combine::Information,
+        args.method.combine(),
         ap,
     );
     let mut scorer = truth.map(|t| ReferenceScorer::new(t, &input.plane, &EvalParams::default()));
@@ -549,7 +554,17 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     let _ = writeln!(text);
     let brows = bias_rows(&biases, truth);
     text += &bias_table(
-        "1. Radar biases (bias-augmented filter per straight section, radars only; information-form fusion)",
+        match args.method {
+            super::montecarlo::Method::Information => {
+                "1. Radar biases (bias-augmented filter per straight section, radars only; information-form fusion)"
+            }
+            super::montecarlo::Method::Thesis => {
+                "1. Radar biases (bias-augmented filter per straight section, radars only; the thesis' weighted mean)"
+            }
+            super::montecarlo::Method::Joint => {
+                "1. Radar biases (joint estimate of every radar term and every UL, radar plots and ADS-B)"
+            }
+        },
         &brows,
     );
     let _ = writeln!(text, "   {TIME_CONVENTION}");
@@ -695,6 +710,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     let json = json!({
         "input": args.input.input.display().to_string(),
         "convention": TIME_CONVENTION,
+        "method": args.method.name(),
         "radar_bias": brows,
         "latency": lrows,
         "latency_error_rms_s": ul_rms,

@@ -25,7 +25,7 @@ pub struct Args {
     /// Aircraft with less ADS-B coverage than this are left out of the UL statistics, s.
     #[arg(long, default_value_t = 600.0, value_parser = non_negative_f64)]
     pub min_coverage_s: f64,
-    /// Only this way of combining the sections' radar biases (default: both).
+    /// Only this method (default: all three).
     #[arg(long, value_enum)]
     pub method: Option<Method>,
     /// Worker threads (default: one per core).
@@ -36,13 +36,35 @@ pub struct Args {
     pub json: Option<PathBuf>,
 }
 
-/// The combination methods.
+/// The estimation methods.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Method {
     /// Information-form fusion of the sections' full covariances (the default chain).
     Information,
     /// The thesis' per-term inverse-variance weighted mean.
     Thesis,
+    /// The joint estimate of every radar term and every UL.
+    Joint,
+}
+
+impl Method {
+    /// The chain's method.
+    pub fn combine(self) -> Combine {
+        match self {
+            Method::Information => Combine::Information,
+            Method::Thesis => Combine::Thesis,
+            Method::Joint => Combine::Joint,
+        }
+    }
+
+    /// Its name in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Information => "information",
+            Method::Thesis => "thesis",
+            Method::Joint => "joint",
+        }
+    }
 }
 
 fn non_negative_f64(s: &str) -> Result<f64, String> {
@@ -62,10 +84,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         ..MonteCarloParams::default()
     };
     if let Some(m) = args.method {
-        p.methods = vec![match m {
-            Method::Information => Combine::Information,
-            Method::Thesis => Combine::Thesis,
-        }];
+        p.methods = vec![m.combine()];
     }
     if let Some(t) = args.threads {
         p.threads = t as usize;

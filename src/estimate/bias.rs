@@ -445,14 +445,20 @@ pub fn estimate_trajectory(
     })
 }
 
-/// How per-trajectory biases are combined into sensor biases.
+/// How the sections become sensor biases (and, through the ADS-B stage, ULs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Combine {
-    /// The thesis' per-term inverse-variance weighted mean (3.46, corrected).
+    /// The filter per section, combined by the thesis' per-term inverse-variance weighted
+    /// mean (3.46, corrected).
     Thesis,
-    /// Information-form fusion of the full covariances, priors removed.
+    /// The filter per section, combined by the information-form fusion of the full
+    /// covariances, priors removed.
     #[default]
     Information,
+    /// No filter: the joint estimate of every radar term and every UL
+    /// ([`super::joint`]). A [`BiasAccumulator`] given trajectory estimates under this
+    /// method fuses them as [`Combine::Information`] does.
+    Joint,
 }
 
 /// One radar's estimated biases.
@@ -633,7 +639,7 @@ impl BiasAccumulator {
                     }
                 }
             }
-            Combine::Information => {
+            Combine::Information | Combine::Joint => {
                 let n = t.len();
                 let full = DMatrix::from_row_slice(n, n, &t.covariance);
                 let c = full.view((0, 0), (k, k)).into_owned();
@@ -684,7 +690,7 @@ impl BiasAccumulator {
                     }
                 })
                 .unzip(),
-            Combine::Information => {
+            Combine::Information | Combine::Joint => {
                 // the common time offset is unobservable: constrain Σ δ = 0
                 let mut cvec = DVector::<f64>::zeros(m);
                 for g in 0..self.sensors.len() {

@@ -9,6 +9,7 @@ pub mod adsb;
 pub mod alphabeta;
 pub mod bias;
 pub mod cv;
+pub mod joint;
 pub mod kalman;
 pub mod latency;
 pub mod noise;

@@ -1,7 +1,18 @@
-//! Cramér–Rao bound of an aircraft's UL at the truth of a simulation: the smallest error σ
-//! any unbiased estimator can reach on the reports the UL was estimated from.
+//! Cramér–Rao bounds at the truth of a simulation: the smallest error σ any unbiased
+//! estimator can reach on the reports the estimates were made from.
 //!
-//! The measurement model is the method's own (thesis 3.4.2.3, step 9 of the method in the
+//! [`joint_bound`]: every radar term and every UL, for the measurement model of the joint
+//! estimate ([`crate::estimate::joint`]: ADS-B displaced along track by v·UL only, radar
+//! biases unknown), its Fisher information at the truth — true velocities, the scenario's
+//! radar and GNSS noise, plus the quantization of the ASTERIX items — accumulated and
+//! eliminated exactly as the estimate is. It is the bound for the data as simulated.
+//!
+//! [`ul_bound`], the older one, is the UL's bound under the filter's ADS-B model, the thesis'
+//! two-term offset (H_b = I₂), with the radar biases known. That model leaves the cross-track
+//! offset free, so it carries less information than the data do: an estimator that knows
+//! the offset is along track (the joint estimate) can beat it.
+//!
+//! The filter's model (thesis 3.4.2.3, step 9 of the method in the
 //! README) with the radar biases known: over each straight piece [t₀, t₁] the aircraft flies
 //! at constant velocity (exact in the simulator's straight legs), x(t) = x_m + (t − t_m)·v,
 //! t_m the piece's middle; a radar plot measures x(t) with the covariance of its range and
@@ -19,11 +30,94 @@
 //! the bound is then not computed. Hand-written because it is this model's information
 //! matrix, which no crate knows.
 
+use std::collections::BTreeMap;
+
 use nalgebra::{Matrix2, Matrix2x6, Matrix6, Vector2};
 
+use crate::associate::{Segment, TrackKey};
+use crate::asterix::item::{DataSourceId, FT_M};
+use crate::estimate::bias::BiasSet;
+use crate::estimate::joint::{self, JointAccumulator, JointParams, KnownModel};
+use crate::estimate::noise::RadarNoise;
 use crate::geo::{Geodetic, PlanePoint};
-use crate::sim::Simulation;
 use crate::sim::scenario::PositionItem;
+use crate::sim::truth::Truth;
+use crate::sim::{Scenario, Simulation};
+
+/// The bounds of [`joint_bound`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointBound {
+    /// Each radar's six bounds in `sigma` (and the bounds' joint covariance); `estimate` is
+    /// the estimate with the truth's model, of no further use.
+    pub radars: BiasSet,
+    /// Per aircraft: the UL's bound, and its bound were the radar biases known, s.
+    pub ul: BTreeMap<TrackKey, (f64, f64)>,
+}
+
+/// Range LSB of CAT048 I040, m (1/256 NM).
+const RANGE_LSB_M: f64 = 1852.0 / 256.0;
+/// Azimuth LSB of CAT048 I040, rad (360°/2¹⁶).
+const AZIMUTH_LSB_RAD: f64 = std::f64::consts::TAU / 65536.0;
+/// Mode C LSB, m (25 ft).
+const MODE_C_LSB_M: f64 = 25.0 * FT_M;
+
+/// The Cramér–Rao bounds of every radar term and every aircraft's UL on `segments` (the
+/// straight sections an estimate was made from) at the truth of `scenario`; `None` when
+/// the scenario's GNSS noise is correlated (not in the model) or no section gives
+/// information.
+pub fn joint_bound(scenario: &Scenario, truth: &Truth, segments: &[Segment]) -> Option<JointBound> {
+    if scenario.adsb.gnss_correlation_s > 0.0 {
+        return None;
+    }
+    let q = |lsb: f64| lsb * lsb / 12.0;
+    let noise: BTreeMap<DataSourceId, RadarNoise> = scenario
+        .radars
+        .iter()
+        .map(|r| {
+            (
+                DataSourceId {
+                    sac: r.sac,
+                    sic: r.sic,
+                },
+                RadarNoise {
+                    sigma_range_m: (r.sigma_range_m.powi(2) + q(RANGE_LSB_M)).sqrt(),
+                    sigma_azimuth_rad: (r.sigma_azimuth_deg.to_radians().powi(2)
+                        + q(AZIMUTH_LSB_RAD))
+                    .sqrt(),
+                    sigma_height_m: q(MODE_C_LSB_M).sqrt(),
+                    samples: 0,
+                },
+            )
+        })
+        .collect();
+    let p = JointParams::default();
+    let mut acc = JointAccumulator::new(p.clone());
+    for seg in segments {
+        let Some(t) = super::truth_target(truth, &seg.key) else {
+            continue;
+        };
+        let Some(st) = t.trajectory.state(0.5 * (seg.t_start_s + seg.t_end_s)) else {
+            continue;
+        };
+        let known = KnownModel {
+            velocity_mps: [st.vx_mps, st.vy_mps],
+            gnss_sigma_m: scenario.adsb.gnss_sigma_m,
+        };
+        if let Some(si) = joint::section_fisher(seg, &noise, &known, &p) {
+            acc.add(&si);
+        }
+    }
+    if acc.sections() == 0 {
+        return None;
+    }
+    let radars = acc.solve_set();
+    let ul = acc
+        .estimates(&radars)
+        .into_iter()
+        .filter_map(|e| Some((e.key, (e.sigma_s, acc.sigma_with_known_biases(&e.key)?))))
+        .collect();
+    Some(JointBound { radars, ul })
+}
 
 /// Earth radius for the quantization of the ADS-B position item, m (a bound needs no more).
 const EARTH_RADIUS_M: f64 = 6_371_000.0;

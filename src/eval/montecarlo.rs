@@ -45,7 +45,7 @@ impl Default for MonteCarloParams {
             runs: 20,
             first_seed: 1,
             min_coverage_s: 600.0,
-            methods: vec![Combine::Information, Combine::Thesis],
+            methods: vec![Combine::Information, Combine::Thesis, Combine::Joint],
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         }
     }
@@ -127,6 +127,10 @@ pub struct TermStats {
     /// Its statistics.
     #[serde(flatten)]
     pub stats: ErrorStats,
+    /// RMS over the runs of its Cramér–Rao bound ([`super::crlb::joint_bound`]), SI.
+    pub crlb: f64,
+    /// RMS error over that (1: the estimate reaches the bound).
+    pub rms_error_over_crlb: f64,
 }
 
 /// The UL over every aircraft of every run.
@@ -143,6 +147,15 @@ pub struct UlStats {
     pub crlb_rms_s: f64,
     /// Those aircraft's RMS error over their RMS bound (1: the estimate reaches the bound).
     pub rms_error_over_crlb: f64,
+    /// Aircraft with a bound of the latency model, radar biases unknown
+    /// ([`super::crlb::joint_bound`]; the bound for the data as simulated).
+    pub crlb_joint_n: usize,
+    /// RMS of those bounds, s.
+    pub crlb_joint_rms_s: f64,
+    /// RMS of the same model's bounds with the radar biases known, s.
+    pub crlb_joint_known_biases_rms_s: f64,
+    /// Those aircraft's RMS error over their RMS bound (radar biases unknown).
+    pub rms_error_over_crlb_joint: f64,
     /// Each run's mean UL error (its aircraft's), s.
     pub run_means_s: Vec<f64>,
     /// Mean of the runs' mean errors, s.
@@ -182,6 +195,7 @@ pub fn method_name(c: Combine) -> &'static str {
     match c {
         Combine::Information => "filter + information fusion",
         Combine::Thesis => "filter + thesis' weighted mean",
+        Combine::Joint => "joint estimate",
     }
 }
 
@@ -193,6 +207,10 @@ struct RunResult {
     ul_true: Vec<(f64, f64)>,
     /// (error, CRLB) of the aircraft whose bound could be computed.
     ul_crlb: Vec<(f64, f64)>,
+    /// (error, bound with radar biases unknown, with them known) of the latency model.
+    ul_crlb_joint: Vec<(f64, f64, f64)>,
+    /// (sensor, term, bound) of every radar term.
+    bias_crlb: Vec<(String, &'static str, f64)>,
 }
 
 fn one_run(
@@ -210,16 +228,21 @@ fn one_run(
     let reports = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
     let truth_biases = true_biases(&truth);
     let mut out = Vec::new();
+    // the sections do not depend on the method: one bound per run
+    let mut bound: Option<Option<super::crlb::JointBound>> = None;
     for &combine in &p.methods {
         let cp = ChainParams {
             combine,
             ..ChainParams::default()
         };
         let res = pipeline::full(&reports, &cp, &AdsbParams::default());
+        let bound =
+            bound.get_or_insert_with(|| super::crlb::joint_bound(&s, &truth, &res.bias.segments));
         let rows: Vec<LatencyRow> = latency_rows(&res.latency, Some(&truth));
         let mut ul = Vec::new();
         let mut ul_true = Vec::new();
         let mut ul_crlb = Vec::new();
+        let mut ul_crlb_joint = Vec::new();
         for (row, est) in rows.iter().zip(&res.latency) {
             let (Some(err), Some(t)) = (row.error_s, row.truth_s) else {
                 continue;
@@ -228,6 +251,9 @@ fn one_run(
                 continue;
             }
             ul.push((err, row.sigma_s));
+            if let Some((u, k)) = bound.as_ref().and_then(|b| b.ul.get(&est.key)) {
+                ul_crlb_joint.push((err, *u, *k));
+            }
             if let Some(v) = est.at(&truth_biases) {
                 ul_true.push((v - t, row.sigma_s));
             }
@@ -242,11 +268,22 @@ fn one_run(
                 ul_crlb.push((err, b));
             }
         }
+        let bias_crlb = bound
+            .as_ref()
+            .map(|b| {
+                bias_rows(&b.radars.biases, None)
+                    .into_iter()
+                    .map(|r| (r.sensor, r.term, r.sigma))
+                    .collect()
+            })
+            .unwrap_or_default();
         out.push(RunResult {
             bias: bias_rows(&res.bias.sensors, Some(&truth)),
             ul,
             ul_true,
             ul_crlb,
+            ul_crlb_joint,
+            bias_crlb,
         });
     }
     Ok(out)
@@ -331,10 +368,21 @@ fn summarize<'a>(c: Combine, runs: impl Iterator<Item = &'a RunResult> + Clone) 
                 .filter(|b| b.sensor == sensor && b.term == term)
                 .filter_map(|b| b.error.map(|e| (e, b.sigma)))
                 .collect();
+            let bounds: Vec<f64> = runs
+                .clone()
+                .flat_map(|r| r.bias_crlb.iter())
+                .filter(|b| b.0 == sensor && b.1 == term)
+                .map(|b| b.2)
+                .collect();
+            let stats = ErrorStats::of(&pairs);
+            let crlb =
+                (bounds.iter().map(|b| b * b).sum::<f64>() / bounds.len().max(1) as f64).sqrt();
             TermStats {
                 sensor,
                 term,
-                stats: ErrorStats::of(&pairs),
+                rms_error_over_crlb: stats.rms_error / crlb,
+                stats,
+                crlb: if bounds.is_empty() { f64::NAN } else { crlb },
             }
         })
         .collect();
@@ -353,6 +401,11 @@ fn summarize<'a>(c: Combine, runs: impl Iterator<Item = &'a RunResult> + Clone) 
     };
     let crlb_rms = rms(&mut crlb.iter().map(|p| p.1));
     let crlb_err_rms = rms(&mut crlb.iter().map(|p| p.0));
+    let joint: Vec<(f64, f64, f64)> = runs
+        .clone()
+        .flat_map(|r| r.ul_crlb_joint.iter().copied())
+        .collect();
+    let joint_rms = rms(&mut joint.iter().map(|p| p.1));
     let run_means: Vec<f64> = runs
         .filter(|r| !r.ul.is_empty())
         .map(|r| r.ul.iter().map(|p| p.0).sum::<f64>() / r.ul.len() as f64)
@@ -373,6 +426,10 @@ fn summarize<'a>(c: Combine, runs: impl Iterator<Item = &'a RunResult> + Clone) 
             crlb_n: crlb.len(),
             crlb_rms_s: crlb_rms,
             rms_error_over_crlb: crlb_err_rms / crlb_rms,
+            crlb_joint_n: joint.len(),
+            crlb_joint_rms_s: joint_rms,
+            crlb_joint_known_biases_rms_s: rms(&mut joint.iter().map(|p| p.2)),
+            rms_error_over_crlb_joint: rms(&mut joint.iter().map(|p| p.0)) / joint_rms,
             mean_of_run_means_s: mean,
             standard_error_s: sd / k.sqrt(),
             run_means_s: run_means,
@@ -400,14 +457,28 @@ pub fn table(s: &Summary) -> String {
         let _ = writeln!(t, "\n{}", m.method);
         let _ = writeln!(
             t,
-            "  {:<8} {:<22} {:>5} {:>11} {:>10} {:>10} {:>9} {:>7}  unit",
-            "sensor", "term", "n", "mean error", "RMS error", "mean σ", "RMS e/σ", "≤ 2σ"
+            "  {:<8} {:<22} {:>5} {:>11} {:>10} {:>10} {:>9} {:>7} {:>10} {:>8}  unit",
+            "sensor",
+            "term",
+            "n",
+            "mean error",
+            "RMS error",
+            "mean σ",
+            "RMS e/σ",
+            "≤ 2σ",
+            "CRLB",
+            "RMS/CRLB"
         );
-        let row = |t: &mut String, sensor: &str, term: &str, st: &ErrorStats, unit_of: &str| {
+        let row = |t: &mut String,
+                   sensor: &str,
+                   term: &str,
+                   st: &ErrorStats,
+                   crlb: f64,
+                   unit_of: &str| {
             let u = |v: f64| super::display_unit(unit_of, v);
             let _ = writeln!(
                 t,
-                "  {:<8} {:<22} {:>5} {:>11.4} {:>10.4} {:>10.4} {:>9.2} {:>6.0} %  {}",
+                "  {:<8} {:<22} {:>5} {:>11.4} {:>10.4} {:>10.4} {:>9.2} {:>6.0} % {:>10.4} {:>8.2}  {}",
                 sensor,
                 term,
                 st.n,
@@ -416,24 +487,41 @@ pub fn table(s: &Summary) -> String {
                 u(st.mean_sigma).0,
                 st.rms_normalized,
                 100.0 * st.within_2_sigma,
+                u(crlb).0,
+                st.rms_error / crlb,
                 u(0.0).1
             );
         };
         for ts in &m.terms {
-            row(&mut t, &ts.sensor, ts.term, &ts.stats, ts.term);
+            row(&mut t, &ts.sensor, ts.term, &ts.stats, ts.crlb, ts.term);
         }
         let l = &m.latency;
-        row(&mut t, "ADS-B", "UL", &l.estimated, "time_offset_s");
+        row(
+            &mut t,
+            "ADS-B",
+            "UL",
+            &l.estimated,
+            l.crlb_joint_rms_s,
+            "time_offset_s",
+        );
         row(
             &mut t,
             "ADS-B",
             "UL, true radar biases",
             &l.true_radar_biases,
+            l.crlb_joint_known_biases_rms_s,
             "time_offset_s",
         );
         let _ = writeln!(
             t,
-            "  UL Cramér–Rao bound (radar biases known), {} aircraft: RMS {:.2} ms; their RMS error is {:.2}× it",
+            "  UL Cramér–Rao bound, latency model, {} aircraft: RMS {:.2} ms with the radar biases unknown, {:.2} ms with them known",
+            l.crlb_joint_n,
+            1e3 * l.crlb_joint_rms_s,
+            1e3 * l.crlb_joint_known_biases_rms_s,
+        );
+        let _ = writeln!(
+            t,
+            "  UL Cramér–Rao bound of the filter's offset model (radar biases known), {} aircraft: RMS {:.2} ms; their RMS error is {:.2}× it",
             l.crlb_n,
             1e3 * l.crlb_rms_s,
             l.rms_error_over_crlb
@@ -454,7 +542,7 @@ pub fn table(s: &Summary) -> String {
     }
     let _ = writeln!(
         t,
-        "\nn: runs (radar terms) or aircraft over all runs (UL); RMS e/σ is 1 and ≤ 2σ about 95 % when σ is honest; time offsets and UL relative to the radars' mean clock"
+        "\nn: runs (radar terms) or aircraft over all runs (UL); RMS e/σ is 1 and ≤ 2σ about 95 % when σ is honest; CRLB: RMS of the Cramér–Rao bounds of the latency model at the truth (radar biases unknown; for the UL row with true radar biases, known); time offsets and UL relative to the radars' mean clock"
     );
     t
 }

@@ -54,6 +54,10 @@ crate::node_params! {
         /// An event whose biases have not come after this long is taken with the latest
         /// ones (counted), s.
         bias_wait_s: Seconds = Seconds(10.0),
+        /// Where the UL comes from: `filter` (the thesis' filter per piece, radar plots
+        /// corrected) or `joint` (the joint estimate; radar_bias_estimator must run with
+        /// `combine:=joint`, and a SensorBias of another method is warned about).
+        method: String = "filter".to_string(),
     }
 }
 
@@ -74,6 +78,8 @@ type Biases = (BiasSet, BTreeMap<DataSourceId, RadarNoise>);
 /// The node.
 pub struct Corrector {
     p: CorrectorParams,
+    /// Whether the UL is the joint estimate's.
+    joint: bool,
     stage: AdsbStage,
     pending: VecDeque<(TrackEvent, Instant)>,
     versions: BTreeMap<u64, Biases>,
@@ -301,6 +307,17 @@ impl Node for Corrector {
             settle_sigma_s: p.settle_sigma_s.0,
             settle_bias_sigma_s: p.settle_bias_sigma_s.0,
             max_hold_s: p.max_hold_s.0,
+            joint: match p.method.as_str() {
+                "filter" => None,
+                "joint" => Some(crate::estimate::joint::JointParams::default()),
+                other => {
+                    return Err(super::params::ParamError::Value {
+                        name: "method".into(),
+                        reason: format!("'{other}' (filter or joint)"),
+                    }
+                    .into());
+                }
+            },
             ..Default::default()
         };
         s.subscribe_seq::<Segment>(topics::SEGMENTS, Input::Event, |m| m.sequence)?;
@@ -316,6 +333,7 @@ impl Node for Corrector {
             (None, None)
         };
         Ok(Corrector {
+            joint: ap.joint.is_some(),
             stage: AdsbStage::new(ap),
             pending: VecDeque::new(),
             versions: BTreeMap::new(),
@@ -368,6 +386,14 @@ impl Node for Corrector {
                 }
                 if self.latest.as_ref().is_none_or(|(v, _, _)| m.version >= *v) {
                     if self.latest.is_none() {
+                        if (m.method == "joint") != self.joint {
+                            tracing::warn!(
+                                "{}: the sensor biases come from method '{}' but this node's UL from '{}': the UL will not be the joint estimate's",
+                                self.name,
+                                m.method,
+                                if self.joint { "joint" } else { "filter" }
+                            );
+                        }
                         tracing::info!(
                             "{}: first sensor biases: {} radars, version {}",
                             self.name,

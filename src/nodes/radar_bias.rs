@@ -17,8 +17,10 @@ use crate::stream::BiasStage;
 crate::node_params! {
     /// Parameters of `radar_bias_estimator`.
     pub struct RadarBiasParams {
-        /// How sections are combined: `information` (their full covariances) or `thesis`
-        /// (the thesis' per-term weighted mean, 3.46).
+        /// How sections become biases: `information` (the filter per section, fused by their
+        /// full covariances), `thesis` (the filter, the thesis' per-term weighted mean, 3.46)
+        /// or `joint` (one estimate of every radar term and every UL; run
+        /// adsb_latency_corrector with `method:=joint` beside it).
         combine: String = "information".to_string(),
         /// Take ADS-B as a reference in the filter (two bias terms per ADS-B sensor), which
         /// makes the absolute radar biases observable.
@@ -59,9 +61,10 @@ pub fn combine_method(s: &str) -> Result<(Combine, &'static str), super::params:
     match s {
         "information" => Ok((Combine::Information, "information")),
         "thesis" | "thesis_weighted_mean" => Ok((Combine::Thesis, "thesis_weighted_mean")),
+        "joint" => Ok((Combine::Joint, "joint")),
         other => Err(super::params::ParamError::Value {
             name: "combine".into(),
-            reason: format!("'{other}' (information or thesis)"),
+            reason: format!("'{other}' (information, thesis or joint)"),
         }),
     }
 }
@@ -119,7 +122,7 @@ impl Node for RadarBias {
         self.last = Some(ev.seq());
         self.end_s = self.end_s.max(m.end_s);
         let tb = self.stage.on_event(&ev);
-        let changed = tb.is_some();
+        let changed = self.stage.changed();
         if let Some(tb) = tb {
             self.traj_out
                 .send(convert::trajectory_bias(&tb, self.date_days))

@@ -10,50 +10,73 @@ use crate::asterix::item::DataSourceId;
 use crate::estimate::bias::{
     self, BiasAccumulator, BiasParams, BiasSet, Combine, SensorBias, TrajectoryBias,
 };
+use crate::estimate::joint::{JointAccumulator, JointParams};
 use crate::estimate::latency::{LatencyAccumulator, LatencyEstimate, LatencyParams};
 use crate::estimate::noise::RadarNoise;
 use crate::estimate::reference::{ReferenceBuilder, ReferenceParams, ReferenceTrajectory};
 use crate::report::Report;
 
 /// Radar biases, section by section: the bias-augmented filter on each closed section with
-/// the noise it carries, its estimate added to the information accumulator. After every
+/// the noise it carries, its estimate added to the information accumulator — or, with
+/// [`Combine::Joint`], the section's information added to the joint estimate. After every
 /// event the sensor biases are those of every section so far, and their version is the
 /// event's sequence number.
 #[derive(Debug, Clone)]
 pub struct BiasStage {
     params: BiasParams,
     acc: BiasAccumulator,
+    joint: Option<JointAccumulator>,
     set: BiasSet,
     noise: BTreeMap<DataSourceId, RadarNoise>,
     version: Option<u64>,
     sections: u64,
+    changed: bool,
 }
 
 impl BiasStage {
-    /// A stage with the filter's parameters and the combination method.
+    /// A stage with the filter's parameters and the combination method (with
+    /// [`Combine::Joint`], the joint estimate's default parameters).
     pub fn new(params: BiasParams, combine: Combine) -> Self {
         BiasStage {
             params,
             acc: BiasAccumulator::new(combine),
+            joint: (combine == Combine::Joint)
+                .then(|| JointAccumulator::new(JointParams::default())),
             set: BiasSet::default(),
             noise: BTreeMap::new(),
             version: None,
             sections: 0,
+            changed: false,
         }
     }
 
-    /// Takes an event; returns the section's trajectory estimate, if it gave one.
+    /// Takes an event; returns the section's trajectory estimate, if it gave one (never
+    /// with the joint estimate: see [`Self::changed`]).
     pub fn on_event(&mut self, ev: &TrackEvent) -> Option<TrajectoryBias> {
         self.version = Some(ev.seq());
         self.noise = ev.noise().clone();
+        self.changed = false;
         let TrackEvent::Section { segment, noise, .. } = ev else {
             return None;
         };
         self.sections += 1;
+        if let Some(j) = &mut self.joint {
+            if j.add_segment(segment, noise).is_some() {
+                self.set = j.solve_set();
+                self.changed = true;
+            }
+            return None;
+        }
         let tb = bias::estimate_trajectory(segment, noise, &self.params)?;
         self.acc.add(&tb);
         self.set = self.acc.solve_set();
+        self.changed = true;
         Some(tb)
+    }
+
+    /// Whether the last event changed the biases.
+    pub fn changed(&self) -> bool {
+        self.changed
     }
 
     /// The current sensor biases.
@@ -76,9 +99,12 @@ impl BiasStage {
         self.version
     }
 
-    /// Trajectories combined.
+    /// Trajectories combined (with the joint estimate: sections that gave information).
     pub fn trajectories(&self) -> usize {
-        self.acc.trajectories()
+        match &self.joint {
+            Some(j) => j.sections(),
+            None => self.acc.trajectories(),
+        }
     }
 
     /// Sections seen.
@@ -118,8 +144,11 @@ struct RefTrack {
 /// Parameters of the ADS-B stage.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AdsbParams {
-    /// UL estimation.
+    /// UL estimation by the filter.
     pub latency: LatencyParams,
+    /// UL from the joint estimate instead ([`crate::estimate::joint`]; give the stage the
+    /// joint estimate's radar biases, [`Combine::Joint`]).
+    pub joint: Option<JointParams>,
     /// Reference trajectories.
     pub reference: ReferenceParams,
     /// A track piece of an aircraft with ADS-B is held back until the aircraft's UL will not
@@ -138,6 +167,7 @@ impl Default for AdsbParams {
     fn default() -> Self {
         AdsbParams {
             latency: LatencyParams::default(),
+            joint: None,
             reference: ReferenceParams::default(),
             settle_sigma_s: 0.010,
             settle_bias_sigma_s: 0.0015,
@@ -154,7 +184,7 @@ impl Default for AdsbParams {
 #[derive(Debug, Clone)]
 pub struct AdsbStage {
     p: AdsbParams,
-    ul: LatencyAccumulator,
+    ul: UlSource,
     refs: BTreeMap<(TrackKey, u64), RefTrack>,
     /// Pieces built.
     pub pieces: u64,
@@ -166,7 +196,10 @@ impl AdsbStage {
     /// A stage with parameters `p`.
     pub fn new(p: AdsbParams) -> Self {
         AdsbStage {
-            ul: LatencyAccumulator::new(p.latency.clone()),
+            ul: match &p.joint {
+                Some(j) => UlSource::Joint(JointAccumulator::new(j.clone())),
+                None => UlSource::Filter(LatencyAccumulator::new(p.latency.clone())),
+            },
             p,
             refs: BTreeMap::new(),
             pieces: 0,
@@ -174,9 +207,14 @@ impl AdsbStage {
         }
     }
 
-    /// The UL accumulator.
-    pub fn latency(&self) -> &LatencyAccumulator {
-        &self.ul
+    /// Every aircraft's UL with `biases`, by key.
+    pub fn estimates(&self, biases: &BiasSet) -> Vec<LatencyEstimate> {
+        self.ul.estimates(biases)
+    }
+
+    /// Aircraft whose UL is held.
+    pub fn aircraft(&self) -> usize {
+        self.ul.len()
     }
 
     /// Pieces held back now.
@@ -314,6 +352,52 @@ impl AdsbStage {
     }
 }
 
+/// Where the ADS-B stage's UL comes from.
+#[derive(Debug, Clone)]
+enum UlSource {
+    /// The filter per piece, radar plots corrected.
+    Filter(LatencyAccumulator),
+    /// The joint estimate, given its radar biases.
+    Joint(JointAccumulator),
+}
+
+impl UlSource {
+    fn add_segment(
+        &mut self,
+        seg: &crate::associate::Segment,
+        biases: &BiasSet,
+        noise: &BTreeMap<DataSourceId, RadarNoise>,
+    ) -> usize {
+        match self {
+            UlSource::Filter(a) => a.add_segment(seg, biases, noise),
+            UlSource::Joint(a) => a
+                .add_segment(seg, noise)
+                .map_or(0, |si| usize::from(si.has_ul)),
+        }
+    }
+
+    fn estimate(&self, key: &TrackKey, biases: &BiasSet) -> Option<LatencyEstimate> {
+        match self {
+            UlSource::Filter(a) => a.estimate(key, biases),
+            UlSource::Joint(a) => a.estimate(key, biases),
+        }
+    }
+
+    fn estimates(&self, biases: &BiasSet) -> Vec<LatencyEstimate> {
+        match self {
+            UlSource::Filter(a) => a.estimates(biases),
+            UlSource::Joint(a) => a.estimates(biases),
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            UlSource::Filter(a) => a.len(),
+            UlSource::Joint(a) => a.len(),
+        }
+    }
+}
+
 /// Everything the chain gives, in the order it happens.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ChainOutput<'a> {
@@ -341,7 +425,12 @@ pub struct Chain {
 
 impl Chain {
     /// A chain with the given parameters.
-    pub fn new(sp: StreamParams, bp: BiasParams, combine: Combine, ap: AdsbParams) -> Self {
+    /// With [`Combine::Joint`] the ADS-B stage takes its UL from the joint estimate too
+    /// (with the joint's default parameters unless `ap.joint` names others).
+    pub fn new(sp: StreamParams, bp: BiasParams, combine: Combine, mut ap: AdsbParams) -> Self {
+        if combine == Combine::Joint && ap.joint.is_none() {
+            ap.joint = Some(JointParams::default());
+        }
         Chain {
             track: TrackStage::new(sp),
             bias: BiasStage::new(bp, combine),
@@ -353,6 +442,8 @@ impl Chain {
         out(ChainOutput::Event(ev));
         if let Some(tb) = self.bias.on_event(ev) {
             out(ChainOutput::TrajectoryBias(&tb));
+        }
+        if self.bias.changed() {
             out(ChainOutput::SensorBias(self.bias.biases()));
         }
         let biases = self.bias.bias_set().clone();
