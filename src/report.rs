@@ -233,6 +233,15 @@ pub struct ReportOptions {
     pub sensors: Sensors,
     /// Added to Mode C pressure altitude to get height above the ellipsoid, m.
     pub mode_c_offset_m: f64,
+    /// Place a radar plot of a Mode S aircraft at its ADS-B geometric height (I021/140)
+    /// rather than at its Mode C pressure altitude taken as height, as OpenATS COMPASS does:
+    /// the plot's Mode C plus the aircraft's latest geometric-minus-pressure difference
+    /// (I021/140 − I021/145), if that is at most [`Self::geometric_height_max_age_s`] old.
+    /// In a non-standard atmosphere the two differ by hundreds of metres at cruise levels,
+    /// which moves a plot's ground range by tens of metres.
+    pub geometric_height: bool,
+    /// The oldest geometric-minus-pressure difference used, s.
+    pub geometric_height_max_age_s: f64,
     /// Radar reports held while their radar's position is unknown, at most, per radar.
     pub max_pending: usize,
     /// Category editions to decode with (default: auto).
@@ -246,6 +255,8 @@ impl ReportOptions {
             plane,
             sensors: Sensors::default(),
             mode_c_offset_m: 0.0,
+            geometric_height: true,
+            geometric_height_max_age_s: 60.0,
             max_pending: 100_000,
             editions: crate::asterix::Editions::default(),
         }
@@ -272,6 +283,72 @@ pub struct ReportBuilder {
     /// The latest time (s of the recording day's clock) of any record seen: reports and
     /// service messages; NaN before the first.
     pub latest_time_s: f64,
+    /// Per Mode S address: the time and the geometric-minus-pressure height difference of
+    /// its latest ADS-B report with both (see [`ReportOptions::geometric_height`]).
+    height_difference: std::collections::HashMap<u32, (f64, f64)>,
+    /// The regional atmosphere learned from every ADS-B aircraft (for aircraft without
+    /// their own difference).
+    atmosphere: AtmosphereFit,
+    /// Radar plots placed at a geometric height: from their aircraft's own ADS-B, and from
+    /// the regional atmosphere.
+    pub geometric_height_plots: (u64, u64),
+}
+
+/// The geometric-minus-pressure height difference as a straight line in pressure height,
+/// d = a + b·h (a QNH-like offset and a temperature deviation, [`crate::sim::scenario::Atmosphere`]),
+/// fitted by least squares with exponentially fading weights (time constant
+/// [`AtmosphereFit::TAU_S`]) over every ADS-B report with both heights.
+#[derive(Debug, Clone, Copy, Default)]
+struct AtmosphereFit {
+    t_s: f64,
+    w: f64,
+    h: f64,
+    hh: f64,
+    d: f64,
+    hd: f64,
+}
+
+impl AtmosphereFit {
+    /// Fading time constant, s.
+    const TAU_S: f64 = 900.0;
+    /// Weight (reports) a fit needs.
+    const MIN_WEIGHT: f64 = 50.0;
+
+    fn add(&mut self, t_s: f64, h: f64, d: f64) {
+        if self.w > 0.0 {
+            let f = (-(t_s - self.t_s).max(0.0) / Self::TAU_S).exp();
+            self.w *= f;
+            self.h *= f;
+            self.hh *= f;
+            self.d *= f;
+            self.hd *= f;
+        }
+        self.t_s = self.t_s.max(t_s);
+        // heights in km for conditioning
+        let h = h / 1000.0;
+        self.w += 1.0;
+        self.h += h;
+        self.hh += h * h;
+        self.d += d;
+        self.hd += h * d;
+    }
+
+    /// The difference at pressure height `h` (m), if enough reports were fitted.
+    fn at(&self, h: f64) -> Option<f64> {
+        if self.w < Self::MIN_WEIGHT {
+            return None;
+        }
+        let (mh, md) = (self.h / self.w, self.d / self.w);
+        let var = self.hh / self.w - mh * mh;
+        // levels within 300 m of each other: the offset alone
+        let b = if var > 0.09 {
+            (self.hd / self.w - mh * md) / var
+        } else {
+            0.0
+        };
+        let d = md + b * (h / 1000.0 - mh);
+        d.is_finite().then_some(d)
+    }
 }
 
 impl ReportBuilder {
@@ -294,6 +371,9 @@ impl ReportBuilder {
             pending: BTreeMap::new(),
             rejected: BTreeMap::new(),
             learned: BTreeMap::new(),
+            height_difference: std::collections::HashMap::new(),
+            atmosphere: AtmosphereFit::default(),
+            geometric_height_plots: (0, 0),
             reports: 0,
             latest_time_s: f64::NAN,
         }
@@ -459,6 +539,43 @@ impl ReportBuilder {
         self.pending.keys().copied().collect()
     }
 
+    /// What to add to the Mode C height `h_m` of a plot at time `t_s` of aircraft
+    /// `address`: its own latest difference, else the regional atmosphere's (0 when off or
+    /// neither is known).
+    fn height_difference_at(&mut self, address: Option<u32>, t_s: f64, h_m: f64) -> f64 {
+        if !self.options.geometric_height {
+            return 0.0;
+        }
+        if let Some(&(t, d)) = address.and_then(|a| self.height_difference.get(&a))
+            && (t_s - t).abs() <= self.options.geometric_height_max_age_s
+        {
+            self.geometric_height_plots.0 += 1;
+            return d;
+        }
+        match self.atmosphere.at(h_m) {
+            Some(d) => {
+                self.geometric_height_plots.1 += 1;
+                d
+            }
+            None => 0.0,
+        }
+    }
+
+    fn note_height_difference(&mut self, address: u32, t_s: f64, h_m: f64, d_m: f64) {
+        // a difference beyond any atmosphere is a wrong report, not weather
+        if !(d_m.abs() <= 3000.0 && t_s.is_finite() && h_m.is_finite()) {
+            return;
+        }
+        self.atmosphere.add(t_s, h_m, d_m);
+        self.height_difference.insert(address, (t_s, d_m));
+        // bounded by the aircraft in flight: forget the stale ones now and then
+        if self.height_difference.len() >= 4096 && self.height_difference.len().is_power_of_two() {
+            let max_age = self.options.geometric_height_max_age_s;
+            self.height_difference
+                .retain(|_, (t, _)| t_s - *t <= max_age);
+        }
+    }
+
     fn time(&mut self, id: DataSourceId, tod: f64) -> f64 {
         self.clocks.entry(id).or_default().unwrap(tod)
     }
@@ -481,6 +598,8 @@ impl ReportBuilder {
         }
         let site = *self.sites.get(&id).ok_or(Reject::UnknownRadarPosition)?;
         let t = self.time(id, tod);
+        let address = r.i220.map(|a| a.0);
+        let h = h + self.height_difference_at(address, t, h);
         let mut rep = radar_report(
             &site,
             &self.options.plane,
@@ -491,7 +610,7 @@ impl ReportBuilder {
             h,
         )
         .ok_or(Reject::Geometry)?;
-        rep.address = r.i220.map(|a| a.0);
+        rep.address = address;
         rep.mode_3a = r.i070.filter(|m| m.v == 0 && m.g == 0).map(|m| m.mode_3a.0);
         rep.callsign = r.i240;
         Ok(rep)
@@ -527,6 +646,7 @@ impl ReportBuilder {
         let site = *self.sites.get(&id).ok_or(Reject::UnknownRadarPosition)?;
         self.legacy_tod.insert(id, tod);
         let t = self.time(id, tod);
+        let h = h + self.height_difference_at(None, t, h);
         let mut rep = radar_report(
             &site,
             &self.options.plane,
@@ -555,18 +675,18 @@ impl ReportBuilder {
             (None, Some(p)) => (p.latitude_deg, p.longitude_deg, POSITION_LSB_DEG),
             (None, None) => return Err(Reject::NoAdsbPosition),
         };
-        let h = r
-            .i140
-            .map(|h| h.height_m)
-            .or(r.i145.map(|f| {
-                flight_level_to_height_m(f.pressure_altitude_m, self.options.mode_c_offset_m)
-            }))
-            .unwrap_or(0.0);
+        let baro = r
+            .i145
+            .map(|f| flight_level_to_height_m(f.pressure_altitude_m, self.options.mode_c_offset_m));
+        let h = r.i140.map(|h| h.height_m).or(baro).unwrap_or(0.0);
         let g = Geodetic::from_degrees(lat, lon, h);
         if !(g.is_valid() && tod.is_finite()) {
             return Err(Reject::NotFinite);
         }
         let t = self.time(id, tod);
+        if let (Some(geo), Some(baro), Some(a)) = (r.i140, baro, r.i080) {
+            self.note_height_difference(a.0, t, baro, geo.height_m - baro);
+        }
         let rep = Report {
             t_s: t,
             sensor: id,

@@ -91,7 +91,7 @@ fn thesis_preset_biases_against_truth() {
                 b.sensor,
                 err[5]
             );
-            // the gain is information-limited here (see the issue notes): within 3σ
+            // two radars carry little gain information (its σ is about 19 ppm): within 3σ
             assert!(
                 err[1].abs() <= 3.0 * b.sigma[1],
                 "{label} {}: gain error {} ppm, σ {}",

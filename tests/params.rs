@@ -141,8 +141,8 @@ fn hostile_values_for_every_parameter_of_every_node() {
 
 #[test]
 fn typed_parameters_reject_out_of_range_values_by_name() {
-    // the examples: each must be an error naming the parameter, not a panic or a
-    // silent change
+    // values that once panicked or were silently changed (a negative linger, a date past
+    // year 9999, a port above 65535 …): each must be an error naming the parameter
     for (exec, name, v) in [
         ("recorder", "linger_s", Value::from(-1.0)),
         (

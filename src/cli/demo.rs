@@ -333,6 +333,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             port: None,
             framing: survfuse::source::Framing::Auto,
             editions: Vec::new(),
+            no_geometric_height: false,
         },
         json: Some(out.join("eval.json")),
         plots: Some(plots.clone()),

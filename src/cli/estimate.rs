@@ -52,7 +52,14 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     };
     let mut referenced = BiasStage::new(referenced_params, Combine::Information);
     let mut joint = BiasStage::new(BiasParams::default(), Combine::Joint);
+    // the Cramér–Rao bounds at the truth, section by section
+    let mut bound = truth.and_then(survfuse::eval::crlb::JointBoundAccumulator::new);
     let mut on = |ev: survfuse::stream::TrackEvent| {
+        if let (Some(b), Some(t), survfuse::stream::TrackEvent::Section { segment, .. }) =
+            (bound.as_mut(), truth, &ev)
+        {
+            b.add(t, segment);
+        }
         info.on_event(&ev);
         thesis.on_event(&ev);
         referenced.on_event(&ev);
@@ -97,6 +104,12 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             "radar {id}: no position known (no --sensors entry, no CAT034 I120): its plots were not used"
         );
     }
+    let (own, regional) = read.builder.geometric_height_plots;
+    if own + regional > 0 {
+        println!(
+            "radar plots at the geometric height: {own} from their aircraft's ADS-B, {regional} from the atmosphere learned from every ADS-B aircraft (--no-geometric-height: at Mode C)"
+        );
+    }
     for (id, n) in &noise {
         println!(
             "radar noise {id}: σ range {:.2} m, σ azimuth {:.4}°, from {} plot residuals",
@@ -105,10 +118,15 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             n.samples
         );
     }
-    let rows = bias_rows(info.biases(), truth);
-    let rows_thesis = bias_rows(thesis.biases(), truth);
-    let rows_ref = bias_rows(referenced.biases(), truth);
-    let rows_joint = bias_rows(joint.biases(), truth);
+    let mut rows = bias_rows(info.biases(), truth);
+    let mut rows_thesis = bias_rows(thesis.biases(), truth);
+    let mut rows_ref = bias_rows(referenced.biases(), truth);
+    let mut rows_joint = bias_rows(joint.biases(), truth);
+    if let Some(b) = bound.and_then(|b| b.finish()) {
+        for r in [&mut rows, &mut rows_thesis, &mut rows_ref, &mut rows_joint] {
+            survfuse::eval::add_bounds(r, &mut [], &[], &b);
+        }
+    }
     println!();
     print!(
         "{}",

@@ -481,11 +481,18 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
             cost.push(us as f32);
         }
     };
+    // the Cramér–Rao bounds at the truth, accumulated section by section
+    let mut bound = truth.and_then(survfuse::eval::crlb::JointBoundAccumulator::new);
     let mut on = |o: ChainOutput<'_>| {
         if let Some(f) = fusion.borrow_mut().as_mut() {
             f.on_chain(&o);
         }
         match o {
+            ChainOutput::Event(TrackEvent::Section { segment, .. }) => {
+                if let (Some(b), Some(t)) = (bound.as_mut(), truth) {
+                    b.add(t, segment);
+                }
+            }
             ChainOutput::Event(TrackEvent::Piece { piece, .. }) => {
                 if let Some(p) = picker.as_mut() {
                     p.on_piece(piece);
@@ -551,8 +558,20 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
             "radar {id}: no position known (no --sensors entry, no CAT034 I120): its plots were not used"
         );
     }
+    let (own, regional) = read.builder.geometric_height_plots;
+    if own + regional > 0 {
+        let _ = writeln!(
+            text,
+            "radar plots at the geometric height: {own} from their aircraft's ADS-B, {regional} from the atmosphere learned from every ADS-B aircraft (--no-geometric-height: at Mode C)"
+        );
+    }
     let _ = writeln!(text);
-    let brows = bias_rows(&biases, truth);
+    let mut brows = bias_rows(&biases, truth);
+    let mut lrows = latency_rows(&finals, truth);
+    let bound = bound.and_then(|b| b.finish());
+    if let Some(b) = &bound {
+        eval::add_bounds(&mut brows, &mut lrows, &finals, b);
+    }
     text += &bias_table(
         match args.method {
             super::montecarlo::Method::Information => {
@@ -570,7 +589,6 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     let _ = writeln!(text, "   {TIME_CONVENTION}");
     let _ = writeln!(text);
 
-    let lrows = latency_rows(&finals, truth);
     let _ = writeln!(
         text,
         "2. ADS-B uncompensated latency per aircraft (UL > 0: reported position behind the aircraft; relative to the radars' mean clock)"
@@ -582,6 +600,9 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     );
     if truth.is_some() {
         let _ = write!(text, " {:>10} {:>10}", "truth (ms)", "error (ms)");
+    }
+    if bound.is_some() {
+        let _ = write!(text, " {:>9}", "CRLB (ms)");
     }
     let _ = writeln!(text);
     for r in &lrows {
@@ -596,6 +617,9 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         );
         if let (Some(t), Some(e)) = (r.truth_s, r.error_s) {
             let _ = write!(text, " {:>10.1} {:>10.1}", t * 1e3, e * 1e3);
+        }
+        if let Some(c) = r.crlb_s {
+            let _ = write!(text, " {:>9.1}", c * 1e3);
         }
         let _ = writeln!(text);
     }
@@ -621,6 +645,15 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
             rms * 1e3,
             mean * 1e3
         );
+        let bounds: Vec<f64> = long.iter().filter_map(|r| r.crlb_s).collect();
+        if bounds.len() == long.len() {
+            let b = (bounds.iter().map(|b| b * b).sum::<f64>() / bounds.len() as f64).sqrt();
+            let _ = writeln!(
+                text,
+                "  their Cramér–Rao bound (the data as simulated, radar biases unknown): RMS {:.1} ms — one run's RMS error scatters around it (`survfuse montecarlo` for many)",
+                b * 1e3
+            );
+        }
     }
     let _ = writeln!(text);
 

@@ -42,6 +42,10 @@ pub struct InputArgs {
     /// Edition of a category: `21=0.26`, `21@SAC/SIC=0.26` (repeatable; default auto).
     #[arg(long = "edition", value_name = "CAT[@SAC/SIC]=EDITION", value_parser = parse_edition)]
     pub editions: Vec<String>,
+    /// Place radar plots at their Mode C pressure altitude taken as height, not at the
+    /// aircraft's ADS-B geometric height (the default when its ADS-B reports give both).
+    #[arg(long)]
+    pub no_geometric_height: bool,
 }
 
 fn parse_edition(s: &str) -> Result<String, String> {
@@ -74,6 +78,7 @@ pub struct Input {
     path: PathBuf,
     options: SourceOptions,
     editions: survfuse::asterix::Editions,
+    geometric_height: bool,
 }
 
 /// What reading the input gave besides the reports.
@@ -137,6 +142,7 @@ impl InputArgs {
             truth,
             path: self.input.clone(),
             options: self.source_options(),
+            geometric_height: !self.no_geometric_height,
             editions: survfuse::asterix::Editions::parse(self.editions.iter().map(|s| s.as_str()))
                 .map_err(|e| anyhow::anyhow!("--edition {e}"))?,
         })
@@ -173,6 +179,7 @@ impl Input {
         let mut options = ReportOptions::for_plane(self.plane);
         options.sensors = self.sensors.clone();
         options.editions = self.editions.clone();
+        options.geometric_height = self.geometric_height;
         let mut b = ReportBuilder::new(options);
         let mut src = source::open_file(&self.path, &self.options)?;
         let pb = progress_bar(src.size_hint().unwrap_or(0));

@@ -40,9 +40,9 @@ use crate::estimate::bias::BiasSet;
 use crate::estimate::joint::{self, JointAccumulator, JointParams, KnownModel};
 use crate::estimate::noise::RadarNoise;
 use crate::geo::{Geodetic, PlanePoint};
+use crate::sim::Simulation;
 use crate::sim::scenario::PositionItem;
 use crate::sim::truth::Truth;
-use crate::sim::{Scenario, Simulation};
 
 /// The bounds of [`joint_bound`].
 #[derive(Debug, Clone, PartialEq)]
@@ -61,62 +61,92 @@ const AZIMUTH_LSB_RAD: f64 = std::f64::consts::TAU / 65536.0;
 /// Mode C LSB, m (25 ft).
 const MODE_C_LSB_M: f64 = 25.0 * FT_M;
 
-/// The Cramér–Rao bounds of every radar term and every aircraft's UL on `segments` (the
-/// straight sections an estimate was made from) at the truth of `scenario`; `None` when
-/// the scenario's GNSS noise is correlated (not in the model) or no section gives
-/// information.
-pub fn joint_bound(scenario: &Scenario, truth: &Truth, segments: &[Segment]) -> Option<JointBound> {
-    if scenario.adsb.gnss_correlation_s > 0.0 {
-        return None;
-    }
-    let q = |lsb: f64| lsb * lsb / 12.0;
-    let noise: BTreeMap<DataSourceId, RadarNoise> = scenario
-        .radars
-        .iter()
-        .map(|r| {
-            (
-                DataSourceId {
-                    sac: r.sac,
-                    sic: r.sic,
-                },
-                RadarNoise {
-                    sigma_range_m: (r.sigma_range_m.powi(2) + q(RANGE_LSB_M)).sqrt(),
-                    sigma_azimuth_rad: (r.sigma_azimuth_deg.to_radians().powi(2)
-                        + q(AZIMUTH_LSB_RAD))
-                    .sqrt(),
-                    sigma_height_m: q(MODE_C_LSB_M).sqrt(),
-                    samples: 0,
-                },
-            )
+/// The Fisher information of the sections of a run at its truth, section by section (so
+/// `survfuse eval` can accumulate it as it streams): [`JointBoundAccumulator::finish`]
+/// gives the bounds of everything added.
+#[derive(Debug, Clone)]
+pub struct JointBoundAccumulator {
+    noise: BTreeMap<DataSourceId, RadarNoise>,
+    gnss_sigma_m: f64,
+    acc: JointAccumulator,
+}
+
+impl JointBoundAccumulator {
+    /// An empty accumulator for `truth`; `None` when the truth does not give a white GNSS
+    /// noise (correlated noise is not in the model).
+    pub fn new(truth: &Truth) -> Option<Self> {
+        let gnss_sigma_m = truth.gnss_sigma_m?;
+        let q = |lsb: f64| lsb * lsb / 12.0;
+        let noise = truth
+            .radars
+            .iter()
+            .map(|r| {
+                (
+                    r.id(),
+                    RadarNoise {
+                        sigma_range_m: (r.sigma_range_m.powi(2) + q(RANGE_LSB_M)).sqrt(),
+                        sigma_azimuth_rad: (r.sigma_azimuth_rad.powi(2) + q(AZIMUTH_LSB_RAD))
+                            .sqrt(),
+                        sigma_height_m: q(MODE_C_LSB_M).sqrt(),
+                        samples: 0,
+                    },
+                )
+            })
+            .collect();
+        Some(JointBoundAccumulator {
+            noise,
+            gnss_sigma_m,
+            acc: JointAccumulator::new(JointParams::default()),
         })
-        .collect();
-    let p = JointParams::default();
-    let mut acc = JointAccumulator::new(p.clone());
-    for seg in segments {
+    }
+
+    /// Adds a straight section (its aircraft found in `truth`).
+    pub fn add(&mut self, truth: &Truth, seg: &Segment) {
         let Some(t) = super::truth_target(truth, &seg.key) else {
-            continue;
+            return;
         };
         let Some(st) = t.trajectory.state(0.5 * (seg.t_start_s + seg.t_end_s)) else {
-            continue;
+            return;
         };
         let known = KnownModel {
             velocity_mps: [st.vx_mps, st.vy_mps],
-            gnss_sigma_m: scenario.adsb.gnss_sigma_m,
+            gnss_sigma_m: self.gnss_sigma_m,
         };
-        if let Some(si) = joint::section_fisher(seg, &noise, &known, &p) {
-            acc.add(&si);
+        if let Some(si) = joint::section_fisher(seg, &self.noise, &known, self.acc.params()) {
+            self.acc.add(&si);
         }
     }
-    if acc.sections() == 0 {
-        return None;
+
+    /// The bounds of the sections added; `None` before one gave information.
+    pub fn finish(&self) -> Option<JointBound> {
+        if self.acc.sections() == 0 {
+            return None;
+        }
+        let radars = self.acc.solve_set();
+        let ul = self
+            .acc
+            .estimates(&radars)
+            .into_iter()
+            .filter_map(|e| {
+                Some((
+                    e.key,
+                    (e.sigma_s, self.acc.sigma_with_known_biases(&e.key)?),
+                ))
+            })
+            .collect();
+        Some(JointBound { radars, ul })
     }
-    let radars = acc.solve_set();
-    let ul = acc
-        .estimates(&radars)
-        .into_iter()
-        .filter_map(|e| Some((e.key, (e.sigma_s, acc.sigma_with_known_biases(&e.key)?))))
-        .collect();
-    Some(JointBound { radars, ul })
+}
+
+/// The Cramér–Rao bounds of every radar term and every aircraft's UL on `segments` (the
+/// straight sections an estimate was made from) at `truth`; `None` when the truth's GNSS
+/// noise is correlated or unknown, or no section gives information.
+pub fn joint_bound(truth: &Truth, segments: &[Segment]) -> Option<JointBound> {
+    let mut acc = JointBoundAccumulator::new(truth)?;
+    for seg in segments {
+        acc.add(truth, seg);
+    }
+    acc.finish()
 }
 
 /// Earth radius for the quantization of the ADS-B position item, m (a bound needs no more).

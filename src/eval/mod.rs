@@ -29,6 +29,9 @@ pub struct BiasRow {
     /// Estimate − truth.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<f64>,
+    /// Cramér–Rao bound at the truth ([`crlb::joint_bound`]), SI.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crlb: Option<f64>,
 }
 
 /// The convention the time offsets are reported in.
@@ -96,10 +99,31 @@ pub fn bias_rows(biases: &[SensorBias], truth: Option<&Truth>) -> Vec<BiasRow> {
                 trajectories: b.trajectories,
                 truth: truth_v,
                 error: truth_v.map(|t| b.estimate[k] - t),
+                crlb: None,
             });
         }
     }
     out
+}
+
+/// Puts the bounds of `bound` beside the rows' σ (rows of a radar or an aircraft it does not
+/// know keep none).
+pub fn add_bounds(
+    bias: &mut [BiasRow],
+    latency: &mut [LatencyRow],
+    est: &[LatencyEstimate],
+    bound: &crlb::JointBound,
+) {
+    let b = bias_rows(&bound.radars.biases, None);
+    for r in bias.iter_mut() {
+        r.crlb = b
+            .iter()
+            .find(|x| x.sensor == r.sensor && x.term == r.term)
+            .map(|x| x.sigma);
+    }
+    for (r, e) in latency.iter_mut().zip(est) {
+        r.crlb_s = bound.ul.get(&e.key).map(|u| u.0);
+    }
 }
 
 /// A term's value in the unit used for display, with the unit.
@@ -120,11 +144,15 @@ pub fn bias_table(title: &str, rows: &[BiasRow]) -> String {
     let mut t = String::new();
     let _ = writeln!(t, "{title}");
     let with_truth = rows.iter().any(|r| r.truth.is_some());
+    let with_crlb = rows.iter().any(|r| r.crlb.is_some());
     let _ = write!(
         t,
         "  {:<8} {:<22} {:>12} {:>10}",
         "sensor", "term", "estimate", "σ"
     );
+    if with_crlb {
+        let _ = write!(t, " {:>10}", "CRLB");
+    }
     if with_truth {
         let _ = write!(t, " {:>12} {:>10}", "truth", "error");
     }
@@ -137,6 +165,16 @@ pub fn bias_table(title: &str, rows: &[BiasRow]) -> String {
             "  {:<8} {:<22} {:>12.4} {:>10.4}",
             r.sensor, r.term, e, s
         );
+        if with_crlb {
+            match r.crlb {
+                Some(c) => {
+                    let _ = write!(t, " {:>10.4}", display_unit(r.term, c).0);
+                }
+                None => {
+                    let _ = write!(t, " {:>10}", "-");
+                }
+            }
+        }
         if with_truth {
             match (r.truth, r.error) {
                 (Some(tv), Some(ev)) => {
@@ -411,6 +449,9 @@ pub struct LatencyRow {
     /// Estimate − truth, s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error_s: Option<f64>,
+    /// Cramér–Rao bound at the truth, radar biases unknown ([`crlb::joint_bound`]), s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crlb_s: Option<f64>,
 }
 
 /// UL rows, with truth when given.
@@ -431,6 +472,7 @@ pub fn latency_rows(est: &[LatencyEstimate], truth: Option<&Truth>) -> Vec<Laten
                 coverage_s: l.pieces.iter().map(|p| p.t_end_s - p.t_start_s).sum(),
                 truth_s: tr,
                 error_s: tr.map(|t| l.latency_s - t),
+                crlb_s: None,
             }
         })
         .collect()

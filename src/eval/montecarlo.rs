@@ -237,7 +237,7 @@ fn one_run(
         };
         let res = pipeline::full(&reports, &cp, &AdsbParams::default());
         let bound =
-            bound.get_or_insert_with(|| super::crlb::joint_bound(&s, &truth, &res.bias.segments));
+            bound.get_or_insert_with(|| super::crlb::joint_bound(&truth, &res.bias.segments));
         let rows: Vec<LatencyRow> = latency_rows(&res.latency, Some(&truth));
         let mut ul = Vec::new();
         let mut ul_true = Vec::new();

@@ -41,6 +41,10 @@ crate::node_params! {
         editions: Vec<String> = Vec::new(),
         /// Added to Mode C pressure altitude to get height above the ellipsoid, m.
         mode_c_offset_m: f64 = 0.0,
+        /// Place a Mode S aircraft's radar plots at its ADS-B geometric height (Mode C plus
+        /// its latest I021/140 − I021/145 difference, at most 60 s old) rather than at
+        /// Mode C taken as height.
+        geometric_height: bool = true,
         /// Also publish the raw datagrams on `/asterix/packets` (to record them in a bag).
         publish_packets: bool = false,
         /// Pace a file by its report times: 1 is real time, 10 ten times as fast (default:
@@ -447,6 +451,7 @@ impl Node for Ingest {
         }));
         options.sensors = s.common.sensors.clone();
         options.mode_c_offset_m = p.mode_c_offset_m;
+        options.geometric_height = p.geometric_height;
         options.editions = crate::asterix::Editions::parse(p.editions.iter().map(|s| s.as_str()))
             .map_err(|reason| super::params::ParamError::Value {
             name: "editions".into(),

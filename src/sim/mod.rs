@@ -172,10 +172,20 @@ impl Simulation {
             for r in &reports {
                 let mut bytes = Vec::new();
                 let a = &aircraft[r.aircraft];
+                // Mode C is pressure altitude
+                let pressure = scenario.atmosphere.pressure_altitude_m(r.height_m);
                 if legacy {
-                    radar::encode_legacy_report(cfg, r, a).encode(&mut bytes)
+                    let mut rec = radar::encode_legacy_report(cfg, r, a);
+                    if let Some(fl) = &mut rec.i090 {
+                        fl.pressure_altitude_m = pressure;
+                    }
+                    rec.encode(&mut bytes)
                 } else {
-                    radar::encode_report(cfg, r, a).encode(&mut bytes)
+                    let mut rec = radar::encode_report(cfg, r, a);
+                    if let Some(fl) = &mut rec.i090 {
+                        fl.pressure_altitude_m = pressure;
+                    }
+                    rec.encode(&mut bytes)
                 }
                 .map_err(enc(format!(
                     "radar {} report at {:.3} s",
@@ -215,14 +225,18 @@ impl Simulation {
             let mut recs = Vec::new();
             for r in adsb_reports.iter().filter(|r| r.station == si) {
                 let mut bytes = Vec::new();
-                adsb::encode_report(
+                let mut rec = adsb::encode_report(
                     cfg,
                     r,
                     &aircraft[r.aircraft],
                     scenario.adsb.transmission_delay_s,
-                )
-                .encode(&mut bytes)
-                .map_err(enc(format!(
+                );
+                // I021/140 is the geometric height, I021/145 pressure altitude
+                if let Some(fl) = &mut rec.i145 {
+                    fl.pressure_altitude_m =
+                        scenario.atmosphere.pressure_altitude_m(r.position.height_m);
+                }
+                rec.encode(&mut bytes).map_err(enc(format!(
                     "ADS-B station {} report at {:.3} s",
                     cfg.name, r.t_report_s
                 )))?;

@@ -182,6 +182,31 @@ impl Default for AdsbModel {
     }
 }
 
+/// The atmosphere of a scenario: the simulation flies geometric heights (above the
+/// ellipsoid) and reports pressure altitude, which differs from it in a non-standard
+/// atmosphere — by a QNH-like offset and by a temperature deviation from ISA, which scales
+/// the height between pressure levels: geometric = offset + pressure · (1 + ΔT/T₀),
+/// T₀ = 288.15 K (about 4 ft per 1 000 ft per kelvin). Both zero (the default): pressure
+/// altitude is the geometric height.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct Atmosphere {
+    /// Geometric height minus pressure altitude at pressure altitude 0, m.
+    pub offset_m: f64,
+    /// Temperature deviation from ISA, K.
+    pub temperature_deviation_k: f64,
+}
+
+/// ISA sea-level temperature, K.
+const ISA_T0_K: f64 = 288.15;
+
+impl Atmosphere {
+    /// The pressure altitude at geometric height `h_m`, m.
+    pub fn pressure_altitude_m(&self, h_m: f64) -> f64 {
+        (h_m - self.offset_m) / (1.0 + self.temperature_deviation_k / ISA_T0_K)
+    }
+}
+
 /// Which CAT021 position item an aircraft's reports carry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum PositionItem {
@@ -327,6 +352,10 @@ pub struct Scenario {
     /// ADS-B model.
     #[serde(default)]
     pub adsb: AdsbModel,
+    /// The atmosphere: how pressure altitude (Mode C, I021/145) differs from geometric
+    /// height (the truth, I021/140).
+    #[serde(default)]
+    pub atmosphere: Atmosphere,
     /// Traffic.
     pub traffic: Traffic,
 }
@@ -485,6 +514,13 @@ impl Scenario {
             return Err(bad(
                 "adsb".into(),
                 "GNSS sigma and correlation must be non-negative",
+            ));
+        }
+        let atm = &self.atmosphere;
+        if !(atm.offset_m.abs() <= 2000.0 && atm.temperature_deviation_k.abs() <= 80.0) {
+            return Err(bad(
+                "atmosphere".into(),
+                "offset_m must be within ±2000 m and temperature_deviation_k within ±80 K",
             ));
         }
         for (i, a) in self.traffic.aircraft.iter().enumerate() {

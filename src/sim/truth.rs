@@ -44,6 +44,12 @@ pub enum TruthLine {
         reference_lat_deg: f64,
         /// System reference longitude.
         reference_lon_deg: f64,
+        /// GNSS position noise σ of the ADS-B reports, m (absent in older files).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gnss_sigma_m: Option<f64>,
+        /// Its correlation time, s (0: white).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gnss_correlation_s: Option<f64>,
     },
     /// A radar.
     Radar(TruthRadar),
@@ -166,6 +172,8 @@ fn header_lines(scenario: &Scenario, aircraft: &[Aircraft]) -> Vec<TruthLine> {
         duration_s: scenario.duration_s,
         reference_lat_deg: scenario.system_reference.lat_deg,
         reference_lon_deg: scenario.system_reference.lon_deg,
+        gnss_sigma_m: Some(scenario.adsb.gnss_sigma_m),
+        gnss_correlation_s: Some(scenario.adsb.gnss_correlation_s),
     }];
     for r in &scenario.radars {
         out.push(TruthLine::Radar(TruthRadar {
@@ -281,6 +289,9 @@ pub struct Truth {
     pub adsb_stations: Vec<(DataSourceId, Geodetic)>,
     /// Aircraft.
     pub aircraft: Vec<TruthTarget>,
+    /// GNSS position noise σ of the ADS-B reports, m, when it is white (None: correlated,
+    /// or a file that does not say).
+    pub gnss_sigma_m: Option<f64>,
 }
 
 /// Errors reading a truth file.
@@ -317,6 +328,7 @@ pub enum TruthError {
 #[derive(Default)]
 struct Builder {
     scenario: Option<(String, i64, f64, f64, Geodetic)>,
+    gnss_sigma_m: Option<f64>,
     radars: Vec<TruthRadar>,
     stations: Vec<(DataSourceId, Geodetic)>,
     aircraft: Vec<TruthTarget>,
@@ -332,8 +344,12 @@ impl Builder {
                 duration_s,
                 reference_lat_deg,
                 reference_lon_deg,
+                gnss_sigma_m,
+                gnss_correlation_s,
                 ..
             } => {
+                self.gnss_sigma_m = gnss_sigma_m
+                    .filter(|s| s.is_finite() && *s >= 0.0 && gnss_correlation_s == Some(0.0));
                 let days = crate::time::parse_date(&date)?;
                 self.scenario = Some((
                     name,
@@ -386,6 +402,7 @@ impl Builder {
             radars: self.radars,
             adsb_stations: self.stations,
             aircraft: self.aircraft,
+            gnss_sigma_m: self.gnss_sigma_m,
         })
     }
 }
