@@ -344,6 +344,16 @@ fn estimate_cli_writes_json_with_truth() {
         assert!(r["error"].is_number() && r["truth"].is_number() && r["sigma"].is_number());
         assert!(r["sensor"].as_str().unwrap().contains('/'));
     }
+    // every table carries the Cramér–Rao bound at the truth; the filter, which leaves ADS-B
+    // out, claims no σ below it, and the joint estimate's error stays within a few of it
+    let joint = v["radar_bias_joint"].as_array().unwrap();
+    assert_eq!(joint.len(), 12);
+    for (f, j) in rows.iter().zip(joint) {
+        let c = j["crlb"].as_f64().unwrap();
+        assert!(c > 0.0 && f["crlb"].as_f64() == Some(c), "{f} {j}");
+        assert!(f["sigma"].as_f64().unwrap() >= 0.95 * c, "{f}");
+        assert!(j["error"].as_f64().unwrap().abs() <= 4.0 * c, "{j}");
+    }
     // positions learned from CAT034 when no sensor file is given
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("zero mean over the radars"), "{text}");

@@ -227,6 +227,14 @@ fn eval_cli_tables_json_and_plots() {
             && lat[0]["truth_s"].is_number()
             && lat[0]["error_s"].is_number()
     );
+    // the bound beside σ: positive, and no larger than the σ the filter claims
+    let crlb = lat[0]["crlb_s"].as_f64().unwrap();
+    assert!(
+        crlb > 0.0 && crlb <= 1.05 * lat[0]["sigma_s"].as_f64().unwrap(),
+        "{}",
+        lat[0]
+    );
+    assert!(v["radar_bias"][0]["crlb"].as_f64().unwrap() > 0.0);
     for m in ["nacp", "latency", "nacp_smoothed", "latency_smoothed"] {
         for part in ["straight", "turn"] {
             for k in [
