@@ -125,6 +125,63 @@ fn processes_over_dds_match_the_in_process_run() {
     common::assert_same(&a, &b);
 }
 
+/// The joint estimate in the nodes (`combine:=joint`, `method:=joint`) gives what
+/// `survfuse eval --method joint` gives on the same feed: the same radar biases and the same
+/// UL of every aircraft, to the last bit.
+#[test]
+fn the_joint_method_in_the_nodes_is_evals() {
+    let _run = shared_run();
+    let dir = common::scratch("joint-nodes");
+    let sim = smoke(&dir);
+    let input = sim.join("asterix.pcap").display().to_string();
+    let results = dir.join("joint.json");
+    let extra = [
+        ("radar_bias_estimator", "combine", "joint"),
+        ("adsb_latency_corrector", "method", "joint"),
+    ];
+    let (code, err) = run_launch(&launch_file(&dir, &input, 12, &results, &extra), true);
+    assert_eq!(code, 0, "{err}");
+    let nodes = common::read_json(&results);
+    check_results(&nodes);
+    assert_eq!(nodes["sensor_bias"]["method"], "joint");
+    let json = dir.join("eval.json");
+    common::run_ok(
+        Command::new(common::bin())
+            .args(["eval", "--input", &input, "--reference", "44.5,5.0"])
+            .args(["--method", "joint", "--no-tracker", "--json"])
+            .arg(&json),
+    );
+    let eval = common::read_json(&json);
+    assert_eq!(eval["method"], "joint");
+    let rows = eval["radar_bias"].as_array().unwrap();
+    let mut n = 0;
+    for r in nodes["sensor_bias"]["radars"].as_array().unwrap() {
+        let sensor = format!("{}/{}", r["sac"], r["sic"]);
+        for (k, term) in survfuse::estimate::bias::RADAR_TERMS.iter().enumerate() {
+            let e = rows
+                .iter()
+                .find(|x| x["sensor"] == sensor.as_str() && x["term"] == *term)
+                .unwrap_or_else(|| panic!("{sensor} {term} not in eval"));
+            assert_eq!(
+                r["estimate"][k].as_f64(),
+                e["estimate"].as_f64(),
+                "{sensor} {term}"
+            );
+            n += 1;
+        }
+    }
+    assert_eq!(n, 12);
+    let uls = eval["latency"].as_array().unwrap();
+    assert_eq!(uls.len(), 6);
+    for l in nodes["latency"].as_array().unwrap() {
+        let e = uls
+            .iter()
+            .find(|x| x["target_address"] == l["target"])
+            .unwrap_or_else(|| panic!("{} not in eval", l["target"]));
+        assert_eq!(l["latency_s"].as_f64(), e["estimate_s"].as_f64(), "{l}");
+    }
+}
+
 fn peer(args: &[&str]) -> common::Drained {
     let python = common::venv("cyclonedds");
     common::spawn_drained(
