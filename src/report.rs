@@ -174,6 +174,9 @@ pub fn radar_report(
     rep.is_finite().then_some(rep)
 }
 
+/// How many of a sensor's latest reports a new one is compared with for [`Reject::Duplicate`].
+pub const DUPLICATE_WINDOW: usize = 64;
+
 /// Why a record did not become a report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Reject {
@@ -193,6 +196,10 @@ pub enum Reject {
     Geometry,
     /// A value is NaN or infinite.
     NotFinite,
+    /// The same report again: a record equal to one of its sensor's last
+    /// [`DUPLICATE_WINDOW`] reports (time, position, identity), sent twice by the network or
+    /// the sensor.
+    Duplicate,
     /// CAT034 and other non-target messages (not an error).
     ServiceMessage,
     /// Records that are not sensor reports the chain uses: system tracks (CAT062), SDPS
@@ -202,9 +209,12 @@ pub enum Reject {
 
 impl Reject {
     /// Whether the record was not lost but is simply not a sensor report (service
-    /// messages, system tracks, status).
+    /// messages, system tracks, status) or a copy of one already taken.
     pub fn is_not_a_loss(&self) -> bool {
-        matches!(self, Reject::ServiceMessage | Reject::NotASensorReport)
+        matches!(
+            self,
+            Reject::ServiceMessage | Reject::NotASensorReport | Reject::Duplicate
+        )
     }
 
     /// A short name for tables and JSON.
@@ -218,6 +228,7 @@ impl Reject {
             Reject::UnknownRadarPosition => "unknown_radar_position",
             Reject::Geometry => "geometry",
             Reject::NotFinite => "not_finite",
+            Reject::Duplicate => "duplicate",
             Reject::ServiceMessage => "service_message",
             Reject::NotASensorReport => "not_a_sensor_report",
         }
@@ -292,6 +303,8 @@ pub struct ReportBuilder {
     /// Radar plots placed at a geometric height: from their aircraft's own ADS-B, and from
     /// the regional atmosphere.
     pub geometric_height_plots: (u64, u64),
+    /// Each sensor's latest reports, for [`Reject::Duplicate`].
+    recent: BTreeMap<DataSourceId, std::collections::VecDeque<[u64; 4]>>,
 }
 
 /// The geometric-minus-pressure height difference as a straight line in pressure height,
@@ -374,6 +387,7 @@ impl ReportBuilder {
             height_difference: std::collections::HashMap::new(),
             atmosphere: AtmosphereFit::default(),
             geometric_height_plots: (0, 0),
+            recent: BTreeMap::new(),
             reports: 0,
             latest_time_s: f64::NAN,
         }
@@ -482,28 +496,16 @@ impl ReportBuilder {
                     _ => return,
                 };
                 match rep {
-                    Ok(rep) => {
-                        self.reports += 1;
-                        self.latest_time_s = self.latest_time_s.max(rep.t_s);
-                        on_report(rep)
-                    }
+                    Ok(rep) => self.emit(rep, on_report),
                     Err(e) => self.reject(e),
                 }
             }
             Record::Cat021Legacy(ref r) => match self.adsb_report(&r.to_v2()) {
-                Ok(rep) => {
-                    self.reports += 1;
-                    self.latest_time_s = self.latest_time_s.max(rep.t_s);
-                    on_report(rep)
-                }
+                Ok(rep) => self.emit(rep, on_report),
                 Err(e) => self.reject(e),
             },
             Record::Cat021(ref r) => match self.adsb_report(r) {
-                Ok(rep) => {
-                    self.reports += 1;
-                    self.latest_time_s = self.latest_time_s.max(rep.t_s);
-                    on_report(rep)
-                }
+                Ok(rep) => self.emit(rep, on_report),
                 Err(e) => self.reject(e),
             },
             Record::Cat002(r) => {
@@ -574,6 +576,27 @@ impl ReportBuilder {
             self.height_difference
                 .retain(|_, (t, _)| t_s - *t <= max_age);
         }
+    }
+
+    /// Hands a report on, unless it repeats one of its sensor's latest.
+    fn emit(&mut self, rep: Report, on_report: &mut impl FnMut(Report)) {
+        let fp = [
+            rep.t_s.to_bits(),
+            rep.position.x_m.to_bits(),
+            rep.position.y_m.to_bits(),
+            u64::from(rep.address.unwrap_or(u32::MAX)) << 16 | u64::from(rep.mode_3a.unwrap_or(0)),
+        ];
+        let recent = self.recent.entry(rep.sensor).or_default();
+        if recent.contains(&fp) {
+            return self.reject(Reject::Duplicate);
+        }
+        if recent.len() == DUPLICATE_WINDOW {
+            recent.pop_front();
+        }
+        recent.push_back(fp);
+        self.reports += 1;
+        self.latest_time_s = self.latest_time_s.max(rep.t_s);
+        on_report(rep)
     }
 
     fn time(&mut self, id: DataSourceId, tod: f64) -> f64 {

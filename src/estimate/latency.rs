@@ -28,6 +28,7 @@ use super::bias::{BiasSet, SensorBias};
 use super::cv::{self, Sample};
 use super::kalman::{AugmentedKf, Row2, Update};
 use super::noise::RadarNoise;
+use super::reference::{ReferenceParams, screen_gross_errors};
 use crate::associate::{Segment, TrackKey};
 use crate::asterix::item::DataSourceId;
 use crate::geo::PlanePoint;
@@ -434,12 +435,18 @@ impl LatencyAccumulator {
             if b - a < p.min_piece_s {
                 continue;
             }
-            let piece: Vec<Report> = seg
+            let mut piece: Vec<Report> = seg
                 .reports
                 .iter()
                 .filter(|r| r.t_s >= a && r.t_s <= b)
                 .copied()
                 .collect();
+            // gross errors (a position jump, a time stamp gone back) out before the filter,
+            // whose gate cannot catch them while it is still converging
+            piece.sort_by(|x, y| x.t_s.total_cmp(&y.t_s));
+            let keep = screen_gross_errors(&piece, &ReferenceParams::default());
+            let mut k = keep.iter();
+            piece.retain(|_| k.next().copied().unwrap_or(true));
             if let Some(pl) = piece_latency(&piece, &by_id, noise, p) {
                 entry.pieces.push(pl);
                 added += 1;

@@ -27,6 +27,7 @@
 //! ```
 
 pub mod adsb;
+pub mod faults;
 pub mod noise;
 pub mod output;
 pub mod radar;
@@ -163,6 +164,8 @@ impl Simulation {
         let mut north_markers = Vec::new();
         let mut datagrams = Vec::new();
         let enc = |what: String| move |source| SimError::Encode { what, source };
+        let faults = scenario.faults;
+        let mut fault_rng = noise::stream(scenario.seed, "faults");
         for (i, cfg) in scenario.radars.iter().enumerate() {
             let (reports, markers) = radar::simulate_radar(scenario, i, &aircraft, &plane);
             let ports = (40_000 + i as u16, cfg.udp_port);
@@ -174,16 +177,34 @@ impl Simulation {
                 let a = &aircraft[r.aircraft];
                 // Mode C is pressure altitude
                 let pressure = scenario.atmosphere.pressure_altitude_m(r.height_m);
+                let fault = faults.plot(&mut fault_rng);
                 if legacy {
                     let mut rec = radar::encode_legacy_report(cfg, r, a);
                     if let Some(fl) = &mut rec.i090 {
                         fl.pressure_altitude_m = pressure;
+                    }
+                    if let Some(p) = &mut rec.i040 {
+                        fault.apply_polar(&mut p.rho_m, &mut p.theta_rad);
+                    }
+                    if let Some(t) = &mut rec.i141 {
+                        t.truncated_s = (t.truncated_s - fault.time_back_s)
+                            .rem_euclid(crate::asterix::cat001::TRUNCATED_TIME_PERIOD_S);
                     }
                     rec.encode(&mut bytes)
                 } else {
                     let mut rec = radar::encode_report(cfg, r, a);
                     if let Some(fl) = &mut rec.i090 {
                         fl.pressure_altitude_m = pressure;
+                    }
+                    if let Some(p) = &mut rec.i040 {
+                        fault.apply_polar(&mut p.rho_m, &mut p.theta_rad);
+                    }
+                    if let Some(addr) = fault.address {
+                        rec.i220 = Some(crate::asterix::item::AircraftAddress(addr));
+                    }
+                    if let Some(t) = &mut rec.i140 {
+                        t.time_of_day_s =
+                            (t.time_of_day_s - fault.time_back_s).rem_euclid(crate::time::DAY_S);
                     }
                     rec.encode(&mut bytes)
                 }
@@ -192,6 +213,9 @@ impl Simulation {
                     cfg.name, r.t_report_s
                 )))?;
                 let sector = ((r.t_detect_s - scenario.start_s()) / sector_s).floor() as u64;
+                if fault.duplicate {
+                    recs.push((r.t_detect_s + RADAR_DELAY_S, sector, bytes.clone()));
+                }
                 recs.push((r.t_detect_s + RADAR_DELAY_S, sector, bytes));
             }
             let (plots, service) = if legacy { (1, 2) } else { (48, 34) };
@@ -236,17 +260,35 @@ impl Simulation {
                     fl.pressure_altitude_m =
                         scenario.atmosphere.pressure_altitude_m(r.position.height_m);
                 }
+                let fault = faults.adsb(&mut fault_rng);
+                if let Some(addr) = fault.address {
+                    rec.i080 = Some(crate::asterix::item::AircraftAddress(addr));
+                }
+                if fault.time_back_s > 0.0 {
+                    for t in [&mut rec.i071, &mut rec.i073, &mut rec.i075, &mut rec.i077]
+                        .into_iter()
+                        .flatten()
+                    {
+                        t.time_of_day_s =
+                            (t.time_of_day_s - fault.time_back_s).rem_euclid(crate::time::DAY_S);
+                    }
+                }
+                if fault.zero_ground_speed
+                    && let Some(v) = &mut rec.i160
+                {
+                    v.ground_speed_mps = 0.0;
+                }
                 rec.encode(&mut bytes).map_err(enc(format!(
                     "ADS-B station {} report at {:.3} s",
                     cfg.name, r.t_report_s
                 )))?;
                 let t_tx = r.t_report_s + scenario.adsb.transmission_delay_s;
                 let window = ((t_tx - scenario.start_s()) / ADSB_BLOCK_PERIOD_S).floor();
-                recs.push((
-                    scenario.start_s() + (window + 1.0) * ADSB_BLOCK_PERIOD_S,
-                    window as u64,
-                    bytes,
-                ));
+                let t_block = scenario.start_s() + (window + 1.0) * ADSB_BLOCK_PERIOD_S;
+                if fault.duplicate {
+                    recs.push((t_block, window as u64, bytes.clone()));
+                }
+                recs.push((t_block, window as u64, bytes));
             }
             recs.sort_by(|a, b| a.0.total_cmp(&b.0));
             blocks(21, recs, sensor, ports, &mut datagrams)

@@ -197,6 +197,56 @@ pub struct Atmosphere {
     pub temperature_deviation_k: f64,
 }
 
+/// Gross faults in the data a scenario writes, each drawn per record from its own random
+/// stream (so a scenario without faults writes the same bytes as before there were any): what
+/// real feeds carry now and then and what the chain must survive. The truth stays clean.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Faults {
+    /// Share of radar plots with a gross position error, half in range and half in azimuth.
+    pub plot_jump_probability: f64,
+    /// Size of a range jump, m (either sign).
+    pub plot_jump_range_m: f64,
+    /// Size of an azimuth jump, degrees (either sign).
+    pub plot_jump_azimuth_deg: f64,
+    /// Share of plots and ADS-B reports with a wrong Mode S address (one no aircraft has).
+    pub wrong_address_probability: f64,
+    /// Share of records sent twice.
+    pub duplicate_probability: f64,
+    /// Share of records whose time stamp goes back by [`Self::time_back_s`].
+    pub time_back_probability: f64,
+    /// How far back, s.
+    pub time_back_s: f64,
+    /// Share of ADS-B reports whose velocity item (I021/160) says zero ground speed.
+    pub zero_ground_speed_probability: f64,
+}
+
+impl Default for Faults {
+    fn default() -> Self {
+        Faults {
+            plot_jump_probability: 0.0,
+            plot_jump_range_m: 1852.0,
+            plot_jump_azimuth_deg: 1.0,
+            wrong_address_probability: 0.0,
+            duplicate_probability: 0.0,
+            time_back_probability: 0.0,
+            time_back_s: 30.0,
+            zero_ground_speed_probability: 0.0,
+        }
+    }
+}
+
+impl Faults {
+    /// Whether any fault is on.
+    pub fn any(&self) -> bool {
+        self.plot_jump_probability > 0.0
+            || self.wrong_address_probability > 0.0
+            || self.duplicate_probability > 0.0
+            || self.time_back_probability > 0.0
+            || self.zero_ground_speed_probability > 0.0
+    }
+}
+
 /// ISA sea-level temperature, K.
 const ISA_T0_K: f64 = 288.15;
 
@@ -356,6 +406,9 @@ pub struct Scenario {
     /// height (the truth, I021/140).
     #[serde(default)]
     pub atmosphere: Atmosphere,
+    /// Gross faults put into the data (not into the truth).
+    #[serde(default)]
+    pub faults: Faults,
     /// Traffic.
     pub traffic: Traffic,
 }
@@ -514,6 +567,24 @@ impl Scenario {
             return Err(bad(
                 "adsb".into(),
                 "GNSS sigma and correlation must be non-negative",
+            ));
+        }
+        let f = &self.faults;
+        let probabilities = [
+            f.plot_jump_probability,
+            f.wrong_address_probability,
+            f.duplicate_probability,
+            f.time_back_probability,
+            f.zero_ground_speed_probability,
+        ];
+        if !(probabilities.iter().all(|p| (0.0..=1.0).contains(p))
+            && f.plot_jump_range_m.abs() <= 100_000.0
+            && f.plot_jump_azimuth_deg.abs() <= 180.0
+            && (0.0..=3600.0).contains(&f.time_back_s))
+        {
+            return Err(bad(
+                "faults".into(),
+                "probabilities must be in [0, 1], plot_jump_range_m within ±100 km, plot_jump_azimuth_deg within ±180°, time_back_s in [0, 3600]",
             ));
         }
         let atm = &self.atmosphere;
