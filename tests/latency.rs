@@ -273,26 +273,29 @@ fn eval_cli_tables_json_and_plots() {
     }
 }
 
-/// Over 12 seeds of the thesis preset: the UL errors are centred (the +8.3 ms mean of the
-/// preset's own seed is that seed's draw, not a bias of the method), σ is honest, and the
-/// RMS error is at the Cramér–Rao bound of the method's measurement model.
-#[test]
-fn ul_errors_are_centred_honest_and_at_the_bound_over_seeds() {
+/// Both methods over 12 seeds of the thesis preset, run once for the tests that judge them.
+fn thesis_monte_carlo() -> &'static survfuse::eval::montecarlo::Summary {
     use survfuse::estimate::bias::Combine;
-    use survfuse::eval::montecarlo::{self, MonteCarloParams};
-    let s = Scenario::load("thesis").unwrap();
-    let p = MonteCarloParams {
-        runs: 12,
-        first_seed: 101,
-        methods: vec![Combine::Information],
-        ..MonteCarloParams::default()
-    };
-    let m = montecarlo::run(&s, &p, |_| {}).unwrap();
-    let l = &m.methods[0].latency;
-    eprintln!("{}", montecarlo::table(&m));
+    use survfuse::eval::montecarlo::{self, MonteCarloParams, Summary};
+    static RUN: std::sync::OnceLock<Summary> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| {
+        let p = MonteCarloParams {
+            runs: 12,
+            first_seed: 101,
+            methods: vec![Combine::Information, Combine::Joint],
+            ..MonteCarloParams::default()
+        };
+        let m = montecarlo::run(&Scenario::load("thesis").unwrap(), &p, |_| {}).unwrap();
+        eprintln!("{}", montecarlo::table(&m));
+        m
+    })
+}
+
+/// A UL over the seeds is centred (within 3 standard errors of zero and within ±2 ms) and
+/// its σ honest (RMS error/σ in 0.8–1.2, 90–99 % within 2σ).
+fn assert_centred_and_honest(l: &survfuse::eval::montecarlo::UlStats) {
     assert_eq!(l.run_means_s.len(), 12);
     assert!(l.estimated.n >= 12 * 30, "{} aircraft", l.estimated.n);
-    // centred: within 3 standard errors of zero, and within the ±2 ms goal
     assert!(
         l.mean_of_run_means_s.abs() <= (3.0 * l.standard_error_s).max(0.0005)
             && l.mean_of_run_means_s.abs() <= 0.002,
@@ -300,13 +303,21 @@ fn ul_errors_are_centred_honest_and_at_the_bound_over_seeds() {
         1e3 * l.mean_of_run_means_s,
         1e3 * l.standard_error_s
     );
-    // honest σ
     assert!(
         (0.8..=1.2).contains(&l.estimated.rms_normalized)
             && (0.90..=0.99).contains(&l.estimated.within_2_sigma),
         "{:?}",
         l.estimated
     );
+}
+
+/// Over 12 seeds of the thesis preset: the UL errors are centred (the +8.3 ms mean of the
+/// preset's own seed is that seed's draw, not a bias of the method), σ is honest, and the
+/// RMS error is at the Cramér–Rao bound of the method's measurement model.
+#[test]
+fn ul_errors_are_centred_honest_and_at_the_bound_over_seeds() {
+    let l = &thesis_monte_carlo().methods[0].latency;
+    assert_centred_and_honest(l);
     // at the bound: every aircraft has one, and no estimator does much better than it
     assert_eq!(l.crlb_n, l.estimated.n);
     assert!(
@@ -320,39 +331,16 @@ fn ul_errors_are_centred_honest_and_at_the_bound_over_seeds() {
     assert!(l.true_radar_biases.rms_error > 0.8 * l.estimated.rms_error);
 }
 
-/// The joint estimate over 12 seeds of the thesis preset, against the Cramér–Rao bounds of
-/// its own measurement model at the truth: the UL centred, honest and at its bound; every
-/// radar term within 1.3× its bound and σ honest over all terms together (per term, 12 runs
-/// are too few to say more); the radar terms 1.5× closer to the truth than the filter's.
+/// The joint estimate over the same seeds, against the Cramér–Rao bounds of its own
+/// measurement model at the truth: the UL centred, honest and at its bound; every radar term
+/// within 1.3× its bound and σ honest over all terms together (per term, 12 runs are too few
+/// to say more); the radar terms 1.5× closer to the truth than the filter's.
 #[test]
 fn the_joint_estimate_reaches_its_bounds_over_seeds() {
-    use survfuse::estimate::bias::Combine;
-    use survfuse::eval::montecarlo::{self, MonteCarloParams};
-    let s = Scenario::load("thesis").unwrap();
-    let p = MonteCarloParams {
-        runs: 12,
-        first_seed: 101,
-        methods: vec![Combine::Joint, Combine::Information],
-        ..MonteCarloParams::default()
-    };
-    let m = montecarlo::run(&s, &p, |_| {}).unwrap();
-    eprintln!("{}", montecarlo::table(&m));
-    let (joint, filter) = (&m.methods[0], &m.methods[1]);
+    let m = thesis_monte_carlo();
+    let (filter, joint) = (&m.methods[0], &m.methods[1]);
     let l = &joint.latency;
-    assert!(l.estimated.n >= 12 * 30, "{} aircraft", l.estimated.n);
-    assert!(
-        l.mean_of_run_means_s.abs() <= (3.0 * l.standard_error_s).max(0.0005)
-            && l.mean_of_run_means_s.abs() <= 0.002,
-        "mean UL error {:.2} ± {:.2} ms",
-        1e3 * l.mean_of_run_means_s,
-        1e3 * l.standard_error_s
-    );
-    assert!(
-        (0.8..=1.2).contains(&l.estimated.rms_normalized)
-            && (0.90..=0.99).contains(&l.estimated.within_2_sigma),
-        "{:?}",
-        l.estimated
-    );
+    assert_centred_and_honest(l);
     assert_eq!(l.crlb_joint_n, l.estimated.n);
     assert!(
         (0.85..=1.2).contains(&l.rms_error_over_crlb_joint),
