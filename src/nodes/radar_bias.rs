@@ -135,9 +135,14 @@ impl Node for RadarBias {
         self.bias_out.send(self.message(false, true)).await?;
         Ok(Ending {
             summary: format!(
-                "{} straight sections, {} trajectory estimates, biases of {} radars ({})",
+                "{} straight sections, {} {}, biases of {} radars ({})",
                 self.stage.sections(),
                 self.stage.trajectories(),
+                if self.stage.method() == Combine::Joint {
+                    "of them in the joint estimate"
+                } else {
+                    "trajectory estimates"
+                },
                 self.stage.biases().len(),
                 self.method
             ),
