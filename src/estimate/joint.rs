@@ -514,8 +514,6 @@ pub struct JointAccumulator {
     /// Radar-term information and right-hand side (internal units).
     info: DMatrix<f64>,
     rhs: DVector<f64>,
-    /// Aircraft folded into the radar block (their UL given out for good).
-    folded: usize,
     aircraft: BTreeMap<TrackKey, Aircraft>,
     sections: usize,
 }
@@ -529,7 +527,6 @@ impl JointAccumulator {
             count: Vec::new(),
             info: DMatrix::zeros(0, 0),
             rhs: DVector::zeros(0),
-            folded: 0,
             aircraft: BTreeMap::new(),
             sections: 0,
         }
@@ -786,7 +783,6 @@ impl JointAccumulator {
         if lam > 0.0 && !ac.pieces.is_empty() {
             self.info -= &c * c.transpose() / lam;
             self.rhs -= &c * (eta / lam);
-            self.folded += 1;
         }
     }
 }
