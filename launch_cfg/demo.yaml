@@ -1,5 +1,6 @@
-# The demo: the four processing nodes and the system tracker on a simulated feed, plus a
-# recorder (rosbag2 MCAP) and the Rerun visualization, each its own process over DDS on loopback. `survfuse demo` runs it
+# The demo: the four processing nodes and the system tracker on a simulated feed, plus the
+# standard ROS 2 outputs (markers for RViz/Foxglove, NavSatFix, traffic), a recorder (rosbag2
+# MCAP) and the Rerun visualization, each its own process over DDS on loopback. `survfuse demo` runs it
 # after simulating the scenario; by hand:
 #   survfuse simulate --scenario thesis --out out/demo/sim
 #   survfuse launch launch_cfg/demo.yaml input:=out/demo/sim/asterix.ast out:=out/demo
@@ -20,7 +21,7 @@ launch:
         - {from: "$(var params)"}
         - {name: bag, value: "$(var out)/bag"}
         - {name: log_time, value: stamp}
-        - {name: end_after, value: [asterix_ingest, track_association, radar_bias_estimator, adsb_latency_corrector, fusion_tracker]}
+        - {name: end_after, value: [asterix_ingest, track_association, radar_bias_estimator, adsb_latency_corrector, fusion_tracker, standard_outputs]}
   - node:
       pkg: survfuse
       exec: viz
@@ -66,3 +67,9 @@ launch:
         - {from: "$(var params)"}
         - {name: cat062_file, value: "$(var out)/tracks.ast"}
         - {name: results_json, value: "$(var out)/tracks.json"}
+  - node:
+      pkg: survfuse
+      exec: standard_outputs
+      name: standard_outputs
+      param:
+        - {from: "$(var params)"}

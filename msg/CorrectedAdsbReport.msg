@@ -9,6 +9,9 @@ uint64 topic_sequence
 uint8 sac
 uint8 sic
 uint32 target_address
+# Mode 3/A code (when the report has one) and identification, as reported.
+uint16 mode_3a
+bool has_mode_3a
 string callsign
 float64 time_s
 float64 x_m
@@ -16,6 +19,11 @@ float64 y_m
 float64 height_m
 float64 latitude_deg
 float64 longitude_deg
+# The report's ground vector (I160), as reported: speed, m/s, and track angle, rad clockwise
+# from north.
+float64 ground_speed_mps
+float64 track_rad
+bool has_ground_vector
 # Covariance in the plane, m² (xx, xy, yx, yy): the new (latency) model with its aircraft's
 # UL, or the NACp model when no UL is known yet.
 float64[4] covariance_m2

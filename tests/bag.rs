@@ -116,7 +116,15 @@ fn rosbags_and_mcap_read_our_bag_with_the_values_we_wrote() {
     assert_eq!(ours.status.code(), Some(0));
     let ours = String::from_utf8(ours.stdout).unwrap();
     let (a, b) = (by_topic(&theirs), by_topic(&ours));
-    assert_eq!(a.len(), 11, "every survfuse topic: {:?}", a.keys());
+    // every topic but the system tracks (`record` runs no tracker), with the standard ones
+    assert_eq!(a.len(), 14, "every survfuse topic: {:?}", a.keys());
+    for t in [
+        "/surveillance/markers",
+        "/surveillance/adsb/fix",
+        "/surveillance/traffic",
+    ] {
+        assert!(!a[t].is_empty(), "nothing on {t}");
+    }
     for (topic, msgs) in &a {
         assert_eq!(
             summary["counts"][topic].as_u64().unwrap() as usize,
@@ -157,7 +165,12 @@ fn rosbags_and_mcap_read_our_bag_with_the_values_we_wrote() {
         .sum();
     assert_eq!(m["statistics_count"].as_u64(), Some(total));
     for (name, enc) in m["schemas"].as_object().unwrap() {
-        assert!(name.starts_with("survfuse_msgs/msg/"), "{name}");
+        assert!(
+            name.starts_with("survfuse_msgs/msg/")
+                || name == "visualization_msgs/msg/MarkerArray"
+                || name == "sensor_msgs/msg/NavSatFix",
+            "{name}"
+        );
         assert_eq!(enc, "ros2msg");
     }
     for (topic, c) in m["channels"].as_object().unwrap() {

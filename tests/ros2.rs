@@ -8,7 +8,11 @@
 //!   `survfuse eval`'s JSON on the same recording;
 //! - one publishes the recording as `AsterixPacket`s that `asterix_ingest` (`input:=topic`)
 //!   processes into the same results;
-//! - the type hashes rosidl generated (RIHS01) equal those survfuse writes into its bags.
+//! - the type hashes rosidl generated (RIHS01) equal those survfuse writes into its bags;
+//! - the standard outputs (`standard_outputs`: `visualization_msgs/MarkerArray`,
+//!   `sensor_msgs/NavSatFix`, traffic in the fields of `mavros_msgs/ADSBVehicle`) arrive as
+//!   the standard message wheels' Python types, each fix and traffic message with the values
+//!   of the corrected ADS-B report it comes from, and their type hashes equal the wheels'.
 //!
 //! Fast DDS is confined to loopback (a profile with UDPv4 on 127.0.0.1 only, no multicast).
 
@@ -23,12 +27,13 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 use survfuse::ros::topics;
 
-const NODES: [&str; 5] = [
+const NODES: [&str; 6] = [
     "asterix_ingest",
     "track_association",
     "radar_bias_estimator",
     "adsb_latency_corrector",
     "fusion_tracker",
+    "standard_outputs",
 ];
 
 /// The colcon workspace with survfuse_msgs built, and the environment to run rclpy in it.
@@ -293,6 +298,9 @@ fn check_against_eval(latency: &[Value], bias: &Value, eval: &Value) {
 
 /// survfuse's topic table for the rclpy listener, with how many writers each topic has in
 /// the run: one node publishes each data topic; every node (and the recorder) the status.
+/// The listener keeps at least 1 000 messages per topic: Python takes longer over a
+/// MarkerArray than the node takes to send the next, and a reader's keep-last history drops
+/// what it has not taken (a viewer wants only the newest; this test counts every one).
 fn topics_json() -> String {
     let t: Vec<Value> = topics::TOPICS
         .iter()
@@ -302,7 +310,7 @@ fn topics_json() -> String {
             } else {
                 1
             };
-            serde_json::json!([name, ty, q.depth.min(100_000), q.latched, writers])
+            serde_json::json!([name, ty, q.depth.clamp(1_000, 100_000), q.latched, writers])
         })
         .collect();
     serde_json::to_string(&t).unwrap()
@@ -387,6 +395,7 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
         got["sensor_bias"].as_array().unwrap().last().unwrap(),
         &eval,
     );
+    check_standard_outputs(&got);
     // one system track per confirmed track of eval's tracker
     assert_eq!(
         got["track_numbers"].as_array().unwrap().len() as u64,
@@ -421,7 +430,7 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
             .collect();
     let mut checked = 0;
     for (t, ty, _) in topics::TOPICS {
-        let generated = generated_hash(&workspace().install, ty);
+        let generated = generated_hash(workspace(), ty);
         let in_bag = recorded
             .get(t)
             .unwrap_or_else(|| panic!("{t} not in the bag: {recorded:?}"));
@@ -456,16 +465,176 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
     check_against_eval(v["latency"].as_array().unwrap(), &v["sensor_bias"], &eval);
 }
 
-/// RIHS01 of `survfuse_msgs/msg/<ty>` as rosidl wrote it into the install space.
-fn generated_hash(install: &Path, ty: &str) -> String {
-    let f = install.join(format!("survfuse_msgs/share/survfuse_msgs/msg/{ty}.json"));
+/// RIHS01 of a topic type as rosidl generated it: survfuse_msgs' (`<ty>`) in the colcon
+/// install space, a standard one (`pkg/msg/Type`) in its wheel's share directory.
+fn generated_hash(ws: &Workspace, ty: &str) -> String {
+    let (f, full) = match ty.split_once('/') {
+        Some((pkg, rest)) => (
+            ws.python
+                .parent()
+                .and_then(Path::parent)
+                .unwrap()
+                .join(format!("share/{pkg}/{rest}.json")),
+            ty.to_string(),
+        ),
+        None => (
+            ws.install
+                .join(format!("survfuse_msgs/share/survfuse_msgs/msg/{ty}.json")),
+            format!("survfuse_msgs/msg/{ty}"),
+        ),
+    };
     let v = common::read_json(&f);
     v["type_hashes"]
         .as_array()
         .unwrap()
         .iter()
-        .find(|h| h["type_name"] == format!("survfuse_msgs/msg/{ty}").as_str())
+        .find(|h| h["type_name"] == full.as_str())
         .and_then(|h| h["hash_string"].as_str())
-        .unwrap_or_else(|| panic!("{}: no hash of {ty}", f.display()))
+        .unwrap_or_else(|| panic!("{}: no hash of {full}", f.display()))
         .to_string()
+}
+
+/// The standard outputs as rclpy received them: every NavSatFix and traffic message carries
+/// the values of the corrected ADS-B report of its aircraft at its time (converted as the
+/// messages define: degrees, m/s, squawk digits, validity flags), at most one of each per
+/// aircraft and second of data time, and the markers cover the aircraft, the references and
+/// the system tracks.
+fn check_standard_outputs(got: &Value) {
+    use std::collections::{BTreeSet, HashMap};
+    let key = |addr: u64, stamp: &Value| {
+        (
+            addr,
+            stamp["sec"].as_i64().unwrap(),
+            stamp["nanosec"].as_u64().unwrap(),
+        )
+    };
+    let reports: HashMap<(u64, i64, u64), &Value> = got["corrected_adsb"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            (
+                key(r["target_address"].as_u64().unwrap(), &r["header"]["stamp"]),
+                r,
+            )
+        })
+        .collect();
+    let aircraft: BTreeSet<u64> = reports.keys().map(|k| k.0).collect();
+    let fixes = got["fixes"].as_array().unwrap();
+    let traffic = got["traffic"].as_array().unwrap();
+    assert!(!fixes.is_empty() && fixes.len() == traffic.len());
+    let t_of = |st: &Value| st["sec"].as_f64().unwrap() + st["nanosec"].as_f64().unwrap() * 1e-9;
+    let mut last: HashMap<u64, f64> = HashMap::new();
+    for f in fixes {
+        let addr = u64::from_str_radix(f["header"]["frame_id"].as_str().unwrap(), 16).unwrap();
+        let r = reports
+            .get(&key(addr, &f["header"]["stamp"]))
+            .unwrap_or_else(|| panic!("a NavSatFix with no corrected report behind it: {f}"));
+        assert_eq!(f["latitude"], r["latitude_deg"]);
+        assert_eq!(f["longitude"], r["longitude_deg"]);
+        assert_eq!(f["altitude"], r["height_m"]);
+        let (c, rc) = (&f["position_covariance"], &r["covariance_m2"]);
+        assert_eq!(
+            (&c[0], &c[1], &c[3], &c[4]),
+            (&rc[0], &rc[1], &rc[2], &rc[3])
+        );
+        assert!(c[8].as_f64().unwrap() > 0.0);
+        assert_eq!(f["position_covariance_type"], 1);
+        let t = t_of(&f["header"]["stamp"]);
+        if let Some(p) = last.insert(addr, t) {
+            assert!(
+                t - p >= 1.0 - 1e-6,
+                "{addr:06X}: fixes {p} and {t} within a period"
+            );
+        }
+    }
+    assert_eq!(
+        last.keys().copied().collect::<BTreeSet<_>>(),
+        aircraft,
+        "every aircraft gets fixes"
+    );
+    let f32_of = |v: &Value| v.as_f64().unwrap() as f32;
+    let mut vertical = 0;
+    for v in traffic {
+        let addr = v["icao_address"].as_u64().unwrap();
+        let r = reports
+            .get(&key(addr, &v["header"]["stamp"]))
+            .unwrap_or_else(|| panic!("traffic with no corrected report behind it: {v}"));
+        assert_eq!(v["latitude"], r["latitude_deg"]);
+        assert_eq!(v["longitude"], r["longitude_deg"]);
+        assert_eq!(f32_of(&v["altitude"]), f32_of(&r["height_m"]));
+        assert_eq!(v["callsign"], r["callsign"].as_str().unwrap().trim());
+        let flags = v["flags"].as_u64().unwrap();
+        assert_eq!(flags & 3, 3, "coordinates and altitude valid");
+        if r["has_ground_vector"] == true {
+            assert_eq!(flags & 12, 12);
+            let track = r["track_rad"]
+                .as_f64()
+                .unwrap()
+                .to_degrees()
+                .rem_euclid(360.0);
+            assert!(
+                (f64::from(f32_of(&v["heading"])) - track).abs() < 1e-3,
+                "{v}"
+            );
+            assert_eq!(f32_of(&v["hor_velocity"]), f32_of(&r["ground_speed_mps"]));
+        } else {
+            assert_eq!(flags & 12, 0);
+        }
+        if r["has_mode_3a"] == true {
+            // the four octal digits, written as a decimal number
+            let code = format!("{:04o}", r["mode_3a"].as_u64().unwrap());
+            assert_eq!(v["squawk"].as_u64().unwrap(), code.parse::<u64>().unwrap());
+            assert_eq!(flags & 32, 32);
+        }
+        if flags & 128 != 0 {
+            // the height change from one of the aircraft's reports 4 to 10 s earlier
+            vertical += 1;
+            let t = t_of(&v["header"]["stamp"]);
+            let h = r["height_m"].as_f64().unwrap();
+            let vz = f64::from(f32_of(&v["ver_velocity"]));
+            assert!(
+                reports.iter().any(|(k, r0)| {
+                    let t0 = t_of(&r0["header"]["stamp"]);
+                    k.0 == addr
+                        && (4.0..=10.0).contains(&(t - t0))
+                        && ((h - r0["height_m"].as_f64().unwrap()) / (t - t0) - vz).abs()
+                            < 1e-3 * vz.abs().max(1.0)
+                }),
+                "{v}: no earlier report gives ver_velocity {vz}"
+            );
+        }
+        assert_eq!(v["altitude_type"], 1, "geometric heights");
+        assert!(v["tslc"]["sec"].as_i64().unwrap() < 60, "{v}");
+    }
+    assert!(
+        vertical * 2 > traffic.len(),
+        "vertical rates on {vertical} of {}",
+        traffic.len()
+    );
+    // markers: every aircraft (an arrow or sphere and a label), both models' references, and
+    // the system tracks
+    let m = &got["markers"];
+    let ids = |ns: &str| -> BTreeSet<u64> {
+        m[ns]["ids"]
+            .as_array()
+            .unwrap_or_else(|| panic!("no markers in {ns}: {m}"))
+            .iter()
+            .map(|x| x.as_u64().unwrap())
+            .collect()
+    };
+    assert_eq!(ids("aircraft"), aircraft);
+    assert_eq!(ids("aircraft_label"), aircraft);
+    let tracks: BTreeSet<u64> = got["track_numbers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect();
+    assert_eq!(ids("tracks"), tracks);
+    for ns in ["reference_latency", "reference_nacp"] {
+        assert!(!ids(ns).is_empty(), "{ns}");
+        assert_eq!(m[ns]["types"], serde_json::json!([4]), "{ns}: line strips");
+    }
+    assert_eq!(m["aircraft_label"]["types"], serde_json::json!([9]));
 }

@@ -186,6 +186,75 @@ fn every_message_matches_its_definition() {
     c.sent("/surveillance/radar/bias");
     check(&c.status("radar_bias_estimator", 0.5, true, "done".into(), days, 1.0));
     assert!(n >= 50);
+    // the traffic message, and the same bytes under MAVROS's type name
+    let vehicle = msg::AdsbVehicle {
+        header: convert::header_in(days, 28_800.5, &plane),
+        icao_address: 0x3C65A1,
+        callsign: "DLH4AB".into(),
+        latitude: 44.5,
+        longitude: 5.25,
+        altitude: 11_277.6,
+        heading: 173.9,
+        hor_velocity: 223.7,
+        ver_velocity: -5.5,
+        altitude_type: 1,
+        emitter_type: 0,
+        tslc: survfuse::ros::stdmsg::Duration {
+            sec: 0,
+            nanosec: 639_200,
+        },
+        flags: 0xBF,
+        squawk: 7000,
+    };
+    check(&vehicle);
+    assert_eq!(
+        cdr_encoding::to_vec::<_, byteorder::LittleEndian>(&vehicle).unwrap(),
+        cdr_encoding::to_vec::<_, byteorder::LittleEndian>(&msg::MavrosAdsbVehicle(
+            vehicle.clone()
+        ))
+        .unwrap()
+    );
+    // the standard messages standard_outputs publishes
+    use survfuse::ros::stdmsg;
+    check(&stdmsg::NavSatFix {
+        header: convert::header_in(days, 28_800.5, &plane),
+        status: stdmsg::NavSatStatus {
+            status: -1,
+            service: 1,
+        },
+        latitude: 44.5,
+        longitude: 5.25,
+        altitude: 11_000.0,
+        position_covariance: [1.0, 2.0, 0.0, 2.0, 5.0, 0.0, 0.0, 0.0, 529.0],
+        position_covariance_type: 1,
+    });
+    check(&stdmsg::MarkerArray {
+        markers: vec![
+            stdmsg::Marker {
+                ns: "aircraft".into(),
+                id: 7,
+                kind: stdmsg::marker::ARROW,
+                pose: stdmsg::Pose {
+                    position: stdmsg::Point {
+                        x: 1.0,
+                        y: 2.0,
+                        z: 3.0,
+                    },
+                    orientation: stdmsg::Quaternion::yaw(0.5),
+                },
+                color: stdmsg::ColorRGBA {
+                    r: 0.25,
+                    g: 0.75,
+                    b: 0.25,
+                    a: 1.0,
+                },
+                points: vec![stdmsg::Point::default(); 2],
+                text: "AFR123".into(),
+                ..Default::default()
+            },
+            stdmsg::Marker::default(),
+        ],
+    });
     // the standard dependencies as ROS 2 defines them
     check(&msg::Header {
         stamp: msg::Time {

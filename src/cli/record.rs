@@ -1,4 +1,5 @@
-//! `survfuse record INPUT --out BAG`: runs the four processing nodes in this process on an
+//! `survfuse record INPUT --out BAG`: runs the four processing nodes and standard_outputs
+//! (markers, NavSatFix, traffic) in this process on an
 //! ASTERIX input and writes their topics (and the raw datagrams on `/asterix/packets`)
 //! straight into a rosbag2 MCAP bag, with the messages' own stamps as log times so that a
 //! replay follows the data's timing.
@@ -39,6 +40,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         "track_association",
         "radar_bias_estimator",
         "adsb_latency_corrector",
+        "standard_outputs",
     ];
     let mut rec: Vec<(&str, Value)> = vec![
         ("bag", Value::from(args.out.display().to_string())),
@@ -75,6 +77,12 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         NodeSpec::new("track_association", &args.params, vec![]),
         NodeSpec::new("radar_bias_estimator", &args.params, vec![]),
         NodeSpec::new("adsb_latency_corrector", &args.params, vec![]),
+        // no fusion_tracker here, so no system tracks to wait for
+        NodeSpec::new(
+            "standard_outputs",
+            &args.params,
+            vec![("tracks", Value::from(false))],
+        ),
     ];
     super::launch::run_in_process(&specs)
 }

@@ -99,6 +99,13 @@ impl Default for DdsSettings {
     }
 }
 
+/// The least keep-last depth of a reader. A reader's history drops what its task has not
+/// taken yet when a burst outruns it (a replay as fast as possible sends a topic's whole
+/// period-by-period stream at once); a deeper history costs nothing while the task keeps
+/// up. Writers keep the topic table's depth (RustDDS retains that many samples after they
+/// are acknowledged, so a deep writer history of large messages costs memory).
+const READER_MIN_DEPTH: usize = 1_000;
+
 /// How long a writer waits after matching its readers before sending (see
 /// [`Publisher::wait_for_subscribers`]).
 const SETTLE: Duration = Duration::from_millis(1000);
@@ -260,8 +267,12 @@ impl Bus {
                     .lock()
                     .map_err(|_| BusError::Dds("node lock poisoned".into()))?;
                 let t = dds_topic::<T>(&mut node, &name, q)?;
+                let reader_q = TopicQos {
+                    depth: q.depth.max(READER_MIN_DEPTH),
+                    ..q
+                };
                 let s = node
-                    .create_subscription::<T>(&t, Some(qos_profile(q)))
+                    .create_subscription::<T>(&t, Some(qos_profile(reader_q)))
                     .map_err(|e| BusError::Dds(format!("{e:?}")))?;
                 Ok(Subscriber {
                     topic: name,

@@ -12,6 +12,7 @@
 //! | `recorder` | any survfuse topics | a rosbag2 MCAP bag |
 //! | `replay` | a bag | its recorded topics |
 //! | `viz` | plots, reports, biases, UL, references, status | Rerun (.rrd file or a viewer) |
+//! | `standard_outputs` | corrected ADS-B reports, references, system tracks | `/surveillance/markers` (MarkerArray), `/surveillance/adsb/fix` (NavSatFix), `/surveillance/traffic` (ADSBVehicle fields) |
 //!
 //! Every node publishes its progress and end of stream on `/surveillance/status`. Each node is
 //! written once against [`runner::Node`]; [`runner::run`] owns the lifecycle.
@@ -20,6 +21,7 @@ pub mod association;
 pub mod bus;
 pub mod ingest;
 pub mod latency;
+pub mod outputs;
 pub mod params;
 pub mod radar_bias;
 pub mod recorder;
@@ -40,8 +42,8 @@ pub const NODES: &[&str] = &[
     "adsb_latency_corrector",
     "fusion_tracker",
 ];
-/// The other node kinds (recording, replay, visualization).
-pub const EXTRA_NODES: &[&str] = &["recorder", "replay", "viz"];
+/// The other node kinds (recording, replay, visualization, standard message outputs).
+pub const EXTRA_NODES: &[&str] = &["recorder", "replay", "viz", "standard_outputs"];
 
 /// Runs the node `exec` in `ctx`.
 pub async fn run(exec: &str, ctx: NodeContext) -> anyhow::Result<NodeReport> {
@@ -54,6 +56,7 @@ pub async fn run(exec: &str, ctx: NodeContext) -> anyhow::Result<NodeReport> {
         "fusion_tracker" => r::<tracker::FusionTracker>(ctx).await,
         "recorder" => r::<recorder::Recorder>(ctx).await,
         "replay" => r::<replay::Replay>(ctx).await,
+        "standard_outputs" => r::<outputs::StandardOutputs>(ctx).await,
         #[cfg(feature = "rerun")]
         "viz" => r::<viz::Viz>(ctx).await,
         #[cfg(not(feature = "rerun"))]
@@ -79,6 +82,7 @@ pub fn help(exec: &str) -> Option<String> {
         "fusion_tracker" => h::<tracker::FusionTracker>(),
         "recorder" => h::<recorder::Recorder>(),
         "replay" => h::<replay::Replay>(),
+        "standard_outputs" => h::<outputs::StandardOutputs>(),
         #[cfg(feature = "rerun")]
         "viz" => h::<viz::Viz>(),
         _ => return None,
@@ -102,6 +106,7 @@ pub fn param_docs(exec: &str) -> Option<Vec<params::ParamDoc>> {
         "fusion_tracker" => of::<tracker::FusionTracker>(),
         "recorder" => of::<recorder::Recorder>(),
         "replay" => of::<replay::Replay>(),
+        "standard_outputs" => of::<outputs::StandardOutputs>(),
         #[cfg(feature = "rerun")]
         "viz" => of::<viz::Viz>(),
         _ => return None,

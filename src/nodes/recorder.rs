@@ -17,6 +17,7 @@ use super::params::Seconds;
 use super::runner::{Ending, Node, Setup};
 use crate::bag::{BagTopic, BagWriter, WriterOptions};
 use crate::geo::SystemPlane;
+use crate::ros::msg::{RosMessage as _, Time};
 use crate::ros::{cdr, topics};
 
 crate::node_params! {
@@ -43,6 +44,7 @@ enum Item {
         topic: usize,
         at_ns: u64,
         data: Vec<u8>,
+        stamp: Option<Time>,
     },
     Flush,
 }
@@ -52,6 +54,8 @@ pub struct Input {
     topic: usize,
     at_ns: u64,
     data: Vec<u8>,
+    /// Its stamp when it has no header to read it from ([`RosMessage::stamp`]).
+    stamp: Option<Time>,
 }
 
 fn wall_ns() -> u64 {
@@ -83,6 +87,8 @@ pub struct Recorder {
     plane: Option<SystemPlane>,
     date_days: Option<i64>,
     bag: String,
+    /// Per recorded topic: whether its type begins with a header.
+    headed: Vec<bool>,
 }
 
 impl Node for Recorder {
@@ -161,17 +167,21 @@ impl Node for Recorder {
             },
         )?;
         let mut handles = Vec::new();
+        let mut headed = Vec::new();
         for (i, (topic, ty)) in selected.iter().enumerate() {
             let resolved = s.bus.resolve(topic);
-            handles.push(writer.add_topic(BagTopic::ours(
-                &resolved,
-                ty,
-                topics::qos_of(topic),
-            )?)?);
+            let bt = BagTopic::ours(&resolved, ty, topics::qos_of(topic))?;
+            headed.push(crate::ros::msgdef::starts_with_header(&bt.short_type()));
+            handles.push(writer.add_topic(bt)?);
             crate::with_message_type!(ty, T => {
                 s.subscribe_with::<T>(topic, move |m: T| {
                     let at_ns = wall_ns();
-                    Input { topic: i, at_ns, data: cdr::encode(&m).unwrap_or_default() }
+                    Input {
+                        topic: i,
+                        at_ns,
+                        data: cdr::encode(&m).unwrap_or_default(),
+                        stamp: m.stamp(),
+                    }
                 })?;
             }, else => anyhow::bail!("topic {topic}: no message type {ty}"));
         }
@@ -184,17 +194,31 @@ impl Node for Recorder {
         let custom: std::sync::Arc<std::sync::Mutex<Vec<(String, String)>>> = Default::default();
         let custom_w = custom.clone();
         let (tx, mut rx) = tokio::sync::mpsc::channel::<Item>(16_384);
+        let headed_w = headed.clone();
         let writer_task = tokio::task::spawn_blocking(move || -> anyhow::Result<Written> {
+            let headed = headed_w;
             let mut last_flush = Instant::now();
             let mut errors = 0u64;
             while let Some(item) = rx.blocking_recv() {
                 match item {
-                    Item::Message { topic, at_ns, data } => {
+                    Item::Message {
+                        topic,
+                        at_ns,
+                        data,
+                        stamp,
+                    } => {
                         if data.is_empty() {
                             errors += 1;
                             continue;
                         }
-                        let stamp_ns = cdr::header_stamp(&data).and_then(|t| {
+                        let stamp = stamp.or_else(|| {
+                            if headed.get(topic).copied().unwrap_or(false) {
+                                cdr::header_stamp(&data)
+                            } else {
+                                None
+                            }
+                        });
+                        let stamp_ns = stamp.and_then(|t| {
                             (t.sec >= 0)
                                 .then(|| t.sec as u64 * 1_000_000_000 + u64::from(t.nanosec))
                         });
@@ -234,11 +258,13 @@ impl Node for Recorder {
             plane: s.common.plane,
             date_days: s.common.date_given.then_some(s.common.date_days),
             bag: bag.display().to_string(),
+            headed,
         })
     }
 
     async fn on_input(&mut self, i: Input) -> anyhow::Result<()> {
         if self.plane.is_none()
+            && self.headed.get(i.topic).copied().unwrap_or(false)
             && let Some(p) = cdr::header_frame(&i.data)
                 .as_deref()
                 .and_then(SystemPlane::from_frame_id)
@@ -256,6 +282,7 @@ impl Node for Recorder {
                     topic: i.topic,
                     at_ns: i.at_ns,
                     data: i.data,
+                    stamp: i.stamp,
                 })
                 .await
                 .is_err()

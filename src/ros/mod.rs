@@ -1,10 +1,12 @@
-//! ROS 2 interface of survfuse: message types (`msg/*.msg`, package `survfuse_msgs`),
+//! ROS 2 interface of survfuse: message types (`msg/*.msg`, package `survfuse_msgs`, and the
+//! standard ones it publishes, [`stdmsg`]),
 //! their `.msg` definitions, conversions from the core types, topic names and QoS.
 
 pub mod cdr;
 pub mod convert;
 pub mod msg;
 pub mod msgdef;
+pub mod stdmsg;
 pub mod topics;
 
 /// Runs `$body` with `$T` bound to the message type named `$name` (`RadarPlot`, or
@@ -61,6 +63,22 @@ macro_rules! with_message_type {
             }
             "SystemTrack" => {
                 type $T = $crate::ros::msg::SystemTrack;
+                $body
+            }
+            "AdsbVehicle" => {
+                type $T = $crate::ros::msg::AdsbVehicle;
+                $body
+            }
+            "ADSBVehicle" => {
+                type $T = $crate::ros::msg::MavrosAdsbVehicle;
+                $body
+            }
+            "MarkerArray" => {
+                type $T = $crate::ros::stdmsg::MarkerArray;
+                $body
+            }
+            "NavSatFix" => {
+                type $T = $crate::ros::stdmsg::NavSatFix;
                 $body
             }
             _ => $other,

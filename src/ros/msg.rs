@@ -14,6 +14,12 @@ pub trait RosMessage:
     const NAME: &'static str;
     /// The `.msg` text.
     const DEFINITION: &'static str;
+
+    /// For a message that does not begin with a `std_msgs/Header`: the time it is about
+    /// (the recorder's stamp for it). Messages with a header leave it `None`.
+    fn stamp(&self) -> Option<Time> {
+        None
+    }
 }
 
 /// `builtin_interfaces/Time`.
@@ -504,6 +510,10 @@ message!(
         sic: u8,
         /// Mode S address.
         target_address: u32,
+        /// Mode 3/A.
+        mode_3a: u16,
+        /// Whether Mode 3/A is valid.
+        has_mode_3a: bool,
         /// Identification.
         callsign: String,
         /// Seconds since midnight.
@@ -518,6 +528,12 @@ message!(
         latitude_deg: f64,
         /// Longitude.
         longitude_deg: f64,
+        /// Ground speed, as reported.
+        ground_speed_mps: f64,
+        /// Track angle, as reported.
+        track_rad: f64,
+        /// Whether the ground vector is valid.
+        has_ground_vector: bool,
         /// Covariance, m² (xx, xy, yx, yy).
         covariance_m2: [f64; 4],
         /// "latency" or "nacp".
@@ -601,6 +617,53 @@ message!(
     }
 );
 
+message!(
+    /// `survfuse_msgs/AdsbVehicle`: traffic for drone stacks, laid out as
+    /// `mavros_msgs/ADSBVehicle`.
+    AdsbVehicle, "AdsbVehicle.msg" {
+        /// Report time; the plane.
+        header: Header,
+        /// Mode S address.
+        icao_address: u32,
+        /// Identification.
+        callsign: String,
+        /// Latitude, degrees.
+        latitude: f64,
+        /// Longitude, degrees.
+        longitude: f64,
+        /// Height, m.
+        altitude: f32,
+        /// Track angle, degrees from north.
+        heading: f32,
+        /// Ground speed, m/s.
+        hor_velocity: f32,
+        /// Vertical rate, m/s.
+        ver_velocity: f32,
+        /// 0 pressure, 1 geometric.
+        altitude_type: u8,
+        /// Emitter category (0: no information).
+        emitter_type: u8,
+        /// Time since the report was received.
+        tslc: super::stdmsg::Duration,
+        /// Validity flags.
+        flags: u16,
+        /// Mode 3/A, octal digits as a decimal number.
+        squawk: u16,
+    }
+);
+
+/// [`AdsbVehicle`] under the type name MAVROS subscribes with (`mavros_msgs/ADSBVehicle`):
+/// the same fields, so the same CDR bytes.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct MavrosAdsbVehicle(pub AdsbVehicle);
+
+impl RosMessage for MavrosAdsbVehicle {
+    const PACKAGE: &'static str = "mavros_msgs";
+    const NAME: &'static str = "ADSBVehicle";
+    const DEFINITION: &'static str = AdsbVehicle::DEFINITION;
+}
+
 /// Every message of the package with its definition, for schemas and tests.
 pub const MESSAGES: &[(&str, &str)] = &[
     ("AsterixPacket", AsterixPacket::DEFINITION),
@@ -618,4 +681,5 @@ pub const MESSAGES: &[(&str, &str)] = &[
     ("CorrectedPlot", CorrectedPlot::DEFINITION),
     ("CorrectedAdsbReport", CorrectedAdsbReport::DEFINITION),
     ("SystemTrack", SystemTrack::DEFINITION),
+    ("AdsbVehicle", AdsbVehicle::DEFINITION),
 ];

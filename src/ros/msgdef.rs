@@ -3,7 +3,7 @@
 //! message's text, then each dependency after a line of 80 `=` and `MSG: pkg/msg/Type`... as
 //! rosbag2 does, `MSG: pkg/Type`).
 
-use super::msg::{HEADER_DEFINITION, MESSAGES, TIME_DEFINITION};
+use super::msg::{HEADER_DEFINITION, MESSAGES, RosMessage as _, TIME_DEFINITION};
 
 /// A field's base type.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -115,11 +115,27 @@ pub fn definition(full: &str) -> Option<&'static str> {
     match full {
         "std_msgs/Header" => Some(HEADER_DEFINITION),
         "builtin_interfaces/Time" => Some(TIME_DEFINITION),
-        _ => {
-            let name = full.strip_prefix("survfuse_msgs/")?;
-            MESSAGES.iter().find(|(n, _)| *n == name).map(|(_, d)| *d)
-        }
+        "mavros_msgs/ADSBVehicle" => Some(super::msg::AdsbVehicle::DEFINITION),
+        _ => match full.strip_prefix("survfuse_msgs/") {
+            Some(name) => MESSAGES.iter().find(|(n, _)| *n == name).map(|(_, d)| *d),
+            None => super::stdmsg::DEFINITIONS
+                .iter()
+                .find(|(n, _)| *n == full)
+                .map(|(_, d)| *d),
+        },
     }
+}
+
+/// Whether the message `full` begins with a `std_msgs/Header` (whose stamp and frame the
+/// recorder reads from the serialized bytes).
+pub fn starts_with_header(full: &str) -> bool {
+    let (pkg, name) = full.split_once('/').unwrap_or(("", full));
+    definition(full)
+        .and_then(|text| parse(pkg, name, text).ok())
+        .and_then(|f| f.into_iter().next())
+        .is_some_and(|f| {
+            f.base == Base::Message("std_msgs/Header".into()) && f.array == Array::None
+        })
 }
 
 /// Every message `full` depends on, depth first, each once (not including itself).

@@ -14,6 +14,9 @@
 //! | `/surveillance/radar/plots_corrected` | CorrectedPlot | reliable, keep last 200 000, volatile |
 //! | `/surveillance/adsb/reports_corrected` | CorrectedAdsbReport | reliable, keep last 200 000, volatile |
 //! | `/surveillance/tracks` | SystemTrack | reliable, keep last 10 000, volatile |
+//! | `/surveillance/markers` | visualization_msgs/MarkerArray | reliable, keep last 100, volatile |
+//! | `/surveillance/adsb/fix` | sensor_msgs/NavSatFix | reliable, keep last 10 000, volatile |
+//! | `/surveillance/traffic` | AdsbVehicle (or mavros_msgs/ADSBVehicle) | reliable, keep last 10 000, volatile |
 //!
 //! SensorBias keeps its last 100 versions: a subscriber that takes the segment events itself
 //! (the corrector) needs every version, a late one gets the latest.
@@ -46,6 +49,13 @@ pub const ADSB_CORRECTED: &str = "/surveillance/adsb/reports_corrected";
 
 /// System tracks.
 pub const TRACKS: &str = "/surveillance/tracks";
+
+/// Aircraft, references and system tracks as RViz/Foxglove markers (standard_outputs).
+pub const MARKERS: &str = "/surveillance/markers";
+/// One NavSatFix per aircraft and period, frame_id the aircraft (standard_outputs).
+pub const FIX: &str = "/surveillance/adsb/fix";
+/// Traffic in the fields of mavros_msgs/ADSBVehicle (standard_outputs).
+pub const TRAFFIC: &str = "/surveillance/traffic";
 
 /// How a topic is delivered.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -151,6 +161,31 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
     (
         TRACKS,
         "SystemTrack",
+        TopicQos {
+            depth: 10_000,
+            latched: false,
+        },
+    ),
+    (
+        MARKERS,
+        "visualization_msgs/msg/MarkerArray",
+        TopicQos {
+            // large messages (every aircraft of a period): a short history
+            depth: 100,
+            latched: false,
+        },
+    ),
+    (
+        FIX,
+        "sensor_msgs/msg/NavSatFix",
+        TopicQos {
+            depth: 10_000,
+            latched: false,
+        },
+    ),
+    (
+        TRAFFIC,
+        "AdsbVehicle",
         TopicQos {
             depth: 10_000,
             latched: false,

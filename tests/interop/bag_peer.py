@@ -16,15 +16,21 @@ import sys
 from pathlib import Path
 
 
-def to_plain(v):
+def to_plain(v, store=None):
+    """A message as plain JSON values: its fields (with a type store: not its constants)."""
+    import dataclasses
+
     import numpy as np
 
     if isinstance(v, np.ndarray):
-        return [to_plain(x) for x in v.tolist()]
+        return [to_plain(x, store) for x in v.tolist()]
     if isinstance(v, (list, tuple)):
-        return [to_plain(x) for x in v]
-    if hasattr(v, "__dataclass_fields__"):
-        return {k: to_plain(getattr(v, k)) for k in v.__dataclass_fields__ if k != "__msgtype__"}
+        return [to_plain(x, store) for x in v]
+    if dataclasses.is_dataclass(v):
+        names = [k for k in v.__dataclass_fields__ if k != "__msgtype__"]
+        if store is not None and hasattr(v, "__msgtype__"):
+            names = [name for name, _ in store.fielddefs[v.__msgtype__][1]]
+        return {k: to_plain(getattr(v, k), store) for k in names}
     if isinstance(v, (np.integer,)):
         return int(v)
     if isinstance(v, (np.floating,)):
@@ -51,7 +57,8 @@ def rosbags(bag, msg_dir):
         for conn, t, raw in reader.messages():
             msg = store.deserialize_cdr(raw, conn.msgtype)
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
-            print(json.dumps({"topic": conn.topic, "log_time_ns": t, "message": to_plain(msg)}))
+            print(json.dumps({"topic": conn.topic, "log_time_ns": t,
+                              "message": to_plain(msg, store)}))
         meta = {c.topic: c.msgcount for c in reader.connections}
         print(json.dumps({"summary": {"counts": counts, "metadata_counts": meta, "hashes": hashes,
                                       "message_count": reader.message_count,

@@ -16,11 +16,16 @@ LOCALHOST.
       once every survfuse node that published has sent its end of stream and every message
       its final status counts has arrived (or after SECONDS). Prints one JSON object:
       per topic the number of messages and the first one; every LatencyEstimate and
-      SensorBias; every final StreamStatus; the track numbers seen.
+      SensorBias; every final StreamStatus; the track numbers seen; and, to check the
+      standard outputs against the reports they come from, every corrected ADS-B report,
+      NavSatFix and traffic message, and the markers by namespace.
+      Types: survfuse_msgs by name, standard ones as pkg/msg/Type (their wheels' Python
+      types: sensor_msgs, visualization_msgs).
   rclpy_peer.py publish FILE SECONDS
       publishes FILE (raw ASTERIX) block by block as AsterixPacket on /asterix/packets once a
       reader matches, then an end of stream as node "replay".
 """
+import importlib
 import json
 import sys
 import time
@@ -38,6 +43,14 @@ def qos(depth, latched):
         depth=depth,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )
+
+
+def msg_type(name):
+    """survfuse_msgs/<Name> by its name, any other message as pkg/msg/Name."""
+    if "/" not in name:
+        return getattr(smsg, name)
+    pkg, _, ty = name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), ty)
 
 
 def to_dict(m):
@@ -68,6 +81,8 @@ def listen(seconds, topics):
     first = {}
     latency, bias, tracks = [], [], set()
     finals = {}
+    corrected, fixes, traffic = [], [], []
+    markers = {}
 
     data_at = []
 
@@ -84,12 +99,28 @@ def listen(seconds, topics):
                 bias.append(to_dict(m))
             elif isinstance(m, smsg.SystemTrack):
                 tracks.add(m.track_number)
+            elif isinstance(m, smsg.CorrectedAdsbReport):
+                corrected.append(to_dict(m))
+            elif isinstance(m, smsg.AdsbVehicle):
+                traffic.append(to_dict(m))
+            elif topic == "/surveillance/adsb/fix":
+                fixes.append(to_dict(m))
+            elif topic == "/surveillance/markers":
+                for k in m.markers:
+                    e = markers.setdefault(k.ns, {"count": 0, "ids": set(), "actions": set(),
+                                                  "types": set(), "texts": set()})
+                    e["count"] += 1
+                    e["ids"].add(k.id)
+                    e["actions"].add(k.action)
+                    e["types"].add(k.type)
+                    if k.text:
+                        e["texts"].add(k.text)
             elif isinstance(m, smsg.StreamStatus) and m.end_of_stream and m.node != "rclpy_listener":
                 finals[m.node] = to_dict(m)
         return cb
 
     subs = {
-        t: (node.create_subscription(getattr(smsg, ty), t, on(t), qos(depth, latched)), writers)
+        t: (node.create_subscription(msg_type(ty), t, on(t), qos(depth, latched)), writers)
         for t, ty, depth, latched, writers in topics
     }
     announce = node.create_publisher(smsg.StreamStatus, "/surveillance/status", qos(100, False))
@@ -125,6 +156,11 @@ def listen(seconds, topics):
         "sensor_bias": bias,
         "finals": finals,
         "track_numbers": sorted(tracks),
+        "corrected_adsb": corrected,
+        "fixes": fixes,
+        "traffic": traffic,
+        "markers": {ns: {k: (sorted(v) if isinstance(v, set) else v) for k, v in e.items()}
+                    for ns, e in markers.items()},
     }
     print(json.dumps(out), flush=True)
     del subs
@@ -133,9 +169,9 @@ def listen(seconds, topics):
 
 def all_arrived(finals, counts):
     """Every message the ended nodes say they published has arrived, and the nodes that
-    publish the last results (the corrector, the tracker) have ended."""
+    publish the last results (the corrector, the tracker, the standard outputs) have ended."""
     names = {n.split("/")[-1] for n in finals}
-    if not {"adsb_latency_corrector", "fusion_tracker"} <= names:
+    if not {"adsb_latency_corrector", "fusion_tracker", "standard_outputs"} <= names:
         return False
     for f in finals.values():
         for t, n in zip(f["topics_out"], f["counts_out"]):
