@@ -202,8 +202,11 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
     let sim = smoke(&dir);
     let input = sim.join("asterix.pcap").display().to_string();
     // 1. Cyclone subscribes to the UL and the biases
-    let listener = peer(&["12", "listen", "90"]);
-    std::thread::sleep(Duration::from_secs(1));
+    let mut listener = peer(&["12", "listen", "90"]);
+    assert!(
+        listener.wait_for_stdout("\"ready\"", Duration::from_secs(60)),
+        "the Cyclone listener did not create its readers"
+    );
     let rd = dir.join("dds.json");
     let (code, err) = run_launch(
         &launch_file(

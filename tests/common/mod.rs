@@ -234,9 +234,15 @@ pub fn asterix_cli() -> (PathBuf, PathBuf) {
 /// until somebody reads it — after it exits, which it then never does.
 pub struct Drained {
     child: std::process::Child,
-    out: Option<std::thread::JoinHandle<Vec<u8>>>,
-    err: Option<std::thread::JoinHandle<Vec<u8>>>,
+    out: Option<Pumped>,
+    err: Option<Pumped>,
 }
+
+/// A pipe read by a thread into a buffer that can be looked at while the child runs.
+type Pumped = (
+    std::thread::JoinHandle<()>,
+    std::sync::Arc<std::sync::Mutex<Vec<u8>>>,
+);
 
 /// Starts `cmd` with its standard output and error piped and drained.
 pub fn spawn_drained(cmd: &mut std::process::Command) -> Drained {
@@ -246,15 +252,22 @@ pub fn spawn_drained(cmd: &mut std::process::Command) -> Drained {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    fn pump(
-        r: Option<impl std::io::Read + Send + 'static>,
-    ) -> Option<std::thread::JoinHandle<Vec<u8>>> {
+    fn pump(r: Option<impl std::io::Read + Send + 'static>) -> Option<Pumped> {
         r.map(|mut r| {
-            std::thread::spawn(move || {
-                let mut v = Vec::new();
-                let _ = r.read_to_end(&mut v);
-                v
-            })
+            let buf = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+            let b = buf.clone();
+            let h = std::thread::spawn(move || {
+                let mut chunk = [0u8; 8192];
+                while let Ok(n) = r.read(&mut chunk) {
+                    if n == 0 {
+                        break;
+                    }
+                    if let Ok(mut v) = b.lock() {
+                        v.extend_from_slice(&chunk[..n]);
+                    }
+                }
+            });
+            (h, buf)
         })
     }
     let out = pump(child.stdout.take());
@@ -268,11 +281,34 @@ impl Drained {
         let _ = self.child.kill();
     }
 
+    /// Waits until the child has written `needle` on its standard output (true), or has
+    /// ended or `limit` has passed without it (false).
+    pub fn wait_for_stdout(&mut self, needle: &str, limit: std::time::Duration) -> bool {
+        let start = std::time::Instant::now();
+        loop {
+            let seen = self.out.as_ref().is_some_and(|(_, b)| {
+                b.lock()
+                    .is_ok_and(|v| String::from_utf8_lossy(&v).contains(needle))
+            });
+            if seen {
+                return true;
+            }
+            if start.elapsed() > limit || self.child.try_wait().ok().flatten().is_some() {
+                return false;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+    }
+
     /// Waits for the end: its status and everything it wrote.
     pub fn wait(mut self) -> std::process::Output {
         let status = self.child.wait().unwrap();
-        let join = |h: Option<std::thread::JoinHandle<Vec<u8>>>| {
-            h.map(|h| h.join().unwrap_or_default()).unwrap_or_default()
+        let join = |p: Option<Pumped>| {
+            p.map(|(h, b)| {
+                let _ = h.join();
+                b.lock().map(|v| v.clone()).unwrap_or_default()
+            })
+            .unwrap_or_default()
         };
         std::process::Output {
             status,
