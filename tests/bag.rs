@@ -433,3 +433,96 @@ fn bad_bags_get_clear_errors() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("neither metadata.yaml nor .mcap"));
 }
+
+/// A recorder on a filesystem that fills up (a 1.5 MB tmpfs in a mount namespace of its
+/// own; the smoke recording takes about 2.8 MB): it stops with an error that names the file
+/// and says why, exit 1, and `bag recover` gets back what an independent stream reader reads
+/// of the cut file, less than the whole — the raw datagrams from the first, none missing.
+#[test]
+fn a_recorder_on_a_full_disk_says_so_and_leaves_a_recoverable_bag() {
+    let dir = common::scratch("bag-full-disk");
+    let sim = common::simulate(&dir, "smoke");
+    let mnt = dir.join("tmpfs");
+    std::fs::create_dir_all(&mnt).unwrap();
+    let partial = dir.join("partial");
+    // everything that needs the tmpfs runs in the namespace; the cut bag is copied out
+    let script = format!(
+        "mount -t tmpfs -o size=1500k survfuse-full '{mnt}' || exit 77\n\
+         '{bin}' record '{input}' --out '{mnt}/bag' --params '{params}' 2> '{dir}/record.err'\n\
+         echo $? > '{dir}/record.code'\n\
+         cp -r '{mnt}/bag' '{partial}'",
+        mnt = s(&mnt),
+        bin = s(&common::bin()),
+        input = s(&sim.join("asterix.pcap")),
+        params = params("smoke"),
+        dir = s(&dir),
+        partial = s(&partial),
+    );
+    let st = Command::new("unshare")
+        .args(["-m", "sh", "-c", &script])
+        .status();
+    let ran = st
+        .as_ref()
+        .is_ok_and(|st| st.code() != Some(77) && st.success());
+    if !ran {
+        assert!(
+            std::env::var_os("SURVFUSE_REQUIRE_ROOT").is_none_or(|v| v != "1"),
+            "a tmpfs in a mount namespace: {st:?}, and SURVFUSE_REQUIRE_ROOT=1 says this test must run"
+        );
+        eprintln!("SKIPPED: a tmpfs in a mount namespace needs root ({st:?})");
+        return;
+    }
+    let code = std::fs::read_to_string(dir.join("record.code")).unwrap();
+    let err = std::fs::read_to_string(dir.join("record.err")).unwrap();
+    assert_eq!(code.trim(), "1", "{err}");
+    let file = partial.join("bag_0.mcap");
+    let last = err
+        .lines()
+        .rev()
+        .find(|l| l.contains("No space left"))
+        .unwrap_or("");
+    assert!(
+        err.contains("No space left on device") && err.contains("bag_0.mcap"),
+        "the error says neither the cause nor the file: {err}"
+    );
+    eprintln!("recorder on a full disk: {last}");
+    assert!(!partial.join("metadata.yaml").exists());
+
+    // what the independent stream reader gets = what we recover
+    let p: Value = serde_json::from_str(&peer(&["mcap-partial", s(&file)])).unwrap();
+    let theirs = p["messages"].as_u64().unwrap();
+    assert!(theirs > 1000, "{p}");
+    let fixed = dir.join("recovered");
+    let out = survfuse(&["bag", "recover", s(&partial), s(&fixed)]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dump = survfuse(&["bag", "dump", s(&fixed)]);
+    assert_eq!(dump.status.code(), Some(0));
+    let lines: Vec<Value> = String::from_utf8(dump.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len() as u64, theirs);
+    let packets: Vec<&Value> = lines
+        .iter()
+        .filter(|v| v["topic"] == "/asterix/packets")
+        .collect();
+    // the whole recording holds about 13 800 messages; the disk took about 11 500
+    assert!(
+        lines.len() < 13_500,
+        "{} messages: the disk was not full",
+        lines.len()
+    );
+    // ingest publishes first, so its datagrams are early in the file: a prefix, in order
+    assert!(!packets.is_empty());
+    for (i, v) in packets.iter().enumerate() {
+        assert_eq!(v["message"]["sequence"].as_u64(), Some(i as u64));
+    }
+    let out = survfuse(&["bag", "info", s(&fixed)]);
+    assert_eq!(out.status.code(), Some(0));
+}

@@ -5,7 +5,7 @@
 //! section says; the results equal those of the same nodes in one process.
 //!
 //! Needs root (network namespaces and veth). Without it the test says it skipped, unless
-//! `SURVFUSE_REQUIRE_NETNS=1` (which `.ci/run` sets): then it fails.
+//! `SURVFUSE_REQUIRE_ROOT=1` (which `.ci/run` sets): then it fails.
 
 mod common;
 
@@ -126,8 +126,8 @@ fn nodes_on_two_hosts_joined_by_a_veth_pair_give_the_one_process_results() {
         Ok(h) => h,
         Err(e) => {
             assert!(
-                std::env::var_os("SURVFUSE_REQUIRE_NETNS").is_none_or(|v| v != "1"),
-                "network namespaces: {e}, and SURVFUSE_REQUIRE_NETNS=1 says this test must run"
+                std::env::var_os("SURVFUSE_REQUIRE_ROOT").is_none_or(|v| v != "1"),
+                "network namespaces: {e}, and SURVFUSE_REQUIRE_ROOT=1 says this test must run"
             );
             eprintln!("SKIPPED: network namespaces and veth need root: {e}");
             return;

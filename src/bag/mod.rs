@@ -195,6 +195,8 @@ pub struct BagWriter {
     bounds: Option<(u64, u64)>,
     sequence: u32,
     custom: BTreeMap<String, String>,
+    /// The first write error, if any.
+    failed: Option<String>,
 }
 
 /// What a finished bag holds.
@@ -256,14 +258,36 @@ impl BagWriter {
             bounds: None,
             sequence: 0,
             custom: BTreeMap::new(),
+            failed: None,
         })
     }
 
-    fn werr(&self, e: impl std::fmt::Display) -> BagError {
+    /// A write error, with its causes (the I/O error under mcap's: "No space left on
+    /// device"); once one write has failed, later errors name that first one, the cause.
+    fn werr(&mut self, e: impl std::fmt::Display) -> BagError {
+        let reason = e.to_string();
+        let reason = match &self.failed {
+            Some(first) => format!("{first} (then: {reason})"),
+            None => {
+                self.failed = Some(reason.clone());
+                reason
+            }
+        };
         BagError::Write {
             path: self.path.display().to_string(),
-            reason: e.to_string(),
+            reason,
         }
+    }
+
+    fn mcap_err(&mut self, e: mcap::McapError) -> BagError {
+        let mut text = e.to_string();
+        let mut cause = std::error::Error::source(&e);
+        while let Some(c) = cause {
+            text.push_str(": ");
+            text.push_str(&c.to_string());
+            cause = c.source();
+        }
+        self.werr(text)
     }
 
     /// Adds a topic; returns its handle for [`BagWriter::write`]. Adding a topic again
@@ -284,7 +308,7 @@ impl BagWriter {
         let id = schema_id.and_then(|sid| {
             w.add_channel(sid, &topic.name, &topic.message_encoding, &topic.metadata)
         });
-        let id = id.map_err(|e| self.werr(e))?;
+        let id = id.map_err(|e| self.mcap_err(e))?;
         self.by_name.insert(topic.name.clone(), self.channels.len());
         self.channels.push(Channel {
             id,
@@ -324,7 +348,7 @@ impl BagWriter {
             Some(w) => w.write_to_known_channel(&header, data),
             None => return Err(self.werr("finished")),
         };
-        r.map_err(|e| self.werr(e))
+        r.map_err(|e| self.mcap_err(e))
     }
 
     /// Ends the current chunk and pushes it to the file (a crash after this loses nothing
@@ -334,7 +358,7 @@ impl BagWriter {
             Some(w) => w.flush(),
             None => return Ok(()),
         };
-        r.map_err(|e| self.werr(e))
+        r.map_err(|e| self.mcap_err(e))
     }
 
     /// Sets an entry of the bag's `custom_data` (metadata.yaml), such as the parameters the
@@ -438,7 +462,7 @@ impl BagWriter {
                 ]),
             })
             .and_then(|_| w.finish().map(|_| ()));
-        r.map_err(|e| self.werr(e))?;
+        r.map_err(|e| self.mcap_err(e))?;
         drop(w);
         let doc = yaml_map(vec![("rosbag2_bagfile_information", info)]);
         let text = serde_yaml_ng::to_string(&doc).map_err(|e| self.werr(e))?;

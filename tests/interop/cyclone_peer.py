@@ -58,6 +58,7 @@ def parse(text):
 def load_types(msg_dir):
     defs = {
         "builtin_interfaces/Time": parse("int32 sec\nuint32 nanosec\n"),
+        "builtin_interfaces/Duration": parse("int32 sec\nuint32 nanosec\n"),
         "std_msgs/Header": parse("builtin_interfaces/Time stamp\nstring frame_id\n"),
     }
     for f in sorted(os.listdir(msg_dir)):
