@@ -264,3 +264,47 @@ fn every_message_matches_its_definition() {
         frame_id: "x".into(),
     });
 }
+
+/// `AdsbVehicle` has the fields of `mavros_msgs/ADSBVehicle` (mavros 2.x, ROS 2), in its
+/// order and with its types — what makes `traffic_type:=mavros` the same bytes MAVROS reads.
+#[test]
+fn the_traffic_message_is_laid_out_as_mavros_adsb_vehicle() {
+    let mavros = [
+        ("header", "std_msgs/Header"),
+        ("icao_address", "uint32"),
+        ("callsign", "string"),
+        ("latitude", "float64"),
+        ("longitude", "float64"),
+        ("altitude", "float32"),
+        ("heading", "float32"),
+        ("hor_velocity", "float32"),
+        ("ver_velocity", "float32"),
+        ("altitude_type", "uint8"),
+        ("emitter_type", "uint8"),
+        ("tslc", "builtin_interfaces/Duration"),
+        ("flags", "uint16"),
+        ("squawk", "uint16"),
+    ];
+    let ours = msgdef::parse(
+        "survfuse_msgs",
+        "AdsbVehicle",
+        msgdef::definition("survfuse_msgs/AdsbVehicle").unwrap(),
+    )
+    .unwrap();
+    let ours: Vec<(String, String)> = ours
+        .into_iter()
+        .map(|f| {
+            assert_eq!(f.array, Array::None, "{}", f.name);
+            let ty = match f.base {
+                Base::Primitive(p) => p,
+                Base::Message(m) => m,
+            };
+            (f.name, ty)
+        })
+        .collect();
+    let want: Vec<(String, String)> = mavros
+        .iter()
+        .map(|(n, t)| (n.to_string(), t.to_string()))
+        .collect();
+    assert_eq!(ours, want);
+}

@@ -438,7 +438,7 @@ impl StandardOutputs {
 
     fn track(&mut self, t: SystemTrack) {
         self.counts.tracks += 1;
-        if !self.same_plane(&t.header.frame_id) || !(t.x_m.is_finite() && t.y_m.is_finite()) {
+        if !(self.same_plane(&t.header.frame_id) && t.x_m.is_finite() && t.y_m.is_finite()) {
             return;
         }
         let s = self.p.marker_scale_m.0;
