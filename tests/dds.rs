@@ -486,3 +486,99 @@ fn the_whole_thesis_feed_crosses_dds_without_loss() {
         .unwrap_or_else(|| panic!("no DDS row in:\n{stdout}"));
     assert!(line.contains("82169 of 82169 reports (no loss)"), "{line}");
 }
+
+/// A subscriber that stalls: the corrector is stopped (SIGSTOP) for 10 s a fifth of the way
+/// into the feed while ingest goes on publishing, then continued. Reliable writers keep
+/// what it has not acknowledged, so nothing is lost: every node ends cleanly and the results
+/// are those of the undisturbed one-process run; ingest's memory stays that of a normal run.
+#[test]
+fn a_subscriber_stalled_for_ten_seconds_loses_nothing() {
+    use survfuse::nodes::bus::{Bus, DdsSettings};
+    let _run = shared_run();
+    let dir = common::scratch("dds-stall");
+    let sim = smoke(&dir);
+    let input = sim.join("asterix.pcap").display().to_string();
+    let reference = dir.join("reference.json");
+    let (code, err) = run_launch(&launch_file(&dir, &input, 16, &reference, &[]), true);
+    assert_eq!(code, 0, "{err}");
+
+    let domain = 16;
+    let stalled = dir.join("stalled.json");
+    // the smoke feed's 407 s of data at 30× real time: about 14 s of publishing
+    let mut ingest = node(
+        "asterix_ingest",
+        domain,
+        &[("input", input.clone()), ("rate", "30".into())],
+        &dir.join("ingest.log"),
+    );
+    let mut assoc = node("track_association", domain, &[], &dir.join("assoc.log"));
+    let mut bias = node("radar_bias_estimator", domain, &[], &dir.join("bias.log"));
+    let mut corrector = node(
+        "adsb_latency_corrector",
+        domain,
+        &[("results_json", stalled.display().to_string())],
+        &dir.join("corrector.log"),
+    );
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    rt.block_on(async {
+        let bus = Bus::dds(
+            &DdsSettings {
+                domain_id: domain,
+                ..Default::default()
+            },
+            "/test",
+            "watch",
+            Default::default(),
+        )
+        .unwrap();
+        let mut status = bus
+            .subscriber::<survfuse::ros::msg::StreamStatus>("/surveillance/status")
+            .unwrap();
+        let waited = tokio::time::timeout(Duration::from_secs(90), async {
+            while let Some(s) = status.recv().await {
+                if s.node.ends_with("asterix_ingest") && s.progress >= 0.2 {
+                    break;
+                }
+            }
+        })
+        .await;
+        assert!(waited.is_ok(), "ingest made no progress in 90 s");
+    });
+    let pid = corrector.0.id() as i32;
+    // SAFETY: kill(2) on our own child.
+    unsafe { libc::kill(pid, libc::SIGSTOP) };
+    std::thread::sleep(Duration::from_secs(10));
+    // SAFETY: as above.
+    unsafe { libc::kill(pid, libc::SIGCONT) };
+    for (n, c) in [
+        ("ingest", &mut ingest),
+        ("assoc", &mut assoc),
+        ("bias", &mut bias),
+        ("corrector", &mut corrector),
+    ] {
+        let start = Instant::now();
+        let code = loop {
+            if let Some(st) = c.0.try_wait().unwrap() {
+                break st.code();
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(150),
+                "{n} did not finish"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        };
+        let log = std::fs::read_to_string(dir.join(format!("{n}.log"))).unwrap();
+        assert_eq!(code, Some(0), "{n}:\n{log}");
+    }
+    // ingest was still publishing while the corrector was stopped
+    let ingest_log = std::fs::read_to_string(dir.join("ingest.log")).unwrap();
+    let peak: u64 = ingest_log
+        .split("peak memory ")
+        .nth(1)
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no peak memory in:\n{ingest_log}"));
+    eprintln!("ingest's peak memory with a stalled subscriber: {peak} MB");
+    assert!(peak < 100, "ingest peak memory {peak} MB");
+    common::assert_same(&common::read_json(&stalled), &common::read_json(&reference));
+}
