@@ -355,26 +355,8 @@ fn a_killed_recorder_leaves_a_bag_whose_complete_chunks_come_back() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("DAMAGED"), "{text}");
 
-    // what the independent stream reader gets = what we recover
-    let p: Value = serde_json::from_str(&peer(&["mcap-partial", s(&file)])).unwrap();
-    let theirs = p["messages"].as_u64().unwrap();
-    assert!(theirs > 0, "{p}");
     let fixed = dir.join("recovered");
-    let out = survfuse(&["bag", "recover", s(&bag), s(&fixed)]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let dump = survfuse(&["bag", "dump", s(&fixed)]);
-    assert_eq!(dump.status.code(), Some(0));
-    let lines: Vec<Value> = String::from_utf8(dump.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
-    assert_eq!(lines.len() as u64, theirs);
+    let lines = recovered_as_the_stream_reader_reads(&bag, &file, &fixed);
     assert!(
         lines.len() < 15026,
         "the recorder was killed before the end"
@@ -383,9 +365,33 @@ fn a_killed_recorder_leaves_a_bag_whose_complete_chunks_come_back() {
     for (i, v) in lines.iter().enumerate() {
         assert_eq!(v["message"]["sequence"].as_u64(), Some(i as u64));
     }
-    // and the recovered bag is complete
-    let out = survfuse(&["bag", "info", s(&fixed)]);
+}
+
+/// `bag recover` of the damaged `bag` (its file `file`) into `fixed`: its messages, after
+/// checking that they are as many as the `mcap` package's stream reader reads of the file
+/// (at least one) and that the recovered bag is complete.
+fn recovered_as_the_stream_reader_reads(bag: &Path, file: &Path, fixed: &Path) -> Vec<Value> {
+    let p: Value = serde_json::from_str(&peer(&["mcap-partial", s(file)])).unwrap();
+    let theirs = p["messages"].as_u64().unwrap();
+    assert!(theirs > 0, "{p}");
+    let out = survfuse(&["bag", "recover", s(bag), s(fixed)]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dump = survfuse(&["bag", "dump", s(fixed)]);
+    assert_eq!(dump.status.code(), Some(0));
+    let lines: Vec<Value> = String::from_utf8(dump.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len() as u64, theirs);
+    let out = survfuse(&["bag", "info", s(fixed)]);
     assert_eq!(out.status.code(), Some(0));
+    lines
 }
 
 #[test]
@@ -488,26 +494,8 @@ fn a_recorder_on_a_full_disk_says_so_and_leaves_a_recoverable_bag() {
     eprintln!("recorder on a full disk: {last}");
     assert!(!partial.join("metadata.yaml").exists());
 
-    // what the independent stream reader gets = what we recover
-    let p: Value = serde_json::from_str(&peer(&["mcap-partial", s(&file)])).unwrap();
-    let theirs = p["messages"].as_u64().unwrap();
-    assert!(theirs > 1000, "{p}");
-    let fixed = dir.join("recovered");
-    let out = survfuse(&["bag", "recover", s(&partial), s(&fixed)]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let dump = survfuse(&["bag", "dump", s(&fixed)]);
-    assert_eq!(dump.status.code(), Some(0));
-    let lines: Vec<Value> = String::from_utf8(dump.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
-    assert_eq!(lines.len() as u64, theirs);
+    let lines = recovered_as_the_stream_reader_reads(&partial, &file, &dir.join("recovered"));
+    assert!(lines.len() > 1000, "{} messages recovered", lines.len());
     let packets: Vec<&Value> = lines
         .iter()
         .filter(|v| v["topic"] == "/asterix/packets")
@@ -523,6 +511,4 @@ fn a_recorder_on_a_full_disk_says_so_and_leaves_a_recoverable_bag() {
     for (i, v) in packets.iter().enumerate() {
         assert_eq!(v["message"]["sequence"].as_u64(), Some(i as u64));
     }
-    let out = survfuse(&["bag", "info", s(&fixed)]);
-    assert_eq!(out.status.code(), Some(0));
 }

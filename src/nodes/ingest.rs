@@ -83,14 +83,6 @@ pub enum Input {
     Packet(AsterixPacket),
 }
 
-fn wall_now() -> Time {
-    Time::from_unix_s(
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0.0, |d| d.as_secs_f64()),
-    )
-}
-
 fn packet_input(p: AsterixPacket) -> Input {
     Input::Packet(p)
 }
@@ -266,7 +258,7 @@ fn spawn_reader(
                 progress,
                 time_s: d.receive_time_s,
                 frame: None,
-                received: wall_now(),
+                received: Time::now(),
             });
             if feed.blocking_send(item) {
                 ControlFlow::Continue(())
@@ -537,7 +529,7 @@ impl Node for Ingest {
                 source: p.source,
                 index: p.sequence,
                 progress: -1.0,
-                received: wall_now(),
+                received: Time::now(),
             },
         };
         self.take(d).await

@@ -103,14 +103,6 @@ pub struct Corrector {
     name: String,
 }
 
-fn wall_now() -> Time {
-    Time::from_unix_s(
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0.0, |d| d.as_secs_f64()),
-    )
-}
-
 impl Corrector {
     fn biases_for(&mut self, seq: u64, waited: bool) -> Option<Biases> {
         if let Some(b) = self.versions.get(&seq) {
@@ -240,7 +232,7 @@ impl Corrector {
             bias_version: c.bias_version,
             corrected: c.corrected,
             received: m.received,
-            published: wall_now(),
+            published: Time::now(),
         })
         .await
     }
@@ -283,7 +275,7 @@ impl Corrector {
             latency_sigma_s: c.latency.map_or(0.0, |u| u.1),
             corrected: c.corrected,
             received: m.received,
-            published: wall_now(),
+            published: Time::now(),
         })
         .await
     }

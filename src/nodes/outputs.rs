@@ -125,6 +125,37 @@ fn color(r: f32, g: f32, b: f32, a: f32) -> ColorRGBA {
     ColorRGBA { r, g, b, a }
 }
 
+/// A text marker `dz` above `at`, `size` high (namespace, id and colour to be set).
+fn label(
+    header: Header,
+    at: &Point,
+    dz: f64,
+    size: f64,
+    lifetime: Duration,
+    text: String,
+) -> Marker {
+    Marker {
+        header,
+        kind: marker::TEXT_VIEW_FACING,
+        action: marker::ADD,
+        pose: Pose {
+            position: Point {
+                z: at.z + dz,
+                ..at.clone()
+            },
+            orientation: Quaternion::yaw(0.0),
+        },
+        scale: Vector3 {
+            x: 0.0,
+            y: 0.0,
+            z: size,
+        },
+        lifetime,
+        text,
+        ..Default::default()
+    }
+}
+
 /// A stable marker id for a reference piece.
 fn piece_id(target: &str, instance: u64, piece: u32) -> i32 {
     use std::hash::{Hash, Hasher};
@@ -162,14 +193,6 @@ struct Counts {
     markers: u64,
     deleted: u64,
     other_plane: u64,
-}
-
-fn wall_now() -> Time {
-    Time::from_unix_s(
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0.0, |d| d.as_secs_f64()),
-    )
 }
 
 impl StandardOutputs {
@@ -284,7 +307,7 @@ impl StandardOutputs {
             flags |= 128;
         }
         let heading = m.track_rad.to_degrees().rem_euclid(360.0);
-        let tslc = wall_now().unix_s() - m.received.unix_s();
+        let tslc = Time::now().unix_s() - m.received.unix_s();
         self.traffic
             .send(AdsbVehicle {
                 header: Header {
@@ -366,27 +389,17 @@ impl StandardOutputs {
             ..Default::default()
         });
         self.queue(Marker {
-            header,
             ns: "aircraft_label".into(),
             id,
-            kind: marker::TEXT_VIEW_FACING,
-            action: marker::ADD,
-            pose: Pose {
-                position: Point {
-                    z: position.z + 1.5 * s,
-                    ..position
-                },
-                orientation: Quaternion::yaw(0.0),
-            },
-            scale: Vector3 {
-                x: 0.0,
-                y: 0.0,
-                z: s,
-            },
             color: color(1.0, 1.0, 1.0, 1.0),
-            lifetime,
-            text: if callsign.is_empty() { name } else { callsign },
-            ..Default::default()
+            ..label(
+                header,
+                &position,
+                1.5 * s,
+                s,
+                lifetime,
+                if callsign.is_empty() { name } else { callsign },
+            )
         });
         Ok(())
     }
@@ -470,27 +483,17 @@ impl StandardOutputs {
             ..Default::default()
         });
         self.queue(Marker {
-            header,
             ns: "track_label".into(),
             id,
-            kind: marker::TEXT_VIEW_FACING,
-            action: marker::ADD,
-            pose: Pose {
-                position: Point {
-                    z: position.z - 1.5 * s,
-                    ..position
-                },
-                orientation: Quaternion::yaw(0.0),
-            },
-            scale: Vector3 {
-                x: 0.0,
-                y: 0.0,
-                z: s,
-            },
             color: color(0.5, 0.75, 1.0, 1.0),
-            lifetime,
-            text: format!("T{}", t.track_number),
-            ..Default::default()
+            ..label(
+                header,
+                &position,
+                -1.5 * s,
+                s,
+                lifetime,
+                format!("T{}", t.track_number),
+            )
         });
     }
 

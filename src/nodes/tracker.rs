@@ -84,14 +84,6 @@ fn callsign(s: &str) -> Option<Callsign> {
     }
 }
 
-fn wall_now() -> Time {
-    Time::from_unix_s(
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0.0, |d| d.as_secs_f64()),
-    )
-}
-
 impl FusionTracker {
     fn learn_plane(&mut self, frame: &str) -> bool {
         match (SystemPlane::from_frame_id(frame), self.plane) {
@@ -149,7 +141,7 @@ impl FusionTracker {
             last_update_s: t.last_update_s,
             created_s: t.created_s,
             received: self.received.get(&t.number).copied().unwrap_or_default(),
-            published: wall_now(),
+            published: Time::now(),
         }
     }
 
@@ -221,7 +213,7 @@ impl FusionTracker {
             self.out.send(msg).await?;
             self.published += 1;
         }
-        let now = wall_now().unix_s();
+        let now = Time::now().unix_s();
         let r = received.unix_s();
         if r > 0.0 && self.latency_s.len() < 5_000_000 {
             self.latency_s.push((now - r) as f32);

@@ -50,6 +50,15 @@ impl Time {
         }
     }
 
+    /// The host's wall-clock time now.
+    pub fn now() -> Self {
+        Time::from_unix_s(
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0.0, |d| d.as_secs_f64()),
+        )
+    }
+
     /// Unix seconds.
     pub fn unix_s(&self) -> f64 {
         f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
