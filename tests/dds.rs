@@ -283,6 +283,22 @@ fn node(exec: &str, domain: u16, params: &[(&str, String)], log: &Path) -> Node 
     Node(cmd.stdout(Stdio::null()).stderr(f).spawn().unwrap())
 }
 
+/// Waits (at most 90 s) until ingest's status says it has read `fraction` of its input.
+async fn ingest_reaches(bus: &survfuse::nodes::bus::Bus, fraction: f64) {
+    let mut status = bus
+        .subscriber::<survfuse::ros::msg::StreamStatus>("/surveillance/status")
+        .unwrap();
+    let waited = tokio::time::timeout(Duration::from_secs(90), async {
+        while let Some(s) = status.recv().await {
+            if s.node.ends_with("asterix_ingest") && s.progress >= fraction {
+                break;
+            }
+        }
+    })
+    .await;
+    assert!(waited.is_ok(), "ingest made no progress in 90 s");
+}
+
 #[test]
 fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() {
     use survfuse::nodes::bus::{Bus, DdsSettings};
@@ -364,18 +380,7 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
         }
         // kill the first corrector half-way through the feed (by ingest's own progress, not a
         // fixed delay, so a slow start-up does not move the restart to the beginning)
-        let mut status = bus
-            .subscriber::<survfuse::ros::msg::StreamStatus>("/surveillance/status")
-            .unwrap();
-        let waited = tokio::time::timeout(Duration::from_secs(90), async {
-            while let Some(s) = status.recv().await {
-                if s.node.ends_with("asterix_ingest") && s.progress >= 0.5 {
-                    break;
-                }
-            }
-        })
-        .await;
-        assert!(waited.is_ok(), "ingest made no progress in 90 s");
+        ingest_reaches(&bus, 0.5).await;
     });
     // kill the corrector (SIGKILL) mid-stream, start another
     drop(first);
@@ -494,7 +499,9 @@ fn the_whole_thesis_feed_crosses_dds_without_loss() {
 #[test]
 fn a_subscriber_stalled_for_ten_seconds_loses_nothing() {
     use survfuse::nodes::bus::{Bus, DdsSettings};
-    let _run = shared_run();
+    // alone: beside the other DDS tests (two cores), the stopped corrector twice did not end
+    // (once it never took data, once its process stayed after its summary) — an open defect
+    let _alone = ALONE.write().unwrap_or_else(|e| e.into_inner());
     let dir = common::scratch("dds-stall");
     let sim = smoke(&dir);
     let input = sim.join("asterix.pcap").display().to_string();
@@ -504,19 +511,50 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing() {
 
     let domain = 16;
     let stalled = dir.join("stalled.json");
+    // each waits for the other three (and their readers) before it sends, so the stall
+    // comes mid-stream, not during discovery
+    let peers = |me: &str| {
+        let others: Vec<&str> = [
+            "asterix_ingest",
+            "track_association",
+            "radar_bias_estimator",
+            "adsb_latency_corrector",
+        ]
+        .into_iter()
+        .filter(|n| *n != me)
+        .collect();
+        ("peers", format!("[{}]", others.join(",")))
+    };
     // the smoke feed's 407 s of data at 30× real time: about 14 s of publishing
     let mut ingest = node(
         "asterix_ingest",
         domain,
-        &[("input", input.clone()), ("rate", "30".into())],
+        &[
+            ("input", input.clone()),
+            ("rate", "30".into()),
+            peers("asterix_ingest"),
+        ],
         &dir.join("ingest.log"),
     );
-    let mut assoc = node("track_association", domain, &[], &dir.join("assoc.log"));
-    let mut bias = node("radar_bias_estimator", domain, &[], &dir.join("bias.log"));
+    let mut assoc = node(
+        "track_association",
+        domain,
+        &[peers("track_association")],
+        &dir.join("assoc.log"),
+    );
+    let mut bias = node(
+        "radar_bias_estimator",
+        domain,
+        &[peers("radar_bias_estimator")],
+        &dir.join("bias.log"),
+    );
     let mut corrector = node(
         "adsb_latency_corrector",
         domain,
-        &[("results_json", stalled.display().to_string())],
+        &[
+            ("results_json", stalled.display().to_string()),
+            peers("adsb_latency_corrector"),
+        ],
         &dir.join("corrector.log"),
     );
     let rt = tokio::runtime::Runtime::new().unwrap();
@@ -531,18 +569,7 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing() {
             Default::default(),
         )
         .unwrap();
-        let mut status = bus
-            .subscriber::<survfuse::ros::msg::StreamStatus>("/surveillance/status")
-            .unwrap();
-        let waited = tokio::time::timeout(Duration::from_secs(90), async {
-            while let Some(s) = status.recv().await {
-                if s.node.ends_with("asterix_ingest") && s.progress >= 0.2 {
-                    break;
-                }
-            }
-        })
-        .await;
-        assert!(waited.is_ok(), "ingest made no progress in 90 s");
+        ingest_reaches(&bus, 0.2).await;
     });
     let pid = corrector.0.id() as i32;
     // SAFETY: kill(2) on our own child.
