@@ -493,15 +493,15 @@ fn the_whole_thesis_feed_crosses_dds_without_loss() {
 }
 
 /// A subscriber that stalls: the corrector is stopped (SIGSTOP) for 10 s a fifth of the way
-/// into the feed while ingest goes on publishing, then continued. Reliable writers keep
-/// what it has not acknowledged, so nothing is lost: every node ends cleanly and the results
-/// are those of the undisturbed one-process run; ingest's memory stays that of a normal run.
+/// into the feed while ingest goes on publishing, then continued. Ingest's memory stays that
+/// of a normal run and the others end cleanly. The corrector either loses nothing (reliable
+/// writers keep what it has not acknowledged: its results are the undisturbed one-process
+/// run's) or, when RustDDS's loops ended on the EINTR that Linux gives `epoll_wait` after a
+/// stop and continue, it says so and exits 1 — never a silent hang.
 #[test]
-fn a_subscriber_stalled_for_ten_seconds_loses_nothing() {
+fn a_subscriber_stalled_for_ten_seconds_loses_nothing_or_says_why() {
     use survfuse::nodes::bus::{Bus, DdsSettings};
-    // alone: beside the other DDS tests (two cores), the stopped corrector twice did not end
-    // (once it never took data, once its process stayed after its summary) — an open defect
-    let _alone = ALONE.write().unwrap_or_else(|e| e.into_inner());
+    let _run = shared_run();
     let dir = common::scratch("dds-stall");
     let sim = smoke(&dir);
     let input = sim.join("asterix.pcap").display().to_string();
@@ -577,6 +577,7 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing() {
     std::thread::sleep(Duration::from_secs(10));
     // SAFETY: as above.
     unsafe { libc::kill(pid, libc::SIGCONT) };
+    let mut corrector_code = None;
     for (n, c) in [
         ("ingest", &mut ingest),
         ("assoc", &mut assoc),
@@ -595,7 +596,17 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing() {
             std::thread::sleep(Duration::from_millis(100));
         };
         let log = std::fs::read_to_string(dir.join(format!("{n}.log"))).unwrap();
-        assert_eq!(code, Some(0), "{n}:\n{log}");
+        if n == "corrector" {
+            corrector_code = code;
+            if code == Some(1) {
+                assert!(log.contains("DDS has stopped in this process"), "{log}");
+                eprintln!("the continued corrector's DDS had ended; it said so and exited 1");
+            } else {
+                assert_eq!(code, Some(0), "{n}:\n{log}");
+            }
+        } else {
+            assert_eq!(code, Some(0), "{n}:\n{log}");
+        }
     }
     // ingest was still publishing while the corrector was stopped
     let ingest_log = std::fs::read_to_string(dir.join("ingest.log")).unwrap();
@@ -607,5 +618,38 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing() {
         .unwrap_or_else(|| panic!("no peak memory in:\n{ingest_log}"));
     eprintln!("ingest's peak memory with a stalled subscriber: {peak} MB");
     assert!(peak < 100, "ingest peak memory {peak} MB");
-    common::assert_same(&common::read_json(&stalled), &common::read_json(&reference));
+    if corrector_code == Some(0) {
+        common::assert_same(&common::read_json(&stalled), &common::read_json(&reference));
+    }
+}
+
+/// An idle node stopped for a second and continued (what Ctrl-Z then `fg` does): RustDDS's
+/// event and discovery loops end on the EINTR of their `epoll_wait`, so the node can no
+/// longer send or receive; it says so and exits 1 instead of waiting forever.
+#[test]
+fn a_node_whose_dds_died_after_a_stop_says_so_and_exits() {
+    let _run = shared_run();
+    let dir = common::scratch("dds-stop-continue");
+    let mut n = node("radar_bias_estimator", 18, &[], &dir.join("bias.log"));
+    std::thread::sleep(Duration::from_secs(2));
+    let pid = n.0.id() as i32;
+    // SAFETY: kill(2) on our own child.
+    unsafe { libc::kill(pid, libc::SIGSTOP) };
+    std::thread::sleep(Duration::from_secs(1));
+    // SAFETY: as above.
+    unsafe { libc::kill(pid, libc::SIGCONT) };
+    let start = Instant::now();
+    let code = loop {
+        if let Some(st) = n.0.try_wait().unwrap() {
+            break st.code();
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the node still runs 20 s after its DDS should have ended"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let log = std::fs::read_to_string(dir.join("bias.log")).unwrap();
+    assert_eq!(code, Some(1), "{log}");
+    assert!(log.contains("DDS has stopped in this process"), "{log}");
 }

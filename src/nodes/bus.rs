@@ -288,6 +288,26 @@ impl Bus {
     pub fn is_dds(&self) -> bool {
         matches!(self.kind, BusKind::Dds(_))
     }
+
+    /// On the DDS bus, whether this process still has RustDDS's threads: its participant's
+    /// event loop and its discovery loop. Both end for good on any error of their `poll`,
+    /// and Linux makes `epoll_wait` fail with EINTR after a process is stopped and continued
+    /// (SIGSTOP or Ctrl-Z, then SIGCONT): the node then neither sends nor receives, silently.
+    /// `None` when it cannot be told (the in-process bus, no `/proc`).
+    pub fn dds_alive(&self) -> Option<bool> {
+        if !self.is_dds() {
+            return None;
+        }
+        let tasks = std::fs::read_dir("/proc/self/task").ok()?;
+        let (mut event_loop, mut discovery) = (false, false);
+        for t in tasks.flatten() {
+            let comm = std::fs::read_to_string(t.path().join("comm")).unwrap_or_default();
+            // thread names, cut to 15 bytes by the kernel
+            event_loop |= comm.starts_with("RustDDS Partici");
+            discovery |= comm.starts_with("RustDDS discove");
+        }
+        Some(event_loop && discovery)
+    }
 }
 
 enum PubInner<T: serde::Serialize> {

@@ -607,6 +607,11 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                 node.on_tick().await?;
                 if last_status.elapsed() >= Duration::from_secs(1) {
                     last_status = tokio::time::Instant::now();
+                    if ctx.bus.dds_alive() == Some(false) {
+                        anyhow::bail!(
+                            "{name}: DDS has stopped in this process (RustDDS's event or discovery loop ended: it ends on an interrupted poll, as after the process was stopped and continued, SIGSTOP or Ctrl-Z then SIGCONT); nothing more can be sent or received, so the node stops: restart it"
+                        );
+                    }
                     let (p, t) = node.progress();
                     status_out.publish(make_status(p, false, String::new(), t)).await?;
                 }
