@@ -259,6 +259,20 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
 
 struct Node(std::process::Child);
 
+impl Node {
+    /// Its exit code, waiting at most `limit` (then the test fails naming `what`).
+    fn exit_code(&mut self, limit: Duration, what: &str) -> Option<i32> {
+        let start = Instant::now();
+        loop {
+            if let Some(st) = self.0.try_wait().unwrap() {
+                return st.code();
+            }
+            assert!(start.elapsed() < limit, "{what} did not finish");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+}
+
 impl Drop for Node {
     fn drop(&mut self) {
         let _ = self.0.kill();
@@ -398,19 +412,7 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
         ("second", &mut second),
     ]
     .into_iter()
-    .map(|(n, c)| {
-        let start = Instant::now();
-        loop {
-            if let Some(st) = c.0.try_wait().unwrap() {
-                break (n.to_string(), st.code());
-            }
-            assert!(
-                start.elapsed() < Duration::from_secs(150),
-                "{n} did not finish"
-            );
-            std::thread::sleep(Duration::from_millis(100));
-        }
-    })
+    .map(|(n, c)| (n.to_string(), c.exit_code(Duration::from_secs(150), n)))
     .collect();
     for (n, c) in &codes {
         let log = std::fs::read_to_string(dir.join(format!("{n}.log"))).unwrap();
@@ -584,17 +586,7 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing_or_says_why() {
         ("bias", &mut bias),
         ("corrector", &mut corrector),
     ] {
-        let start = Instant::now();
-        let code = loop {
-            if let Some(st) = c.0.try_wait().unwrap() {
-                break st.code();
-            }
-            assert!(
-                start.elapsed() < Duration::from_secs(150),
-                "{n} did not finish"
-            );
-            std::thread::sleep(Duration::from_millis(100));
-        };
+        let code = c.exit_code(Duration::from_secs(150), n);
         let log = std::fs::read_to_string(dir.join(format!("{n}.log"))).unwrap();
         if n == "corrector" {
             corrector_code = code;
@@ -638,17 +630,8 @@ fn a_node_whose_dds_died_after_a_stop_says_so_and_exits() {
     std::thread::sleep(Duration::from_secs(1));
     // SAFETY: as above.
     unsafe { libc::kill(pid, libc::SIGCONT) };
-    let start = Instant::now();
-    let code = loop {
-        if let Some(st) = n.0.try_wait().unwrap() {
-            break st.code();
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "the node still runs 20 s after its DDS should have ended"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    };
+    // within 20 s: it checks once a second
+    let code = n.exit_code(Duration::from_secs(20), "the node whose DDS ended");
     let log = std::fs::read_to_string(dir.join("bias.log")).unwrap();
     assert_eq!(code, Some(1), "{log}");
     assert!(log.contains("DDS has stopped in this process"), "{log}");
