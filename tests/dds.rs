@@ -297,6 +297,22 @@ fn node(exec: &str, domain: u16, params: &[(&str, String)], log: &Path) -> Node 
     Node(cmd.stdout(Stdio::null()).stderr(f).spawn().unwrap())
 }
 
+/// A participant of the test's own on `domain` (loopback), node `/test/<name>`; inside a
+/// tokio runtime.
+fn test_bus(domain: u16, name: &str) -> survfuse::nodes::bus::Bus {
+    use survfuse::nodes::bus::{Bus, DdsSettings};
+    Bus::dds(
+        &DdsSettings {
+            domain_id: domain,
+            ..Default::default()
+        },
+        "/test",
+        name,
+        Default::default(),
+    )
+    .unwrap()
+}
+
 /// Waits (at most 90 s) until ingest's status says it has read `fraction` of its input.
 async fn ingest_reaches(bus: &survfuse::nodes::bus::Bus, fraction: f64) {
     let mut status = bus
@@ -315,7 +331,6 @@ async fn ingest_reaches(bus: &survfuse::nodes::bus::Bus, fraction: f64) {
 
 #[test]
 fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() {
-    use survfuse::nodes::bus::{Bus, DdsSettings};
     use survfuse::ros::msg::RosMessage;
     let _run = shared_run();
 
@@ -377,16 +392,7 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
     }
     let rt = tokio::runtime::Runtime::new().unwrap();
     rt.block_on(async {
-        let bus = Bus::dds(
-            &DdsSettings {
-                domain_id: domain,
-                ..Default::default()
-            },
-            "/test",
-            "garbage",
-            Default::default(),
-        )
-        .unwrap();
+        let bus = test_bus(domain, "garbage");
         let p = bus.publisher::<Garbage>("/surveillance/segments").unwrap();
         p.wait_for_subscribers(2, Duration::from_secs(20)).await;
         for _ in 0..5 {
@@ -502,7 +508,6 @@ fn the_whole_thesis_feed_crosses_dds_without_loss() {
 /// stop and continue, it says so and exits 1 — never a silent hang.
 #[test]
 fn a_subscriber_stalled_for_ten_seconds_loses_nothing_or_says_why() {
-    use survfuse::nodes::bus::{Bus, DdsSettings};
     let _run = shared_run();
     let dir = common::scratch("dds-stall");
     let sim = smoke(&dir);
@@ -561,16 +566,7 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing_or_says_why() {
     );
     let rt = tokio::runtime::Runtime::new().unwrap();
     rt.block_on(async {
-        let bus = Bus::dds(
-            &DdsSettings {
-                domain_id: domain,
-                ..Default::default()
-            },
-            "/test",
-            "watch",
-            Default::default(),
-        )
-        .unwrap();
+        let bus = test_bus(domain, "watch");
         ingest_reaches(&bus, 0.2).await;
     });
     let pid = corrector.0.id() as i32;
