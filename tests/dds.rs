@@ -329,56 +329,95 @@ async fn ingest_reaches(bus: &survfuse::nodes::bus::Bus, fraction: f64) {
     assert!(waited.is_ok(), "ingest made no progress in 90 s");
 }
 
-#[test]
-fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() {
+/// The thesis hour, simulated once, and the undisturbed run of the four nodes on it (in one
+/// process): the feed and the results every kill-and-restart run is compared with.
+fn thesis_reference() -> &'static (PathBuf, PathBuf, String) {
+    static REF: std::sync::OnceLock<(PathBuf, PathBuf, String)> = std::sync::OnceLock::new();
+    REF.get_or_init(|| {
+        let dir = common::scratch("dds-restart");
+        let out = dir.join("sim");
+        common::run_ok(
+            Command::new(common::bin())
+                .args(["simulate", "--scenario", "thesis", "--out"])
+                .arg(&out),
+        );
+        let input = out.join("asterix.ast").display().to_string();
+        let reference = dir.join("reference.json");
+        let (code, err) = run_launch(
+            &launch_file(
+                &dir,
+                &input,
+                14,
+                &reference,
+                &[("track_association", "track_timeout_s", "60")],
+            ),
+            true,
+        );
+        assert_eq!(code, 0, "{err}");
+        (dir, reference, input)
+    })
+}
+
+/// A run of the four node processes on the thesis hour at 200× real time (18 s; tracks are
+/// cut after 60 s without reports, so segments and biases flow during the run) in which
+/// `victim` is killed (SIGKILL) once ingest has read a random share of the feed between 20 and
+/// 80 %, and started again. `garbage`: a participant of the test's first sends five messages
+/// that do not decode under the Segment type's name. Returns the run's directory (logs
+/// `<node>.log`, the restarted one's `second.log`), its results and the nodes' exit codes.
+fn kill_and_restart(
+    victim: &str,
+    domain: u16,
+    garbage: bool,
+) -> (PathBuf, Value, Vec<(String, Option<i32>)>) {
     use survfuse::ros::msg::RosMessage;
-    let _run = shared_run();
-
-    // the thesis hour at 200× real time (18 s); tracks are cut after 60 s without reports,
-    // so segments, and with them the biases, flow during the run
-    let dir = common::scratch("dds-restart");
-    let out = dir.join("sim");
-    let ok = Command::new(common::bin())
-        .args(["simulate", "--scenario", "thesis", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(ok.status.success());
-    let input = out.join("asterix.ast").display().to_string();
-    let reference = dir.join("reference.json");
-    let (code, err) = run_launch(
-        &launch_file(
-            &dir,
-            &input,
-            14,
-            &reference,
-            &[("track_association", "track_timeout_s", "60")],
-        ),
-        true,
-    );
-    assert_eq!(code, 0, "{err}");
-
-    let domain = 15;
-    let restarted = dir.join("restarted.json");
-    let mut ingest = node(
+    let (base, _, input) = thesis_reference();
+    let dir = base.join(victim);
+    std::fs::create_dir_all(&dir).unwrap();
+    let seed = victim
+        .bytes()
+        .fold(std::process::id() as u64, |h, b| h * 31 + b as u64);
+    let at = 0.2 + 0.6 * (seed as f64 * 0.618_034).fract();
+    eprintln!("{victim}: killed at {:.0} % of the feed", at * 100.0);
+    let results = dir.join("results.json");
+    let params = |exec: &str| -> Vec<(&'static str, String)> {
+        match exec {
+            "asterix_ingest" => vec![("input", input.clone()), ("rate", "200".into())],
+            "track_association" => vec![("track_timeout_s", "60".into())],
+            "adsb_latency_corrector" => {
+                vec![("results_json", results.display().to_string())]
+            }
+            _ => vec![],
+        }
+    };
+    let short = |exec: &str| match exec {
+        "asterix_ingest" => "ingest",
+        "track_association" => "assoc",
+        "radar_bias_estimator" => "bias",
+        _ => "corrector",
+    };
+    let mut nodes: Vec<(&str, Node)> = [
         "asterix_ingest",
-        domain,
-        &[("input", input.clone()), ("rate", "200".into())],
-        &dir.join("ingest.log"),
-    );
-    let mut assoc = node(
         "track_association",
-        domain,
-        &[("track_timeout_s", "60".into())],
-        &dir.join("assoc.log"),
-    );
-    let mut bias = node("radar_bias_estimator", domain, &[], &dir.join("bias.log"));
-    let first = node(
+        "radar_bias_estimator",
         "adsb_latency_corrector",
-        domain,
-        &[("results_json", dir.join("first.json").display().to_string())],
-        &dir.join("first.log"),
-    );
+    ]
+    .into_iter()
+    .map(|e| {
+        let mut p = params(e);
+        if e == victim && e == "adsb_latency_corrector" {
+            p[0].1 = dir.join("first.json").display().to_string();
+        }
+        let log = if e == victim {
+            "first".into()
+        } else {
+            short(e).to_string()
+        };
+        (
+            short(e),
+            node(e, domain, &p, &dir.join(format!("{log}.log"))),
+        )
+    })
+    .collect();
 
     // a participant of ours that sends garbage under the Segment type's name
     #[derive(Clone, serde::Serialize, serde::Deserialize)]
@@ -393,39 +432,62 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
     let rt = tokio::runtime::Runtime::new().unwrap();
     rt.block_on(async {
         let bus = test_bus(domain, "garbage");
-        let p = bus.publisher::<Garbage>("/surveillance/segments").unwrap();
-        p.wait_for_subscribers(2, Duration::from_secs(20)).await;
-        for _ in 0..5 {
-            p.publish(Garbage { x: 7 }).await.unwrap();
+        if garbage {
+            let p = bus.publisher::<Garbage>("/surveillance/segments").unwrap();
+            p.wait_for_subscribers(2, Duration::from_secs(20)).await;
+            for _ in 0..5 {
+                p.publish(Garbage { x: 7 }).await.unwrap();
+            }
         }
-        // kill the first corrector half-way through the feed (by ingest's own progress, not a
-        // fixed delay, so a slow start-up does not move the restart to the beginning)
-        ingest_reaches(&bus, 0.5).await;
+        // by ingest's own progress, not a fixed delay, so a slow start-up does not move the
+        // kill to the beginning
+        ingest_reaches(&bus, at).await;
     });
-    // kill the corrector (SIGKILL) mid-stream, start another
-    drop(first);
+    let i = nodes.iter().position(|(n, _)| *n == short(victim)).unwrap();
+    drop(nodes.remove(i));
     std::thread::sleep(Duration::from_millis(300));
-    let mut second = node(
-        "adsb_latency_corrector",
-        domain,
-        &[("results_json", restarted.display().to_string())],
-        &dir.join("second.log"),
-    );
-    let codes: Vec<(String, Option<i32>)> = [
-        ("ingest", &mut ingest),
-        ("assoc", &mut assoc),
-        ("bias", &mut bias),
-        ("second", &mut second),
-    ]
-    .into_iter()
-    .map(|(n, c)| (n.to_string(), c.exit_code(Duration::from_secs(150), n)))
-    .collect();
+    nodes.push((
+        "second",
+        node(victim, domain, &params(victim), &dir.join("second.log")),
+    ));
+    let codes: Vec<(String, Option<i32>)> = nodes
+        .iter_mut()
+        .map(|(n, c)| (n.to_string(), c.exit_code(Duration::from_secs(150), n)))
+        .collect();
     for (n, c) in &codes {
         let log = std::fs::read_to_string(dir.join(format!("{n}.log"))).unwrap();
         assert!(!log.contains("panicked"), "{n} panicked:\n{log}");
-        // 0, or 3 where the garbage was counted as skipped input
+        // 0, or 3 where skipped input was counted
         assert!(matches!(c, Some(0) | Some(3)), "{n}: exit {c:?}\n{log}");
     }
+    (dir.clone(), common::read_json(&results), codes)
+}
+
+/// The first line of `log` that contains `what`.
+fn log_line(dir: &Path, log: &str, what: &str) -> String {
+    let text = std::fs::read_to_string(dir.join(log)).unwrap();
+    text.lines()
+        .find(|l| l.contains(what))
+        .unwrap_or_else(|| panic!("no '{what}' in {log}:\n{text}"))
+        .to_string()
+}
+
+/// The number after `after` in `line`.
+fn number_after(line: &str, after: &str) -> u64 {
+    line.split(after)
+        .nth(1)
+        .and_then(|v| v.split(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no number after '{after}' in {line}"))
+}
+
+/// Killed and restarted mid-stream, the corrector gets every event and every bias version
+/// published before it started (both topics are latched) and ends with the undisturbed
+/// run's results, to the last bit; garbage on the segments topic is skipped and counted.
+#[test]
+fn a_restarted_corrector_gets_the_latched_events_and_bad_messages_are_skipped() {
+    let _run = shared_run();
+    let (dir, restarted, codes) = kill_and_restart("adsb_latency_corrector", 15, true);
     // the bias estimator saw the garbage: it skipped it and says it lost data
     let bias_log = std::fs::read_to_string(dir.join("bias.log")).unwrap();
     assert!(
@@ -436,49 +498,23 @@ fn a_restarted_corrector_gets_the_latched_biases_and_bad_messages_are_skipped() 
         codes.iter().any(|(n, c)| n == "bias" && *c == Some(3)),
         "{codes:?}"
     );
-    // the restarted corrector got biases published before it started (latched) ...
-    let second_log = std::fs::read_to_string(dir.join("second.log")).unwrap();
-    let line = second_log
-        .lines()
-        .find(|l| l.contains("first event"))
-        .expect("the restarted corrector took events");
-    let number = |after: &str| -> u64 {
-        line.split(after)
-            .nth(1)
-            .and_then(|v| v.split(|c: char| !c.is_ascii_digit()).next())
-            .and_then(|v| v.parse().ok())
-            .unwrap_or_else(|| panic!("no number after '{after}' in {line}"))
-    };
-    // the first event it took came after biases it had from before it started
-    assert!(number("since version ") < number("first event "), "{line}");
-    // ... and its final results, for the aircraft whose sections all came after the restart,
-    // are the reference ones (an aircraft in flight at the restart lost its earlier sections)
-    let (r, b) = (common::read_json(&reference), common::read_json(&restarted));
-    common::assert_same(&b["sensor_bias"], &r["sensor_bias"]);
-    let by_target = |v: &Value| -> std::collections::BTreeMap<String, Value> {
-        v["latency"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|l| (l["target"].as_str().unwrap().to_string(), l.clone()))
-            .collect()
-    };
-    let (rl, bl) = (by_target(&r), by_target(&b));
-    let complete: Vec<&String> = bl
-        .iter()
-        .filter(|(k, v)| rl.get(*k).is_some_and(|r| r["pieces"] == v["pieces"]))
-        .map(|(k, _)| k)
-        .collect();
-    assert!(
-        complete.len() >= 8 && bl.len() < rl.len() + 1 && complete.len() < rl.len(),
-        "{} of {} aircraft complete after the restart ({} with some)",
-        complete.len(),
-        rl.len(),
-        bl.len()
-    );
-    for k in complete {
-        common::assert_same(&bl[k], &rl[k]);
-    }
+    // the restarted corrector started from the first event, with its own biases
+    let line = log_line(&dir, "second.log", "first event");
+    assert_eq!(number_after(&line, "first event "), 0, "{line}");
+    assert_eq!(number_after(&line, "since version "), 0, "{line}");
+    common::assert_same(&restarted, &common::read_json(&thesis_reference().1));
+}
+
+/// Killed and restarted mid-stream, the radar bias estimator gets every event published
+/// before it started (latched) and the corrector waits for its versions: the final biases,
+/// UL and references are the undisturbed run's, to the last bit.
+#[test]
+fn a_restarted_bias_estimator_ends_with_the_undisturbed_results() {
+    let _run = shared_run();
+    let (dir, restarted, _) = kill_and_restart("radar_bias_estimator", 20, false);
+    let second = std::fs::read_to_string(dir.join("second.log")).unwrap();
+    assert!(!second.contains("messages missing"), "{second}");
+    common::assert_same(&restarted, &common::read_json(&thesis_reference().1));
 }
 
 /// The whole `thesis` feed (82 169 reports, published as fast as DDS takes them) reaches the

@@ -397,6 +397,12 @@ enum SubInner<T> {
     Dds(Box<ros2_client::Subscription<T>>),
 }
 
+/// The DDS participant (its GUID prefix) a message came from: one per node process, so a
+/// node restarted under the same name is a different source, and what its predecessor
+/// published is told apart from what it publishes itself.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Source(pub [u8; 12]);
+
 /// A subscriber.
 pub struct Subscriber<T> {
     topic: String,
@@ -416,6 +422,11 @@ impl<T: RosMessage> Subscriber<T> {
     /// The next message. Undecodable messages are counted in `malformed` and skipped.
     /// `None` when the local bus is gone.
     pub async fn recv(&mut self) -> Option<T> {
+        self.recv_from().await.map(|(m, _)| m)
+    }
+
+    /// The next message and the participant that published it (`None` on the local bus).
+    pub async fn recv_from(&mut self) -> Option<(T, Option<Source>)> {
         loop {
             match &mut self.inner {
                 SubInner::Local(rx) => {
@@ -423,15 +434,19 @@ impl<T: RosMessage> Subscriber<T> {
                     match m.downcast::<T>() {
                         Ok(t) => {
                             self.received += 1;
-                            return Some(Arc::try_unwrap(t).unwrap_or_else(|a| (*a).clone()));
+                            let m = Arc::try_unwrap(t).unwrap_or_else(|a| (*a).clone());
+                            return Some((m, None));
                         }
                         Err(_) => self.malformed += 1,
                     }
                 }
                 SubInner::Dds(s) => match s.async_take().await {
-                    Ok((m, _info)) => {
+                    Ok((m, info)) => {
                         self.received += 1;
-                        return Some(m);
+                        let gid = info.publisher_gid();
+                        let mut prefix = [0u8; 12];
+                        prefix.copy_from_slice(&gid.as_bytes()[..12]);
+                        return Some((m, Some(Source(prefix))));
                     }
                     Err(e) => {
                         self.malformed += 1;

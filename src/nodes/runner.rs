@@ -27,9 +27,9 @@ use std::time::Duration;
 
 use tokio::sync::mpsc;
 
-use super::bus::{Bus, Publisher, Subscriber};
+use super::bus::{Bus, Publisher, Source, Subscriber};
 use super::params::{Date, NodeArgs, ParamError, Params, Seconds};
-use super::runtime::{Counters, EosWatch, NodeContext, NodeReport};
+use super::runtime::{Counters, EosWatch, NodeContext, NodeReport, Received};
 use crate::geo::{Geodetic, SystemPlane};
 use crate::ros::msg::{RosMessage, StreamStatus};
 use crate::ros::topics;
@@ -193,7 +193,8 @@ pub trait Node: Sized + Send + 'static {
 }
 
 enum Msg<I> {
-    Input(usize, I),
+    /// From subscription `usize` (`usize::MAX`: the feed), published by the source.
+    Input(usize, Option<Source>, I),
     End(FeedEnd),
 }
 
@@ -224,12 +225,14 @@ impl<I> Clone for Feed<I> {
 impl<I: Send + 'static> Feed<I> {
     /// Sends an item (waits while the node is busy); false once the node has gone.
     pub async fn send(&self, i: I) -> bool {
-        self.tx.send(Msg::Input(usize::MAX, i)).await.is_ok()
+        self.tx.send(Msg::Input(usize::MAX, None, i)).await.is_ok()
     }
 
     /// Sends from a blocking thread.
     pub fn blocking_send(&self, i: I) -> bool {
-        self.tx.blocking_send(Msg::Input(usize::MAX, i)).is_ok()
+        self.tx
+            .blocking_send(Msg::Input(usize::MAX, None, i))
+            .is_ok()
     }
 
     /// Ends the feed (and the node).
@@ -291,13 +294,16 @@ pub struct Setup<I> {
     pub shutdown: tokio_util::sync::CancellationToken,
     tx: mpsc::Sender<Msg<I>>,
     topics_in: Vec<String>,
-    first_seq: Vec<Arc<AtomicU64>>,
+    first_seq: Vec<FirstSeq>,
     topics_out: Vec<(String, Probe)>,
     counters: Arc<Mutex<Counters>>,
     malformed: Arc<AtomicU64>,
     has_feed: bool,
     tasks: Vec<tokio::task::JoinHandle<()>>,
 }
+
+/// A subscription's first index (see [`Setup::subscribe_seq`]) from each source.
+type FirstSeq = Arc<Mutex<BTreeMap<Option<Source>, u64>>>;
 
 /// Readers a writer has matched.
 type Probe = Box<dyn Fn() -> usize + Send + Sync>;
@@ -343,23 +349,23 @@ impl<I: Send + 'static> Setup<I> {
         let resolved = sub.topic().to_string();
         let idx = self.topics_in.len();
         self.topics_in.push(resolved.clone());
-        let first = Arc::new(AtomicU64::new(u64::MAX));
+        let first = FirstSeq::default();
         self.first_seq.push(first.clone());
         let tx = self.tx.clone();
         let malformed = self.malformed.clone();
         self.tasks.push(tokio::spawn(async move {
             let mut seen_bad = 0;
-            while let Some(m) = sub.recv().await {
+            while let Some((m, from)) = sub.recv_from().await {
                 if sub.malformed > seen_bad {
                     malformed.fetch_add(sub.malformed - seen_bad, Ordering::Relaxed);
                     seen_bad = sub.malformed;
                 }
                 if let Some(seq) = seq
-                    && first.load(Ordering::Relaxed) == u64::MAX
+                    && let Ok(mut f) = first.lock()
                 {
-                    first.store(seq(&m), Ordering::Relaxed);
+                    f.entry(from).or_insert_with(|| seq(&m));
                 }
-                if tx.send(Msg::Input(idx, map(m))).await.is_err() {
+                if tx.send(Msg::Input(idx, from, map(m))).await.is_err() {
                     break;
                 }
             }
@@ -585,23 +591,28 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     let mut stopped = false;
     let mut feed_end: Option<FeedEnd> = None;
     let mut missing_at_end = 0u64;
+    // messages received by subscription and source
+    let mut by_source: BTreeMap<(usize, Source), u64> = BTreeMap::new();
     loop {
         tokio::select! {
             _ = ctx.shutdown.cancelled() => { stopped = true; break; }
             m = rx.recv() => match m {
-                Some(Msg::Input(idx, i)) => {
+                Some(Msg::Input(idx, from, i)) => {
                     if let Some(t) = topics_in.get(idx)
                         && let Ok(mut c) = counters.lock()
                     {
                         c.got(t);
+                        if let Some(src) = from {
+                            *by_source.entry((idx, src)).or_default() += 1;
+                        }
                     }
                     node.on_input(i).await?;
                 }
                 Some(Msg::End(e)) => { feed_end = Some(e); break; }
                 None => break,
             },
-            s = status_in.recv() => if let Some(s) = s {
-                eos.on_status(s);
+            s = status_in.recv_from() => if let Some((s, from)) = s {
+                eos.on_status(s, from);
             },
             _ = tick.tick() => {
                 node.on_tick().await?;
@@ -617,18 +628,27 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                 }
             }
         }
-        if !upstream.is_empty() {
-            let mut received = counters
-                .lock()
-                .map(|c| c.received.clone())
-                .unwrap_or_default();
+        if eos.all_ended() {
+            let mut received = Received {
+                total: counters
+                    .lock()
+                    .map(|c| c.received.clone())
+                    .unwrap_or_default(),
+                by_source: by_source
+                    .iter()
+                    .filter_map(|((i, src), n)| Some(((topics_in.get(*i)?.clone(), *src), *n)))
+                    .collect(),
+            };
             // what was published before a late-joining node's first message counts as in
-            for (t, f) in topics_in.iter().zip(&first_seq) {
-                let f = f.load(Ordering::Relaxed);
-                if f != u64::MAX
-                    && let Some(n) = received.get_mut(t)
-                {
-                    *n += f;
+            for (t, first) in topics_in.iter().zip(&first_seq) {
+                let Ok(first) = first.lock() else { continue };
+                for (src, f) in first.iter() {
+                    if let Some(n) = received.total.get_mut(t) {
+                        *n += f;
+                    }
+                    if let Some(src) = src {
+                        *received.by_source.entry((t.clone(), *src)).or_default() += f;
+                    }
                 }
             }
             if let Some(missing) = eos.ready(&received, &subscribed) {

@@ -14,7 +14,7 @@ use std::time::Duration;
 
 use tokio_util::sync::CancellationToken;
 
-use super::bus::Bus;
+use super::bus::{Bus, Source};
 use super::params::NodeArgs;
 use crate::ros::convert::header;
 use crate::ros::msg::{StreamStatus, Time};
@@ -132,11 +132,22 @@ pub async fn publish_final(
     Ok(())
 }
 
+/// What a node has received on its topics: in all, and per publishing participant.
+#[derive(Debug, Clone, Default)]
+pub struct Received {
+    /// By topic.
+    pub total: BTreeMap<String, u64>,
+    /// By topic and source (DDS only).
+    pub by_source: BTreeMap<(String, Source), u64>,
+}
+
 /// Watches the upstream nodes' end of stream.
 #[derive(Debug, Clone)]
 pub struct EosWatch {
     wait_for: Vec<String>,
-    ended: BTreeMap<String, StreamStatus>,
+    /// By node name: its end-of-stream status and the participant that sent it (a restarted
+    /// node's replaces its predecessor's).
+    ended: BTreeMap<String, (StreamStatus, Option<Source>)>,
     /// Since when nothing more has arrived, once every upstream node has ended.
     stalled_since: Option<(tokio::time::Instant, u64)>,
     timeout: Duration,
@@ -155,48 +166,64 @@ impl EosWatch {
         }
     }
 
-    /// Takes a status message.
-    pub fn on_status(&mut self, s: StreamStatus) {
+    /// Takes a status message, sent by `from`.
+    pub fn on_status(&mut self, s: StreamStatus, from: Option<Source>) {
         let name = s.node.rsplit('/').next().unwrap_or(&s.node).to_string();
         if s.end_of_stream && self.wait_for.iter().any(|w| *w == name || *w == s.node) {
-            self.ended.insert(name, s);
+            self.ended.insert(name, (s, from));
         }
     }
 
-    fn all_ended(&self) -> bool {
-        self.wait_for
-            .iter()
-            .all(|w| self.ended.contains_key(w.rsplit('/').next().unwrap_or(w)))
+    /// Whether there are upstream nodes and they have all ended.
+    pub fn all_ended(&self) -> bool {
+        !self.wait_for.is_empty()
+            && self
+                .wait_for
+                .iter()
+                .all(|w| self.ended.contains_key(w.rsplit('/').next().unwrap_or(w)))
     }
 
-    /// Messages still missing on the topics we receive, by topic (empty when complete).
-    pub fn missing(
-        &self,
-        received: &BTreeMap<String, u64>,
-        subscribed: &[&str],
-    ) -> BTreeMap<String, u64> {
+    /// Messages still missing on the topics we receive, by topic (empty when complete). Over
+    /// DDS an ended node's counts are compared with what came from its own participant, so
+    /// that what a killed predecessor published does not stand in for what its successor
+    /// has not delivered yet; on the local bus, with the topic's total.
+    pub fn missing(&self, received: &Received, subscribed: &[&str]) -> BTreeMap<String, u64> {
+        let mut missing: BTreeMap<String, u64> = BTreeMap::new();
         let mut expected: BTreeMap<String, u64> = BTreeMap::new();
-        for s in self.ended.values() {
+        for (s, from) in self.ended.values() {
             for (t, n) in s.topics_out.iter().zip(&s.counts_out) {
-                if subscribed.contains(&t.as_str()) {
-                    *expected.entry(t.clone()).or_default() += n;
+                if !subscribed.contains(&t.as_str()) {
+                    continue;
+                }
+                match from {
+                    Some(src) => {
+                        let got = received
+                            .by_source
+                            .get(&(t.clone(), *src))
+                            .copied()
+                            .unwrap_or(0);
+                        if got < *n {
+                            *missing.entry(t.clone()).or_default() += n - got;
+                        }
+                    }
+                    None => *expected.entry(t.clone()).or_default() += n,
                 }
             }
         }
-        expected
-            .into_iter()
-            .filter_map(|(t, n)| {
-                let got = received.get(&t).copied().unwrap_or(0);
-                (got < n).then_some((t, n - got))
-            })
-            .collect()
+        for (t, n) in expected {
+            let got = received.total.get(&t).copied().unwrap_or(0);
+            if got < n {
+                *missing.entry(t).or_default() += n - got;
+            }
+        }
+        missing
     }
 
     /// `Some(missing)` when it is time to finalise: every upstream node ended and either
     /// nothing is missing or the timeout passed.
     pub fn ready(
         &mut self,
-        received: &BTreeMap<String, u64>,
+        received: &Received,
         subscribed: &[&str],
     ) -> Option<BTreeMap<String, u64>> {
         if self.wait_for.is_empty() || !self.all_ended() {
@@ -208,7 +235,7 @@ impl EosWatch {
         }
         let got: u64 = subscribed
             .iter()
-            .map(|t| received.get(*t).copied().unwrap_or(0))
+            .map(|t| received.total.get(*t).copied().unwrap_or(0))
             .sum();
         let now = tokio::time::Instant::now();
         match self.stalled_since {
@@ -220,5 +247,53 @@ impl EosWatch {
                 None
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ended(node: &str, topic: &str, n: u64) -> StreamStatus {
+        StreamStatus {
+            node: format!("/survfuse/{node}"),
+            topics_out: vec![topic.into()],
+            counts_out: vec![n],
+            end_of_stream: true,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn a_restarted_node_is_complete_once_its_own_messages_are_in() {
+        let (old, new) = (Source([1; 12]), Source([2; 12]));
+        let mut w = EosWatch::new(vec!["radar_bias_estimator".into()], Duration::from_secs(1));
+        w.on_status(ended("radar_bias_estimator", "/b", 50), Some(new));
+        let t = |n| ("/b".to_string(), n);
+        // its killed predecessor's 100 do not stand in for the successor's 50
+        let mut r = Received {
+            total: BTreeMap::from([t(130)]),
+            by_source: BTreeMap::from([(("/b".into(), old), 100), (("/b".into(), new), 30)]),
+        };
+        assert_eq!(w.missing(&r, &["/b"]), BTreeMap::from([t(20)]));
+        r.by_source.insert(("/b".into(), new), 50);
+        assert_eq!(w.missing(&r, &["/b"]), BTreeMap::new());
+        // other topics are not waited for
+        assert_eq!(w.missing(&r, &["/c"]), BTreeMap::new());
+    }
+
+    #[test]
+    fn on_the_local_bus_totals_are_compared() {
+        let mut w = EosWatch::new(vec!["radar_bias_estimator".into()], Duration::from_secs(1));
+        w.on_status(ended("radar_bias_estimator", "/b", 10), None);
+        let r = |n| Received {
+            total: BTreeMap::from([("/b".to_string(), n)]),
+            ..Default::default()
+        };
+        assert_eq!(w.missing(&r(25), &["/b"]), BTreeMap::new());
+        assert_eq!(
+            w.missing(&r(4), &["/b"]),
+            BTreeMap::from([("/b".to_string(), 6u64)])
+        );
     }
 }

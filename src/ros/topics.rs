@@ -96,8 +96,11 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         SEGMENTS,
         "Segment",
         TopicQos {
+            // latched: a restarted estimator or corrector gets the events published before
+            // it started (the last 1 000: 3.5 h of the thesis hour's 282), and its results
+            // equal an undisturbed run's; the writer retains them anyway (reliable history)
             depth: 1_000,
-            latched: false,
+            latched: true,
         },
     ),
     (
