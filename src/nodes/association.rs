@@ -54,12 +54,15 @@ pub enum Input {
 
 /// Puts two in-order topics back into their publisher's order: a message numbered `g`
 /// overall and `i` on its own topic had `g − i` messages of the other topic before it, so
-/// it is taken once those have been. Messages that never come (a node joining late, a
-/// loss) are given up on when the other topic has nothing queued for [`GIVE_UP`].
+/// it is taken once those have been. A node that joins late (restarted) takes each topic
+/// from its first message: those before were published before it was there. Messages that
+/// never come (a loss) are given up on when the other topic has nothing queued for
+/// [`GIVE_UP`].
 #[derive(Debug)]
 pub struct SeqMerge<T = (Report, String)> {
     queues: [VecDeque<(u64, u64, T)>; 2],
     taken: [u64; 2],
+    seen: [bool; 2],
     waiting_since: Option<std::time::Instant>,
     /// Messages of a topic that never came (given up on).
     pub skipped: u64,
@@ -74,6 +77,7 @@ impl<T> Default for SeqMerge<T> {
         SeqMerge {
             queues: [VecDeque::new(), VecDeque::new()],
             taken: [0; 2],
+            seen: [false; 2],
             waiting_since: None,
             skipped: 0,
         }
@@ -83,6 +87,10 @@ impl<T> Default for SeqMerge<T> {
 impl<T> SeqMerge<T> {
     /// Queues a message of topic `k` (0 plots, 1 ADS-B).
     pub fn push(&mut self, k: usize, seq: u64, topic_seq: u64, item: T) {
+        if !self.seen[k] {
+            self.seen[k] = true;
+            self.taken[k] = self.taken[k].max(topic_seq);
+        }
         self.queues[k].push_back((seq, topic_seq, item));
     }
 
@@ -212,6 +220,32 @@ impl Association {
     }
 }
 
+/// How long a starting association listens for its subscribers' statuses.
+const PREDECESSOR_WAIT: std::time::Duration = std::time::Duration::from_millis(1500);
+
+/// The number of events a predecessor of this node (killed, restarted) handed on, from the
+/// statuses of the nodes that receive `topic` (each says how many it has received); `None`
+/// when none has received any (a fresh start). Listens until every matched subscriber has
+/// been heard from, at most [`PREDECESSOR_WAIT`] (statuses come every second).
+async fn predecessor_events(
+    bus: &crate::nodes::bus::Bus,
+    topic: &str,
+    subscribers: &(dyn Fn() -> usize + Sync),
+) -> anyhow::Result<Option<u64>> {
+    let mut status = bus.subscriber::<crate::ros::msg::StreamStatus>(topics::STATUS)?;
+    let mut heard = std::collections::BTreeMap::new();
+    let deadline = tokio::time::Instant::now() + PREDECESSOR_WAIT;
+    while heard.len() < subscribers().max(1) {
+        let Ok(Some(st)) = tokio::time::timeout_at(deadline, status.recv()).await else {
+            break;
+        };
+        if let Some(i) = st.topics_in.iter().position(|t| t == topic) {
+            heard.insert(st.node, st.counts_in.get(i).copied().unwrap_or(0));
+        }
+    }
+    Ok(heard.into_values().max().filter(|n| *n > 0))
+}
+
 fn frame(h: &Header) -> String {
     h.frame_id.clone()
 }
@@ -239,10 +273,22 @@ impl Node for Association {
         sp.segments.max_heading_rate_deg_s = p.max_heading_rate_deg_s.0;
         s.subscribe_seq::<RadarPlot>(topics::PLOTS, Input::Plot, |m| m.topic_sequence)?;
         s.subscribe_seq::<AdsbReport>(topics::ADSB, Input::Adsb, |m| m.topic_sequence)?;
+        let out = s.publisher::<Segment>(topics::SEGMENTS)?;
+        let mut stage = TrackStage::new(sp);
+        if s.bus.is_dds()
+            && let Some(n) =
+                predecessor_events(&s.bus, out.topic(), &|| out.subscription_count()).await?
+        {
+            stage.continue_after(n);
+            tracing::info!(
+                "{}: a predecessor handed on {n} events (the subscribers' statuses say): numbering on from {n}; the tracks it had open are lost",
+                s.name
+            );
+        }
         Ok(Association {
-            stage: TrackStage::new(sp),
+            stage,
             merge: SeqMerge::default(),
-            out: s.publisher::<Segment>(topics::SEGMENTS)?,
+            out,
             plane: s.common.plane,
             date_days: s.common.date_days,
             other_plane: 0,
@@ -305,5 +351,59 @@ impl Node for Association {
 
     fn progress(&self) -> (f64, f64) {
         (-1.0, self.latest_s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SeqMerge;
+
+    /// Reports numbered overall (`g`) and per topic (`i`): plots at g = 0, 3, 6, …; ADS-B
+    /// the others.
+    fn feed() -> Vec<(usize, u64, u64)> {
+        let (mut i, mut out) = ([0u64; 2], Vec::new());
+        for g in 0..60 {
+            let k = usize::from(g % 3 != 0);
+            out.push((k, g, i[k]));
+            i[k] += 1;
+        }
+        out
+    }
+
+    fn merged(
+        from: u64,
+        interleave: impl Fn(&[(usize, u64, u64)]) -> Vec<(usize, u64, u64)>,
+    ) -> (Vec<u64>, u64) {
+        let mut m = SeqMerge::<u64>::default();
+        let msgs: Vec<_> = feed().into_iter().filter(|(_, g, _)| *g >= from).collect();
+        let mut got = Vec::new();
+        for (k, g, i) in interleave(&msgs) {
+            m.push(k, g, i, g);
+            m.pop(false, &mut |x| got.push(x));
+        }
+        m.pop(true, &mut |x| got.push(x));
+        (got, m.skipped)
+    }
+
+    /// The two topics delivered one after the other (all plots first, then all ADS-B).
+    fn plots_first(msgs: &[(usize, u64, u64)]) -> Vec<(usize, u64, u64)> {
+        let mut v = msgs.to_vec();
+        v.sort_by_key(|(k, g, _)| (*k, *g));
+        v
+    }
+
+    #[test]
+    fn the_publishers_order_is_restored() {
+        let (got, skipped) = merged(0, plots_first);
+        assert_eq!(got, (0..60).collect::<Vec<_>>());
+        assert_eq!(skipped, 0);
+    }
+
+    #[test]
+    fn a_late_joiner_takes_each_topic_from_its_first_message() {
+        // a node restarted while report 31 was being published: nothing before was its
+        let (got, skipped) = merged(31, plots_first);
+        assert_eq!(got, (31..60).collect::<Vec<_>>());
+        assert_eq!(skipped, 0, "what came before it joined is not lost");
     }
 }

@@ -232,6 +232,16 @@ impl TrackStage {
         }
     }
 
+    /// Continues after a predecessor (a killed node's) that handed on `events` events: the
+    /// next event is numbered `events`, and track instances start at `events × 2¹⁶`, above
+    /// those of the predecessor (its tracks are its closed ones, each of which handed on at
+    /// least one event, and those it had open: it would need 65 535 open per event to
+    /// reach them), so that no (target, instance) of the two is the same.
+    pub fn continue_after(&mut self, events: u64) {
+        self.next_seq = self.next_seq.max(events);
+        self.next_instance = self.next_instance.max(events.saturating_mul(1 << 16));
+    }
+
     /// The parameters.
     pub fn params(&self) -> &StreamParams {
         &self.p
