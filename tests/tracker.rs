@@ -324,3 +324,61 @@ fn cat062_decodes_alike_in_both_independent_decoders() {
         expected.len()
     );
 }
+
+/// The thesis preset with the gross faults of `tests/faults.rs` (1 % plot jumps of 1 NM or
+/// 1°, 0.1 % garbled Mode S addresses, 1 % duplicates, 0.1 % time stamps 30 s back, 1 %
+/// zero ground speeds): the tracker leaves the jumps out (outliers) and gives garbled
+/// addresses to the track of their code and position, so its corrected tracks stay within
+/// 20 % of the clean feed's overall and 30 % for radar-only aircraft (measured 2026-12-18:
+/// 37.2 → 41.3 m and 64.0 → 74.6 m; without the outlier test and the garbled-address rule
+/// 36.8 → 55.8 m and 63.5 → 111.6 m).
+#[test]
+fn gross_faults_barely_move_the_tracks() {
+    let dir = common::scratch("tracker-faults");
+    let out = common::run_ok(std::process::Command::new(common::bin()).args([
+        "simulate",
+        "--scenario",
+        "thesis",
+        "--print-scenario",
+    ]));
+    let mut yaml = String::from_utf8(out.stdout).unwrap();
+    for (k, v) in [
+        ("plot_jump_probability", "0.01"),
+        ("wrong_address_probability", "0.001"),
+        ("duplicate_probability", "0.01"),
+        ("time_back_probability", "0.001"),
+        ("zero_ground_speed_probability", "0.01"),
+    ] {
+        let from = format!("{k}: 0.0\n");
+        assert!(yaml.contains(&from), "{k} not in the printed scenario");
+        yaml = yaml.replace(&from, &format!("{k}: {v}\n"));
+    }
+    let scenario = dir.join("faulty.yaml");
+    std::fs::write(&scenario, yaml).unwrap();
+    let score = |sim: &Path| -> serde_json::Value {
+        let json = sim.join("eval.json");
+        eval(sim, true, &["--json".as_ref(), json.as_os_str()]);
+        common::read_json(&json)["tracks"]["corrected"].clone()
+    };
+    let clean = score(&common::simulate(&dir.join("clean"), "thesis"));
+    let faulty_dir = dir.join("faulty");
+    common::run_ok(
+        std::process::Command::new(common::bin())
+            .arg("simulate")
+            .arg("--scenario")
+            .arg(&scenario)
+            .arg("--out")
+            .arg(&faulty_dir),
+    );
+    let faulty = score(&faulty_dir);
+    let rms =
+        |v: &serde_json::Value, part: &str| v["score"][part]["rms_horizontal_m"].as_f64().unwrap();
+    let (c, f) = (rms(&clean, "all"), rms(&faulty, "all"));
+    let (cr, fr) = (rms(&clean, "radar_only"), rms(&faulty, "radar_only"));
+    eprintln!("corrected tracks: all {c:.1} → {f:.1} m, radar-only {cr:.1} → {fr:.1} m");
+    assert!(f < 1.2 * c, "all: {c:.1} → {f:.1} m");
+    assert!(fr < 1.3 * cr, "radar-only: {cr:.1} → {fr:.1} m");
+    let stats = &faulty["stats"];
+    assert!(stats["outliers"].as_u64().unwrap() > 100, "{stats}");
+    assert!(stats["address_mismatch"].as_u64().unwrap() > 10, "{stats}");
+}

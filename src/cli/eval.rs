@@ -355,7 +355,7 @@ pub fn tracks_table(
         let Some(st) = st else { continue };
         let _ = writeln!(
             t,
-            "  {name:<10} {} reports: {} by address, {} by Mode 3/A, {} by gate; {} tracks started, {} confirmed, {} deleted, peak {}; {} late reports reprocessed, {} too late",
+            "  {name:<10} {} reports: {} by address, {} by Mode 3/A, {} by gate; {} tracks started, {} confirmed, {} deleted, peak {}; {} late reports reprocessed, {} too late; {} outliers not used, {} with a garbled address",
             st.reports,
             st.by_address,
             st.by_mode_3a,
@@ -365,7 +365,9 @@ pub fn tracks_table(
             st.deleted,
             st.peak_tracks,
             st.reprocessed,
-            st.too_late
+            st.too_late,
+            st.outliers,
+            st.address_mismatch
         );
     }
     let _ = writeln!(

@@ -201,7 +201,7 @@ impl FusionTracker {
                 self.received.insert(n, received);
                 Some(n)
             }
-            Outcome::TooLate | Outcome::Invalid => None,
+            Outcome::Outlier(_) | Outcome::TooLate | Outcome::Invalid => None,
         };
         self.emit(snapshots, deleted, &plane).await?;
         if self.p.on_every_update
@@ -479,7 +479,7 @@ impl FusionTracker {
         }
         Ok(Ending {
             summary: format!(
-                "{} reports, {} tracks ({} confirmed, peak {} at once), {} track messages, {} CAT062 records{}; ingest received → track updated: p50 {p50:.2} ms, p99 {p99:.2} ms; {} late reports reprocessed, {} too late; {} reports of one topic never came",
+                "{} reports, {} tracks ({} confirmed, peak {} at once), {} track messages, {} CAT062 records{}; ingest received → track updated: p50 {p50:.2} ms, p99 {p99:.2} ms; {} late reports reprocessed, {} too late, {} outliers not used, {} with a garbled address; {} reports of one topic never came",
                 stats.reports,
                 stats.started,
                 stats.confirmed,
@@ -493,6 +493,8 @@ impl FusionTracker {
                 },
                 stats.reprocessed,
                 stats.too_late,
+                stats.outliers,
+                stats.address_mismatch,
                 self.merge.skipped,
             ),
             lost_data: self.malformed + self.merge.skipped > 0,

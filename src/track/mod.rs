@@ -110,8 +110,16 @@ pub struct TrackerParams {
     /// Gate on the squared Mahalanobis distance (2 degrees of freedom; 16: 99.97 %).
     pub gate_chi2: f64,
     /// A report whose address names a track but which lies this far outside it (squared
-    /// Mahalanobis distance) restarts the track's estimate at the report.
+    /// Mahalanobis distance) restarts the track's estimate at the report — once
+    /// `outlier_run` such reports have come in a row (the earlier ones are outliers).
     pub restart_chi2: f64,
+    /// A report associated by address or code that lies this far outside its confirmed
+    /// track (squared Mahalanobis distance; 30: p = 3·10⁻⁷ with 2 degrees of freedom) is an
+    /// outlier — a plot's range or azimuth jump, a garbled report — and is not used, unless
+    /// it is the `outlier_run`-th in a row (then the track, not the report, is wrong).
+    pub outlier_chi2: f64,
+    /// Outliers in a row after which the next is used after all.
+    pub outlier_run: u32,
     /// σ of each velocity component of a new track, m/s.
     pub init_sigma_speed_mps: f64,
     /// Updates that confirm a track.
@@ -131,6 +139,8 @@ impl Default for TrackerParams {
             imm: ImmParams::default(),
             gate_chi2: 16.0,
             restart_chi2: 2_500.0,
+            outlier_chi2: 30.0,
+            outlier_run: 3,
             init_sigma_speed_mps: 300.0,
             confirm_updates: 2,
             tentative_timeout_s: 20.0,
@@ -158,6 +168,8 @@ pub struct SystemTrack {
     height: Option<(f64, f64)>,
     vertical_rate_mps: f64,
     sensors: BTreeMap<DataSourceId, (f64, bool)>,
+    /// Outliers in a row (see [`TrackerParams::outlier_chi2`]).
+    outliers_in_row: u32,
     updates: u64,
     created_s: f64,
     last_update_s: f64,
@@ -224,6 +236,9 @@ pub enum Outcome {
     Reprocessed(u16),
     /// Started tentative track `n`.
     Started(u16),
+    /// Far outside the confirmed track `n` it belongs to (see
+    /// [`TrackerParams::outlier_chi2`]): not used.
+    Outlier(u16),
     /// Older than the out-of-sequence window of the track it belongs to: skipped.
     TooLate,
     /// Not finite: skipped.
@@ -255,6 +270,11 @@ pub struct TrackerStats {
     pub deleted: u64,
     /// Track estimates restarted (address report far outside its track).
     pub restarts: u64,
+    /// Reports far outside their track, not used.
+    pub outliers: u64,
+    /// Reports whose Mode S address has no track but whose Mode 3/A code and position
+    /// are those of a track with another address (a garbled address): taken by that track.
+    pub address_mismatch: u64,
     /// Most tracks alive at once.
     pub peak_tracks: u64,
 }
@@ -456,12 +476,27 @@ impl Tracker {
                 .copied()
                 .filter(|n| self.tracks.get(n).is_some_and(|t| t.address.is_none()))
                 .collect();
-            let n = self.nearest(cands.into_iter(), m)?;
-            if let Some(t) = self.tracks.get_mut(&n) {
-                t.address = Some(a);
+            if let Some(n) = self.nearest(cands.into_iter(), m) {
+                if let Some(t) = self.tracks.get_mut(&n) {
+                    t.address = Some(a);
+                }
+                self.by_address.insert(a, n);
+                self.stats.by_mode_3a += 1;
+                return Some(n);
             }
-            self.by_address.insert(a, n);
-            self.stats.by_mode_3a += 1;
+            // a confirmed track with another address, this code and this position: the
+            // address is garbled (two aircraft with one code inside one gate are rarer)
+            let p = self.p;
+            let cands: Vec<u16> = self
+                .by_mode_3a
+                .get(&code)
+                .into_iter()
+                .flatten()
+                .copied()
+                .filter(|n| self.tracks.get(n).is_some_and(|t| t.confirmed(&p)))
+                .collect();
+            let n = self.nearest(cands.into_iter(), m)?;
+            self.stats.address_mismatch += 1;
             return Some(n);
         }
         if let Some(code) = m.mode_3a {
@@ -519,11 +554,23 @@ impl Tracker {
         let Some(n) = self.assign(m) else {
             return self.start(m);
         };
-        let restart = m.address.is_some() && self.distance2(n, m) > self.p.restart_chi2;
+        let d2 = self.distance2(n, m);
+        let restart = m.address.is_some() && d2 > self.p.restart_chi2;
         let p = self.p;
         let Some(t) = self.tracks.get_mut(&n) else {
             return self.start(m);
         };
+        // (in sequence only: a late report is not compared with the newest estimate)
+        if d2 > p.outlier_chi2
+            && m.t_s >= t.imm.t_s
+            && t.confirmed(&p)
+            && t.outliers_in_row + 1 < p.outlier_run
+        {
+            t.outliers_in_row += 1;
+            self.stats.outliers += 1;
+            return Outcome::Outlier(n);
+        }
+        t.outliers_in_row = 0;
         if restart && m.t_s >= t.imm.t_s {
             t.imm = Imm::new(
                 m.t_s,
@@ -592,6 +639,7 @@ impl Tracker {
             updates: 1,
             created_s: m.t_s,
             last_update_s: m.t_s,
+            outliers_in_row: 0,
         };
         if let Some(a) = m.address {
             self.by_address.insert(a, n);
@@ -698,6 +746,59 @@ mod tests {
         assert_eq!(s.address, Some(0x111111));
         let st = t.stats();
         assert_eq!((st.by_gate, st.started), (1, 3));
+    }
+
+    #[test]
+    fn an_isolated_jump_is_not_used_and_a_lasting_one_is() {
+        let mut t = Tracker::new(TrackerParams::default());
+        // a Mode S aircraft flying east at 200 m/s, a plot every 4 s
+        for k in 0..10 {
+            let s = k as f64 * 4.0;
+            t.push(&m(s, 200.0 * s, 0.0, Some(0xABCDEF), None));
+        }
+        let before = t.track(1).unwrap();
+        // one plot 1 NM off in range: an outlier, the track keeps its estimate
+        let o = t.push(&m(40.0, 8_000.0, 1_852.0, Some(0xABCDEF), None));
+        assert_eq!(o, Outcome::Outlier(1));
+        let after = t.track(1).unwrap();
+        assert_eq!(before.position_m, after.position_m);
+        // the next good plot is used
+        let o = t.push(&m(44.0, 8_800.0, 0.0, Some(0xABCDEF), None));
+        assert_eq!(o, Outcome::Updated(1));
+        // the aircraft is really elsewhere: two outliers, then the third report is used
+        for (k, want) in [(0, Outcome::Outlier(1)), (1, Outcome::Outlier(1))] {
+            let s = 48.0 + 4.0 * k as f64;
+            assert_eq!(
+                t.push(&m(s, 200.0 * s, 5_000.0, Some(0xABCDEF), None)),
+                want
+            );
+        }
+        assert_eq!(
+            t.push(&m(56.0, 11_200.0, 5_000.0, Some(0xABCDEF), None)),
+            Outcome::Updated(1)
+        );
+        assert_eq!(t.stats().outliers, 3);
+        // the track has gone over to where the aircraft now is
+        let y = t.track(1).unwrap().position_m[1];
+        assert!(y > 2_500.0, "{y}");
+    }
+
+    #[test]
+    fn a_garbled_address_joins_the_track_of_its_code_and_position() {
+        let mut t = Tracker::new(TrackerParams::default());
+        for k in 0..10 {
+            let s = k as f64 * 4.0;
+            t.push(&m(s, 200.0 * s, 0.0, Some(0xABCDEF), Some(0o1234)));
+        }
+        // an address no aircraft has, with the aircraft's code and position
+        let o = t.push(&m(40.0, 8_000.0, 20.0, Some(0x123456), Some(0o1234)));
+        assert_eq!(o, Outcome::Updated(1));
+        assert_eq!(t.len(), 1);
+        assert_eq!(t.track(1).unwrap().address, Some(0xABCDEF));
+        assert_eq!(t.stats().address_mismatch, 1);
+        // far from it, the same report starts a track of its own
+        let o = t.push(&m(44.0, 8_800.0, 50_000.0, Some(0x123456), Some(0o1234)));
+        assert_eq!(o, Outcome::Started(2));
     }
 
     #[test]
