@@ -327,11 +327,11 @@ fn cat062_decodes_alike_in_both_independent_decoders() {
 
 /// The thesis preset with the gross faults of `tests/faults.rs` (1 % plot jumps of 1 NM or
 /// 1°, 0.1 % garbled Mode S addresses, 1 % duplicates, 0.1 % time stamps 30 s back, 1 %
-/// zero ground speeds): the tracker leaves the jumps out (outliers) and gives garbled
-/// addresses to the track of their code and position, so its corrected tracks stay within
-/// 20 % of the clean feed's overall and 30 % for radar-only aircraft (measured 2026-12-18:
-/// 37.2 → 41.3 m and 64.0 → 74.6 m; without the outlier test and the garbled-address rule
-/// 36.8 → 55.8 m and 63.5 → 111.6 m).
+/// zero ground speeds): the tracker leaves the jumps out (outliers), also those of Mode 3/A
+/// plots outside their track's gate, and gives garbled addresses to the track of their code
+/// and position, so its corrected tracks stay within 10 % of the clean feed's overall and
+/// 15 % for radar-only aircraft, one track per aircraft (measured 2026-12-18: 37.2 → 38.6 m,
+/// 64.0 → 66.4 m, 1.00; without these rules 36.8 → 55.8 m, 63.5 → 111.6 m, 1.21).
 #[test]
 fn gross_faults_barely_move_the_tracks() {
     let dir = common::scratch("tracker-faults");
@@ -376,8 +376,11 @@ fn gross_faults_barely_move_the_tracks() {
     let (c, f) = (rms(&clean, "all"), rms(&faulty, "all"));
     let (cr, fr) = (rms(&clean, "radar_only"), rms(&faulty, "radar_only"));
     eprintln!("corrected tracks: all {c:.1} → {f:.1} m, radar-only {cr:.1} → {fr:.1} m");
-    assert!(f < 1.2 * c, "all: {c:.1} → {f:.1} m");
-    assert!(fr < 1.3 * cr, "radar-only: {cr:.1} → {fr:.1} m");
+    assert!(f < 1.1 * c, "all: {c:.1} → {f:.1} m");
+    assert!(fr < 1.15 * cr, "radar-only: {cr:.1} → {fr:.1} m");
+    let s = &faulty["score"];
+    assert!(s["tracks_per_aircraft"].as_f64().unwrap() <= 1.02, "{s}");
+    assert_eq!(s["false_tracks"], 0, "{s}");
     let stats = &faulty["stats"];
     assert!(stats["outliers"].as_u64().unwrap() > 100, "{stats}");
     assert!(stats["address_mismatch"].as_u64().unwrap() > 10, "{stats}");

@@ -501,7 +501,22 @@ impl Tracker {
         }
         if let Some(code) = m.mode_3a {
             let cands: Vec<u16> = self.by_mode_3a.get(&code).cloned().unwrap_or_default();
-            let n = self.nearest(cands.into_iter(), m);
+            let mut n = self.nearest(cands.iter().copied(), m);
+            if n.is_none() {
+                // outside every gate, but within the restart distance of a confirmed track
+                // with its code: that track's (an outlier, or the track is wrong), not a new
+                // aircraft — a jumped plot would otherwise start a track that takes the
+                // aircraft's next plots
+                let p = self.p;
+                n = cands
+                    .iter()
+                    .copied()
+                    .filter(|c| self.tracks.get(c).is_some_and(|t| t.confirmed(&p)))
+                    .map(|c| (self.distance2(c, m), c))
+                    .filter(|(d, _)| *d <= p.restart_chi2)
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .map(|(_, c)| c);
+            }
             if n.is_some() {
                 self.stats.by_mode_3a += 1;
             }
@@ -781,6 +796,23 @@ mod tests {
         // the track has gone over to where the aircraft now is
         let y = t.track(1).unwrap().position_m[1];
         assert!(y > 2_500.0, "{y}");
+    }
+
+    #[test]
+    fn a_jumped_mode_3a_plot_is_an_outlier_not_a_new_track() {
+        let mut t = Tracker::new(TrackerParams::default());
+        // a radar-only aircraft (Mode 3/A, no address)
+        for k in 0..10 {
+            let s = k as f64 * 4.0;
+            t.push(&m(s, 200.0 * s, 0.0, None, Some(0o1541)));
+        }
+        // 1 NM off: outside the gate, inside the restart distance of its code's track
+        let o = t.push(&m(40.0, 8_000.0, 1_852.0, None, Some(0o1541)));
+        assert_eq!(o, Outcome::Outlier(1));
+        assert_eq!(t.len(), 1);
+        // another code there is another aircraft
+        let o = t.push(&m(40.5, 8_100.0, 1_852.0, None, Some(0o7000)));
+        assert_eq!(o, Outcome::Started(2));
     }
 
     #[test]
