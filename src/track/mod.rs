@@ -449,18 +449,31 @@ impl Tracker {
         })
     }
 
-    fn nearest(&self, candidates: impl Iterator<Item = u16>, m: &Measurement) -> Option<u16> {
+    /// The candidate nearest to `m` within `limit` (squared Mahalanobis distance).
+    fn nearest(&self, candidates: &[u16], m: &Measurement, limit: f64) -> Option<u16> {
         let mut best: Option<(f64, u16)> = None;
-        for n in candidates {
+        for &n in candidates {
             let d = self.distance2(n, m);
-            if d <= self.p.gate_chi2 && best.is_none_or(|(b, _)| d < b) {
+            if d <= limit && best.is_none_or(|(b, _)| d < b) {
                 best = Some((d, n));
             }
         }
         best.map(|b| b.1)
     }
 
+    /// The tracks with Mode 3/A `code` that `keep` keeps.
+    fn with_code(&self, code: u16, keep: impl Fn(&SystemTrack) -> bool) -> Vec<u16> {
+        self.by_mode_3a
+            .get(&code)
+            .into_iter()
+            .flatten()
+            .copied()
+            .filter(|n| self.tracks.get(n).is_some_and(&keep))
+            .collect()
+    }
+
     fn assign(&mut self, m: &Measurement) -> Option<u16> {
+        let (p, gate) = (self.p, self.p.gate_chi2);
         if let Some(a) = m.address {
             if let Some(&n) = self.by_address.get(&a) {
                 self.stats.by_address += 1;
@@ -468,15 +481,8 @@ impl Tracker {
             }
             // a track without an address that has this aircraft's code
             let code = m.mode_3a?;
-            let cands: Vec<u16> = self
-                .by_mode_3a
-                .get(&code)
-                .into_iter()
-                .flatten()
-                .copied()
-                .filter(|n| self.tracks.get(n).is_some_and(|t| t.address.is_none()))
-                .collect();
-            if let Some(n) = self.nearest(cands.into_iter(), m) {
+            let cands = self.with_code(code, |t| t.address.is_none());
+            if let Some(n) = self.nearest(&cands, m, gate) {
                 if let Some(t) = self.tracks.get_mut(&n) {
                     t.address = Some(a);
                 }
@@ -486,44 +492,32 @@ impl Tracker {
             }
             // a confirmed track with another address, this code and this position: the
             // address is garbled (two aircraft with one code inside one gate are rarer)
-            let p = self.p;
-            let cands: Vec<u16> = self
-                .by_mode_3a
-                .get(&code)
-                .into_iter()
-                .flatten()
-                .copied()
-                .filter(|n| self.tracks.get(n).is_some_and(|t| t.confirmed(&p)))
-                .collect();
-            let n = self.nearest(cands.into_iter(), m)?;
+            let cands = self.with_code(code, |t| t.confirmed(&p));
+            let n = self.nearest(&cands, m, gate)?;
             self.stats.address_mismatch += 1;
             return Some(n);
         }
         if let Some(code) = m.mode_3a {
-            let cands: Vec<u16> = self.by_mode_3a.get(&code).cloned().unwrap_or_default();
-            let mut n = self.nearest(cands.iter().copied(), m);
-            if n.is_none() {
-                // outside every gate, but within the restart distance of a confirmed track
-                // with its code: that track's (an outlier, or the track is wrong), not a new
-                // aircraft — a jumped plot would otherwise start a track that takes the
-                // aircraft's next plots
-                let p = self.p;
-                n = cands
-                    .iter()
-                    .copied()
-                    .filter(|c| self.tracks.get(c).is_some_and(|t| t.confirmed(&p)))
-                    .map(|c| (self.distance2(c, m), c))
-                    .filter(|(d, _)| *d <= p.restart_chi2)
-                    .min_by(|a, b| a.0.total_cmp(&b.0))
-                    .map(|(_, c)| c);
-            }
+            let n = self
+                .nearest(&self.with_code(code, |_| true), m, gate)
+                .or_else(|| {
+                    // outside every gate, but within the restart distance of a confirmed track
+                    // with its code: that track's (an outlier, or the track is wrong), not a new
+                    // aircraft — a jumped plot would otherwise start a track that takes the
+                    // aircraft's next plots
+                    self.nearest(
+                        &self.with_code(code, |t| t.confirmed(&p)),
+                        m,
+                        p.restart_chi2,
+                    )
+                });
             if n.is_some() {
                 self.stats.by_mode_3a += 1;
             }
             return n;
         }
         let cands: Vec<u16> = self.tracks.keys().copied().collect();
-        let n = self.nearest(cands.into_iter(), m);
+        let n = self.nearest(&cands, m, gate);
         if n.is_some() {
             self.stats.by_gate += 1;
         }
