@@ -341,13 +341,10 @@ fn thesis_reference() -> &'static (PathBuf, PathBuf, String) {
     static REF: std::sync::OnceLock<(PathBuf, PathBuf, String)> = std::sync::OnceLock::new();
     REF.get_or_init(|| {
         let dir = common::scratch("dds-restart");
-        let out = dir.join("sim");
-        common::run_ok(
-            Command::new(common::bin())
-                .args(["simulate", "--scenario", "thesis", "--out"])
-                .arg(&out),
-        );
-        let input = out.join("asterix.ast").display().to_string();
+        let input = common::simulate(&dir, "thesis")
+            .join("asterix.ast")
+            .display()
+            .to_string();
         let reference = dir.join("reference.json");
         let (code, err) = run_launch(
             &launch_file(
@@ -446,20 +443,16 @@ fn kill_and_restart(
     })
     .collect();
     if live {
-        let bag = thesis_packets();
-        let mut cmd = Command::new(common::bin());
-        cmd.args([
-            "node",
+        let replay = node(
             "replay",
-            "--ros-args",
-            "--params-file",
-            &params_file(),
-        ])
-        .args(["-p", &format!("domain_id:={domain}")])
-        .args(["-p", &format!("bag:={}", bag.display())])
-        .args(["-p", "rate:=200", "-p", "topics:=[/asterix/packets]"]);
-        let log = std::fs::File::create(dir.join("replay.log")).unwrap();
-        let replay = Node(cmd.stdout(Stdio::null()).stderr(log).spawn().unwrap());
+            domain,
+            &[
+                ("bag", thesis_packets().display().to_string()),
+                ("rate", "200".into()),
+                ("topics", "[/asterix/packets]".into()),
+            ],
+            &dir.join("replay.log"),
+        );
         nodes.push(("replay", replay));
     }
 

@@ -355,14 +355,18 @@ impl<I: Send + 'static> Setup<I> {
         let malformed = self.malformed.clone();
         self.tasks.push(tokio::spawn(async move {
             let mut seen_bad = 0;
+            // the sources seen so far (a few): the shared map is locked once per source
+            let mut sources: Vec<Option<Source>> = Vec::new();
             while let Some((m, from)) = sub.recv_from().await {
                 if sub.malformed > seen_bad {
                     malformed.fetch_add(sub.malformed - seen_bad, Ordering::Relaxed);
                     seen_bad = sub.malformed;
                 }
                 if let Some(seq) = seq
+                    && !sources.contains(&from)
                     && let Ok(mut f) = first.lock()
                 {
+                    sources.push(from);
                     f.entry(from).or_insert_with(|| seq(&m));
                 }
                 if tx.send(Msg::Input(idx, from, map(m))).await.is_err() {
