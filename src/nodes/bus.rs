@@ -397,6 +397,31 @@ enum SubInner<T> {
     Dds(Box<ros2_client::Subscription<T>>),
 }
 
+/// How long a waiting reader sleeps before it looks into the cache itself (see [`take_dds`]).
+const TAKE_POLL: Duration = Duration::from_millis(100);
+
+/// The next sample of a DDS subscription. RustDDS 0.15 wakes a waiting reader when a
+/// sample is added to its cache or its writer's heartbeat moves the reliable marker, but
+/// not when samples already there become takeable otherwise: samples held back behind a
+/// missing one are released without a wake when their writer's proxy is removed (its
+/// process ended before repairing the gap; `Reader::remove_writer_proxy`) or when the
+/// cache gives up on the missing sample during garbage collection. In a stream that goes
+/// on, the next sample wakes the reader; at the end of one, those samples would stay in the
+/// cache untaken. So a reader that has waited [`TAKE_POLL`] looks itself. Dropping the
+/// pending `async_take` is safe: it takes nothing unless it completes.
+async fn take_dds<T: RosMessage>(
+    s: &ros2_client::Subscription<T>,
+) -> ros2_client::ReadResult<(T, ros2_client::MessageInfo)> {
+    loop {
+        if let Ok(r) = tokio::time::timeout(TAKE_POLL, s.async_take()).await {
+            return r;
+        }
+        if let Some(r) = s.take()? {
+            return Ok(r);
+        }
+    }
+}
+
 /// The DDS participant (its GUID prefix) a message came from: one per node process, so a
 /// node restarted under the same name is a different source, and what its predecessor
 /// published is told apart from what it publishes itself.
@@ -440,7 +465,7 @@ impl<T: RosMessage> Subscriber<T> {
                         Err(_) => self.malformed += 1,
                     }
                 }
-                SubInner::Dds(s) => match s.async_take().await {
+                SubInner::Dds(s) => match take_dds(s).await {
                     Ok((m, info)) => {
                         self.received += 1;
                         let gid = info.publisher_gid();
