@@ -57,15 +57,18 @@ pub enum Input {
 /// it is taken once those have been. A node that joins late (restarted) takes each topic
 /// from its first message: those before were published before it was there. Messages that
 /// never come (a loss) are given up on when the other topic has nothing queued for
-/// [`GIVE_UP`].
+/// [`GIVE_UP`]; one that comes after that (a slow repair on a loaded machine) is taken
+/// then, out of order, and counted as late rather than lost.
 #[derive(Debug)]
 pub struct SeqMerge<T = (Report, String)> {
     queues: [VecDeque<(u64, u64, T)>; 2],
     taken: [u64; 2],
     seen: [bool; 2],
     waiting_since: Option<std::time::Instant>,
-    /// Messages of a topic that never came (given up on).
+    /// Messages given up on that have not come (so far: at the end, those that never came).
     pub skipped: u64,
+    /// Messages that came after they had been given up on (taken out of order).
+    pub late: u64,
 }
 
 /// How long a merge waits for the other topic's messages that are due, with nothing of it
@@ -80,6 +83,7 @@ impl<T> Default for SeqMerge<T> {
             seen: [false; 2],
             waiting_since: None,
             skipped: 0,
+            late: 0,
         }
     }
 }
@@ -90,6 +94,10 @@ impl<T> SeqMerge<T> {
         if !self.seen[k] {
             self.seen[k] = true;
             self.taken[k] = self.taken[k].max(topic_seq);
+        } else if topic_seq < self.taken[k] && self.skipped > 0 {
+            // given up on before it came (each index comes once)
+            self.skipped -= 1;
+            self.late += 1;
         }
         self.queues[k].push_back((seq, topic_seq, item));
     }
@@ -330,7 +338,7 @@ impl Node for Association {
         let lost = a.not_finite + st.dropped_late + self.merge.skipped + self.other_plane;
         Ok(Ending {
             summary: format!(
-                "{} reports by address, {} by Mode 3/A, {} unassociated; {} tracks, {} straight sections, {} track pieces; {} late ({} not usable), {} never came, {} in another plane; at most {} reports held",
+                "{} reports by address, {} by Mode 3/A, {} unassociated; {} tracks, {} straight sections, {} track pieces; {} late ({} not usable), {} never came{}, {} in another plane; at most {} reports held",
                 a.by_address,
                 a.by_mode_3a,
                 a.unassociated,
@@ -340,6 +348,14 @@ impl Node for Association {
                 st.late,
                 st.dropped_late,
                 self.merge.skipped,
+                if self.merge.late > 0 {
+                    format!(
+                        " ({} more came after the merge had given up on them: taken out of order)",
+                        self.merge.late
+                    )
+                } else {
+                    String::new()
+                },
                 self.other_plane,
                 st.peak_held
             ),
@@ -405,5 +421,23 @@ mod tests {
         let (got, skipped) = merged(31, plots_first);
         assert_eq!(got, (31..60).collect::<Vec<_>>());
         assert_eq!(skipped, 0, "what came before it joined is not lost");
+    }
+
+    #[test]
+    fn a_message_that_comes_after_the_give_up_is_late_not_lost() {
+        let mut m = SeqMerge::<u64>::default();
+        let msgs = feed();
+        let mut got = Vec::new();
+        // ADS-B report g = 4 (index 2 on its topic) is held up; g = 5 is lost for good
+        for &(k, g, i) in msgs.iter().filter(|(_, g, _)| *g != 4 && *g != 5) {
+            m.push(k, g, i, g);
+            m.pop(g >= 6, &mut |x| got.push(x));
+        }
+        assert_eq!(m.skipped, 2, "given up on 4 and 5");
+        m.push(1, 4, 2, 4);
+        m.pop(true, &mut |x| got.push(x));
+        assert_eq!((m.skipped, m.late), (1, 1));
+        assert!(got.contains(&4), "taken when it came");
+        assert_eq!(got.len(), 59);
     }
 }
