@@ -50,11 +50,6 @@ crate::node_params! {
         /// Pace a file by its report times: 1 is real time, 10 ten times as fast (default:
         /// as fast as the subscribers take it).
         rate: Option<Positive> = None,
-        /// Flow control: hold publishing while a node that subscribes to the plots or ADS-B
-        /// reports has received this many fewer of them than were published (from the
-        /// counts in its statuses, sent every second), so that no reader falls behind by
-        /// more than its history and loses samples. 0: never hold.
-        max_in_flight: u64 = 100_000,
         /// Live UDP: take datagrams only from these senders, addresses or networks
         /// (`[10.1.0.0/16, 192.0.2.7]`); the others are dropped and counted (default: all).
         allow_from: Vec<String> = Vec::new(),
@@ -102,7 +97,7 @@ pub struct Ingest {
     sequence: u64,
     topic_sequence: [u64; 2],
     pace: Option<(f64, tokio::time::Instant)>,
-    credit: Option<Credit>,
+    downstream: Option<std::sync::Arc<crate::nodes::flow::Downstream>>,
     last_time_s: f64,
     progress: f64,
     no_plane: bool,
@@ -185,9 +180,6 @@ impl Ingest {
                 tokio::time::sleep_until(due).await;
             }
             let k = usize::from(!r.is_radar());
-            if let Some(c) = &mut self.credit {
-                c.hold(k, self.topic_sequence[k]).await;
-            }
             let id = Ingested {
                 sequence: self.sequence,
                 topic_sequence: self.topic_sequence[k],
@@ -281,140 +273,6 @@ fn spawn_reader(
     }))
 }
 
-/// Flow control from the subscribers of the plots and ADS-B topics back to ingest: their
-/// statuses say how many messages of each topic they have received; publishing is held while
-/// the slowest live one is `window` behind on a topic.
-///
-/// A node's count is taken relative to its first status (a node that joins late or restarts
-/// starts from where the stream is then), and a node that has not sent a status for 30 s,
-/// or has ended, no longer holds anyone back.
-struct Credit {
-    window: u64,
-    state: std::sync::Arc<std::sync::Mutex<CreditState>>,
-    /// Published count up to which no check is needed, per topic.
-    free_until: [u64; 2],
-    /// Total time held, for the summary.
-    held: Duration,
-    _task: tokio::task::JoinHandle<()>,
-}
-
-/// A subscriber not heard from for this long is taken as gone and holds no one back (a
-/// busy node's statuses can pause for seconds; a killed one never comes back).
-const SILENT_AFTER: Duration = Duration::from_secs(30);
-
-#[derive(Default)]
-struct CreditState {
-    /// Published so far per topic (mirrored from the node for the status task).
-    published: [u64; 2],
-    /// Per downstream node: (published at its first status, received at its first status,
-    /// received now, last heard), per topic it subscribes to.
-    nodes: std::collections::BTreeMap<String, [Option<Baseline>; 2]>,
-}
-
-#[derive(Clone, Copy)]
-struct Baseline {
-    published: u64,
-    received_at_start: u64,
-    received: u64,
-    heard: std::time::Instant,
-    ended: bool,
-}
-
-impl CreditState {
-    /// How many more messages of topic `k` may be published now.
-    fn allowance(&self, k: usize, window: u64) -> u64 {
-        let now = std::time::Instant::now();
-        self.nodes
-            .values()
-            .filter_map(|b| b[k])
-            .filter(|b| !b.ended && now.duration_since(b.heard) < SILENT_AFTER)
-            .map(|b| {
-                let received = b.received.saturating_sub(b.received_at_start);
-                let published = self.published[k].saturating_sub(b.published);
-                window.saturating_sub(published.saturating_sub(received))
-            })
-            .min()
-            .unwrap_or(u64::MAX)
-    }
-}
-
-impl Credit {
-    fn start(
-        window: u64,
-        topics: [String; 2],
-        own_name: String,
-        mut statuses: crate::nodes::bus::Subscriber<crate::ros::msg::StreamStatus>,
-    ) -> Self {
-        let state = std::sync::Arc::new(std::sync::Mutex::new(CreditState::default()));
-        let st = state.clone();
-        let task = tokio::spawn(async move {
-            while let Some(s) = statuses.recv().await {
-                if s.node == own_name {
-                    continue;
-                }
-                let Ok(mut g) = st.lock() else { break };
-                let published = g.published;
-                let entry = g.nodes.entry(s.node.clone()).or_default();
-                for (k, topic) in topics.iter().enumerate() {
-                    let Some(i) = s.topics_in.iter().position(|t| t == topic) else {
-                        continue;
-                    };
-                    let received = s.counts_in.get(i).copied().unwrap_or(0);
-                    let now = std::time::Instant::now();
-                    entry[k] = Some(match entry[k] {
-                        // a restarted node counts from zero again: a new baseline
-                        Some(b) if received >= b.received => Baseline {
-                            received,
-                            heard: now,
-                            ended: s.end_of_stream,
-                            ..b
-                        },
-                        _ => Baseline {
-                            published: published[k],
-                            received_at_start: received,
-                            received,
-                            heard: now,
-                            ended: s.end_of_stream,
-                        },
-                    });
-                }
-            }
-        });
-        Credit {
-            window,
-            state,
-            free_until: [0; 2],
-            held: Duration::ZERO,
-            _task: task,
-        }
-    }
-
-    /// Waits until one more message of topic `k` may go out; `published` is how many went.
-    async fn hold(&mut self, k: usize, published: u64) {
-        if let Ok(mut g) = self.state.lock() {
-            g.published[k] = published;
-        }
-        if published < self.free_until[k] {
-            return;
-        }
-        let t0 = tokio::time::Instant::now();
-        loop {
-            let allowance = self
-                .state
-                .lock()
-                .map(|g| g.allowance(k, self.window))
-                .unwrap_or(u64::MAX);
-            if allowance > 0 {
-                // check again after half the allowance (statuses come once a second)
-                self.free_until[k] = published.saturating_add((allowance / 2).max(1));
-                break;
-            }
-            tokio::time::sleep(Duration::from_millis(5)).await;
-        }
-        self.held += t0.elapsed();
-    }
-}
-
 impl Node for Ingest {
     type Params = IngestParams;
     type Input = Input;
@@ -479,19 +337,7 @@ impl Node for Ingest {
                 s.shutdown.clone(),
             )?)
         };
-        let credit = if p.max_in_flight > 0 {
-            let statuses = s
-                .bus
-                .subscriber::<crate::ros::msg::StreamStatus>(topics::STATUS)?;
-            Some(Credit::start(
-                p.max_in_flight,
-                [plots.topic().to_string(), adsb.topic().to_string()],
-                s.name.clone(),
-                statuses,
-            ))
-        } else {
-            None
-        };
+        let downstream = s.downstream();
         let mut node = Ingest {
             plots,
             adsb,
@@ -505,7 +351,7 @@ impl Node for Ingest {
             sequence: 0,
             topic_sequence: [0, 0],
             pace: None,
-            credit,
+            downstream,
             last_time_s: 0.0,
             progress: -1.0,
             no_plane: false,
@@ -570,12 +416,12 @@ impl Node for Ingest {
             .map(|(_, n)| *n)
             .sum();
         let held = self
-            .credit
+            .downstream
             .as_ref()
-            .map(|c| {
+            .map(|d| {
                 format!(
                     "; held {:.1} s for slower subscribers",
-                    c.held.as_secs_f64()
+                    d.held().as_secs_f64()
                 )
             })
             .unwrap_or_default();
@@ -597,48 +443,5 @@ impl Node for Ingest {
 
     fn progress(&self) -> (f64, f64) {
         (self.progress, self.last_time_s)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn node(published: u64, at_start: u64, received: u64, age_s: u64, ended: bool) -> Baseline {
-        Baseline {
-            published,
-            received_at_start: at_start,
-            received,
-            heard: std::time::Instant::now() - Duration::from_secs(age_s),
-            ended,
-        }
-    }
-
-    #[test]
-    fn allowance_follows_the_slowest_live_subscriber() {
-        let mut st = CreditState::default();
-        assert_eq!(st.allowance(0, 100), u64::MAX, "no subscriber, no hold");
-        st.published = [120, 0];
-        st.nodes
-            .insert("a".into(), [Some(node(0, 0, 50, 0, false)), None]);
-        assert_eq!(st.allowance(0, 100), 30);
-        assert_eq!(st.allowance(1, 100), u64::MAX, "a does not read topic 1");
-        // a restarted node is counted from its first status
-        st.nodes
-            .insert("b".into(), [Some(node(100, 0, 15, 0, false)), None]);
-        assert_eq!(st.allowance(0, 100), 30);
-        st.nodes
-            .insert("c".into(), [Some(node(0, 0, 0, 0, false)), None]);
-        assert_eq!(st.allowance(0, 100), 0, "c is 120 behind");
-        // busy for 5 s: still holds; silent for 30 s, or ended: no longer holds anyone back
-        st.nodes
-            .insert("c".into(), [Some(node(0, 0, 0, 5, false)), None]);
-        assert_eq!(st.allowance(0, 100), 0);
-        st.nodes
-            .insert("c".into(), [Some(node(0, 0, 0, 31, false)), None]);
-        assert_eq!(st.allowance(0, 100), 30);
-        st.nodes
-            .insert("c".into(), [Some(node(0, 0, 0, 0, true)), None]);
-        assert_eq!(st.allowance(0, 100), 30);
     }
 }

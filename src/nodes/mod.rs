@@ -19,6 +19,7 @@
 
 pub mod association;
 pub mod bus;
+pub mod flow;
 pub mod ingest;
 pub mod latency;
 pub mod outputs;

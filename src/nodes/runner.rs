@@ -11,12 +11,15 @@
 //!    on `/surveillance/status` — a status lists the topics it subscribes to — and until each
 //!    of its writers has matched as many readers as there are peers subscribing to that topic;
 //!    without peers, a source waits for `wait_for_subscribers` readers of its first topic;
-//! 4. the loop: inputs in the order they come, a tick every 200 ms, a status every second;
+//! 4. the loop: inputs in the order they come, a tick every 200 ms; a status every 200 ms
+//!    from a task of its own (so a busy node still reports what it has taken), and every
+//!    publication held while a subscribing node is too far behind ([`super::flow`]);
 //! 5. the end: the input of a source ends, or every node of `end_after` has ended and every
 //!    message they published on this node's topics has arrived (or nothing more came for
 //!    `eos_timeout_s`: the loss is counted), or SIGINT/SIGTERM;
-//! 6. the node's own end, then the final status repeated for `linger_s` (reliable delivery of
-//!    the last messages finishes while the writers are still there).
+//! 6. the node's own end, then the final status repeated for `linger_s` and until every
+//!    subscribing node has taken what was published (at most `deliver_timeout_s`): reliable
+//!    delivery of the last messages finishes while the writers are still there.
 
 use std::collections::BTreeMap;
 use std::future::Future;
@@ -28,6 +31,7 @@ use std::time::Duration;
 use tokio::sync::mpsc;
 
 use super::bus::{Bus, Publisher, Source, Subscriber};
+use super::flow::Downstream;
 use super::params::{Date, NodeArgs, ParamError, Params, Seconds};
 use super::runtime::{Counters, EosWatch, NodeContext, NodeReport, Received};
 use crate::geo::{Geodetic, SystemPlane};
@@ -65,6 +69,15 @@ crate::node_params! {
         startup_timeout_s: Seconds = Seconds(30.0),
         /// Keep the final status and the writers alive this long after the end.
         linger_s: Seconds = Seconds(2.0),
+        /// After the end, keep the writers alive until every node that subscribes to this
+        /// one's topics has taken all of it (their statuses say); give up when they have
+        /// taken nothing more for this long.
+        deliver_timeout_s: Seconds = Seconds(10.0),
+        /// Flow control: hold a publication while a node that subscribes to the topic has
+        /// taken this many fewer of its messages than were published (from its statuses),
+        /// so that no reader falls further behind than its history. 0: each topic's own
+        /// (100 000 reports, 8 segments; the README's topic table).
+        max_in_flight: u64 = 0,
         /// Without peers: readers of a source's first topic to wait for before it sends.
         wait_for_subscribers: usize = 1,
     }
@@ -246,15 +259,20 @@ impl<I: Send + 'static> Feed<I> {
     }
 }
 
-/// A publisher that counts what it publishes (for statuses and end of stream).
+/// A publisher that counts what it publishes (for statuses and end of stream) and holds
+/// while a subscribing node is `window` messages behind (DDS only; see [`super::flow`]).
 pub struct Pub<T: RosMessage> {
     inner: Arc<Publisher<T>>,
     counters: Arc<Mutex<Counters>>,
+    gate: Option<(Arc<Downstream>, u64)>,
 }
 
 impl<T: RosMessage> Pub<T> {
     /// Publishes.
     pub async fn send(&self, m: T) -> anyhow::Result<()> {
+        if let Some((d, window)) = &self.gate {
+            d.hold(self.inner.topic(), *window).await;
+        }
         self.inner.publish(m).await?;
         if let Ok(mut c) = self.counters.lock() {
             c.sent(self.inner.topic());
@@ -300,6 +318,8 @@ pub struct Setup<I> {
     malformed: Arc<AtomicU64>,
     has_feed: bool,
     tasks: Vec<tokio::task::JoinHandle<()>>,
+    downstream: Option<Arc<Downstream>>,
+    max_in_flight: u64,
 }
 
 /// A subscription's first index (see [`Setup::subscribe_seq`]) from each source.
@@ -377,18 +397,62 @@ impl<I: Send + 'static> Setup<I> {
         Ok(resolved)
     }
 
-    /// A publisher on `topic`.
+    /// A publisher on `topic`, held while a subscribing node is behind by the topic's
+    /// window (the `max_in_flight` parameter, else the topic table's).
     pub fn publisher<T: RosMessage>(&mut self, topic: &str) -> anyhow::Result<Pub<T>> {
+        let window = match self.max_in_flight {
+            0 => topics::qos_of(topic).in_flight,
+            n => n,
+        };
+        self.publisher_window(topic, window)
+    }
+
+    /// A publisher on `topic` held at `window` messages in flight (0: never held).
+    fn publisher_window<T: RosMessage>(
+        &mut self,
+        topic: &str,
+        window: u64,
+    ) -> anyhow::Result<Pub<T>> {
         let inner = Arc::new(self.bus.publisher::<T>(topic)?);
         let probe = inner.clone();
+        let resolved = inner.topic().to_string();
         self.topics_out.push((
-            inner.topic().to_string(),
+            resolved.clone(),
             Box::new(move || probe.subscription_count()),
         ));
+        if let Ok(mut c) = self.counters.lock() {
+            // listed at 0, so that subscribers' statuses give their baseline at once
+            c.published.entry(resolved).or_default();
+        }
+        let gate = if window > 0 && self.bus.is_dds() {
+            let d = match &self.downstream {
+                Some(d) => d.clone(),
+                None => {
+                    let statuses = self.bus.subscriber::<StreamStatus>(topics::STATUS)?;
+                    let d = Arc::new(Downstream::start(
+                        self.name.clone(),
+                        self.counters.clone(),
+                        statuses,
+                    ));
+                    self.downstream = Some(d.clone());
+                    d
+                }
+            };
+            Some((d, window))
+        } else {
+            None
+        };
         Ok(Pub {
             inner,
             counters: self.counters.clone(),
+            gate,
         })
+    }
+
+    /// What the node's subscribers have taken (for its time held); `None` without flow
+    /// control.
+    pub fn downstream(&self) -> Option<Arc<Downstream>> {
+        self.downstream.clone()
     }
 
     /// The node's feed (a source: the node ends when the feed ends).
@@ -399,6 +463,9 @@ impl<I: Send + 'static> Setup<I> {
         }
     }
 }
+
+/// How often a node publishes its status.
+const STATUS_PERIOD: Duration = Duration::from_millis(200);
 
 fn base_name(n: &str) -> &str {
     n.rsplit('/').next().unwrap_or(n)
@@ -526,6 +593,8 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
         malformed: Arc::default(),
         has_feed: false,
         tasks: Vec::new(),
+        downstream: None,
+        max_in_flight: cp.max_in_flight,
     };
     let mut status_in = ctx.bus.subscriber::<StreamStatus>(topics::STATUS)?;
     let status_out = ctx.bus.publisher::<StreamStatus>(topics::STATUS)?;
@@ -538,6 +607,7 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
         has_feed,
         tasks,
         tx,
+        downstream,
         ..
     } = setup;
     drop(tx);
@@ -588,10 +658,36 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
             }
         }
     }
+    // statuses from a task of their own: what a busy node has taken still reaches its
+    // publishers' flow control, and only a node that is gone falls silent
+    let progress = Arc::new(Mutex::new((0.0, 0.0)));
+    let status_out = Arc::new(status_out);
+    let status_task = {
+        let (out, counters, name, progress) = (
+            status_out.clone(),
+            counters.clone(),
+            name.clone(),
+            progress.clone(),
+        );
+        tokio::spawn(async move {
+            let mut every = tokio::time::interval(STATUS_PERIOD);
+            loop {
+                every.tick().await;
+                let (p, t) = progress.lock().map(|g| *g).unwrap_or_default();
+                let s = counters
+                    .lock()
+                    .map(|c| c.status(&name, p, false, String::new(), date_days, t))
+                    .unwrap_or_default();
+                if out.publish(s).await.is_err() {
+                    break;
+                }
+            }
+        })
+    };
     let mut eos = EosWatch::new(upstream.clone(), cp.eos_timeout_s.duration());
     let subscribed: Vec<&str> = topics_in.iter().map(String::as_str).collect();
     let mut tick = tokio::time::interval(Duration::from_millis(200));
-    let mut last_status = tokio::time::Instant::now();
+    let mut last_check = tokio::time::Instant::now();
     let mut stopped = false;
     let mut feed_end: Option<FeedEnd> = None;
     let mut missing_at_end = 0u64;
@@ -620,15 +716,16 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
             },
             _ = tick.tick() => {
                 node.on_tick().await?;
-                if last_status.elapsed() >= Duration::from_secs(1) {
-                    last_status = tokio::time::Instant::now();
+                if let Ok(mut g) = progress.lock() {
+                    *g = node.progress();
+                }
+                if last_check.elapsed() >= Duration::from_secs(1) {
+                    last_check = tokio::time::Instant::now();
                     if ctx.bus.dds_alive() == Some(false) {
                         anyhow::bail!(
                             "{name}: DDS has stopped in this process (RustDDS's event or discovery loop ended: it ends on an interrupted poll, as after the process was stopped and continued, SIGSTOP or Ctrl-Z then SIGCONT); nothing more can be sent or received, so the node stops: restart it"
                         );
                     }
-                    let (p, t) = node.progress();
-                    status_out.publish(make_status(p, false, String::new(), t)).await?;
                 }
             }
         }
@@ -688,14 +785,24 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
         c.dropped += ending.dropped + missing_at_end;
         c.errors += ending.errors + bad;
     }
+    status_task.abort();
     let (_, t) = node.progress();
-    super::runtime::publish_final(
+    let out_topics: Vec<String> = topics_out.iter().map(|(t, _)| t.clone()).collect();
+    let left = super::runtime::publish_final(
         &ctx.bus,
         &status_out,
         make_status(1.0, true, ending.summary.clone(), t),
         cp.linger_s.duration(),
+        downstream
+            .as_deref()
+            .map(|d| (d, out_topics.as_slice(), cp.deliver_timeout_s.duration())),
     )
     .await?;
+    if left > 0 {
+        tracing::warn!(
+            "{name}: {left} messages not taken by a subscribing node, which took nothing more for deliver_timeout_s; ending anyway"
+        );
+    }
     Ok(NodeReport {
         node: a.name.clone(),
         lost_data: ending.lost_data || missing_at_end > 0 || bad > 0,

@@ -115,21 +115,41 @@ impl Counters {
 /// Publishes a node's final status. On DDS it is published again every half second for
 /// `linger` (the writer goes away with the process; the repeats and the wait let reliable
 /// delivery finish), downstream nodes take the first one.
+///
+/// With `downstream` (the node's subscribers, its topics, a time limit) it goes on until
+/// every subscribing node has taken all of those topics, or they have taken nothing more
+/// for the limit: a writer whose process has gone cannot repair a lost sample, and the
+/// samples behind it in a reader's cache would stay there. Returns the messages still in
+/// flight (0: all delivered).
 pub async fn publish_final(
     bus: &Bus,
     status: &super::bus::Publisher<StreamStatus>,
     msg: StreamStatus,
     linger: Duration,
-) -> Result<(), super::bus::BusError> {
+    downstream: Option<(&super::flow::Downstream, &[String], Duration)>,
+) -> Result<u64, super::bus::BusError> {
     status.publish(msg.clone()).await?;
+    let mut left = 0;
     if bus.is_dds() {
         let start = tokio::time::Instant::now();
-        while start.elapsed() < linger {
+        let mut moved = (u64::MAX, start);
+        loop {
+            left = downstream.map_or(0, |(d, topics, _)| {
+                topics.iter().map(|t| d.in_flight(t)).sum()
+            });
+            let now = tokio::time::Instant::now();
+            if left != moved.0 {
+                moved = (left, now);
+            }
+            let stalled = downstream.is_none_or(|(_, _, max)| now.duration_since(moved.1) >= max);
+            if start.elapsed() >= linger && (left == 0 || stalled) {
+                break;
+            }
             tokio::time::sleep(Duration::from_millis(500)).await;
             status.publish(msg.clone()).await?;
         }
     }
-    Ok(())
+    Ok(left)
 }
 
 /// What a node has received on its topics: in all, and per publishing participant.

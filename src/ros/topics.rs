@@ -64,7 +64,17 @@ pub struct TopicQos {
     pub depth: usize,
     /// Transient local (late subscribers get the last `depth` messages).
     pub latched: bool,
+    /// Flow control: a publishing node holds while a subscribing node has taken this many
+    /// fewer than were published (0: never held). Half the depth leaves room for
+    /// statuses that are late; large messages get a small window, so that what a reader
+    /// holds back while a lost fragment is repaired stays under RustDDS's 16 MiB.
+    pub in_flight: u64,
 }
+
+/// Segments in flight to a subscriber: they are large (all reports of up to 10 min of a
+/// target, 0.5–1.5 MB on the busy-FIR feed), and RustDDS gives up a missing sample when more
+/// than 16 MiB wait behind it.
+const SEGMENTS_IN_FLIGHT: u64 = 8;
 
 /// Every topic with its message type and QoS.
 pub const TOPICS: &[(&str, &str, TopicQos)] = &[
@@ -74,6 +84,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 200_000,
             latched: false,
+            in_flight: 100_000,
         },
     ),
     (
@@ -82,6 +93,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 200_000,
             latched: false,
+            in_flight: 100_000,
         },
     ),
     (
@@ -90,6 +102,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 200_000,
             latched: false,
+            in_flight: 100_000,
         },
     ),
     (
@@ -101,6 +114,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             // equal an undisturbed run's; the writer retains them anyway (reliable history)
             depth: 1_000,
             latched: true,
+            in_flight: SEGMENTS_IN_FLIGHT,
         },
     ),
     (
@@ -110,6 +124,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             // small messages: room for the end-of-stream burst of every open section's
             depth: 10_000,
             latched: false,
+            in_flight: 5_000,
         },
     ),
     (
@@ -119,6 +134,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             // one per new bias version; a subscriber that falls behind must not miss one
             depth: 1_000,
             latched: true,
+            in_flight: 500,
         },
     ),
     (
@@ -127,6 +143,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 1_000,
             latched: false,
+            in_flight: 500,
         },
     ),
     (
@@ -135,6 +152,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 1_000,
             latched: false,
+            in_flight: 100,
         },
     ),
     (
@@ -143,6 +161,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 100,
             latched: false,
+            in_flight: 0,
         },
     ),
     (
@@ -151,6 +170,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 200_000,
             latched: false,
+            in_flight: 100_000,
         },
     ),
     (
@@ -159,6 +179,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 200_000,
             latched: false,
+            in_flight: 100_000,
         },
     ),
     (
@@ -167,6 +188,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 10_000,
             latched: false,
+            in_flight: 5_000,
         },
     ),
     (
@@ -176,6 +198,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             // large messages (every aircraft of a period): a short history
             depth: 100,
             latched: false,
+            in_flight: 20,
         },
     ),
     (
@@ -184,6 +207,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 10_000,
             latched: false,
+            in_flight: 5_000,
         },
     ),
     (
@@ -192,6 +216,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TopicQos {
             depth: 10_000,
             latched: false,
+            in_flight: 5_000,
         },
     ),
 ];
@@ -202,6 +227,7 @@ pub fn qos_of(topic: &str) -> TopicQos {
         TopicQos {
             depth: 1_000,
             latched: false,
+            in_flight: 500,
         },
         |(_, _, q)| *q,
     )

@@ -1,0 +1,231 @@
+//! Flow control between node processes, from the statuses the subscribers send.
+//!
+//! A RustDDS reader that is acknowledged on receipt keeps what its application has not
+//! taken yet in a keep-last cache; a subscriber that falls further behind than that cache
+//! loses the oldest samples, and one that falls behind by more than 16 MiB of samples that
+//! wait for a lost fragment's repair gives that sample up (large segments, measured on the
+//! busy-FIR feed: 60–280 segments of 8 764 lost by the corrector). DDS writers block only
+//! on the transport's window, not on the application. So every node holds a publication
+//! while some node that subscribes to the topic has *taken* `window` fewer of its messages
+//! than were published — the counts come from that node's statuses (counted when its loop
+//! takes a message), so the estimate is conservative: a late status only holds longer.
+//!
+//! The same counts let a node that ends wait until its subscribers have everything before
+//! its process (and with it the DDS writer that would repair a lost sample) goes away.
+//!
+//! A subscriber is waited for once its statuses show it taking the topic (its count has
+//! moved since its first status): one that sends no statuses, or only announces itself
+//! with zero counts (an rclpy node taking part in the start-up handshake), is not; one not
+//! heard from for [`SILENT_AFTER`] is taken as gone (killed), and one that has ended is
+//! not waited for either. Only the DDS bus is held: the in-process bus queues
+//! without limit and loses nothing.
+
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use super::bus::Subscriber;
+use super::runtime::Counters;
+use crate::ros::msg::StreamStatus;
+
+/// A subscriber not heard from for this long holds no one back (a killed node never
+/// comes back; statuses come every 200 ms, also while a node is busy).
+pub const SILENT_AFTER: Duration = Duration::from_secs(30);
+
+/// What one subscribing node has taken of one of our topics.
+#[derive(Debug, Clone, Copy)]
+struct Seen {
+    /// Our count when its first status came, and its count then: what it had missed
+    /// before (a node that joined late, or restarted) is not in flight.
+    published_at_start: u64,
+    received_at_start: u64,
+    received: u64,
+    heard: Instant,
+    ended: bool,
+}
+
+impl Seen {
+    fn in_flight(&self, published: u64, now: Instant) -> Option<u64> {
+        let counting = self.received > self.received_at_start;
+        (counting && !self.ended && now.duration_since(self.heard) < SILENT_AFTER).then(|| {
+            let sent = published.saturating_sub(self.published_at_start);
+            let got = self.received.saturating_sub(self.received_at_start);
+            sent.saturating_sub(got)
+        })
+    }
+}
+
+#[derive(Default)]
+struct State {
+    /// By (subscribing node, our topic).
+    seen: BTreeMap<(String, String), Seen>,
+}
+
+/// The downstream view of one node: what each subscribing node has taken of its topics.
+pub struct Downstream {
+    state: Arc<Mutex<State>>,
+    counters: Arc<Mutex<Counters>>,
+    held: Mutex<Duration>,
+    _task: tokio::task::JoinHandle<()>,
+}
+
+impl Downstream {
+    /// Starts listening to `statuses` (a subscription of its own) for node `own_name`,
+    /// whose publication counts are in `counters`.
+    pub fn start(
+        own_name: String,
+        counters: Arc<Mutex<Counters>>,
+        mut statuses: Subscriber<StreamStatus>,
+    ) -> Self {
+        let state = Arc::new(Mutex::new(State::default()));
+        let (st, ct) = (state.clone(), counters.clone());
+        let task = tokio::spawn(async move {
+            while let Some(s) = statuses.recv().await {
+                if s.node == own_name {
+                    continue;
+                }
+                let published = match ct.lock() {
+                    Ok(c) => c.published.clone(),
+                    Err(_) => break,
+                };
+                let Ok(mut g) = st.lock() else { break };
+                on_status(&mut g, &s, &published, Instant::now());
+            }
+        });
+        Downstream {
+            state,
+            counters,
+            held: Mutex::new(Duration::ZERO),
+            _task: task,
+        }
+    }
+
+    fn published(&self, topic: &str) -> u64 {
+        self.counters
+            .lock()
+            .ok()
+            .and_then(|c| c.published.get(topic).copied())
+            .unwrap_or(0)
+    }
+
+    /// The most any live subscribing node has still to take of `topic`.
+    pub fn in_flight(&self, topic: &str) -> u64 {
+        let published = self.published(topic);
+        let now = Instant::now();
+        self.state.lock().map_or(0, |g| {
+            g.seen
+                .iter()
+                .filter(|((_, t), _)| t == topic)
+                .filter_map(|(_, s)| s.in_flight(published, now))
+                .max()
+                .unwrap_or(0)
+        })
+    }
+
+    /// Waits until fewer than `window` messages of `topic` are in flight to every
+    /// subscribing node.
+    pub async fn hold(&self, topic: &str, window: u64) {
+        if self.in_flight(topic) < window {
+            return;
+        }
+        let t0 = Instant::now();
+        while self.in_flight(topic) >= window {
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
+        if let Ok(mut h) = self.held.lock() {
+            *h += t0.elapsed();
+        }
+    }
+
+    /// Time spent holding publications so far.
+    pub fn held(&self) -> Duration {
+        self.held.lock().map_or(Duration::ZERO, |h| *h)
+    }
+}
+
+fn on_status(g: &mut State, s: &StreamStatus, published: &BTreeMap<String, u64>, now: Instant) {
+    for (topic, &ours) in published {
+        let Some(i) = s.topics_in.iter().position(|t| t == topic) else {
+            continue;
+        };
+        let received = s.counts_in.get(i).copied().unwrap_or(0);
+        let key = (s.node.clone(), topic.clone());
+        let seen = match g.seen.get(&key) {
+            // a restarted node counts from zero again: a new baseline
+            Some(b) if received >= b.received => Seen {
+                received,
+                heard: now,
+                ended: s.end_of_stream,
+                ..*b
+            },
+            _ => Seen {
+                published_at_start: ours,
+                received_at_start: received,
+                received,
+                heard: now,
+                ended: s.end_of_stream,
+            },
+        };
+        g.seen.insert(key, seen);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn status(node: &str, topic: &str, received: u64, ended: bool) -> StreamStatus {
+        StreamStatus {
+            node: node.into(),
+            topics_in: vec![topic.into()],
+            counts_in: vec![received],
+            end_of_stream: ended,
+            ..Default::default()
+        }
+    }
+
+    fn in_flight(g: &State, topic: &str, published: u64, now: Instant) -> u64 {
+        g.seen
+            .iter()
+            .filter(|((_, t), _)| t == topic)
+            .filter_map(|(_, s)| s.in_flight(published, now))
+            .max()
+            .unwrap_or(0)
+    }
+
+    #[test]
+    fn the_slowest_live_subscriber_counts() {
+        let mut g = State::default();
+        let now = Instant::now();
+        let p = |n| BTreeMap::from([("/a".to_string(), n)]);
+        on_status(&mut g, &status("/x", "/a", 0, false), &p(0), now);
+        on_status(&mut g, &status("/y", "/a", 0, false), &p(0), now);
+        // one that only announces itself (counts that never move) holds no one back
+        on_status(&mut g, &status("/z", "/a", 0, false), &p(0), now);
+        on_status(&mut g, &status("/z", "/a", 0, false), &p(100), now);
+        on_status(&mut g, &status("/x", "/a", 90, false), &p(100), now);
+        on_status(&mut g, &status("/y", "/a", 40, false), &p(100), now);
+        assert_eq!(in_flight(&g, "/a", 100, now), 60);
+        // other topics are not theirs
+        assert_eq!(in_flight(&g, "/b", 100, now), 0);
+        // an ended node holds no one back, nor one that fell silent
+        on_status(&mut g, &status("/y", "/a", 50, true), &p(100), now);
+        assert_eq!(in_flight(&g, "/a", 100, now), 10);
+        assert_eq!(in_flight(&g, "/a", 100, now + SILENT_AFTER), 0);
+    }
+
+    #[test]
+    fn what_a_late_or_restarted_node_missed_is_not_in_flight() {
+        let mut g = State::default();
+        let now = Instant::now();
+        let p = |n| BTreeMap::from([("/a".to_string(), n)]);
+        // joins after 1 000 were published
+        on_status(&mut g, &status("/x", "/a", 0, false), &p(1_000), now);
+        on_status(&mut g, &status("/x", "/a", 5, false), &p(1_010), now);
+        assert_eq!(in_flight(&g, "/a", 1_010, now), 5);
+        // restarted: its count starts again from zero
+        on_status(&mut g, &status("/x", "/a", 2, false), &p(1_020), now);
+        on_status(&mut g, &status("/x", "/a", 4, false), &p(1_030), now);
+        assert_eq!(in_flight(&g, "/a", 1_030, now), 8);
+    }
+}
