@@ -467,10 +467,13 @@ fn kill_and_restart(
         const DEFINITION: &'static str = "uint8 x\n";
     }
     let rt = tokio::runtime::Runtime::new().unwrap();
+    // kept to the end: its (latched) garbage reaches a reader whose match completes late,
+    // as on a loaded machine, rather than going with a participant that has gone
+    let bus = rt.block_on(async { test_bus(domain, "garbage") });
+    let garbage_writer =
+        garbage.then(|| bus.publisher::<Garbage>("/surveillance/segments").unwrap());
     rt.block_on(async {
-        let bus = test_bus(domain, "garbage");
-        if garbage {
-            let p = bus.publisher::<Garbage>("/surveillance/segments").unwrap();
+        if let Some(p) = &garbage_writer {
             p.wait_for_subscribers(2, Duration::from_secs(20)).await;
             for _ in 0..5 {
                 p.publish(Garbage { x: 7 }).await.unwrap();
@@ -491,6 +494,7 @@ fn kill_and_restart(
         .iter_mut()
         .map(|(n, c)| (n.to_string(), c.exit_code(Duration::from_secs(150), n)))
         .collect();
+    drop((garbage_writer, bus));
     for (n, c) in &codes {
         let log = std::fs::read_to_string(dir.join(format!("{n}.log"))).unwrap();
         assert!(!log.contains("panicked"), "{n} panicked:\n{log}");

@@ -353,7 +353,8 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
                     "STALL: the launch with the rclpy subscriber did not end within 90 s \
                      (known defect); once more on another domain. Its log, last lines first:\n{tail}"
                 );
-                // kept where a passing run's captured output is not lost, to count them
+                // kept, whole, where a passing run's captured output is not lost: to count
+                // them and to read every node's log of each
                 let kept = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ros2-stalls.log");
                 if let Ok(mut f) = std::fs::OpenOptions::new()
                     .create(true)
@@ -361,7 +362,7 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
                     .open(&kept)
                 {
                     use std::io::Write as _;
-                    let _ = writeln!(f, "STALL (domain {domain}):\n{tail}\n");
+                    let _ = writeln!(f, "STALL (domain {domain}):\n{log}\n");
                 }
             }
             Err(log) => panic!("the launch with the rclpy subscriber stalled twice:\n{log}"),
