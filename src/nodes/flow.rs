@@ -21,6 +21,7 @@
 //! without limit and loses nothing.
 
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -59,6 +60,18 @@ impl Seen {
 struct State {
     /// By (subscribing node, our topic).
     seen: BTreeMap<(String, String), Seen>,
+}
+
+impl State {
+    /// The most any live subscribing node has still to take of `topic`, of `published`.
+    fn in_flight(&self, topic: &str, published: u64, now: Instant) -> u64 {
+        self.seen
+            .iter()
+            .filter(|((_, t), _)| t == topic)
+            .filter_map(|(_, s)| s.in_flight(published, now))
+            .max()
+            .unwrap_or(0)
+    }
 }
 
 /// The downstream view of one node: what each subscribing node has taken of its topics.
@@ -111,35 +124,61 @@ impl Downstream {
     /// The most any live subscribing node has still to take of `topic`.
     pub fn in_flight(&self, topic: &str) -> u64 {
         let published = self.published(topic);
-        let now = Instant::now();
-        self.state.lock().map_or(0, |g| {
-            g.seen
-                .iter()
-                .filter(|((_, t), _)| t == topic)
-                .filter_map(|(_, s)| s.in_flight(published, now))
-                .max()
-                .unwrap_or(0)
-        })
-    }
-
-    /// Waits until fewer than `window` messages of `topic` are in flight to every
-    /// subscribing node.
-    pub async fn hold(&self, topic: &str, window: u64) {
-        if self.in_flight(topic) < window {
-            return;
-        }
-        let t0 = Instant::now();
-        while self.in_flight(topic) >= window {
-            tokio::time::sleep(Duration::from_millis(5)).await;
-        }
-        if let Ok(mut h) = self.held.lock() {
-            *h += t0.elapsed();
-        }
+        self.state
+            .lock()
+            .map_or(0, |g| g.in_flight(topic, published, Instant::now()))
     }
 
     /// Time spent holding publications so far.
     pub fn held(&self) -> Duration {
         self.held.lock().map_or(Duration::ZERO, |h| *h)
+    }
+}
+
+/// One topic's publications, held at `window` messages in flight.
+pub struct Gate {
+    down: Arc<Downstream>,
+    topic: String,
+    window: u64,
+    /// Messages this gate has let through, and the count up to which no look is needed.
+    sent: AtomicU64,
+    free_until: AtomicU64,
+}
+
+impl Gate {
+    /// A gate on `topic` (resolved) of `down`'s node.
+    pub fn new(down: Arc<Downstream>, topic: String, window: u64) -> Self {
+        Gate {
+            down,
+            topic,
+            window,
+            sent: AtomicU64::new(0),
+            free_until: AtomicU64::new(0),
+        }
+    }
+
+    /// Waits until one more message may go out. The statuses are looked at again only when
+    /// half of the last allowance has been used: not two locks per message on a hot path.
+    pub async fn hold(&self) {
+        let sent = self.sent.fetch_add(1, Ordering::Relaxed);
+        if sent < self.free_until.load(Ordering::Relaxed) {
+            return;
+        }
+        let mut since = None;
+        loop {
+            let in_flight = self.down.in_flight(&self.topic);
+            if in_flight < self.window {
+                let allowance = self.window - in_flight;
+                self.free_until
+                    .store(sent + (allowance / 2).max(1), Ordering::Relaxed);
+                break;
+            }
+            since.get_or_insert_with(Instant::now);
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
+        if let (Some(t0), Ok(mut h)) = (since, self.down.held.lock()) {
+            *h += t0.elapsed();
+        }
     }
 }
 
@@ -185,12 +224,7 @@ mod tests {
     }
 
     fn in_flight(g: &State, topic: &str, published: u64, now: Instant) -> u64 {
-        g.seen
-            .iter()
-            .filter(|((_, t), _)| t == topic)
-            .filter_map(|(_, s)| s.in_flight(published, now))
-            .max()
-            .unwrap_or(0)
+        g.in_flight(topic, published, now)
     }
 
     #[test]

@@ -31,7 +31,7 @@ use std::time::Duration;
 use tokio::sync::mpsc;
 
 use super::bus::{Bus, Publisher, Source, Subscriber};
-use super::flow::Downstream;
+use super::flow::{Downstream, Gate};
 use super::params::{Date, NodeArgs, ParamError, Params, Seconds};
 use super::runtime::{Counters, EosWatch, NodeContext, NodeReport, Received};
 use crate::geo::{Geodetic, SystemPlane};
@@ -264,14 +264,14 @@ impl<I: Send + 'static> Feed<I> {
 pub struct Pub<T: RosMessage> {
     inner: Arc<Publisher<T>>,
     counters: Arc<Mutex<Counters>>,
-    gate: Option<(Arc<Downstream>, u64)>,
+    gate: Option<Gate>,
 }
 
 impl<T: RosMessage> Pub<T> {
     /// Publishes.
     pub async fn send(&self, m: T) -> anyhow::Result<()> {
-        if let Some((d, window)) = &self.gate {
-            d.hold(self.inner.topic(), *window).await;
+        if let Some(g) = &self.gate {
+            g.hold().await;
         }
         self.inner.publish(m).await?;
         if let Ok(mut c) = self.counters.lock() {
@@ -422,7 +422,7 @@ impl<I: Send + 'static> Setup<I> {
         ));
         if let Ok(mut c) = self.counters.lock() {
             // listed at 0, so that subscribers' statuses give their baseline at once
-            c.published.entry(resolved).or_default();
+            c.published.entry(resolved.clone()).or_default();
         }
         let gate = if window > 0 && self.bus.is_dds() {
             let d = match &self.downstream {
@@ -438,7 +438,7 @@ impl<I: Send + 'static> Setup<I> {
                     d
                 }
             };
-            Some((d, window))
+            Some(Gate::new(d, resolved.clone(), window))
         } else {
             None
         };
