@@ -135,7 +135,7 @@ impl Downstream {
     }
 }
 
-/// One topic's publications, held at `window` messages in flight.
+/// One topic's publications, held at `window` messages (and `max_bytes`) in flight.
 pub struct Gate {
     down: Arc<Downstream>,
     topic: String,
@@ -143,31 +143,56 @@ pub struct Gate {
     /// Messages this gate has let through, and the count up to which no look is needed.
     sent: AtomicU64,
     free_until: AtomicU64,
+    /// With a byte limit: the sizes of the last `window` messages, newest last.
+    max_bytes: u64,
+    sizes: Mutex<std::collections::VecDeque<u64>>,
 }
 
 impl Gate {
-    /// A gate on `topic` (resolved) of `down`'s node.
-    pub fn new(down: Arc<Downstream>, topic: String, window: u64) -> Self {
+    /// A gate on `topic` (resolved) of `down`'s node; `max_bytes` 0: no byte limit.
+    pub fn new(down: Arc<Downstream>, topic: String, window: u64, max_bytes: u64) -> Self {
         Gate {
             down,
             topic,
             window,
             sent: AtomicU64::new(0),
             free_until: AtomicU64::new(0),
+            max_bytes,
+            sizes: Mutex::default(),
         }
     }
 
-    /// Waits until one more message may go out. The statuses are looked at again only when
-    /// half of the last allowance has been used: not two locks per message on a hot path.
-    pub async fn hold(&self) {
+    /// Whether the gate needs each message's size.
+    pub fn counts_bytes(&self) -> bool {
+        self.max_bytes > 0
+    }
+
+    /// The bytes of the last `n` messages let through.
+    fn bytes_of_last(&self, n: u64) -> u64 {
+        self.sizes.lock().map_or(0, |s| {
+            s.iter()
+                .rev()
+                .take(usize::try_from(n).unwrap_or(usize::MAX))
+                .sum()
+        })
+    }
+
+    /// Waits until one more message (of `size` bytes, when the gate counts bytes) may go
+    /// out. Without a byte limit the statuses are looked at again only when half of the last
+    /// allowance has been used: not two locks per message on a hot path.
+    pub async fn hold(&self, size: u64) {
         let sent = self.sent.fetch_add(1, Ordering::Relaxed);
-        if sent < self.free_until.load(Ordering::Relaxed) {
+        if self.max_bytes == 0 && sent < self.free_until.load(Ordering::Relaxed) {
             return;
         }
         let mut since = None;
         loop {
             let in_flight = self.down.in_flight(&self.topic);
-            if in_flight < self.window {
+            // one message always may go when nothing is in flight, however large
+            let bytes_ok = self.max_bytes == 0
+                || in_flight == 0
+                || self.bytes_of_last(in_flight) + size <= self.max_bytes;
+            if in_flight < self.window && bytes_ok {
                 let allowance = self.window - in_flight;
                 self.free_until
                     .store(sent + (allowance / 2).max(1), Ordering::Relaxed);
@@ -178,6 +203,14 @@ impl Gate {
         }
         if let (Some(t0), Ok(mut h)) = (since, self.down.held.lock()) {
             *h += t0.elapsed();
+        }
+        if self.max_bytes > 0
+            && let Ok(mut s) = self.sizes.lock()
+        {
+            s.push_back(size);
+            while s.len() as u64 > self.window {
+                s.pop_front();
+            }
         }
     }
 }

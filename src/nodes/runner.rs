@@ -271,7 +271,12 @@ impl<T: RosMessage> Pub<T> {
     /// Publishes.
     pub async fn send(&self, m: T) -> anyhow::Result<()> {
         if let Some(g) = &self.gate {
-            g.hold().await;
+            let size = if g.counts_bytes() {
+                crate::ros::cdr::encoded_len(&m) as u64
+            } else {
+                0
+            };
+            g.hold(size).await;
         }
         self.inner.publish(m).await?;
         if let Ok(mut c) = self.counters.lock() {
@@ -400,18 +405,21 @@ impl<I: Send + 'static> Setup<I> {
     /// A publisher on `topic`, held while a subscribing node is behind by the topic's
     /// window (the `max_in_flight` parameter, else the topic table's).
     pub fn publisher<T: RosMessage>(&mut self, topic: &str) -> anyhow::Result<Pub<T>> {
+        let q = topics::qos_of(topic);
         let window = match self.max_in_flight {
-            0 => topics::qos_of(topic).in_flight,
+            0 => q.in_flight,
             n => n,
         };
-        self.publisher_window(topic, window)
+        self.publisher_window(topic, window, q.in_flight_bytes)
     }
 
-    /// A publisher on `topic` held at `window` messages in flight (0: never held).
+    /// A publisher on `topic` held at `window` messages (0: never held) and `max_bytes`
+    /// (0: no limit) in flight.
     fn publisher_window<T: RosMessage>(
         &mut self,
         topic: &str,
         window: u64,
+        max_bytes: u64,
     ) -> anyhow::Result<Pub<T>> {
         let inner = Arc::new(self.bus.publisher::<T>(topic)?);
         let probe = inner.clone();
@@ -438,7 +446,7 @@ impl<I: Send + 'static> Setup<I> {
                     d
                 }
             };
-            Some(Gate::new(d, resolved.clone(), window))
+            Some(Gate::new(d, resolved.clone(), window, max_bytes))
         } else {
             None
         };

@@ -35,6 +35,26 @@ pub fn encode<T: Serialize>(m: &T) -> Result<Vec<u8>, CdrError> {
     Ok(out)
 }
 
+/// The length of `m`'s CDR encoding (with the encapsulation header), counted without
+/// building it; 0 if it does not serialize.
+pub fn encoded_len<T: Serialize>(m: &T) -> usize {
+    struct Count(usize);
+    impl std::io::Write for Count {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            self.0 += b.len();
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut c = Count(0);
+    match cdr_encoding::to_writer::<T, LittleEndian, _>(&mut c, m) {
+        Ok(()) => c.0 + CDR_LE.len(),
+        Err(_) => 0,
+    }
+}
+
 /// Deserializes a message with its encapsulation header.
 pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CdrError> {
     if bytes.len() < 4 {
@@ -83,6 +103,31 @@ pub fn header_frame(bytes: &[u8]) -> Option<String> {
 mod tests {
     use super::*;
     use crate::ros::msg::{AsterixPacket, Header};
+
+    #[test]
+    fn the_counted_length_is_the_encoding_s() {
+        use crate::ros::msg::{AdsbReport, RadarPlot, Segment};
+        let m = Segment {
+            target: "3C65A1".into(),
+            kind: "straight".into(),
+            radars: vec!["20/1".into(), "20/2".into()],
+            plots: vec![RadarPlot::default(); 7],
+            adsb: vec![
+                AdsbReport {
+                    callsign: "AFR12".into(),
+                    ..Default::default()
+                };
+                3
+            ],
+            ..Default::default()
+        };
+        assert_eq!(encoded_len(&m), encode(&m).unwrap().len());
+        let p = AsterixPacket {
+            data: vec![1, 2, 3],
+            ..Default::default()
+        };
+        assert_eq!(encoded_len(&p), encode(&p).unwrap().len());
+    }
 
     #[test]
     fn round_trip_and_stamp() {

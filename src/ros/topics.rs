@@ -66,15 +66,20 @@ pub struct TopicQos {
     pub latched: bool,
     /// Flow control: a publishing node holds while a subscribing node has taken this many
     /// fewer than were published (0: never held). Half the depth leaves room for
-    /// statuses that are late; large messages get a small window, so that what a reader
-    /// holds back while a lost fragment is repaired stays under RustDDS's 16 MiB.
+    /// statuses that are late.
     pub in_flight: u64,
+    /// And at most this many bytes of it (CDR; 0: no limit): what a reader holds back while
+    /// a lost fragment is repaired must stay under RustDDS's 16 MiB, or it gives the
+    /// missing sample up.
+    pub in_flight_bytes: u64,
 }
 
-/// Segments in flight to a subscriber: they are large (all reports of up to 10 min of a
-/// target, 0.5–1.5 MB on the busy-FIR feed), and RustDDS gives up a missing sample when more
-/// than 16 MiB wait behind it.
-const SEGMENTS_IN_FLIGHT: u64 = 8;
+/// Segments in flight to a subscriber: half the history, and at most 8 MiB of them — they
+/// are large (all reports of up to 10 min of a target: about 0.1 MB on the thesis feed,
+/// 0.5–1.5 MB on the busy-FIR one), and RustDDS gives up a missing sample when more than
+/// 16 MiB wait behind it.
+const SEGMENTS_IN_FLIGHT: u64 = 500;
+const SEGMENTS_IN_FLIGHT_BYTES: u64 = 8 << 20;
 
 /// Every topic with its message type and QoS.
 pub const TOPICS: &[(&str, &str, TopicQos)] = &[
@@ -85,6 +90,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 200_000,
             latched: false,
             in_flight: 100_000,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -94,6 +100,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 200_000,
             latched: false,
             in_flight: 100_000,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -103,6 +110,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 200_000,
             latched: false,
             in_flight: 100_000,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -115,6 +123,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 1_000,
             latched: true,
             in_flight: SEGMENTS_IN_FLIGHT,
+            in_flight_bytes: SEGMENTS_IN_FLIGHT_BYTES,
         },
     ),
     (
@@ -125,6 +134,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 10_000,
             latched: false,
             in_flight: 5_000,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -135,6 +145,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 1_000,
             latched: true,
             in_flight: 500,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -144,6 +155,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 1_000,
             latched: false,
             in_flight: 500,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -153,6 +165,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 1_000,
             latched: false,
             in_flight: 100,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -162,6 +175,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 100,
             latched: false,
             in_flight: 0,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -171,6 +185,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 200_000,
             latched: false,
             in_flight: 100_000,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -180,6 +195,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 200_000,
             latched: false,
             in_flight: 100_000,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -189,6 +205,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 10_000,
             latched: false,
             in_flight: 5_000,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -199,6 +216,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 100,
             latched: false,
             in_flight: 20,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -208,6 +226,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 10_000,
             latched: false,
             in_flight: 5_000,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -217,6 +236,7 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             depth: 10_000,
             latched: false,
             in_flight: 5_000,
+            in_flight_bytes: 0,
         },
     ),
 ];
@@ -228,6 +248,7 @@ pub fn qos_of(topic: &str) -> TopicQos {
             depth: 1_000,
             latched: false,
             in_flight: 500,
+            in_flight_bytes: 0,
         },
         |(_, _, q)| *q,
     )
