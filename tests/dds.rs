@@ -688,6 +688,112 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing_or_says_why() {
     }
 }
 
+/// A slow subscriber of ingest that reports what it has taken, as every node does: ingest
+/// holds its publishing at `max_in_flight` for it, and after its end keeps its writers until
+/// the subscriber has everything (it drains the last ones at 50 a second, far beyond the 2 s
+/// a node used to linger) — every plot and report arrives.
+#[test]
+fn a_slow_subscriber_holds_ingest_and_gets_everything() {
+    use survfuse::ros::msg::{AdsbReport, RadarPlot, StreamStatus};
+    let _run = shared_run();
+    let dir = common::scratch("dds-slow");
+    let input = smoke(&dir).join("asterix.pcap").display().to_string();
+    let (domain, window) = (24, 300u64);
+    let mut ingest = node(
+        "asterix_ingest",
+        domain,
+        &[
+            ("input", input),
+            ("max_in_flight", window.to_string()),
+            ("peers", "[slow]".into()),
+        ],
+        &dir.join("ingest.log"),
+    );
+    let (plots_t, adsb_t) = ("/surveillance/radar/plots", "/surveillance/adsb/reports");
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let (taken, ended_with, most_in_flight, alive_at_last) = rt.block_on(async {
+        let bus = test_bus(domain, "slow");
+        let mut plots = bus.subscriber::<RadarPlot>(plots_t).unwrap();
+        let mut adsb = bus.subscriber::<AdsbReport>(adsb_t).unwrap();
+        let mut statuses = bus
+            .subscriber::<StreamStatus>("/surveillance/status")
+            .unwrap();
+        let out = bus
+            .publisher::<StreamStatus>("/surveillance/status")
+            .unwrap();
+        let mut taken = [0u64; 2];
+        let (mut published, mut ended_with) = ([0u64; 2], None::<[u64; 2]>);
+        let (mut most_in_flight, mut alive_at_last) = (0u64, false);
+        let mut every = tokio::time::interval(Duration::from_millis(200));
+        let deadline = tokio::time::Instant::now() + Duration::from_secs(120);
+        while tokio::time::Instant::now() < deadline {
+            if let Some(e) = ended_with
+                && taken == e
+            {
+                alive_at_last = matches!(ingest.0.try_wait(), Ok(None));
+                break;
+            }
+            // slow at the end: what is still in flight when ingest ends takes seconds
+            let pause = if ended_with.is_some() { 20 } else { 1 };
+            tokio::select! {
+                _ = every.tick() => {
+                    let s = StreamStatus {
+                        node: "slow".into(),
+                        topics_in: vec![plots_t.into(), adsb_t.into()],
+                        counts_in: taken.to_vec(),
+                        ..Default::default()
+                    };
+                    out.publish(s).await.unwrap();
+                }
+                Some(s) = statuses.recv() => if s.node.ends_with("asterix_ingest") {
+                    for (k, t) in [plots_t, adsb_t].iter().enumerate() {
+                        if let Some(i) = s.topics_out.iter().position(|x| x == t) {
+                            published[k] = published[k].max(s.counts_out[i]);
+                        }
+                    }
+                    if s.end_of_stream {
+                        ended_with = Some(published);
+                    }
+                },
+                Some(_) = plots.recv() => {
+                    taken[0] += 1;
+                    tokio::time::sleep(Duration::from_millis(pause)).await;
+                }
+                Some(_) = adsb.recv() => {
+                    taken[1] += 1;
+                    tokio::time::sleep(Duration::from_millis(pause)).await;
+                }
+            }
+            for k in 0..2 {
+                most_in_flight = most_in_flight.max(published[k].saturating_sub(taken[k]));
+            }
+        }
+        (taken, ended_with, most_in_flight, alive_at_last)
+    });
+    let code = ingest.exit_code(Duration::from_secs(60), "ingest");
+    let log = std::fs::read_to_string(dir.join("ingest.log")).unwrap();
+    assert_eq!(code, Some(0), "{log}");
+    let ended_with = ended_with.unwrap_or_else(|| panic!("no end of stream from ingest:\n{log}"));
+    assert_eq!(taken, ended_with, "every plot and report arrived");
+    assert!(
+        ended_with[0] > 500 && ended_with[1] > 2_000,
+        "{ended_with:?}"
+    );
+    // ingest's own counts lag: what it had published was at most the window ahead
+    assert!(most_in_flight <= window, "{most_in_flight} in flight");
+    assert!(
+        alive_at_last,
+        "ingest had gone before the last report was taken"
+    );
+    let held: f64 = log
+        .split("held ")
+        .nth(1)
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no time held in:\n{log}"));
+    assert!(held > 0.0, "ingest was never held:\n{log}");
+}
+
 /// An idle node stopped for a second and continued (what Ctrl-Z then `fg` does): RustDDS's
 /// event and discovery loops end on the EINTR of their `epoll_wait`, so the node can no
 /// longer send or receive; it says so and exits 1 instead of waiting forever.

@@ -13,11 +13,11 @@
 //! The same counts let a node that ends wait until its subscribers have everything before
 //! its process (and with it the DDS writer that would repair a lost sample) goes away.
 //!
-//! A subscriber is waited for once its statuses show it taking the topic (its count has
-//! moved since its first status): one that sends no statuses, or only announces itself
-//! with zero counts (an rclpy node taking part in the start-up handshake), is not; one not
-//! heard from for [`SILENT_AFTER`] is taken as gone (killed), and one that has ended is
-//! not waited for either. Only the DDS bus is held: the in-process bus queues
+//! A subscriber that sends no statuses is not waited for; one not heard from for
+//! [`SILENT_AFTER`] is taken as gone (killed), one that has not taken anything yet only
+//! while its statuses keep coming ([`UNSTARTED_SILENT_AFTER`]: an rclpy node that announces
+//! itself for the start-up handshake and then falls quiet holds no one back), and one that
+//! has ended is not waited for either. Only the DDS bus is held: the in-process bus queues
 //! without limit and loses nothing.
 
 use std::collections::BTreeMap;
@@ -33,6 +33,10 @@ use crate::ros::msg::StreamStatus;
 /// comes back; statuses come every 200 ms, also while a node is busy).
 pub const SILENT_AFTER: Duration = Duration::from_secs(30);
 
+/// The same for a subscriber whose count has not moved since its first status: a node at
+/// its start reports five times a second; a peer that only announced itself is quiet.
+pub const UNSTARTED_SILENT_AFTER: Duration = Duration::from_secs(2);
+
 /// What one subscribing node has taken of one of our topics.
 #[derive(Debug, Clone, Copy)]
 struct Seen {
@@ -47,8 +51,12 @@ struct Seen {
 
 impl Seen {
     fn in_flight(&self, published: u64, now: Instant) -> Option<u64> {
-        let counting = self.received > self.received_at_start;
-        (counting && !self.ended && now.duration_since(self.heard) < SILENT_AFTER).then(|| {
+        let silent_after = if self.received > self.received_at_start {
+            SILENT_AFTER
+        } else {
+            UNSTARTED_SILENT_AFTER
+        };
+        (!self.ended && now.duration_since(self.heard) < silent_after).then(|| {
             let sent = published.saturating_sub(self.published_at_start);
             let got = self.received.saturating_sub(self.received_at_start);
             sent.saturating_sub(got)
@@ -267,17 +275,20 @@ mod tests {
         let p = |n| BTreeMap::from([("/a".to_string(), n)]);
         on_status(&mut g, &status("/x", "/a", 0, false), &p(0), now);
         on_status(&mut g, &status("/y", "/a", 0, false), &p(0), now);
-        // one that only announces itself (counts that never move) holds no one back
+        // one that has taken nothing yet holds while its statuses come, and no longer
+        // once it is quiet (a peer that only announced itself)
         on_status(&mut g, &status("/z", "/a", 0, false), &p(0), now);
         on_status(&mut g, &status("/z", "/a", 0, false), &p(100), now);
         on_status(&mut g, &status("/x", "/a", 90, false), &p(100), now);
         on_status(&mut g, &status("/y", "/a", 40, false), &p(100), now);
-        assert_eq!(in_flight(&g, "/a", 100, now), 60);
+        assert_eq!(in_flight(&g, "/a", 100, now), 100);
+        let later = now + UNSTARTED_SILENT_AFTER;
+        assert_eq!(in_flight(&g, "/a", 100, later), 60);
         // other topics are not theirs
         assert_eq!(in_flight(&g, "/b", 100, now), 0);
         // an ended node holds no one back, nor one that fell silent
         on_status(&mut g, &status("/y", "/a", 50, true), &p(100), now);
-        assert_eq!(in_flight(&g, "/a", 100, now), 10);
+        assert_eq!(in_flight(&g, "/a", 100, later), 10);
         assert_eq!(in_flight(&g, "/a", 100, now + SILENT_AFTER), 0);
     }
 
