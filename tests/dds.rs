@@ -513,6 +513,15 @@ fn log_line(dir: &Path, log: &str, what: &str) -> String {
         .to_string()
 }
 
+/// The word after the first `after` in `text`, parsed.
+fn value_after<T: std::str::FromStr>(text: &str, after: &str) -> T {
+    text.split(after)
+        .nth(1)
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no value after '{after}' in:\n{text}"))
+}
+
 /// The number after `after` in `line`.
 fn number_after(line: &str, after: &str) -> u64 {
     line.split(after)
@@ -675,12 +684,7 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing_or_says_why() {
     }
     // ingest was still publishing while the corrector was stopped
     let ingest_log = std::fs::read_to_string(dir.join("ingest.log")).unwrap();
-    let peak: u64 = ingest_log
-        .split("peak memory ")
-        .nth(1)
-        .and_then(|v| v.split_whitespace().next())
-        .and_then(|v| v.parse().ok())
-        .unwrap_or_else(|| panic!("no peak memory in:\n{ingest_log}"));
+    let peak: u64 = value_after(&ingest_log, "peak memory ");
     eprintln!("ingest's peak memory with a stalled subscriber: {peak} MB");
     assert!(peak < 100, "ingest peak memory {peak} MB");
     if corrector_code == Some(0) {
@@ -785,12 +789,7 @@ fn a_slow_subscriber_holds_ingest_and_gets_everything() {
         alive_at_last,
         "ingest had gone before the last report was taken"
     );
-    let held: f64 = log
-        .split("held ")
-        .nth(1)
-        .and_then(|v| v.split_whitespace().next())
-        .and_then(|v| v.parse().ok())
-        .unwrap_or_else(|| panic!("no time held in:\n{log}"));
+    let held: f64 = value_after(&log, "held ");
     assert!(held > 0.0, "ingest was never held:\n{log}");
 }
 

@@ -473,6 +473,22 @@ impl<I: Send + 'static> Setup<I> {
     }
 }
 
+/// The node's status now, from its counters.
+fn status_of(
+    counters: &Mutex<Counters>,
+    name: &str,
+    date_days: i64,
+    progress: f64,
+    eos: bool,
+    message: String,
+    time_s: f64,
+) -> StreamStatus {
+    counters
+        .lock()
+        .map(|c| c.status(name, progress, eos, message, date_days, time_s))
+        .unwrap_or_default()
+}
+
 /// How often a node publishes its status.
 const STATUS_PERIOD: Duration = Duration::from_millis(200);
 
@@ -628,10 +644,7 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
     ctx.ready.notify_one();
     let date_days = common.date_days;
     let make_status = |progress: f64, eos: bool, message: String, time_s: f64| {
-        counters
-            .lock()
-            .map(|c| c.status(&name, progress, eos, message, date_days, time_s))
-            .unwrap_or_default()
+        status_of(&counters, &name, date_days, progress, eos, message, time_s)
     };
     if ctx.bus.is_dds() {
         let probe = &topics_out;
@@ -683,10 +696,7 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
             loop {
                 every.tick().await;
                 let (p, t) = progress.lock().map(|g| *g).unwrap_or_default();
-                let s = counters
-                    .lock()
-                    .map(|c| c.status(&name, p, false, String::new(), date_days, t))
-                    .unwrap_or_default();
+                let s = status_of(&counters, &name, date_days, p, false, String::new(), t);
                 if out.publish(s).await.is_err() {
                     break;
                 }
