@@ -322,7 +322,7 @@ async fn ingest_reaches(bus: &survfuse::nodes::bus::Bus, fraction: f64) {
 /// `fraction` of its input.
 async fn source_reaches(bus: &survfuse::nodes::bus::Bus, node: &str, fraction: f64) {
     let mut status = bus
-        .subscriber::<survfuse::ros::msg::StreamStatus>("/surveillance/status")
+        .snapshot_subscriber::<survfuse::ros::msg::StreamStatus>("/surveillance/status")
         .unwrap();
     let waited = tokio::time::timeout(Duration::from_secs(90), async {
         while let Some(s) = status.recv().await {
@@ -720,7 +720,7 @@ fn a_slow_subscriber_holds_ingest_and_gets_everything() {
         let mut plots = bus.subscriber::<RadarPlot>(plots_t).unwrap();
         let mut adsb = bus.subscriber::<AdsbReport>(adsb_t).unwrap();
         let mut statuses = bus
-            .subscriber::<StreamStatus>("/surveillance/status")
+            .snapshot_subscriber::<StreamStatus>("/surveillance/status")
             .unwrap();
         let out = bus
             .publisher::<StreamStatus>("/surveillance/status")

@@ -574,7 +574,7 @@ fn dds(
             ..DdsSettings::default()
         };
         let bus = Bus::dds(&settings, "/", "survfuse_bench", BTreeMap::new())?;
-        let mut status = bus.subscriber::<StreamStatus>(topics::STATUS)?;
+        let mut status = bus.snapshot_subscriber::<StreamStatus>(topics::STATUS)?;
         let watchers = if matches!(mode, Mode::Live { .. }) {
             watch_live(&bus, watched.clone())?
         } else {

@@ -259,9 +259,11 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                 Ok(bus) => {
                     let pb = pb.clone();
                     Some(tokio::spawn(async move {
-                        let Ok(mut status) = bus.subscriber::<survfuse::ros::msg::StreamStatus>(
-                            survfuse::ros::topics::STATUS,
-                        ) else {
+                        let Ok(mut status) = bus
+                            .snapshot_subscriber::<survfuse::ros::msg::StreamStatus>(
+                                survfuse::ros::topics::STATUS,
+                            )
+                        else {
                             return;
                         };
                         let mut done = std::collections::BTreeSet::new();

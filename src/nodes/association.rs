@@ -240,7 +240,7 @@ async fn predecessor_events(
     topic: &str,
     subscribers: &(dyn Fn() -> usize + Sync),
 ) -> anyhow::Result<Option<u64>> {
-    let mut status = bus.subscriber::<crate::ros::msg::StreamStatus>(topics::STATUS)?;
+    let mut status = bus.snapshot_subscriber::<crate::ros::msg::StreamStatus>(topics::STATUS)?;
     let mut heard = std::collections::BTreeMap::new();
     let deadline = tokio::time::Instant::now() + PREDECESSOR_WAIT;
     while heard.len() < subscribers().max(1) {

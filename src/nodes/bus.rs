@@ -240,6 +240,27 @@ impl Bus {
 
     /// A subscriber on `topic`.
     pub fn subscriber<T: RosMessage>(&self, topic: &str) -> Result<Subscriber<T>, BusError> {
+        self.subscriber_with::<T>(topic, true)
+    }
+
+    /// A best-effort subscriber on `topic`, for messages each of which supersedes the last
+    /// (statuses: cumulative counts, sent five times a second and the last one repeated).
+    /// A lost one is replaced by the next; a reliable reader would instead hold every later
+    /// message back until the lost one is repaired, and RustDDS never hands over what it
+    /// held back from a writer that has gone meanwhile — a node that ended just then
+    /// would never be seen to end. It matches the reliable writers all the same.
+    pub fn snapshot_subscriber<T: RosMessage>(
+        &self,
+        topic: &str,
+    ) -> Result<Subscriber<T>, BusError> {
+        self.subscriber_with::<T>(topic, false)
+    }
+
+    fn subscriber_with<T: RosMessage>(
+        &self,
+        topic: &str,
+        reliable: bool,
+    ) -> Result<Subscriber<T>, BusError> {
         let q = qos_of(topic);
         let name = self.resolve(topic);
         match &self.kind {
@@ -271,8 +292,12 @@ impl Bus {
                     depth: q.depth.max(READER_MIN_DEPTH),
                     ..q
                 };
+                let mut profile = qos_profile(reader_q);
+                if !reliable {
+                    profile = profile.reliability_best_effort();
+                }
                 let s = node
-                    .create_subscription::<T>(&t, Some(qos_profile(reader_q)))
+                    .create_subscription::<T>(&t, Some(profile))
                     .map_err(|e| BusError::Dds(format!("{e:?}")))?;
                 Ok(Subscriber {
                     topic: name,

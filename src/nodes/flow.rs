@@ -25,7 +25,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use super::bus::Subscriber;
 use super::runtime::Counters;
 use crate::ros::msg::StreamStatus;
 
@@ -84,40 +83,34 @@ impl State {
 
 /// The downstream view of one node: what each subscribing node has taken of its topics.
 pub struct Downstream {
-    state: Arc<Mutex<State>>,
+    own_name: String,
+    state: Mutex<State>,
     counters: Arc<Mutex<Counters>>,
     held: Mutex<Duration>,
-    _task: tokio::task::JoinHandle<()>,
 }
 
 impl Downstream {
-    /// Starts listening to `statuses` (a subscription of its own) for node `own_name`,
-    /// whose publication counts are in `counters`.
-    pub fn start(
-        own_name: String,
-        counters: Arc<Mutex<Counters>>,
-        mut statuses: Subscriber<StreamStatus>,
-    ) -> Self {
-        let state = Arc::new(Mutex::new(State::default()));
-        let (st, ct) = (state.clone(), counters.clone());
-        let task = tokio::spawn(async move {
-            while let Some(s) = statuses.recv().await {
-                if s.node == own_name {
-                    continue;
-                }
-                let published = match ct.lock() {
-                    Ok(c) => c.published.clone(),
-                    Err(_) => break,
-                };
-                let Ok(mut g) = st.lock() else { break };
-                on_status(&mut g, &s, &published, Instant::now());
-            }
-        });
+    /// The view of node `own_name`, whose publication counts are in `counters`; fed by
+    /// [`Downstream::on_status`] with every status the node's one status reader takes.
+    pub fn new(own_name: String, counters: Arc<Mutex<Counters>>) -> Self {
         Downstream {
-            state,
+            own_name,
+            state: Mutex::default(),
             counters,
             held: Mutex::new(Duration::ZERO),
-            _task: task,
+        }
+    }
+
+    /// Takes in a status from the bus (our own are skipped).
+    pub fn on_status(&self, s: &StreamStatus) {
+        if s.node == self.own_name {
+            return;
+        }
+        let Ok(published) = self.counters.lock().map(|c| c.published.clone()) else {
+            return;
+        };
+        if let Ok(mut g) = self.state.lock() {
+            on_status(&mut g, s, &published, Instant::now());
         }
     }
 

@@ -437,12 +437,7 @@ impl<I: Send + 'static> Setup<I> {
             let d = match &self.downstream {
                 Some(d) => d.clone(),
                 None => {
-                    let statuses = self.bus.subscriber::<StreamStatus>(topics::STATUS)?;
-                    let d = Arc::new(Downstream::start(
-                        self.name.clone(),
-                        self.counters.clone(),
-                        statuses,
-                    ));
+                    let d = Arc::new(Downstream::new(self.name.clone(), self.counters.clone()));
                     self.downstream = Some(d.clone());
                     d
                 }
@@ -508,6 +503,33 @@ pub fn help<N: Node>() -> String {
     t
 }
 
+/// The statuses a node's loop reads, with the participant each came from.
+type StatusRx = mpsc::UnboundedReceiver<(StreamStatus, Option<Source>)>;
+
+/// Reads the node's one status subscription in a task of its own: each status goes to the
+/// flow control at once (a node whose loop waits on a held publisher still sees its
+/// subscribers catch up) and on to the loop. Returns the loop's end, the task, and the
+/// count of statuses that did not decode.
+fn status_hub(
+    mut sub: Subscriber<StreamStatus>,
+    downstream: Option<Arc<Downstream>>,
+) -> (StatusRx, tokio::task::JoinHandle<()>, Arc<AtomicU64>) {
+    let (tx, rx) = mpsc::unbounded_channel();
+    let bad = Arc::new(AtomicU64::new(0));
+    let b = bad.clone();
+    let task = tokio::spawn(async move {
+        while let Some((s, from)) = sub.recv_from().await {
+            b.store(sub.malformed, Ordering::Relaxed);
+            if let Some(d) = &downstream {
+                d.on_status(&s);
+            }
+            // the loop has ended: the flow control still listens until the node has gone
+            let _ = tx.send((s, from));
+        }
+    });
+    (rx, task, bad)
+}
+
 #[allow(clippy::too_many_arguments)]
 /// Waits, over DDS, until every peer has announced itself and each of our writers has
 /// matched the readers the peers have on its topic.
@@ -515,7 +537,7 @@ async fn wait_for_peers(
     name: &str,
     peers: &[String],
     bus: &Bus,
-    status_in: &mut Subscriber<StreamStatus>,
+    status_in: &mut StatusRx,
     announce: &(dyn Fn() -> StreamStatus + Sync),
     status_out: &Publisher<StreamStatus>,
     writers: &[(String, Probe)],
@@ -572,7 +594,7 @@ async fn wait_for_peers(
             break;
         }
         tokio::select! {
-            s = status_in.recv() => if let Some(s) = s {
+            s = status_in.recv() => if let Some((s, _)) = s {
                 seen.insert(base_name(&s.node).to_string(), s.topics_in.clone());
             },
             _ = tokio::time::sleep(Duration::from_millis(50)) => {}
@@ -621,7 +643,10 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
         downstream: None,
         max_in_flight: cp.max_in_flight,
     };
-    let mut status_in = ctx.bus.subscriber::<StreamStatus>(topics::STATUS)?;
+    // the node's one status reader (see `Bus::snapshot_subscriber`)
+    let status_sub = ctx
+        .bus
+        .snapshot_subscriber::<StreamStatus>(topics::STATUS)?;
     let status_out = ctx.bus.publisher::<StreamStatus>(topics::STATUS)?;
     let mut node = N::create(np, &mut setup).await?;
     let Setup {
@@ -636,6 +661,7 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
         ..
     } = setup;
     drop(tx);
+    let (mut status_in, status_hub, status_bad) = status_hub(status_sub, downstream.clone());
     if let Ok(mut c) = counters.lock() {
         for t in &topics_in {
             c.received.entry(t.clone()).or_default();
@@ -730,7 +756,7 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                 Some(Msg::End(e)) => { feed_end = Some(e); break; }
                 None => break,
             },
-            s = status_in.recv_from() => if let Some((s, from)) = s {
+            s = status_in.recv() => if let Some((s, from)) = s {
                 eos.on_status(s, from);
             },
             _ = tick.tick() => {
@@ -784,7 +810,7 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
         t.abort();
     }
     let mut ending = node.on_end(stopped).await?;
-    let bad = malformed.load(Ordering::Relaxed) + status_in.malformed;
+    let bad = malformed.load(Ordering::Relaxed) + status_bad.load(Ordering::Relaxed);
     if let Some(e) = &feed_end {
         ending.dropped += e.dropped;
         ending.lost_data |= e.lost;
@@ -817,6 +843,7 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
             .map(|d| (d, out_topics.as_slice(), cp.deliver_timeout_s.duration())),
     )
     .await?;
+    status_hub.abort();
     if left > 0 {
         tracing::warn!(
             "{name}: {left} messages not taken by a subscribing node, which took nothing more for deliver_timeout_s; ending anyway"
