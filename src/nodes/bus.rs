@@ -289,7 +289,13 @@ impl Bus {
                     .map_err(|_| BusError::Dds("node lock poisoned".into()))?;
                 let t = dds_topic::<T>(&mut node, &name, q)?;
                 let reader_q = TopicQos {
-                    depth: q.depth.max(READER_MIN_DEPTH),
+                    // topics of large messages are held by bytes in flight: their
+                    // history is all a reader needs, and more would be memory
+                    depth: if q.in_flight_bytes > 0 {
+                        q.depth
+                    } else {
+                        q.depth.max(READER_MIN_DEPTH)
+                    },
                     ..q
                 };
                 let mut profile = qos_profile(reader_q);

@@ -78,8 +78,16 @@ pub struct TopicQos {
 /// are large (all reports of up to 10 min of a target: about 0.1 MB on the thesis feed,
 /// 0.5–1.5 MB on the busy-FIR one), and RustDDS gives up a missing sample when more than
 /// 16 MiB wait behind it.
-const SEGMENTS_IN_FLIGHT: u64 = 500;
+const SEGMENTS_IN_FLIGHT: u64 = 150;
 const SEGMENTS_IN_FLIGHT_BYTES: u64 = 8 << 20;
+
+/// The history of the per-report topics (packets, plots, ADS-B reports and their corrected
+/// forms), and what may be in flight on them: half of it, as for every topic. Each sample
+/// costs about 0.5 KB in the writer's history and again in each subscribing process's
+/// cache (RustDDS keeps `depth` samples, taken or not), so the depth is memory; 25 000 in
+/// flight is half a second at the node set's 50 000 reports/s, several status periods.
+const REPORTS_DEPTH: usize = 50_000;
+const REPORTS_IN_FLIGHT: u64 = 25_000;
 
 /// Every topic with its message type and QoS.
 pub const TOPICS: &[(&str, &str, TopicQos)] = &[
@@ -87,9 +95,9 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         PACKETS,
         "AsterixPacket",
         TopicQos {
-            depth: 200_000,
+            depth: REPORTS_DEPTH,
             latched: false,
-            in_flight: 100_000,
+            in_flight: REPORTS_IN_FLIGHT,
             in_flight_bytes: 0,
         },
     ),
@@ -97,9 +105,9 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         PLOTS,
         "RadarPlot",
         TopicQos {
-            depth: 200_000,
+            depth: REPORTS_DEPTH,
             latched: false,
-            in_flight: 100_000,
+            in_flight: REPORTS_IN_FLIGHT,
             in_flight_bytes: 0,
         },
     ),
@@ -107,9 +115,9 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         ADSB,
         "AdsbReport",
         TopicQos {
-            depth: 200_000,
+            depth: REPORTS_DEPTH,
             latched: false,
-            in_flight: 100_000,
+            in_flight: REPORTS_IN_FLIGHT,
             in_flight_bytes: 0,
         },
     ),
@@ -118,9 +126,11 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         "Segment",
         TopicQos {
             // latched: a restarted estimator or corrector gets the events published before
-            // it started (the last 1 000: 3.5 h of the thesis hour's 282), and its results
-            // equal an undisturbed run's; the writer retains them anyway (reliable history)
-            depth: 1_000,
+            // it started (the last 300: the thesis hour has 282), and its results equal an
+            // undisturbed run's. The writer retains them, and each subscribing process
+            // keeps as many: 0.5–1.5 MB each on the busy-FIR feed, where 300 are two
+            // minutes of events
+            depth: 300,
             latched: true,
             in_flight: SEGMENTS_IN_FLIGHT,
             in_flight_bytes: SEGMENTS_IN_FLIGHT_BYTES,
@@ -182,9 +192,9 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         PLOTS_CORRECTED,
         "CorrectedPlot",
         TopicQos {
-            depth: 200_000,
+            depth: REPORTS_DEPTH,
             latched: false,
-            in_flight: 100_000,
+            in_flight: REPORTS_IN_FLIGHT,
             in_flight_bytes: 0,
         },
     ),
@@ -192,9 +202,9 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         ADSB_CORRECTED,
         "CorrectedAdsbReport",
         TopicQos {
-            depth: 200_000,
+            depth: REPORTS_DEPTH,
             latched: false,
-            in_flight: 100_000,
+            in_flight: REPORTS_IN_FLIGHT,
             in_flight_bytes: 0,
         },
     ),
