@@ -72,14 +72,16 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let mut src = source::open(&args.input, &options)?;
     let name = src.name().to_string();
     let bar = super::progress_bar(src.size_hint().unwrap_or(0), 4 << 20, "decoding");
-    let mut out: Box<dyn Write> = match (&args.output, args.format) {
+    // the buffer outside the box: the JSON writer's many small writes go to an inlined
+    // copy into it, not each through a virtual call (that was half the process's time)
+    let sink: Box<dyn Write> = match (&args.output, args.format) {
         (_, Format::Summary) => Box::new(std::io::sink()),
-        (Some(p), _) => Box::new(BufWriter::with_capacity(
-            1 << 20,
+        (Some(p), _) => Box::new(
             std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?,
-        )),
-        (None, _) => Box::new(BufWriter::with_capacity(1 << 20, std::io::stdout().lock())),
+        ),
+        (None, _) => Box::new(std::io::stdout().lock()),
     };
+    let mut out = BufWriter::with_capacity(1 << 20, sink);
     let mut decoder = Decoder::with_categories(args.categories.clone());
     decoder.editions = survfuse::asterix::Editions::parse(args.editions.iter().map(|s| s.as_str()))
         .map_err(|e| anyhow::anyhow!("--edition {e}"))?;
