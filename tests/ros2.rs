@@ -342,16 +342,16 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
         );
         match run_launch(&file, Duration::from_secs(90)) {
             Ok(()) => break wait_peer(listener, "listener"),
-            // An open defect, not hidden: about one run in ten, with the rclpy subscriber
-            // on every topic, the node set stalls (see "In a ROS 2 workspace" in the
-            // README). Said here, then run once more; a second stall fails.
+            // A stall was a defect of this run until 2026-12-21 (statuses held back behind
+            // a lost one; see "In a ROS 2 workspace" in the README). Should one come
+            // back it is said here, kept, and run once more; a second stall fails.
             Err(log) if attempt < 2 => {
                 listener.kill();
                 let _ = listener.wait();
                 let tail: String = log.lines().rev().take(20).collect::<Vec<_>>().join("\n");
                 eprintln!(
-                    "STALL: the launch with the rclpy subscriber did not end within 90 s \
-                     (known defect); once more on another domain. Its log, last lines first:\n{tail}"
+                    "STALL: the launch with the rclpy subscriber did not end within 90 s; \
+                     once more on another domain. Its log, last lines first:\n{tail}"
                 );
                 // kept, whole, where a passing run's captured output is not lost: to count
                 // them and to read every node's log of each
