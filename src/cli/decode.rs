@@ -76,9 +76,9 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     // copy into it, not each through a virtual call (that was half the process's time)
     let sink: Box<dyn Write> = match (&args.output, args.format) {
         (_, Format::Summary) => Box::new(std::io::sink()),
-        (Some(p), _) => Box::new(
-            std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?,
-        ),
+        (Some(p), _) => {
+            Box::new(std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?)
+        }
         (None, _) => Box::new(std::io::stdout().lock()),
     };
     let mut out = BufWriter::with_capacity(1 << 20, sink);

@@ -76,7 +76,7 @@ crate::node_params! {
         /// Flow control: hold a publication while a node that subscribes to the topic has
         /// taken this many fewer of its messages than were published (from its statuses),
         /// so that no reader falls further behind than its history. 0: each topic's own
-        /// (100 000 reports, 500 segments and at most 8 MiB of them; the README's topic
+        /// (25 000 reports, 150 segments and at most 8 MiB of them; the README's topic
         /// table).
         max_in_flight: u64 = 0,
         /// Without peers: readers of a source's first topic to wait for before it sends.

@@ -1,25 +1,9 @@
 //! Topic names, message types and QoS of the node set.
 //!
-//! | topic | type | QoS |
-//! |---|---|---|
-//! | `/asterix/packets` | AsterixPacket | reliable, keep last 200 000, volatile |
-//! | `/surveillance/radar/plots` | RadarPlot | reliable, keep last 200 000, volatile |
-//! | `/surveillance/adsb/reports` | AdsbReport | reliable, keep last 200 000, volatile |
-//! | `/surveillance/segments` | Segment | reliable, keep last 1 000, volatile |
-//! | `/surveillance/radar/trajectory_bias` | TrajectoryBias | reliable, keep last 1 000, volatile |
-//! | `/surveillance/radar/bias` | SensorBias | reliable, keep last 100, transient local (latched) |
-//! | `/surveillance/adsb/latency` | LatencyEstimate | reliable, keep last 1 000, volatile |
-//! | `/surveillance/reference` | ReferenceTrajectory | reliable, keep last 1 000, volatile |
-//! | `/surveillance/status` | StreamStatus | reliable, keep last 100, volatile |
-//! | `/surveillance/radar/plots_corrected` | CorrectedPlot | reliable, keep last 200 000, volatile |
-//! | `/surveillance/adsb/reports_corrected` | CorrectedAdsbReport | reliable, keep last 200 000, volatile |
-//! | `/surveillance/tracks` | SystemTrack | reliable, keep last 10 000, volatile |
-//! | `/surveillance/markers` | visualization_msgs/MarkerArray | reliable, keep last 100, volatile |
-//! | `/surveillance/adsb/fix` | sensor_msgs/NavSatFix | reliable, keep last 10 000, volatile |
-//! | `/surveillance/traffic` | AdsbVehicle (or mavros_msgs/ADSBVehicle) | reliable, keep last 10 000, volatile |
-//!
-//! SensorBias keeps its last 100 versions: a subscriber that takes the segment events itself
-//! (the corrector) needs every version, a late one gets the latest.
+//! [`TOPICS`] lists every topic with its message type and QoS (history depth, latched or
+//! not, what flow control lets be in flight); the README's topic table shows the same.
+//! SensorBias keeps its last 1 000 versions and is latched: a subscriber that takes the
+//! segment events itself (the corrector) needs every version, a late one gets the latest.
 //!
 //! Reliable writers block (rather than drop) when their window is full, so a fast input is
 //! slowed to what the subscribers keep up with instead of losing messages.
