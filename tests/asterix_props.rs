@@ -42,6 +42,26 @@ fn decode_all(bytes: &[u8]) -> (Vec<Record>, u64) {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(600))]
 
+    /// The JSON-lines writer writes what serde_json writes, byte for byte.
+    #[test]
+    fn json_lines_equal_serde_json(seed in any::<u64>(), n in 1usize..4, datagram in any::<u64>(), time in any::<Option<f64>>()) {
+        use survfuse::asterix::json::{Line, Place, write_line};
+        for (i, r) in random_records(seed, n).iter().enumerate() {
+            let place = Place {
+                datagram,
+                offset: i as u64,
+                receive_time_s: time,
+                recorded_time_of_day_s: time.map(|t| t / 3.0),
+                source: Some(std::net::SocketAddr::from(([127, 0, 0, 1], 4000 + i as u16))),
+            };
+            let mut ours = Vec::new();
+            write_line(&mut ours, &place, r).unwrap();
+            let mut reference = serde_json::to_vec(&Line { place: &place, record: r }).unwrap();
+            reference.push(b'\n');
+            prop_assert_eq!(String::from_utf8(ours).unwrap(), String::from_utf8(reference).unwrap());
+        }
+    }
+
     /// encode → decode gives back the typed records, for each category.
     #[test]
     fn encode_then_decode_is_identity(seed in any::<u64>(), n in 1usize..8) {

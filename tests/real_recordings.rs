@@ -500,3 +500,59 @@ fn every_real_recording_matches_the_croatiacontrol_cli() {
     assert!(checked >= 33, "only {checked} files compared");
     assert!(records > 200_000, "only {records} records compared");
 }
+
+/// `survfuse decode`'s JSON-lines writer on every record of every real recording (all the
+/// categories and editions survfuse types, raw items included) writes exactly what
+/// serde_json writes for the same line.
+#[test]
+fn every_real_record_writes_the_json_serde_json_writes() {
+    use survfuse::asterix::json::{Line, Place, write_line};
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let mut files: Vec<_> = std::fs::read_dir(shared.join("asterix-samples/real"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_string_lossy().to_string();
+            !(n.ends_with(".md") || n.ends_with(".txt"))
+        })
+        .collect();
+    files.sort();
+    let (mut records, mut bytes) = (0usize, 0usize);
+    let mut categories = std::collections::BTreeSet::new();
+    for path in &files {
+        for (i, (cat, _, rec, _, tod)) in ours(path).records.iter().enumerate() {
+            let place = Place {
+                datagram: i as u64,
+                offset: 3,
+                receive_time_s: None,
+                recorded_time_of_day_s: *tod,
+                source: None,
+            };
+            let mut line = Vec::new();
+            write_line(&mut line, &place, rec).unwrap();
+            let mut reference = serde_json::to_vec(&Line {
+                place: &place,
+                record: rec,
+            })
+            .unwrap();
+            reference.push(b'\n');
+            assert!(
+                line == reference,
+                "{}: record {i}:\n ours {}\n serde_json {}",
+                path.display(),
+                String::from_utf8_lossy(&line),
+                String::from_utf8_lossy(&reference)
+            );
+            records += 1;
+            bytes += line.len();
+            categories.insert(*cat);
+        }
+    }
+    eprintln!(
+        "{records} records of categories {categories:?} from {} files: {bytes} bytes of JSON lines, identical",
+        files.len()
+    );
+    assert!(records > 200_000, "only {records} records");
+}

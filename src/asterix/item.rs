@@ -217,6 +217,18 @@ impl Serialize for Further {
     }
 }
 
+/// A map key known when compiling (`"I040"`): serialized as its string, always inlined, so
+/// that the JSON-lines writer's check for characters to escape folds away.
+#[derive(Debug, Clone, Copy)]
+pub struct Key(pub &'static str);
+
+impl Serialize for Key {
+    #[inline(always)]
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.0)
+    }
+}
+
 /// Formats bytes as upper-case hex.
 pub fn hex(bytes: &[u8]) -> String {
     const DIGITS: &[u8; 16] = b"0123456789ABCDEF";
@@ -328,7 +340,14 @@ impl std::fmt::Display for AircraftAddress {
 
 impl Serialize for AircraftAddress {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_str(self)
+        // as Display writes it, without the formatting machinery (decode's JSON hot path)
+        const DIGITS: &[u8; 16] = b"0123456789ABCDEF";
+        let v = self.0;
+        if v > 0xFF_FFFF {
+            return s.collect_str(self);
+        }
+        let text: [u8; 6] = std::array::from_fn(|i| DIGITS[((v >> (20 - 4 * i)) & 15) as usize]);
+        s.serialize_str(std::str::from_utf8(&text).map_err(serde::ser::Error::custom)?)
     }
 }
 
@@ -415,7 +434,12 @@ impl std::fmt::Display for Callsign {
 
 impl Serialize for Callsign {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_str(self)
+        let mut text = [0u8; 32];
+        let mut n = 0;
+        for c in self.chars() {
+            n += c.encode_utf8(&mut text[n..]).len();
+        }
+        s.serialize_str(std::str::from_utf8(&text[..n]).map_err(serde::ser::Error::custom)?)
     }
 }
 
@@ -452,7 +476,9 @@ impl std::fmt::Display for Mode3ACode {
 
 impl Serialize for Mode3ACode {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_str(self)
+        let v = self.0 & 0o7777;
+        let text: [u8; 4] = std::array::from_fn(|i| b'0' + ((v >> (9 - 3 * i)) & 7) as u8);
+        s.serialize_str(std::str::from_utf8(&text).map_err(serde::ser::Error::custom)?)
     }
 }
 
@@ -645,7 +671,7 @@ macro_rules! asterix_record {
             /// Writes the present items as entries of a JSON-like map (key `"I040"`, …), so a
             /// caller can put its own entries (place, time) in the same object.
             pub fn serialize_entries<M: serde::ser::SerializeMap>(&self, m: &mut M) -> Result<(), M::Error> {
-                $( if let Some(v) = &self.$field { m.serialize_entry($key, v)?; } )*
+                $( if let Some(v) = &self.$field { m.serialize_entry(&$crate::asterix::item::Key($key), v)?; } )*
                 for r in &self.raw_items {
                     let name = $uap
                         .get((r.frn as usize).wrapping_sub(1))

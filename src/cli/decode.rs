@@ -1,6 +1,6 @@
 //! `survfuse decode`: ASTERIX to JSON lines (one object per record) or a summary.
 
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
@@ -72,16 +72,16 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let mut src = source::open(&args.input, &options)?;
     let name = src.name().to_string();
     let bar = super::progress_bar(src.size_hint().unwrap_or(0), 4 << 20, "decoding");
-    // the buffer outside the box: the JSON writer's many small writes go to an inlined
-    // copy into it, not each through a virtual call (that was half the process's time)
-    let sink: Box<dyn Write> = match (&args.output, args.format) {
+    // lines are appended to a plain buffer, written out a megabyte at a time
+    let mut sink: Box<dyn Write> = match (&args.output, args.format) {
         (_, Format::Summary) => Box::new(std::io::sink()),
         (Some(p), _) => {
             Box::new(std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?)
         }
         (None, _) => Box::new(std::io::stdout().lock()),
     };
-    let mut out = BufWriter::with_capacity(1 << 20, sink);
+    const CHUNK: usize = 1 << 20;
+    let mut out: Vec<u8> = Vec::with_capacity(CHUNK + (64 << 10));
     let mut decoder = Decoder::with_categories(args.categories.clone());
     decoder.editions = survfuse::asterix::Editions::parse(args.editions.iter().map(|s| s.as_str()))
         .map_err(|e| anyhow::anyhow!("--edition {e}"))?;
@@ -114,7 +114,12 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                     source: source_addr,
                 };
                 if let Err(e) = write_line(&mut out, &place, rec.record) {
-                    write_error = Some(e);
+                    write_error = Some(e.into());
+                } else if out.len() >= CHUNK {
+                    if let Err(e) = sink.write_all(&out) {
+                        write_error = Some(e);
+                    }
+                    out.clear();
                 }
             },
             |e: DecodeError| {
@@ -139,14 +144,16 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     {
         return Err(e).context("writing output");
     }
-    out.flush().or_else(|e| {
-        if e.kind() == std::io::ErrorKind::BrokenPipe {
-            Ok(())
-        } else {
-            Err(e)
-        }
-    })?;
-    drop(out);
+    sink.write_all(&out)
+        .and_then(|()| sink.flush())
+        .or_else(|e| {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                Ok(())
+            } else {
+                Err(e)
+            }
+        })?;
+    drop(sink);
 
     let verdict = verdict(&decoder, &stats, args.categories.is_empty());
     let mut summary = summary_text(&name, &decoder, &stats, &errors);
