@@ -118,23 +118,29 @@ pub(crate) fn item_len(format: Format, data: &[u8]) -> Result<usize, LenError> {
             let primary = fx_chain_len(data)?;
             let mut pos = primary;
             for (octet_index, &octet) in data[..primary].iter().enumerate() {
-                for bit in 0..7 {
-                    if octet & (0x80 >> bit) == 0 {
-                        continue;
-                    }
+                // the flagged subfields only, MSB first (the FX bit masked out)
+                let mut bits = octet & 0xFE;
+                while bits != 0 {
+                    let bit = bits.leading_zeros() as usize;
+                    bits &= !(0x80u8 >> bit);
                     let sub = octet_index * 7 + bit;
                     // A flagged subfield the definition does not have: its length is unknown.
                     let Some(Some(sub_format)) = subs.get(sub) else {
                         return Err(LenError::UndefinedSubfield(sub + 1));
                     };
-                    let rest = data.get(pos..).ok_or(LenError::Short(pos + 1))?;
-                    match item_len(*sub_format, rest) {
-                        Ok(n) => pos += n,
-                        Err(LenError::Short(n)) => {
-                            return Err(LenError::Short(pos.saturating_add(n)));
-                        }
-                        Err(e) => return Err(e),
-                    }
+                    // `pos` never passes the end: every length added was checked
+                    let n = match *sub_format {
+                        Format::Fixed(n) if data.len() - pos >= n => n,
+                        Format::Fixed(n) => return Err(LenError::Short(pos.saturating_add(n))),
+                        format => match item_len(format, &data[pos..]) {
+                            Ok(n) => n,
+                            Err(LenError::Short(n)) => {
+                                return Err(LenError::Short(pos.saturating_add(n)));
+                            }
+                            Err(e) => return Err(e),
+                        },
+                    };
+                    pos += n;
                 }
             }
             Ok(pos)
