@@ -577,15 +577,27 @@ fn write_key(c: &mut Compound<'_, '_>, key: &str) {
         c.ser.out.push(b':');
         return;
     }
+    let key = key.as_bytes();
     let out = &mut *c.ser.out;
-    if c.first {
-        c.first = false;
-        out.extend_from_slice(b"\"");
+    let comma = usize::from(!c.first);
+    c.first = false;
+    if key.len() <= 28 {
+        // `,"key":` built on the stack from the constant key, then one copy
+        let mut token = [0u8; 32];
+        token[0] = b',';
+        token[1] = b'"';
+        token[2..2 + key.len()].copy_from_slice(key);
+        token[2 + key.len()] = b'"';
+        token[3 + key.len()] = b':';
+        out.extend_from_slice(&token[1 - comma..4 + key.len()]);
     } else {
-        out.extend_from_slice(b",\"");
+        if comma == 1 {
+            out.push(b',');
+        }
+        out.push(b'"');
+        out.extend_from_slice(key);
+        out.extend_from_slice(b"\":");
     }
-    out.extend_from_slice(key.as_bytes());
-    out.extend_from_slice(b"\":");
 }
 
 impl SerializeMap for Compound<'_, '_> {
@@ -875,6 +887,7 @@ mod tests {
         bool_keys: BTreeMap<bool, u8>,
         #[serde(rename = "needs \"escaping\"\n")]
         renamed: u8,
+        a_field_name_longer_than_the_stack_token: u8,
         display: DisplayOf,
     }
 
@@ -925,6 +938,7 @@ mod tests {
             int_keys: [(-5, "x"), (12, "y")].into_iter().collect(),
             bool_keys: [(false, 0), (true, 1)].into_iter().collect(),
             renamed: 1,
+            a_field_name_longer_than_the_stack_token: 2,
             display: DisplayOf("tab\\"),
         });
     }
