@@ -386,12 +386,13 @@ pub fn walk_record<'a>(
     let mut any = false;
     for (octet_index, &octet) in fspec.iter().enumerate() {
         let mut bits = octet & 0xFE;
+        let first = octet_index * 7;
+        any |= bits != 0;
         while bits != 0 {
             let lz = bits.leading_zeros() as usize;
             bits &= !(0x80u8 >> lz);
-            let frn = octet_index * 7 + lz + 1;
-            any = true;
-            let Some(Some(def)) = uap.get(frn - 1) else {
+            let frn = first + lz + 1;
+            let Some(Some(def)) = uap.get(first + lz) else {
                 return Err(DecodeError::UndefinedFrn {
                     offset,
                     category,
