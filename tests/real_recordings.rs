@@ -387,13 +387,10 @@ fn compare(path: &Path, reference: &Path, flag: Option<&str>) -> (usize, usize) 
     (o.records.len() - unverified, values_compared)
 }
 
-#[test]
-fn every_real_recording_matches_the_croatiacontrol_cli() {
-    let Some(shared) = common::shared_dir() else {
-        return;
-    };
-    let dir = shared.join("asterix-samples/real");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
+/// The recordings in `../shared/asterix-samples/real` (not its notes and expected outputs),
+/// sorted.
+fn recordings(shared: &Path) -> Vec<std::path::PathBuf> {
+    let mut files: Vec<_> = std::fs::read_dir(shared.join("asterix-samples/real"))
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| {
@@ -402,6 +399,15 @@ fn every_real_recording_matches_the_croatiacontrol_cli() {
         })
         .collect();
     files.sort();
+    files
+}
+
+#[test]
+fn every_real_recording_matches_the_croatiacontrol_cli() {
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let files = recordings(&shared);
     let (mut records, mut values, mut checked) = (0, 0, 0);
     for path in &files {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
@@ -479,7 +485,9 @@ fn every_real_recording_matches_the_croatiacontrol_cli() {
             // Its project ships the same data as plain blocks (sample.ast): the capture must
             // give exactly those records.
             "mokhtarimokhtar_goasterix_sample.pcap" => {
-                let ast = dir.join("mokhtarimokhtar_goasterix_sample.ast");
+                let ast = shared
+                    .join("asterix-samples/real")
+                    .join("mokhtarimokhtar_goasterix_sample.ast");
                 let (r, v) = compare(path, &ast, None);
                 // 18 records, of which one CAT001 track without I010 the CLI misreads
                 assert_eq!(r, 17, "{name}: records compared");
@@ -510,15 +518,7 @@ fn every_real_record_writes_the_json_serde_json_writes() {
     let Some(shared) = common::shared_dir() else {
         return;
     };
-    let mut files: Vec<_> = std::fs::read_dir(shared.join("asterix-samples/real"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| {
-            let n = p.file_name().unwrap().to_string_lossy().to_string();
-            !(n.ends_with(".md") || n.ends_with(".txt"))
-        })
-        .collect();
-    files.sort();
+    let files = recordings(&shared);
     let (mut records, mut bytes) = (0usize, 0usize);
     let mut categories = std::collections::BTreeSet::new();
     for path in &files {

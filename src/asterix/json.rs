@@ -117,6 +117,18 @@ impl From<Error> for std::io::Error {
     }
 }
 
+/// The `serialize_<integer>` methods of a serializer, one body for all.
+macro_rules! integers {
+    ($($method:ident: $ty:ty),* $(,)? => |$ser:ident, $v:ident| $body:expr) => {
+        $(
+            fn $method(self, $v: $ty) -> Result<(), Error> {
+                let $ser = self;
+                $body
+            }
+        )*
+    };
+}
+
 /// The serializer: compact JSON appended to a `Vec<u8>`, with serde_json's conventions
 /// (non-finite floats as `null`, unit variants as strings, other variants as one-entry
 /// objects, bytes as arrays of numbers, numeric and boolean map keys quoted).
@@ -335,26 +347,14 @@ impl<'s, 'v> Serializer for &'s mut JsonOut<'v> {
             .extend_from_slice(if v { b"true" } else { b"false" });
         Ok(())
     }
-    fn serialize_i8(self, v: i8) -> Result<(), Error> {
-        write_int(self.out, v);
-        Ok(())
-    }
-    fn serialize_i16(self, v: i16) -> Result<(), Error> {
-        write_int(self.out, v);
-        Ok(())
-    }
-    fn serialize_i32(self, v: i32) -> Result<(), Error> {
-        write_int(self.out, v);
-        Ok(())
-    }
-    fn serialize_i64(self, v: i64) -> Result<(), Error> {
-        write_int(self.out, v);
-        Ok(())
-    }
-    fn serialize_i128(self, v: i128) -> Result<(), Error> {
-        write_int(self.out, v);
-        Ok(())
-    }
+    integers!(
+        serialize_i8: i8, serialize_i16: i16, serialize_i32: i32, serialize_i64: i64,
+        serialize_i128: i128, serialize_u16: u16, serialize_u32: u32, serialize_u64: u64,
+        serialize_u128: u128 => |ser, v| {
+            write_int(ser.out, v);
+            Ok(())
+        }
+    );
     #[inline(always)]
     fn serialize_u8(self, v: u8) -> Result<(), Error> {
         // most are one-bit flags
@@ -363,22 +363,6 @@ impl<'s, 'v> Serializer for &'s mut JsonOut<'v> {
         } else {
             write_int(self.out, v);
         }
-        Ok(())
-    }
-    fn serialize_u16(self, v: u16) -> Result<(), Error> {
-        write_int(self.out, v);
-        Ok(())
-    }
-    fn serialize_u32(self, v: u32) -> Result<(), Error> {
-        write_int(self.out, v);
-        Ok(())
-    }
-    fn serialize_u64(self, v: u64) -> Result<(), Error> {
-        write_int(self.out, v);
-        Ok(())
-    }
-    fn serialize_u128(self, v: u128) -> Result<(), Error> {
-        write_int(self.out, v);
         Ok(())
     }
     fn serialize_f32(self, v: f32) -> Result<(), Error> {
@@ -568,7 +552,7 @@ impl SerializeTupleVariant for Compound<'_, '_> {
     }
 }
 
-/// `"key":` (after a `,` unless first): three copies of constant length once inlined.
+/// `"key":` (after a `,` unless first): one copy of constant length once inlined.
 #[inline(always)]
 fn write_key(c: &mut Compound<'_, '_>, key: &str) {
     if needs_escape(key.as_bytes()) {
@@ -709,36 +693,11 @@ impl Serializer for MapKey<'_> {
             .extend_from_slice(if v { b"\"true\"" } else { b"\"false\"" });
         Ok(())
     }
-    fn serialize_i8(self, v: i8) -> Result<(), Error> {
-        self.quoted_int(v)
-    }
-    fn serialize_i16(self, v: i16) -> Result<(), Error> {
-        self.quoted_int(v)
-    }
-    fn serialize_i32(self, v: i32) -> Result<(), Error> {
-        self.quoted_int(v)
-    }
-    fn serialize_i64(self, v: i64) -> Result<(), Error> {
-        self.quoted_int(v)
-    }
-    fn serialize_i128(self, v: i128) -> Result<(), Error> {
-        self.quoted_int(v)
-    }
-    fn serialize_u8(self, v: u8) -> Result<(), Error> {
-        self.quoted_int(v)
-    }
-    fn serialize_u16(self, v: u16) -> Result<(), Error> {
-        self.quoted_int(v)
-    }
-    fn serialize_u32(self, v: u32) -> Result<(), Error> {
-        self.quoted_int(v)
-    }
-    fn serialize_u64(self, v: u64) -> Result<(), Error> {
-        self.quoted_int(v)
-    }
-    fn serialize_u128(self, v: u128) -> Result<(), Error> {
-        self.quoted_int(v)
-    }
+    integers!(
+        serialize_i8: i8, serialize_i16: i16, serialize_i32: i32, serialize_i64: i64,
+        serialize_i128: i128, serialize_u8: u8, serialize_u16: u16, serialize_u32: u32,
+        serialize_u64: u64, serialize_u128: u128 => |key, v| key.quoted_int(v)
+    );
     fn serialize_f32(self, _v: f32) -> Result<(), Error> {
         Err(key_must_be_a_string())
     }
