@@ -80,6 +80,8 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         }
         (None, _) => Box::new(std::io::stdout().lock()),
     };
+    // a live feed's lines go out with each datagram, as they arrive
+    let live = args.input.starts_with("udp://");
     const CHUNK: usize = 1 << 20;
     let mut out: Vec<u8> = Vec::with_capacity(CHUNK + (64 << 10));
     let mut decoder = Decoder::with_categories(args.categories.clone());
@@ -129,6 +131,12 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             },
         );
         seen += 1;
+        if live && !out.is_empty() && write_error.is_none() {
+            if let Err(e) = sink.write_all(&out).and_then(|()| sink.flush()) {
+                write_error = Some(e);
+            }
+            out.clear();
+        }
         if let Some(off) = d.file_offset {
             bar.set_position(off + d.payload.len() as u64);
         }
