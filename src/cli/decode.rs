@@ -90,6 +90,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let mut errors: Vec<String> = Vec::new();
     let mut write_error: Option<std::io::Error> = None;
     let mut seen = 0u64;
+    let mut last_shown = 0u64;
     let stats = src.run(&mut |d| {
         if d.payload.is_empty() {
             return ControlFlow::Continue(());
@@ -137,7 +138,12 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             }
             out.clear();
         }
-        if let Some(off) = d.file_offset {
+        // the bar moves a mebibyte at a time (a clock read and a lock per datagram was 5 %
+        // of a summary decode), as input.rs does
+        if let Some(off) = d.file_offset
+            && off >= last_shown + (1 << 20)
+        {
+            last_shown = off;
             bar.set_position(off + d.payload.len() as u64);
         }
         if write_error.is_some() || args.count.is_some_and(|c| seen >= c) {
