@@ -168,28 +168,11 @@ fn write_str(out: &mut Vec<u8>, s: &str) {
     out.push(b'"');
 }
 
-/// Whether any byte is `"`, `\\` or a control character: eight bytes at a time (the usual
-/// bit tricks for "a byte below n" and "a byte equal to c"), the tail through the table.
+/// Whether any byte is `"`, `\\` or a control character (for a constant key, inlined,
+/// this folds away).
 #[inline(always)]
 fn needs_escape(bytes: &[u8]) -> bool {
-    const ONES: u64 = 0x0101_0101_0101_0101;
-    const HIGH: u64 = 0x8080_8080_8080_8080;
-    let mut chunks = bytes.chunks_exact(8);
-    let mut hit = 0u64;
-    for c in &mut chunks {
-        let mut w = [0u8; 8];
-        w.copy_from_slice(c);
-        let x = u64::from_le_bytes(w);
-        let quote = x ^ (ONES * b'"' as u64);
-        let backslash = x ^ (ONES * b'\\' as u64);
-        // a zero byte in `quote` or `backslash`, or a byte of `x` below 0x20; bytes ≥ 0x80
-        // (UTF-8) are masked out by `!x`
-        hit |=
-            (quote.wrapping_sub(ONES) | backslash.wrapping_sub(ONES) | x.wrapping_sub(ONES * 0x20))
-                & !x
-                & HIGH;
-    }
-    hit != 0 || chunks.remainder().iter().any(|&b| ESCAPE[b as usize] != 0)
+    bytes.iter().any(|&b| ESCAPE[b as usize] != 0)
 }
 
 #[cold]
@@ -487,10 +470,7 @@ impl<'s, 'v> Serializer for &'s mut JsonOut<'v> {
         self.out.push(b'"');
         write!(Raw(self.out), "{value}")
             .map_err(|_| Error("a Display implementation failed".into()))?;
-        if self.out[start + 1..]
-            .iter()
-            .any(|&b| ESCAPE[b as usize] != 0)
-        {
+        if needs_escape(&self.out[start + 1..]) {
             let text = self.out.split_off(start + 1);
             write_escaped(self.out, &text);
         }
@@ -516,41 +496,30 @@ impl SerializeSeq for Compound<'_, '_> {
     }
 }
 
-impl SerializeTuple for Compound<'_, '_> {
-    type Ok = ();
-    type Error = Error;
-    fn serialize_element<T: serde::Serialize + ?Sized>(&mut self, value: &T) -> Result<(), Error> {
-        SerializeSeq::serialize_element(self, value)
-    }
-    #[inline(always)]
-    fn end(self) -> Result<(), Error> {
-        SerializeSeq::end(self)
-    }
+/// The tuple forms write what a sequence writes.
+macro_rules! as_seq {
+    ($($trait:ident :: $method:ident),*) => {
+        $(
+            impl $trait for Compound<'_, '_> {
+                type Ok = ();
+                type Error = Error;
+                fn $method<T: serde::Serialize + ?Sized>(&mut self, value: &T) -> Result<(), Error> {
+                    SerializeSeq::serialize_element(self, value)
+                }
+                #[inline(always)]
+                fn end(self) -> Result<(), Error> {
+                    SerializeSeq::end(self)
+                }
+            }
+        )*
+    };
 }
 
-impl SerializeTupleStruct for Compound<'_, '_> {
-    type Ok = ();
-    type Error = Error;
-    fn serialize_field<T: serde::Serialize + ?Sized>(&mut self, value: &T) -> Result<(), Error> {
-        SerializeSeq::serialize_element(self, value)
-    }
-    #[inline(always)]
-    fn end(self) -> Result<(), Error> {
-        SerializeSeq::end(self)
-    }
-}
-
-impl SerializeTupleVariant for Compound<'_, '_> {
-    type Ok = ();
-    type Error = Error;
-    fn serialize_field<T: serde::Serialize + ?Sized>(&mut self, value: &T) -> Result<(), Error> {
-        SerializeSeq::serialize_element(self, value)
-    }
-    #[inline(always)]
-    fn end(self) -> Result<(), Error> {
-        SerializeSeq::end(self)
-    }
-}
+as_seq!(
+    SerializeTuple::serialize_element,
+    SerializeTupleStruct::serialize_field,
+    SerializeTupleVariant::serialize_field
+);
 
 /// `"key":` (after a `,` unless first): one copy of constant length once inlined.
 #[inline(always)]

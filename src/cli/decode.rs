@@ -83,7 +83,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     // a live feed's lines go out with each datagram, as they arrive
     let live = args.input.starts_with("udp://");
     const CHUNK: usize = 1 << 20;
-    let mut out: Vec<u8> = Vec::with_capacity(CHUNK + (64 << 10));
+    let mut out: Vec<u8> = Vec::with_capacity(2 * CHUNK);
     let mut decoder = Decoder::with_categories(args.categories.clone());
     decoder.editions = survfuse::asterix::Editions::parse(args.editions.iter().map(|s| s.as_str()))
         .map_err(|e| anyhow::anyhow!("--edition {e}"))?;
@@ -118,11 +118,6 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                 };
                 if let Err(e) = write_line(&mut out, &place, rec.record) {
                     write_error = Some(e.into());
-                } else if out.len() >= CHUNK {
-                    if let Err(e) = sink.write_all(&out) {
-                        write_error = Some(e);
-                    }
-                    out.clear();
                 }
             },
             |e: DecodeError| {
@@ -132,8 +127,15 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             },
         );
         seen += 1;
-        if live && !out.is_empty() && write_error.is_none() {
-            if let Err(e) = sink.write_all(&out).and_then(|()| sink.flush()) {
+        // out after each datagram once a mebibyte has gathered (a datagram adds at most
+        // about one more), or every time for a live feed
+        if (live || out.len() >= CHUNK) && !out.is_empty() && write_error.is_none() {
+            let written = sink.write_all(&out);
+            if let Err(e) = if live {
+                written.and_then(|()| sink.flush())
+            } else {
+                written
+            } {
                 write_error = Some(e);
             }
             out.clear();
