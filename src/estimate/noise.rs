@@ -96,6 +96,16 @@ pub struct LogHistogram {
 const BIN_RATIO: f64 = 1.02;
 const MAX_BINS: usize = 4096;
 
+/// `BIN_RATIO.powi(i)` for every bin edge: a noise estimate walks every bin of every radar's
+/// histograms at each section, and `powi` there was a quarter of the association node's time.
+static EDGES: std::sync::LazyLock<[f64; MAX_BINS + 1]> = std::sync::LazyLock::new(|| {
+    let mut e = [0.0; MAX_BINS + 1];
+    for (i, x) in e.iter_mut().enumerate() {
+        *x = BIN_RATIO.powi(i as i32);
+    }
+    e
+});
+
 impl LogHistogram {
     /// An empty histogram whose first bin starts at `min` (> 0).
     pub fn new(min: f64) -> Self {
@@ -108,7 +118,12 @@ impl LogHistogram {
     }
 
     fn edge(&self, i: usize) -> f64 {
-        self.min * BIN_RATIO.powi(i as i32)
+        // i ≤ MAX_BINS: bins never grow past MAX_BINS
+        self.min
+            * EDGES
+                .get(i)
+                .copied()
+                .unwrap_or_else(|| BIN_RATIO.powi(i as i32))
     }
 
     /// Adds a value.

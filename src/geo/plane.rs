@@ -40,6 +40,15 @@ fn srat(esinp: f64, exp: f64) -> f64 {
     ((1.0 - esinp) / (1.0 + esinp)).powf(exp)
 }
 
+thread_local! {
+    /// The last plane named on this thread (its reference point's bits) and its name.
+    static LAST_NAMED: std::cell::RefCell<Option<((u64, u64), String)>> =
+        const { std::cell::RefCell::new(None) };
+    /// The last frame_id read on this thread and the plane it names.
+    static LAST_READ: std::cell::RefCell<Option<(String, Option<SystemPlane>)>> =
+        const { std::cell::RefCell::new(None) };
+}
+
 const FORTPI: f64 = std::f64::consts::FRAC_PI_4;
 const HALFPI: f64 = std::f64::consts::FRAC_PI_2;
 
@@ -71,16 +80,57 @@ impl SystemPlane {
 
     /// The plane's name in message headers: `sterea:LAT,LON`, its reference point in degrees
     /// (9 decimals, a tenth of a millimetre).
+    ///
+    /// Every message of a feed names the same plane, so the last name made on a thread is
+    /// kept and handed out again: formatting two numbers to nine decimals for each report
+    /// was a tenth of the association node's time.
     pub fn frame_id(&self) -> String {
-        format!(
-            "sterea:{:.9},{:.9}",
-            self.reference.lat_deg(),
-            self.reference.lon_deg()
-        )
+        let key = (
+            self.reference.lat_rad.to_bits(),
+            self.reference.lon_rad.to_bits(),
+        );
+        LAST_NAMED.with_borrow_mut(|last| {
+            if let Some((k, name)) = last.as_ref()
+                && *k == key
+            {
+                return name.clone();
+            }
+            let name = format!(
+                "sterea:{:.9},{:.9}",
+                self.reference.lat_deg(),
+                self.reference.lon_deg()
+            );
+            *last = Some((key, name.clone()));
+            name
+        })
     }
 
     /// The plane a header's frame_id names ([`SystemPlane::frame_id`]), if it names one.
+    ///
+    /// The last name read on a thread and its plane are kept: parsing the name and setting
+    /// up the projection for every message cost the nodes more than the rest of a report's
+    /// handling.
     pub fn from_frame_id(s: &str) -> Option<Self> {
+        LAST_READ.with_borrow_mut(|last| {
+            if let Some((name, plane)) = last.as_ref()
+                && name == s
+            {
+                return *plane;
+            }
+            let plane = Self::parse_frame_id(s);
+            match last {
+                Some((name, p)) => {
+                    name.clear();
+                    name.push_str(s);
+                    *p = plane;
+                }
+                None => *last = Some((s.to_string(), plane)),
+            }
+            plane
+        })
+    }
+
+    fn parse_frame_id(s: &str) -> Option<Self> {
         let (lat, lon) = s.strip_prefix("sterea:")?.split_once(',')?;
         let (lat, lon): (f64, f64) = (lat.trim().parse().ok()?, lon.trim().parse().ok()?);
         (lat.abs() <= 89.0 && lon.abs() <= 180.0)
@@ -188,5 +238,25 @@ mod tests {
         assert!((k0 - 1.0).abs() < 1e-7, "{k0}");
         // k ≈ 1 + d²/(4R²): 200 km → ≈ 2.46e-4
         assert!((k200 - 1.0 - 2.46e-4).abs() < 1e-5, "{k200}");
+    }
+
+    #[test]
+    fn frame_ids_name_and_read_each_plane_whatever_came_before() {
+        let a = SystemPlane::new(Geodetic::from_degrees(44.3, 5.4, 0.0));
+        let b = SystemPlane::new(Geodetic::from_degrees(-33.95, 151.18, 0.0));
+        // alternating, so a kept name or plane of the other one would be handed out
+        for _ in 0..3 {
+            for (p, name) in [
+                (a, "sterea:44.300000000,5.400000000"),
+                (b, "sterea:-33.950000000,151.180000000"),
+            ] {
+                assert_eq!(p.frame_id(), name);
+                let q = SystemPlane::from_frame_id(name).expect("a plane");
+                assert!(q.same_as(&p));
+                assert_eq!(q, p);
+            }
+            assert_eq!(SystemPlane::from_frame_id("map"), None);
+            assert_eq!(SystemPlane::from_frame_id("sterea:95,0"), None);
+        }
     }
 }
