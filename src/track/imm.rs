@@ -51,15 +51,20 @@ pub struct ImmParams {
     pub ct_sojourn_s: f64,
 }
 
+/// The defaults were chosen on simulated feeds against truth (the `thesis` preset with three
+/// seeds, `three_radar`, one hour of `fir`): a quieter CV model (0.1 m/s²) held longer (240 s)
+/// and a livelier CT model (2 m/s², 60 s) took radar-only aircraft from 64–66 m to 60–62 m RMS
+/// on the thesis feeds (48 → 44 m on three_radar) and every feed's turns by 1.4–3 m against
+/// 0.3 m/s², 120 s, 1 m/s², 40 s; the figures move by under 0.5 m around the chosen values.
 impl Default for ImmParams {
     fn default() -> Self {
         ImmParams {
-            cv_sigma_accel_mps2: 0.3,
-            ct_sigma_accel_mps2: 1.0,
+            cv_sigma_accel_mps2: 0.1,
+            ct_sigma_accel_mps2: 2.0,
             ct_sigma_turn_rate: 0.3f64.to_radians(),
             prior_sigma_turn_rate: 2.0f64.to_radians(),
-            cv_sojourn_s: 120.0,
-            ct_sojourn_s: 40.0,
+            cv_sojourn_s: 240.0,
+            ct_sojourn_s: 60.0,
         }
     }
 }
