@@ -25,14 +25,17 @@ float64 ground_speed_mps
 float64 track_rad
 bool has_ground_vector
 # Covariance in the plane, m² (xx, xy, yx, yy): the new (latency) model with its aircraft's
-# UL, or the NACp model when no UL is known yet.
+# UL; before the aircraft has one, the latency model with the fleet's UL (the mean UL of the
+# aircraft that have one, σ their spread), or the NACp model when the fleet has none yet
+# (or the corrector runs with fleet_prior:=false).
 float64[4] covariance_m2
-# "latency" or "nacp": the error model of the covariance.
+# "latency", "fleet" or "nacp": the error model of the covariance (and the UL applied).
 string model
 # UL applied and its σ, s (0 when none).
 float64 latency_s
 float64 latency_sigma_s
-# False: no UL known yet for this aircraft; the report is passed through unchanged.
+# False: no UL of this aircraft's own known yet; the report is moved by the fleet's UL
+# (model "fleet") or passed through unchanged (model "nacp").
 bool corrected
 # Host wall-clock times: ingest received the datagram; the corrector published this.
 builtin_interfaces/Time received

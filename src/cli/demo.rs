@@ -343,6 +343,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         tracks_period: 1.0,
         method: super::montecarlo::Method::Information,
         no_tracker: false,
+        no_fleet_prior: false,
         cat062: None,
         tracks_jsonl: None,
         tracks: None,

@@ -53,6 +53,10 @@ pub struct Args {
     /// Do not run the system tracker.
     #[arg(long)]
     pub no_tracker: bool,
+    /// Pass the ADS-B reports of an aircraft without a UL of its own to the tracker as they
+    /// are, with the NACp model's covariance, instead of moving them by the fleet's UL.
+    #[arg(long)]
+    pub no_fleet_prior: bool,
     /// Write the system tracks (with corrections) as ASTERIX CAT062 1.20 here.
     #[arg(long, value_name = "FILE")]
     pub cat062: Option<PathBuf>,
@@ -403,12 +407,14 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     let mut digest = ReferenceDigest::default();
     let mut finals: Vec<LatencyEstimate> = Vec::new();
     let fusion = std::cell::RefCell::new((!args.no_tracker).then(|| {
-        Fusion::new(
+        let mut f = Fusion::new(
             input.plane,
             TrackerParams::default(),
             args.tracks_period,
             true,
-        )
+        );
+        f.corrections.set_fleet_prior(!args.no_fleet_prior);
+        f
     }));
     let score_p = TrackScoreParams {
         period_s: args.tracks_period,

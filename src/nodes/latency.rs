@@ -48,6 +48,10 @@ crate::node_params! {
         max_hold_s: Seconds = Seconds(AdsbParams::default().max_hold_s),
         /// Publish the corrected plots and ADS-B reports.
         corrected: bool = true,
+        /// Move the ADS-B reports of an aircraft without a UL of its own by the fleet's (the
+        /// mean UL of the aircraft with one, once five have one; `model` "fleet",
+        /// `corrected` false); off: pass them through with the NACp model's covariance.
+        fleet_prior: bool = true,
         /// Write the final biases, UL and a digest of the reference trajectories there, as
         /// JSON (what `survfuse demo` compares with `survfuse eval`).
         results_json: Option<PathBuf> = None,
@@ -270,7 +274,12 @@ impl Corrector {
             track_rad: m.track_rad,
             has_ground_vector: m.has_ground_vector,
             covariance_m2: [cov[0][0], cov[0][1], cov[1][0], cov[1][1]],
-            model: if c.corrected { "latency" } else { "nacp" }.into(),
+            model: match (c.corrected, c.fleet) {
+                (true, _) => "latency",
+                (false, true) => "fleet",
+                (false, false) => "nacp",
+            }
+            .into(),
             latency_s: c.latency.map_or(0.0, |u| u.0),
             latency_sigma_s: c.latency.map_or(0.0, |u| u.1),
             corrected: c.corrected,
@@ -336,7 +345,11 @@ impl Node for Corrector {
             versions: BTreeMap::new(),
             latest: None,
             final_seen: false,
-            corrections: Corrections::new(s.common.plane),
+            corrections: {
+                let mut c = Corrections::new(s.common.plane);
+                c.set_fleet_prior(p.fleet_prior);
+                c
+            },
             plane: s.common.plane,
             date_days: s.common.date_days,
             lat_out: s.publisher(topics::LATENCY)?,
