@@ -531,6 +531,24 @@ fn check_standard_outputs(got: &Value) {
         })
         .collect();
     let aircraft: BTreeSet<u64> = reports.keys().map(|k| k.0).collect();
+    // the error model each corrected report says it carries, as rclpy decoded it: the
+    // aircraft's own UL (corrected), the fleet's (moved, not corrected) or none
+    let mut models: BTreeMap<String, u64> = BTreeMap::new();
+    for r in reports.values() {
+        let model = r["model"].as_str().unwrap();
+        *models.entry(model.to_string()).or_default() += 1;
+        let (ul, sigma) = (
+            r["latency_s"].as_f64().unwrap(),
+            r["latency_sigma_s"].as_f64().unwrap(),
+        );
+        assert_eq!(r["corrected"] == true, model == "latency", "{r}");
+        match model {
+            "latency" | "fleet" => assert!(sigma > 0.0 && ul.is_finite(), "{r}"),
+            "nacp" => assert_eq!((ul, sigma), (0.0, 0.0), "{r}"),
+            other => panic!("model {other}: {r}"),
+        }
+    }
+    eprintln!("corrected ADS-B reports by model: {models:?}");
     let fixes = got["fixes"].as_array().unwrap();
     let traffic = got["traffic"].as_array().unwrap();
     assert!(!fixes.is_empty() && fixes.len() == traffic.len());
