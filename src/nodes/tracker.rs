@@ -11,7 +11,7 @@ use std::io::Write as _;
 use std::path::PathBuf;
 
 use super::association::SeqMerge;
-use super::params::Seconds;
+use super::params::{Positive, Seconds};
 use super::runner::{Ending, Node, Pub, Setup};
 use crate::asterix::item::{Callsign, DataSourceId};
 use crate::geo::{PlanePoint, SystemPlane};
@@ -20,6 +20,7 @@ use crate::ros::msg::{CorrectedAdsbReport, CorrectedPlot, SystemTrack, Time};
 use crate::ros::topics;
 use crate::track::cat062::Cat062Writer;
 use crate::track::fusion::{Fusion, FusionOutput, Variant};
+use crate::track::imm::ImmParams;
 use crate::track::{Measurement, Outcome, TrackState, TrackerParams, Turn};
 
 crate::node_params! {
@@ -44,6 +45,38 @@ crate::node_params! {
         cat062_sic: u8 = 100,
         /// Write the tracker's counters and latency figures there, as JSON.
         results_json: Option<PathBuf> = None,
+        /// The IMM's constant-velocity model: acceleration σ, m/s² …
+        cv_sigma_accel_mps2: Positive = Positive(ImmParams::default().cv_sigma_accel_mps2),
+        /// … and its mean time before a turn, s.
+        cv_sojourn_s: Positive = Positive(ImmParams::default().cv_sojourn_s),
+        /// The coordinated-turn model: acceleration σ, m/s² …
+        ct_sigma_accel_mps2: Positive = Positive(ImmParams::default().ct_sigma_accel_mps2),
+        /// … turn-rate random walk, °/s per √s …
+        ct_sigma_turn_rate_deg_s: Positive =
+            Positive(ImmParams::default().ct_sigma_turn_rate.to_degrees()),
+        /// … and its mean time in a turn, s.
+        ct_sojourn_s: Positive = Positive(ImmParams::default().ct_sojourn_s),
+        /// A confirmed track without an update for this long is deleted, s.
+        coast_s: Seconds = Seconds(TrackerParams::default().coast_s),
+    }
+}
+
+impl TrackerNodeParams {
+    /// The tracker's parameters: the defaults with the motion models and coasting given.
+    pub fn tracker(&self) -> TrackerParams {
+        let d = TrackerParams::default();
+        TrackerParams {
+            imm: ImmParams {
+                cv_sigma_accel_mps2: self.cv_sigma_accel_mps2.0,
+                cv_sojourn_s: self.cv_sojourn_s.0,
+                ct_sigma_accel_mps2: self.ct_sigma_accel_mps2.0,
+                ct_sigma_turn_rate: self.ct_sigma_turn_rate_deg_s.0.to_radians(),
+                ct_sojourn_s: self.ct_sojourn_s.0,
+                ..d.imm
+            },
+            coast_s: self.coast_s.0,
+            ..d
+        }
     }
 }
 
@@ -182,7 +215,7 @@ impl FusionTracker {
         let fusion = self.fusion.get_or_insert_with(|| {
             Fusion::new(
                 plane,
-                TrackerParams::default(),
+                self.p.tracker(),
                 if period > 0.0 { period } else { 1.0 },
                 false,
             )
@@ -517,5 +550,37 @@ mod tests {
             Some("AFR123".into())
         );
         assert_eq!(callsign("bad!"), None);
+    }
+
+    #[test]
+    fn the_motion_model_parameters_reach_the_tracker() {
+        // by default the node tracks as `survfuse eval` does
+        assert_eq!(
+            TrackerNodeParams::default().tracker(),
+            TrackerParams::default()
+        );
+        let p = TrackerNodeParams {
+            cv_sigma_accel_mps2: Positive(0.5),
+            cv_sojourn_s: Positive(30.0),
+            ct_sigma_accel_mps2: Positive(4.0),
+            ct_sigma_turn_rate_deg_s: Positive(1.5),
+            ct_sojourn_s: Positive(20.0),
+            coast_s: Seconds(12.0),
+            ..TrackerNodeParams::default()
+        };
+        let t = p.tracker();
+        assert_eq!(
+            (
+                t.imm.cv_sigma_accel_mps2,
+                t.imm.cv_sojourn_s,
+                t.imm.ct_sigma_accel_mps2,
+                t.imm.ct_sojourn_s,
+                t.coast_s
+            ),
+            (0.5, 30.0, 4.0, 20.0, 12.0)
+        );
+        assert!((t.imm.ct_sigma_turn_rate - 1.5f64.to_radians()).abs() < 1e-15);
+        // what the node does not set stays the default
+        assert_eq!(t.gate_chi2, TrackerParams::default().gate_chi2);
     }
 }
