@@ -72,9 +72,17 @@ struct FleetUl {
 }
 
 impl FleetUl {
-    fn add(&mut self, ul: f64, sign: f64) {
-        self.sum += sign * ul;
-        self.sum2 += sign * ul * ul;
+    /// An aircraft's UL, in place of its `old` one if it had one.
+    fn set(&mut self, old: Option<f64>, ul: f64) {
+        match old {
+            Some(o) => {
+                self.sum -= o;
+                self.sum2 -= o * o;
+            }
+            None => self.n += 1,
+        }
+        self.sum += ul;
+        self.sum2 += ul * ul;
     }
 
     /// Mean UL and the predictive σ of a new aircraft's, s.
@@ -171,11 +179,8 @@ impl Corrections {
         if !(latency_s.is_finite() && sigma_s.is_finite()) {
             return;
         }
-        match self.ul.insert(key, (latency_s, sigma_s)) {
-            Some((old, _)) => self.fleet.add(old, -1.0),
-            None => self.fleet.n += 1,
-        }
-        self.fleet.add(latency_s, 1.0);
+        let old = self.ul.insert(key, (latency_s, sigma_s)).map(|(ul, _)| ul);
+        self.fleet.set(old, latency_s);
     }
 
     /// Whether an aircraft without a UL of its own is corrected with the fleet's (the
