@@ -315,24 +315,35 @@ fn test_bus(domain: u16, name: &str) -> survfuse::nodes::bus::Bus {
 
 /// Waits (at most 90 s) until ingest's status says it has read `fraction` of its input.
 async fn ingest_reaches(bus: &survfuse::nodes::bus::Bus, fraction: f64) {
-    source_reaches(bus, "asterix_ingest", fraction).await
+    source_reaches(bus, "asterix_ingest", fraction, None).await;
 }
 
 /// Waits (at most 90 s) until the status of the source node `node` says it has read
-/// `fraction` of its input.
-async fn source_reaches(bus: &survfuse::nodes::bus::Bus, node: &str, fraction: f64) {
+/// `fraction` of its input; the last status of node `watch` seen by then, if any.
+async fn source_reaches(
+    bus: &survfuse::nodes::bus::Bus,
+    node: &str,
+    fraction: f64,
+    watch: Option<&str>,
+) -> Option<survfuse::ros::msg::StreamStatus> {
     let mut status = bus
         .snapshot_subscriber::<survfuse::ros::msg::StreamStatus>("/surveillance/status")
         .unwrap();
+    let mut watched = None;
     let waited = tokio::time::timeout(Duration::from_secs(90), async {
         while let Some(s) = status.recv().await {
-            if s.node.ends_with(node) && s.progress >= fraction {
+            let reached = s.node.ends_with(node) && s.progress >= fraction;
+            if watch.is_some_and(|w| s.node.ends_with(w)) {
+                watched = Some(s);
+            }
+            if reached {
                 break;
             }
         }
     })
     .await;
     assert!(waited.is_ok(), "{node} made no progress in 90 s");
+    watched
 }
 
 /// The thesis hour, simulated once, and the undisturbed run of the four nodes on it (in one
@@ -357,6 +368,8 @@ fn thesis_reference() -> &'static (PathBuf, PathBuf, String) {
             true,
         );
         assert_eq!(code, 0, "{err}");
+        // its nodes' summaries, for what a restarted run can be expected to lose
+        std::fs::write(dir.join("reference.log"), &err).unwrap();
         (dir, reference, input)
     })
 }
@@ -388,7 +401,12 @@ fn kill_and_restart(
     victim: &str,
     domain: u16,
     garbage: bool,
-) -> (PathBuf, Value, Vec<(String, Option<i32>)>) {
+) -> (
+    PathBuf,
+    Value,
+    Vec<(String, Option<i32>)>,
+    survfuse::ros::msg::StreamStatus,
+) {
     use survfuse::ros::msg::RosMessage;
     let (base, _, input) = thesis_reference();
     let dir = base.join(victim);
@@ -472,7 +490,7 @@ fn kill_and_restart(
     let bus = rt.block_on(async { test_bus(domain, "garbage") });
     let garbage_writer =
         garbage.then(|| bus.publisher::<Garbage>("/surveillance/segments").unwrap());
-    rt.block_on(async {
+    let last = rt.block_on(async {
         if let Some(p) = &garbage_writer {
             p.wait_for_subscribers(2, Duration::from_secs(20)).await;
             for _ in 0..5 {
@@ -481,8 +499,10 @@ fn kill_and_restart(
         }
         // by ingest's own progress, not a fixed delay, so a slow start-up does not move the
         // kill to the beginning
-        source_reaches(&bus, if live { "replay" } else { "asterix_ingest" }, at).await;
+        let source = if live { "replay" } else { "asterix_ingest" };
+        source_reaches(&bus, source, at, Some(victim)).await
     });
+    let last = last.unwrap_or_else(|| panic!("no status of {victim} before the kill"));
     let i = nodes.iter().position(|(n, _)| *n == short(victim)).unwrap();
     drop(nodes.remove(i));
     std::thread::sleep(Duration::from_millis(300));
@@ -501,7 +521,75 @@ fn kill_and_restart(
         // 0, or 3 where skipped input was counted
         assert!(matches!(c, Some(0) | Some(3)), "{n}: exit {c:?}\n{log}");
     }
-    (dir.clone(), common::read_json(&results), codes)
+    (dir.clone(), common::read_json(&results), codes, last)
+}
+
+/// The number just before the first `what` in `text`.
+fn count_before(text: &str, what: &str) -> u64 {
+    text.find(what)
+        .and_then(|i| text[..i].split_whitespace().last())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no number before '{what}' in:\n{text}"))
+}
+
+/// What a run with `victim` killed and restarted lost of the undisturbed run's reports in
+/// reference trajectories (latency model), and what it may lose: the reports that reached
+/// neither the victim nor its successor — the feed's, less those the victim had by its last
+/// status before the kill and those its successor took (its summary) — and, for the
+/// association, those it held in open tracks (at most its undisturbed run's peak), with 1 %
+/// of the feed besides for tracks cut differently. On a loaded machine the successor starts
+/// later and more of the feed passes while it is down: that loss is counted, not guessed.
+fn lost_and_accounted(
+    dir: &Path,
+    victim: &str,
+    last: &survfuse::ros::msg::StreamStatus,
+    run: &Value,
+    reference: &Value,
+) -> (u64, u64) {
+    let undisturbed = std::fs::read_to_string(dir.join("../reference.log")).unwrap();
+    let line = |text: &str, node: &str| -> String {
+        text.lines()
+            .find(|l| l.contains(&format!("{node}: ")) && l.contains("finished"))
+            .or_else(|| text.lines().find(|l| l.starts_with(&format!("{node}: "))))
+            .unwrap_or_else(|| panic!("no summary of {node} in:\n{text}"))
+            .to_string()
+    };
+    let ingest = line(&undisturbed, "asterix_ingest");
+    let feed = count_before(&ingest, " plots,") + count_before(&ingest, " ADS-B reports");
+    let second = std::fs::read_to_string(dir.join("second.log")).unwrap();
+    let second = line(&second, victim);
+    let (counts, took_after) = if victim == "asterix_ingest" {
+        let took = count_before(&second, " plots,") + count_before(&second, " ADS-B reports");
+        (last.topics_out.iter().zip(&last.counts_out), took)
+    } else {
+        let took = count_before(&second, " reports by address")
+            + count_before(&second, " by Mode 3/A")
+            + count_before(&second, " unassociated");
+        (last.topics_in.iter().zip(&last.counts_in), took)
+    };
+    let took_before: u64 = counts
+        .filter(|(t, _)| {
+            ["/surveillance/radar/plots", "/surveillance/adsb/reports"].contains(&t.as_str())
+        })
+        .map(|(_, n)| n)
+        .sum();
+    let held = if victim == "track_association" {
+        number_after(&line(&undisturbed, "track_association"), "at most ")
+    } else {
+        0
+    };
+    let missed = feed.saturating_sub(took_before + took_after);
+    let points = |v: &Value| {
+        v["reference"]["by_kind"]["latency"]["points"]
+            .as_u64()
+            .unwrap()
+    };
+    let lost = points(reference).saturating_sub(points(run));
+    eprintln!(
+        "{victim} restarted: {lost} of {} reports in references lost; {missed} reached neither it nor its successor ({took_before} before the kill, {took_after} after), {held} held at most",
+        points(reference)
+    );
+    (lost, missed + held + feed / 100)
 }
 
 /// The first line of `log` that contains `what`.
@@ -537,7 +625,7 @@ fn number_after(line: &str, after: &str) -> u64 {
 #[test]
 fn a_restarted_corrector_gets_the_latched_events_and_bad_messages_are_skipped() {
     let _run = shared_run();
-    let (dir, restarted, codes) = kill_and_restart("adsb_latency_corrector", 15, true);
+    let (dir, restarted, codes, _) = kill_and_restart("adsb_latency_corrector", 15, true);
     // the bias estimator saw the garbage: it skipped it and says it lost data
     let bias_log = std::fs::read_to_string(dir.join("bias.log")).unwrap();
     assert!(
@@ -561,7 +649,7 @@ fn a_restarted_corrector_gets_the_latched_events_and_bad_messages_are_skipped() 
 #[test]
 fn a_restarted_bias_estimator_ends_with_the_undisturbed_results() {
     let _run = shared_run();
-    let (dir, restarted, _) = kill_and_restart("radar_bias_estimator", 20, false);
+    let (dir, restarted, _, _) = kill_and_restart("radar_bias_estimator", 20, false);
     let second = std::fs::read_to_string(dir.join("second.log")).unwrap();
     assert!(!second.contains("messages missing"), "{second}");
     common::assert_same(&restarted, &common::read_json(&thesis_reference().1));
@@ -863,17 +951,6 @@ fn deviation_in_sigma(run: &Value, reference: &Value) -> (f64, f64) {
         .iter()
         .map(|(k, (e, s))| (bu[k].0 - e).abs() / s.hypot(bu[k].1))
         .fold(0f64, f64::max);
-    let pieces = |v: &Value| {
-        v["reference"]["by_kind"]["latency"]["trajectories"]
-            .as_u64()
-            .unwrap()
-    };
-    assert!(
-        pieces(run) * 5 >= pieces(reference) * 4,
-        "{} of {} reference trajectories",
-        pieces(run),
-        pieces(reference)
-    );
     (bias, ul)
 }
 
@@ -882,34 +959,52 @@ fn deviation_in_sigma(run: &Value, reference: &Value) -> (f64, f64) {
 /// events on from its predecessor's (from the subscribers' statuses), every node ends, and
 /// the biases and UL stay within 3 σ of the undisturbed run's (σ of the difference;
 /// measured in two runs: biases within 0.5 and 0.9 σ, UL within 1.4 and 0.8 σ — in the
-/// first the worst aircraft lost 279 of its 1 034 s and its UL's σ went from 8 to 17 ms).
+/// first the worst aircraft lost 279 of its 1 034 s and its UL's σ went from 8 to 17 ms),
+/// and the references lose no more than what it held and what passed while it was down
+/// (killed at 37 %: 14 732 of 82 156 reports lost; 3 390 passed, 18 852 held at most).
 #[test]
 fn a_restarted_association_numbers_on_and_the_results_stay_close() {
     let _run = shared_run();
-    let (dir, restarted, _) = kill_and_restart("track_association", 21, false);
+    let (dir, restarted, _, last) = kill_and_restart("track_association", 21, false);
     let line = log_line(&dir, "second.log", "a predecessor handed on");
     assert!(number_after(&line, "handed on ") > 0, "{line}");
     for log in ["bias.log", "corrector.log"] {
         let text = std::fs::read_to_string(dir.join(log)).unwrap();
         assert!(!text.contains("out of order"), "{log}:\n{text}");
     }
-    let (bias, ul) = deviation_in_sigma(&restarted, &common::read_json(&thesis_reference().1));
+    let reference = common::read_json(&thesis_reference().1);
+    let (bias, ul) = deviation_in_sigma(&restarted, &reference);
     eprintln!("association restarted: biases within {bias:.2} σ, UL within {ul:.2} σ");
     assert!(bias < 3.0 && ul < 3.0, "biases {bias:.2} σ, UL {ul:.2} σ");
+    let (lost, accounted) =
+        lost_and_accounted(&dir, "track_association", &last, &restarted, &reference);
+    assert!(
+        lost <= accounted,
+        "{lost} reports lost, {accounted} accounted for"
+    );
 }
 
 /// Killed and restarted mid-stream on a live feed (datagrams on `/asterix/packets`), ingest
 /// loses what came while it was down (about a second: 200 s of the feed at 200×; the tracks
 /// that spanned it are cut); its successor's reports are taken after its predecessor's, and
 /// the biases and UL stay within 3 σ of the undisturbed run's (σ of the difference;
-/// measured in two runs: biases within 0.6 and 0.2 σ, UL within 0.6 and 0.4 σ).
+/// measured in two runs: biases within 0.6 and 0.2 σ, UL within 0.6 and 0.4 σ), and the
+/// references lose no more than what passed while it was down (killed at 41 %: 2 993 of
+/// 82 156 reports lost, 4 035 passed).
 #[test]
 fn a_restarted_ingest_on_a_live_feed_and_the_results_stay_close() {
     let _run = shared_run();
-    let (dir, restarted, _) = kill_and_restart("asterix_ingest", 22, false);
+    let (dir, restarted, _, last) = kill_and_restart("asterix_ingest", 22, false);
     let assoc = std::fs::read_to_string(dir.join("assoc.log")).unwrap();
     assert!(assoc.contains(" 0 never came"), "{assoc}");
-    let (bias, ul) = deviation_in_sigma(&restarted, &common::read_json(&thesis_reference().1));
+    let reference = common::read_json(&thesis_reference().1);
+    let (bias, ul) = deviation_in_sigma(&restarted, &reference);
     eprintln!("ingest restarted: biases within {bias:.2} σ, UL within {ul:.2} σ");
     assert!(bias < 3.0 && ul < 3.0, "biases {bias:.2} σ, UL {ul:.2} σ");
+    let (lost, accounted) =
+        lost_and_accounted(&dir, "asterix_ingest", &last, &restarted, &reference);
+    assert!(
+        lost <= accounted,
+        "{lost} reports lost, {accounted} accounted for"
+    );
 }
