@@ -1,6 +1,7 @@
 //! Estimation throughput on the `thesis` preset: association + segmentation + noise +
 //! bias filter over all reports, one step of the 18-state augmented filter, and the system
-//! tracker (IMM) over every report.
+//! tracker (IMM) over every report; the system plane's projection both ways (on every
+//! report's path).
 //!
 //! `cargo bench --bench estimate`
 
@@ -77,6 +78,41 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+fn bench_plane(c: &mut Criterion) {
+    use survfuse::geo::{Geodetic, PlanePoint, SystemPlane};
+    let plane = SystemPlane::new(Geodetic::from_degrees(44.9, 5.3, 0.0));
+    // a ring of points 0–300 km from the centre
+    let points: Vec<PlanePoint> = (0..1000)
+        .map(|i| {
+            let (a, r) = (f64::from(i) * 0.37, 300.0 * f64::from(i));
+            PlanePoint {
+                x_m: r * a.sin(),
+                y_m: r * a.cos(),
+            }
+        })
+        .collect();
+    let geodetic: Vec<Geodetic> = points.iter().map(|p| plane.unproject(p, 0.0)).collect();
+    let mut g = c.benchmark_group("system plane");
+    g.throughput(Throughput::Elements(points.len() as u64));
+    g.bench_function("project (1000 points)", |b| {
+        b.iter(|| {
+            geodetic
+                .iter()
+                .map(|p| plane.project(black_box(p)).x_m)
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("unproject (1000 points)", |b| {
+        b.iter(|| {
+            points
+                .iter()
+                .map(|p| plane.unproject(black_box(p), 0.0).lat_rad)
+                .sum::<f64>()
+        })
+    });
+    g.finish();
+}
+
 fn bench_tracker(c: &mut Criterion) {
     use survfuse::stream::correct::Corrections;
     use survfuse::track::{Measurement, Tracker, TrackerParams};
@@ -108,5 +144,5 @@ fn bench_tracker(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, bench_tracker);
+criterion_group!(benches, bench, bench_plane, bench_tracker);
 criterion_main!(benches);
