@@ -51,7 +51,12 @@ fn verbs(sim: &Path, out: &Path) -> Vec<(&'static str, Vec<String>, Vec<&'static
         (
             "eval",
             vec!["--input".into(), ast.clone()],
-            vec!["--port", "--reference-sigma-accel", "--tracks-period"],
+            vec![
+                "--port",
+                "--reference-sigma-accel",
+                "--tracks-period",
+                "--max-section-s",
+            ],
         ),
         (
             "montecarlo",

@@ -273,6 +273,70 @@ fn eval_cli_tables_json_and_plots() {
     }
 }
 
+/// `eval --max-section-s` cuts long straights shorter, as the association node's
+/// `max_duration_s` does: on the thesis feed more sections from the same reports, the ULs'
+/// Cramér–Rao bound no lower (each section has trajectory parameters of its own; measured:
+/// 131 → 187 sections, RMS bound 12.4 → 12.8 ms at 300 s), and a value below the shortest
+/// section kept is refused by name.
+#[test]
+fn eval_cuts_straights_at_the_longest_section_asked_for() {
+    let dir = common::scratch("eval-max-section");
+    let sim = common::simulate(&dir, "thesis");
+    let eval = |extra: &[&str], json: &str| -> serde_json::Value {
+        common::run_ok(
+            std::process::Command::new(common::bin())
+                .args(["eval", "--no-tracker", "--input"])
+                .arg(sim.join("asterix.ast"))
+                .arg("--truth")
+                .arg(sim.join("truth.jsonl"))
+                .arg("--sensors")
+                .arg(sim.join("sensors.json"))
+                .arg("--json")
+                .arg(dir.join(json))
+                .args(extra),
+        );
+        common::read_json(&dir.join(json))
+    };
+    let bound = |v: &serde_json::Value| -> f64 {
+        let l = v["latency"].as_array().unwrap();
+        let ms: f64 = l
+            .iter()
+            .map(|x| x["crlb_s"].as_f64().unwrap().powi(2))
+            .sum::<f64>()
+            / l.len() as f64;
+        ms.sqrt()
+    };
+    let (long, short) = (
+        eval(&[], "600.json"),
+        eval(&["--max-section-s", "300"], "300.json"),
+    );
+    assert_eq!(long["counts"]["reports"], short["counts"]["reports"]);
+    let n = |v: &serde_json::Value| v["counts"]["segments"].as_u64().unwrap();
+    assert!(
+        n(&short) > n(&long) * 5 / 4,
+        "{} vs {}",
+        n(&short),
+        n(&long)
+    );
+    assert!(
+        bound(&short) >= bound(&long) * 0.999,
+        "{} vs {} s",
+        bound(&short),
+        bound(&long)
+    );
+    let out = std::process::Command::new(common::bin())
+        .args(["eval", "--max-section-s", "100", "--input"])
+        .arg(sim.join("asterix.ast"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--max-section-s") && err.contains("shortest section kept"),
+        "{err}"
+    );
+}
+
 /// Both methods over 12 seeds of the thesis preset, run once for the tests that judge them.
 fn thesis_monte_carlo() -> &'static survfuse::eval::montecarlo::Summary {
     use survfuse::estimate::bias::Combine;

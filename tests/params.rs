@@ -154,6 +154,8 @@ fn typed_parameters_reject_out_of_range_values_by_name() {
         ("asterix_ingest", "reference_lat_deg", Value::from(f64::NAN)),
         ("asterix_ingest", "reference_lat_deg", Value::from(91.0)),
         ("replay", "rate", Value::from("fast")),
+        // shorter than min_duration_s (120 s): every section would have been dropped
+        ("track_association", "max_duration_s", Value::from(100.0)),
     ] {
         let rt = runtime();
         let mut args = NodeArgs::new(exec);

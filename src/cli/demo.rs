@@ -342,6 +342,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         reference_sigma_accel: 6.0,
         tracks_period: 1.0,
         method: super::montecarlo::Method::Information,
+        max_section_s: survfuse::associate::SegmentParams::default().max_duration_s,
         no_tracker: false,
         no_fleet_prior: false,
         cat062: None,

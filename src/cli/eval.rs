@@ -12,6 +12,7 @@ use serde_json::json;
 
 use super::Outcome;
 use super::input::InputArgs;
+use survfuse::associate::SegmentParams;
 use survfuse::asterix::item::DataSourceId;
 use survfuse::estimate::bias::BiasParams;
 use survfuse::estimate::latency::LatencyEstimate;
@@ -50,6 +51,13 @@ pub struct Args {
     /// per-term weighted mean) or `joint` (one estimate of every radar term and every UL).
     #[arg(long, value_enum, default_value = "information")]
     pub method: super::montecarlo::Method,
+    /// Longest straight section, s (the association node's `max_duration_s`; at least the
+    /// shortest section kept, 120 s): a longer straight is handed on in sections of this
+    /// length. Shorter sections bring the first biases and ULs sooner, which the live
+    /// tracker gains from, but each section has trajectory parameters of its own, so the
+    /// final estimates' Cramér–Rao bound rises a little.
+    #[arg(long, default_value_t = SegmentParams::default().max_duration_s, value_parser = max_section)]
+    pub max_section_s: f64,
     /// Do not run the system tracker.
     #[arg(long)]
     pub no_tracker: bool,
@@ -84,6 +92,20 @@ pub struct Evaluation {
 }
 
 /// `--tracks-period`: from a millisecond to a day.
+fn max_section(s: &str) -> Result<f64, String> {
+    let v = super::positive_f64(s)?;
+    let min = SegmentParams::default().min_duration_s;
+    if v < min {
+        Err(format!(
+            "{v} s is shorter than the shortest section kept ({min} s): none would be kept"
+        ))
+    } else if v > 86_400.0 {
+        Err(format!("{v} s is longer than a day"))
+    } else {
+        Ok(v)
+    }
+}
+
 fn tracks_period(s: &str) -> Result<f64, String> {
     let v = super::positive_f64(s)?;
     if (survfuse::track::fusion::MIN_PERIOD_S..=86_400.0).contains(&v) {
@@ -393,12 +415,9 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         },
         ..Default::default()
     };
-    let mut chain = Chain::new(
-        StreamParams::default(),
-        BiasParams::default(),
-        args.method.combine(),
-        ap,
-    );
+    let mut sp = StreamParams::default();
+    sp.segments.max_duration_s = args.max_section_s;
+    let mut chain = Chain::new(sp, BiasParams::default(), args.method.combine(), ap);
     let mut scorer = truth.map(|t| ReferenceScorer::new(t, &input.plane, &EvalParams::default()));
     let mut picker = match (&args.plots, truth) {
         (Some(_), Some(t)) => Some(eval::plots::PlotPicker::new(t)),

@@ -275,6 +275,14 @@ impl Node for Association {
             lateness_s: p.lateness_s.0,
             ..Default::default()
         };
+        if p.max_duration_s.0 < p.min_duration_s.0 {
+            anyhow::bail!(
+                "{}: parameter max_duration_s ({} s) is shorter than min_duration_s ({} s): every straight section would be cut shorter than the shortest one kept, and none handed on",
+                Self::EXEC,
+                p.max_duration_s.0,
+                p.min_duration_s.0
+            );
+        }
         sp.segments.min_radars = p.min_radars;
         sp.segments.min_duration_s = p.min_duration_s.0;
         sp.segments.max_duration_s = p.max_duration_s.0.max(sp.segments.window_s);
