@@ -88,11 +88,13 @@ impl Segment {
     }
 }
 
-/// Rough position σ for weighting the fits only (the estimators use proper models).
-pub(crate) fn sigma_m(r: &Report) -> f64 {
+/// Rough position variance for weighting the fits only (the estimators use proper models),
+/// m². Kept squared: the fits run on every report of both windows at every grid time, and
+/// their weights and outlier test need σ² only.
+pub(crate) fn variance_m2(r: &Report) -> f64 {
     match &r.obs {
-        Observation::Radar(o) => (60.0f64.powi(2) + (o.range_m * 1e-3).powi(2)).sqrt(),
-        Observation::Adsb(_) => 10.0,
+        Observation::Radar(o) => 60.0f64.powi(2) + (o.range_m * 1e-3).powi(2),
+        Observation::Adsb(_) => 100.0,
     }
 }
 
@@ -103,7 +105,7 @@ pub(crate) fn line(rs: &[Report], skip: &[bool]) -> Option<(f64, f64, f64, f64, 
         if *s {
             continue;
         }
-        let w = 1.0 / sigma_m(r).powi(2);
+        let w = 1.0 / variance_m2(r);
         sw += w;
         st += w * r.t_s;
         sx += w * r.position.x_m;
@@ -118,7 +120,7 @@ pub(crate) fn line(rs: &[Report], skip: &[bool]) -> Option<(f64, f64, f64, f64, 
         if *s {
             continue;
         }
-        let w = 1.0 / sigma_m(r).powi(2);
+        let w = 1.0 / variance_m2(r);
         let dt = r.t_s - tm;
         stt += w * dt * dt;
         stx += w * dt * (r.position.x_m - xm);
@@ -143,8 +145,9 @@ pub(crate) fn fit(rs: &[Report], min_span_s: f64) -> Option<(f64, f64, f64)> {
     let mut any = false;
     for (r, s) in rs.iter().zip(skip.iter_mut()) {
         let dt = r.t_s - tm;
-        let e = (r.position.x_m - xm - vx * dt).hypot(r.position.y_m - ym - vy * dt);
-        if e > 5.0 * sigma_m(r) {
+        let (ex, ey) = (r.position.x_m - xm - vx * dt, r.position.y_m - ym - vy * dt);
+        // more than 5 σ off
+        if ex * ex + ey * ey > 25.0 * variance_m2(r) {
             *s = true;
             any = true;
         }
