@@ -121,7 +121,14 @@ impl Report {
 }
 
 /// A radar report from a polar measurement: the plane position and the Jacobians of the
-/// exact radar-to-plane conversion (central differences), without identity fields.
+/// exact radar-to-plane conversion at the given height, without identity fields.
+///
+/// The position needs the elevation that puts the target at its height (a Newton solve,
+/// [`RadarSite::locate_elevation`]); the Jacobians do not: central differences in range,
+/// azimuth and elevation of the point itself (plane position and height), then, at fixed
+/// height, d/dρ = ∂/∂ρ − (∂h/∂ρ / ∂h/∂ε)·∂/∂ε (and so for θ), d/dh = ∂/∂ε / ∂h/∂ε. Six
+/// points instead of six more solves — a third of an offline run's instructions had been
+/// those solves — and no solver tolerance in the differences.
 pub fn radar_report(
     site: &RadarSite,
     plane: &SystemPlane,
@@ -131,30 +138,35 @@ pub fn radar_report(
     azimuth_rad: f64,
     height_m: f64,
 ) -> Option<Report> {
-    let at = |rho: f64, theta: f64, h: f64| site.locate(rho, theta, h).map(|g| plane.project(&g));
-    let p = at(range_m, azimuth_rad, height_m)?;
-    let (dr, da, dh) = (1.0, 1e-6, 1.0);
-    let d = |a: PlanePoint, b: PlanePoint, step: f64| {
+    let (g, el) = site.locate_elevation(range_m, azimuth_rad, height_m)?;
+    let p = plane.project(&g);
+    // ∂(x, y, h)/∂q by central differences of the point at (ρ, θ, ε)
+    let partial = |q: usize, step: f64| {
+        let at = |sign: f64| {
+            let mut v = [range_m, azimuth_rad, el];
+            v[q] += sign * step;
+            let g = site.point(v[0], v[1], v[2]);
+            (plane.project(&g), g.height_m)
+        };
+        let ((a, ha), (b, hb)) = (at(1.0), at(-1.0));
         [
             (a.x_m - b.x_m) / (2.0 * step),
             (a.y_m - b.y_m) / (2.0 * step),
+            (ha - hb) / (2.0 * step),
         ]
     };
-    let d_range = d(
-        at(range_m + dr, azimuth_rad, height_m)?,
-        at(range_m - dr, azimuth_rad, height_m)?,
-        dr,
-    );
-    let d_azimuth = d(
-        at(range_m, azimuth_rad + da, height_m)?,
-        at(range_m, azimuth_rad - da, height_m)?,
-        da,
-    );
-    let d_height = d(
-        at(range_m, azimuth_rad, height_m + dh)?,
-        at(range_m, azimuth_rad, height_m - dh)?,
-        dh,
-    );
+    let (pr, pa, pe) = (partial(0, 1.0), partial(1, 1e-6), partial(2, 1e-5));
+    if pe[2].is_nan() || pe[2].abs() <= 1e-3 {
+        // the ray runs along the height surface: no elevation puts a height on it
+        return None;
+    }
+    let at_fixed_height = |q: [f64; 3]| {
+        let k = q[2] / pe[2];
+        [q[0] - k * pe[0], q[1] - k * pe[1]]
+    };
+    let d_range = at_fixed_height(pr);
+    let d_azimuth = at_fixed_height(pa);
+    let d_height = [pe[0] / pe[2], pe[1] / pe[2]];
     let rep = Report {
         t_s,
         sensor,
@@ -866,5 +878,52 @@ impl PlaneFinder {
             ));
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Jacobians at fixed height against central differences of full solves (each
+    /// offset point located anew at its height), over near and far, low and high targets.
+    #[test]
+    fn jacobians_match_differences_of_located_points() {
+        let site = RadarSite::new(Geodetic::from_degrees(44.0, 4.0, 60.0));
+        let plane = SystemPlane::new(Geodetic::from_degrees(44.5, 4.5, 0.0));
+        let sensor = DataSourceId { sac: 20, sic: 1 };
+        let solved = |r: f64, a: f64, h: f64| plane.project(&site.locate(r, a, h).unwrap());
+        let diff = |p: PlanePoint, q: PlanePoint, step: f64| {
+            [
+                (p.x_m - q.x_m) / (2.0 * step),
+                (p.y_m - q.y_m) / (2.0 * step),
+            ]
+        };
+        let mut worst = 0f64;
+        for (range, az, h) in [
+            (20e3, 0.3, 1_000.0),
+            (80e3, 2.0, 6_000.0),
+            (200e3, 4.0, 11_000.0),
+            (350e3, 5.5, 12_500.0),
+        ] {
+            let r = radar_report(&site, &plane, sensor, 0.0, range, az, h).unwrap();
+            let Observation::Radar(o) = r.obs else {
+                unreachable!()
+            };
+            let (dr, da, dh) = (10.0, 1e-5, 10.0);
+            let want = [
+                diff(solved(range + dr, az, h), solved(range - dr, az, h), dr),
+                diff(solved(range, az + da, h), solved(range, az - da, h), da),
+                diff(solved(range, az, h + dh), solved(range, az, h - dh), dh),
+            ];
+            for (got, want) in [o.d_range, o.d_azimuth, o.d_height].iter().zip(want) {
+                let scale = want[0].hypot(want[1]);
+                let err = (got[0] - want[0]).hypot(got[1] - want[1]) / scale;
+                worst = worst.max(err);
+                // measured: 1.8e-7 at worst
+                assert!(err < 1e-5, "{range} {az} {h}: {got:?} vs {want:?}");
+            }
+        }
+        eprintln!("worst relative difference {worst:.1e}");
     }
 }

@@ -83,6 +83,12 @@ impl RadarSite {
         }
     }
 
+    /// The point at slant range, azimuth and elevation from the antenna, geodetic.
+    pub fn point(&self, range_m: f64, azimuth_rad: f64, elevation_rad: f64) -> Geodetic {
+        self.point_at(range_m, azimuth_rad, elevation_rad)
+            .to_geodetic()
+    }
+
     fn point_at(&self, range_m: f64, azimuth_rad: f64, elevation_rad: f64) -> Ecef {
         let (se, ce) = elevation_rad.sin_cos();
         let (sa, ca) = azimuth_rad.sin_cos();
@@ -97,6 +103,17 @@ impl RadarSite {
     /// height above the ellipsoid is `height_m`. `None` if no such point exists (the range
     /// is shorter than the height difference, or input is not finite).
     pub fn locate(&self, range_m: f64, azimuth_rad: f64, height_m: f64) -> Option<Geodetic> {
+        self.locate_elevation(range_m, azimuth_rad, height_m)
+            .map(|(g, _)| g)
+    }
+
+    /// As [`RadarSite::locate`], with the elevation found.
+    pub fn locate_elevation(
+        &self,
+        range_m: f64,
+        azimuth_rad: f64,
+        height_m: f64,
+    ) -> Option<(Geodetic, f64)> {
         if !(range_m.is_finite() && azimuth_rad.is_finite() && height_m.is_finite())
             || range_m <= 0.0
         {
@@ -126,7 +143,7 @@ impl RadarSite {
             el -= dh / slope;
             g = self.point_at(range_m, azimuth_rad, el).to_geodetic();
         }
-        (g.is_valid() && (g.height_m - height_m).abs() < 0.01).then_some(g)
+        (g.is_valid() && (g.height_m - height_m).abs() < 0.01).then_some((g, el))
     }
 
     /// Ground range (arc on the sphere osculating the ellipsoid at the site in the direction
