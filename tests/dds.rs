@@ -672,6 +672,20 @@ fn the_whole_thesis_feed_crosses_dds_without_loss() {
         .find(|l| l.starts_with("dds: ingest → association"))
         .unwrap_or_else(|| panic!("no DDS row in:\n{stdout}"));
     assert!(line.contains("82169 of 82169 reports (no loss)"), "{line}");
+    // the four processes' CPU: some, and no more than two cores over the whole run's wall
+    let cpu = stdout
+        .lines()
+        .find(|l| l.starts_with("dds: CPU of the four processes"))
+        .unwrap_or_else(|| panic!("no CPU row in:\n{stdout}"));
+    let user: f64 = value_after(cpu, "user ");
+    let system: f64 = value_after(cpu, "+ system ");
+    let wall: f64 = value_after(&stdout, "last result (");
+    assert!(user > 0.1 && system >= 0.0, "{cpu}");
+    let cores = std::thread::available_parallelism().map_or(2, |n| n.get()) as f64;
+    assert!(
+        user + system <= cores * wall * 1.05,
+        "{cpu} in {wall} s wall"
+    );
 }
 
 /// A subscriber that stalls: the corrector is stopped (SIGSTOP) for 10 s a fifth of the way

@@ -568,7 +568,7 @@ fn dds(
         .enable_all()
         .build()?;
     let watched = std::sync::Arc::new(std::sync::Mutex::new(Watched::default()));
-    let (result, finals, wall) = rt.block_on(async {
+    let (result, finals, wall, cpu) = rt.block_on(async {
         let settings = DdsSettings {
             domain_id: domain,
             ..DdsSettings::default()
@@ -594,8 +594,12 @@ fn dds(
                 }
             }
         });
+        let cpu_before = super::node::children_cpu_s();
         let result = super::launch::processes(&specs, shutdown, false).await?;
         let wall = t0.elapsed().as_secs_f64();
+        let cpu = cpu_before
+            .zip(super::node::children_cpu_s())
+            .map(|((u0, s0), (u1, s1))| (u1 - u0, s1 - s0));
         // the nodes repeat their final status until they exit; give the last one a moment
         tokio::time::sleep(Duration::from_millis(500)).await;
         watch.abort();
@@ -604,7 +608,7 @@ fn dds(
         }
         let finals: BTreeMap<String, StreamStatus> =
             finals.lock().map(|f| f.clone()).unwrap_or_default();
-        anyhow::Ok((result, finals, wall))
+        anyhow::Ok((result, finals, wall, cpu))
     })?;
     rt.shutdown_timeout(Duration::from_secs(1));
     result.outcome()?;
@@ -744,6 +748,20 @@ fn dds(
             rate: si(sent as f64 / e2e_s.max(1e-9), "reports"),
         },
     ];
+    let mut rows = rows;
+    // the four processes' CPU time (start-up and discovery included): steadier on a shared
+    // machine than the wall clock, and what bounds the rate on a given number of cores
+    if let Some((user, system)) = cpu {
+        rows.push(Row {
+            figure: "dds: CPU of the four processes".into(),
+            work: format!("user {user:.2} s + system {system:.2} s"),
+            seconds: user + system,
+            rate: format!(
+                "{:.1} µs per report",
+                (user + system) / sent.max(1) as f64 * 1e6
+            ),
+        });
+    }
     Ok((rows, lossy))
 }
 

@@ -120,6 +120,17 @@ pub fn run_on_dds(exec: &str, a: NodeArgs) -> anyhow::Result<Outcome> {
     })
 }
 
+/// The CPU time, user and system, s, of this process's children that have ended and been
+/// waited for (getrusage): what a set of node processes cost, whatever the wall clock of a
+/// shared machine says.
+pub fn children_cpu_s() -> Option<(f64, f64)> {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    let rc = unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut u) };
+    let s = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    (rc == 0).then(|| (s(u.ru_utime), s(u.ru_stime)))
+}
+
 /// This process's peak resident memory (getrusage), for the node summaries.
 pub fn peak_rss_bytes() -> Option<u64> {
     // SAFETY: getrusage only writes the struct it is given.
