@@ -127,8 +127,8 @@ impl Report {
 /// [`RadarSite::locate_elevation`]); the Jacobians do not: central differences in range,
 /// azimuth and elevation of the point itself (plane position and height), then, at fixed
 /// height, d/dρ = ∂/∂ρ − (∂h/∂ρ / ∂h/∂ε)·∂/∂ε (and so for θ), d/dh = ∂/∂ε / ∂h/∂ε. Six
-/// points instead of six more solves — a third of an offline run's instructions had been
-/// those solves — and no solver tolerance in the differences.
+/// points instead of six more solves — those solves had been a ninth of the instructions of
+/// `eval --no-tracker` on the thesis feed — and no solver tolerance in the differences.
 pub fn radar_report(
     site: &RadarSite,
     plane: &SystemPlane,

@@ -145,7 +145,7 @@ fn hostile_values_of_every_flag_are_refused_by_name_or_run() {
         assert_eq!(o.status.code(), Some(1), "{verb}: {err}");
         assert!(err.contains("--no-such-flag"), "{verb}: {err}");
     }
-    assert_eq!(n, 16 * HOSTILE.len());
+    assert_eq!(n, 17 * HOSTILE.len());
 }
 
 /// A flag and a random value: any float (its shortest text), an integer of any size, or a

@@ -734,7 +734,7 @@ fn dds(
     } else {
         format!("{lost} LOST")
     };
-    let rows = vec![
+    let mut rows = vec![
         Row {
             figure: "dds: ingest → association".into(),
             work: format!("{got} of {sent} reports ({loss})"),
@@ -748,7 +748,6 @@ fn dds(
             rate: si(sent as f64 / e2e_s.max(1e-9), "reports"),
         },
     ];
-    let mut rows = rows;
     // the four processes' CPU time (start-up and discovery included): steadier on a shared
     // machine than the wall clock, and what bounds the rate on a given number of cores
     if let Some((user, system)) = cpu {

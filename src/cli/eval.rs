@@ -91,7 +91,7 @@ pub struct Evaluation {
     pub lost_data: bool,
 }
 
-/// `--tracks-period`: from a millisecond to a day.
+/// `--max-section-s`: from the shortest section kept to a day.
 fn max_section(s: &str) -> Result<f64, String> {
     let v = super::positive_f64(s)?;
     let min = SegmentParams::default().min_duration_s;
@@ -106,6 +106,7 @@ fn max_section(s: &str) -> Result<f64, String> {
     }
 }
 
+/// `--tracks-period`: from a millisecond to a day.
 fn tracks_period(s: &str) -> Result<f64, String> {
     let v = super::positive_f64(s)?;
     if (survfuse::track::fusion::MIN_PERIOD_S..=86_400.0).contains(&v) {

@@ -61,6 +61,15 @@ const INVERSE_CONFORMAL: [f64; 4] = {
     ]
 };
 
+/// sin and cos of the latitude whose isometric latitude on the sphere is ψ (the
+/// Gudermannian: tanh ψ and sech ψ), from one exponential; ψ is held to ±40, where they are
+/// ±1 and 1e-17, so that a pole maps to its point.
+fn gudermannian_sin_cos(psi: f64) -> (f64, f64) {
+    let ex = psi.clamp(-40.0, 40.0).exp();
+    let inv = 1.0 / ex;
+    ((ex - inv) / (ex + inv), 2.0 / (ex + inv))
+}
+
 /// The isometric latitude of the ellipsoid at a latitude of sine `s`.
 fn isometric(e: f64, s: f64) -> f64 {
     s.atanh() - e * (e * s).atanh()
@@ -169,12 +178,9 @@ impl SystemPlane {
     /// Projects a geodetic position (its height is dropped).
     pub fn project(&self, p: &Geodetic) -> PlanePoint {
         let lam = super::wrap_pi(p.lon_rad - self.reference.lon_rad);
-        // the Gauss step: sin χ = tanh ψ, cos χ = sech ψ, from one exponential
-        // (held to ±40, where tanh is ±1 and sech 1e-17: a pole maps to its point)
-        let psi = (self.c * isometric(self.e, p.lat_rad.sin()) + self.ln_k).clamp(-40.0, 40.0);
-        let ex = psi.exp();
-        let inv = 1.0 / ex;
-        let (sinc, cosc) = ((ex - inv) / (ex + inv), 2.0 / (ex + inv));
+        // the Gauss step: sin χ = tanh ψ, cos χ = sech ψ
+        let (sinc, cosc) =
+            gudermannian_sin_cos(self.c * isometric(self.e, p.lat_rad.sin()) + self.ln_k);
         let (sinl, cosl) = (self.c * lam).sin_cos();
         let k = self.r2_m / (1.0 + self.sinc0 * sinc + self.cosc0 * cosc * cosl);
         PlanePoint {
@@ -200,9 +206,7 @@ impl SystemPlane {
         };
         // the ellipsoid's isometric latitude, and its conformal latitude χ' (sin = tanh ψ)
         let psi = ((sin_chi.atanh() - self.ln_k) / self.c).clamp(-40.0, 40.0);
-        let ex = psi.exp();
-        let inv = 1.0 / ex;
-        let (s1, c1) = ((ex - inv) / (ex + inv), 2.0 / (ex + inv));
+        let (s1, c1) = gudermannian_sin_cos(psi);
         let (s2, c2) = (2.0 * s1 * c1, c1 * c1 - s1 * s1);
         let (s4, c4) = (2.0 * s2 * c2, c2 * c2 - s2 * s2);
         let s6 = s4 * c2 + c4 * s2;
