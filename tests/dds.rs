@@ -569,7 +569,7 @@ fn lost_and_accounted(
     };
     let took_before: u64 = counts
         .filter(|(t, _)| {
-            ["/surveillance/radar/plots", "/surveillance/adsb/reports"].contains(&t.as_str())
+            [survfuse::ros::topics::PLOTS, survfuse::ros::topics::ADSB].contains(&t.as_str())
         })
         .map(|(_, n)| n)
         .sum();

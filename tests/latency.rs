@@ -197,13 +197,7 @@ fn eval_cli_tables_json_and_plots() {
         .status()
         .unwrap();
     assert!(ok.success());
-    let out = std::process::Command::new(common::bin())
-        .args(["eval", "--input"])
-        .arg(dir.join("asterix.ast"))
-        .arg("--truth")
-        .arg(dir.join("truth.jsonl"))
-        .arg("--sensors")
-        .arg(dir.join("sensors.json"))
+    let out = common::eval_cmd(&dir, "asterix.ast")
         .arg("--json")
         .arg(dir.join("eval.json"))
         .arg("--plots")
@@ -284,13 +278,8 @@ fn eval_cuts_straights_at_the_longest_section_asked_for() {
     let sim = common::simulate(&dir, "thesis");
     let eval = |extra: &[&str], json: &str| -> serde_json::Value {
         common::run_ok(
-            std::process::Command::new(common::bin())
-                .args(["eval", "--no-tracker", "--input"])
-                .arg(sim.join("asterix.ast"))
-                .arg("--truth")
-                .arg(sim.join("truth.jsonl"))
-                .arg("--sensors")
-                .arg(sim.join("sensors.json"))
+            common::eval_cmd(&sim, "asterix.ast")
+                .arg("--no-tracker")
                 .arg("--json")
                 .arg(dir.join(json))
                 .args(extra),

@@ -219,13 +219,7 @@ fn wait_peer(child: common::Drained, what: &str) -> Value {
 fn eval(sim: &Path, dir: &Path) -> Value {
     let json = dir.join("eval.json");
     common::run_ok(
-        Command::new(common::bin())
-            .args(["eval", "--input"])
-            .arg(sim.join("asterix.pcap"))
-            .arg("--sensors")
-            .arg(sim.join("sensors.json"))
-            .arg("--truth")
-            .arg(sim.join("truth.jsonl"))
+        common::eval_cmd(sim, "asterix.pcap")
             .arg("--json")
             .arg(&json),
     );

@@ -123,6 +123,19 @@ pub fn run_ok(cmd: &mut std::process::Command) -> std::process::Output {
     out
 }
 
+/// `survfuse eval` on the simulated feed `sim/input` with the simulation's sensor table and
+/// truth; the caller adds the rest.
+pub fn eval_cmd(sim: &std::path::Path, input: &str) -> std::process::Command {
+    let mut cmd = std::process::Command::new(bin());
+    cmd.args(["eval", "--input"])
+        .arg(sim.join(input))
+        .arg("--truth")
+        .arg(sim.join("truth.jsonl"))
+        .arg("--sensors")
+        .arg(sim.join("sensors.json"));
+    cmd
+}
+
 /// Simulates the preset `scenario` into `dir/sim`; returns that folder.
 pub fn simulate(dir: &std::path::Path, scenario: &str) -> PathBuf {
     let out = dir.join("sim");
