@@ -25,17 +25,21 @@ float64 ground_speed_mps
 float64 track_rad
 bool has_ground_vector
 # Covariance in the plane, m² (xx, xy, yx, yy): the new (latency) model with its aircraft's
-# UL; before the aircraft has one, the latency model with the fleet's UL (the mean UL of the
-# aircraft that have one, σ their spread), or the NACp model when the fleet has none yet
-# (or the corrector runs with fleet_prior:=false).
+# UL; before the aircraft has one, the latency model with its provisional UL (learned from
+# its radar plots so far, the fleet's UL as the prior) or with the fleet's UL (the mean UL
+# of the aircraft that have one, σ their spread), or the NACp model when there is neither
+# (or the corrector runs with fleet_prior:=false and provisional_ul:=false).
 float64[4] covariance_m2
-# "latency", "fleet" or "nacp": the error model of the covariance (and the UL applied).
+# "latency", "provisional", "fleet" or "nacp": the error model of the covariance and where
+# the UL applied comes from (the provisional UL is also applied after the aircraft's own is
+# known while it is the more precise of the two).
 string model
 # UL applied and its σ, s (0 when none).
 float64 latency_s
 float64 latency_sigma_s
-# False: no UL of this aircraft's own known yet; the report is moved by the fleet's UL
-# (model "fleet") or passed through unchanged (model "nacp").
+# True: the aircraft's own UL is known (model "latency", or "provisional" when that is the
+# more precise). False: not yet; the report is moved by its provisional UL, by the fleet's,
+# or passed through unchanged (model "nacp").
 bool corrected
 # Host wall-clock times: ingest received the datagram; the corrector published this.
 builtin_interfaces/Time received

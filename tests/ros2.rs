@@ -535,9 +535,18 @@ fn check_standard_outputs(got: &Value) {
             r["latency_s"].as_f64().unwrap(),
             r["latency_sigma_s"].as_f64().unwrap(),
         );
-        assert_eq!(r["corrected"] == true, model == "latency", "{r}");
+        // corrected: the aircraft's own UL is known; applied is it ("latency") or the
+        // provisional one when that is the more precise
+        if model == "latency" {
+            assert_eq!(r["corrected"], true, "{r}");
+        }
+        if r["corrected"] == true {
+            assert!(model == "latency" || model == "provisional", "{r}");
+        }
         match model {
-            "latency" | "fleet" => assert!(sigma > 0.0 && ul.is_finite(), "{r}"),
+            "latency" | "provisional" | "fleet" => {
+                assert!(sigma > 0.0 && ul.is_finite(), "{r}")
+            }
             "nacp" => assert_eq!((ul, sigma), (0.0, 0.0), "{r}"),
             other => panic!("model {other}: {r}"),
         }

@@ -66,6 +66,30 @@ fn thesis_tracks_with_and_without_corrections() {
     let st = &t["corrected"]["stats"];
     assert_eq!(st["reports"], v["counts"]["reports"]);
 
+    // each aircraft's provisional UL (learned from its plots until its own is known) is
+    // what holds its ADS-B track on the aircraft in its first minutes: without it, only
+    // the fleet's UL
+    let fleet_only = dir.join("eval-fleet.json");
+    eval(
+        &dir,
+        true,
+        &[
+            "--no-provisional-ul".as_ref(),
+            "--json".as_ref(),
+            fleet_only.as_os_str(),
+        ],
+    );
+    let u: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&fleet_only).unwrap()).unwrap();
+    let (with, without) = (
+        f(&c["with_adsb"]["rms_horizontal_m"]),
+        f(&u["tracks"]["corrected"]["score"]["with_adsb"]["rms_horizontal_m"]),
+    );
+    assert!(
+        with < 0.75 * without,
+        "ADS-B aircraft: {with:.1} m with provisional ULs, {without:.1} m with the fleet's only"
+    );
+
     // the same tracks read back from their CAT062 as another SDPS's output score alike
     let other = dir.join("eval-other.json");
     eval(

@@ -345,6 +345,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         max_section_s: survfuse::associate::SegmentParams::default().max_duration_s,
         no_tracker: false,
         no_fleet_prior: false,
+        no_provisional_ul: false,
         cat062: None,
         tracks_jsonl: None,
         tracks: None,

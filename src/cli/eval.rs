@@ -65,6 +65,10 @@ pub struct Args {
     /// are, with the NACp model's covariance, instead of moving them by the fleet's UL.
     #[arg(long)]
     pub no_fleet_prior: bool,
+    /// Do not learn each aircraft's provisional UL from its radar plots (the fleet's UL, or
+    /// nothing, until its own is known).
+    #[arg(long)]
+    pub no_provisional_ul: bool,
     /// Write the system tracks (with corrections) as ASTERIX CAT062 1.20 here.
     #[arg(long, value_name = "FILE")]
     pub cat062: Option<PathBuf>,
@@ -434,6 +438,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
             true,
         );
         f.corrections.set_fleet_prior(!args.no_fleet_prior);
+        f.corrections.set_provisional(!args.no_provisional_ul);
         f
     }));
     let score_p = TrackScoreParams {

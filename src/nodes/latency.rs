@@ -50,8 +50,14 @@ crate::node_params! {
         corrected: bool = true,
         /// Move the ADS-B reports of an aircraft without a UL of its own by the fleet's (the
         /// mean UL of the aircraft with one, once five have one; `model` "fleet",
-        /// `corrected` false); off: pass them through with the NACp model's covariance.
+        /// `corrected` false); off: pass them through with the NACp model's covariance
+        /// (unless they have a provisional UL).
         fleet_prior: bool = true,
+        /// Move them by their provisional UL instead once they have one: learned from each
+        /// bias-corrected radar plot against the aircraft's ADS-B track, with the fleet's
+        /// UL as its prior (`model` "provisional"); kept after the aircraft's own UL is
+        /// known when it is the more precise.
+        provisional_ul: bool = true,
         /// Write the final biases, UL and a digest of the reference trajectories there, as
         /// JSON (what `survfuse demo` compares with `survfuse eval`).
         results_json: Option<PathBuf> = None,
@@ -274,12 +280,7 @@ impl Corrector {
             track_rad: m.track_rad,
             has_ground_vector: m.has_ground_vector,
             covariance_m2: [cov[0][0], cov[0][1], cov[1][0], cov[1][1]],
-            model: match (c.corrected, c.fleet) {
-                (true, _) => "latency",
-                (false, true) => "fleet",
-                (false, false) => "nacp",
-            }
-            .into(),
+            model: c.ul.model().into(),
             latency_s: c.latency.map_or(0.0, |u| u.0),
             latency_sigma_s: c.latency.map_or(0.0, |u| u.1),
             corrected: c.corrected,
@@ -348,6 +349,7 @@ impl Node for Corrector {
             corrections: {
                 let mut c = Corrections::new(s.common.plane);
                 c.set_fleet_prior(p.fleet_prior);
+                c.set_provisional(p.provisional_ul);
                 c
             },
             plane: s.common.plane,

@@ -12,16 +12,36 @@
 //! the mean takes out the common part of the lag, and the covariance says how far an
 //! aircraft of the fleet may be from it — the NACp model's says nothing of latency, and a
 //! tracker would take those reports as ten times better than they are. Such a report is
-//! still marked uncorrected (`corrected` false, `fleet` true). On the `thesis` preset this
+//! still marked uncorrected (`corrected` false, [`UlSource::Fleet`]). On the `thesis` preset this
 //! took the system tracker from 35.9 to 33.4 m RMS; [`Corrections::set_fleet_prior`] turns
 //! it off (reports then pass through with the NACp covariance).
+//!
+//! Meanwhile each aircraft's **provisional** UL is learned from its own reports as they
+//! come, and used in place of the fleet's as soon as it exists: each bias-corrected radar
+//! plot of the aircraft (by Mode S address) is set against the aircraft's ADS-B track at
+//! the plot's time — the two raw ADS-B reports around it, interpolated — and the along-track
+//! part of the difference over the speed is a measurement of the UL (z − a(t) ≈ v·UL +
+//! noise; its variance the plot's noise and the ADS-B position's along track, over |v|²).
+//! The measurements are summed per radar so that the estimate is always taken at the
+//! radar's *current* biases — each one is linear in them, y(b) = y(0) + J·b — and the
+//! biases' uncertainty, common to a radar's plots, is added to the noise's (J̄ Σ_b J̄ᵀ)
+//! rather than averaged away; the fleet's UL is the prior (information form), and without
+//! a fleet the estimate stands alone once its σ is under [`PROVISIONAL_MAX_SIGMA_S`]. It is
+//! the section estimate's information without the wait for a section to close, cruder
+//! (interpolated ADS-B instead of a fitted trajectory, no joint estimation with the
+//! biases). Once the aircraft's own UL is known, whichever of the two has the smaller σ is
+//! applied — not both: they rest on the same plots. A plot waits for the ADS-B report after
+//! it (at most [`PROVISIONAL_GAP_S`] after the one before), so what is learned does not
+//! depend on how the two streams interleave. On the `thesis` preset the system tracker's
+//! ADS-B aircraft went from 23.4 to 12.4 m RMS; [`Corrections::set_provisional`] turns it
+//! off.
 //!
 //! [`Corrections`] is what `adsb_latency_corrector` publishes as the corrected streams and
 //! what `survfuse eval` feeds its system tracker with, so the two agree.
 //! [`Corrections::raw`] gives the same report uncorrected, with the covariance the same
 //! noise estimates give: the "corrections off" baseline.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 
 use crate::associate::TrackKey;
 use crate::asterix::item::DataSourceId;
@@ -48,7 +68,8 @@ pub struct Corrected {
     pub report: Report,
     /// Position covariance in the plane, m² ([[xx, xy], [yx, yy]]).
     pub covariance_m2: [[f64; 2]; 2],
-    /// Whether a correction was applied (radar: biases known; ADS-B: UL known).
+    /// Whether a correction was applied (radar: biases known; ADS-B: the aircraft's own UL
+    /// known — the UL applied is it or the provisional one, see `ul`).
     pub corrected: bool,
     /// Radar: the bias terms removed (SI; zero if none) and their version.
     pub bias: [f64; 6],
@@ -56,8 +77,252 @@ pub struct Corrected {
     pub bias_version: u64,
     /// ADS-B: UL and its σ used, s.
     pub latency: Option<(f64, f64)>,
-    /// ADS-B: the UL used is the fleet's (no UL of the aircraft's own yet).
-    pub fleet: bool,
+    /// ADS-B: where the UL used comes from.
+    pub ul: UlSource,
+}
+
+/// Where the UL an ADS-B report was moved by comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UlSource {
+    /// None applied (a radar plot, or an ADS-B report passed through).
+    None,
+    /// The fleet's UL.
+    Fleet,
+    /// The aircraft's provisional UL (its plots so far, the fleet's UL as the prior).
+    Provisional,
+    /// The aircraft's own UL from its straight sections.
+    Own,
+}
+
+impl UlSource {
+    /// The error model named in `CorrectedAdsbReport.model`.
+    pub fn model(self) -> &'static str {
+        match self {
+            UlSource::None => "nacp",
+            UlSource::Fleet => "fleet",
+            UlSource::Provisional => "provisional",
+            UlSource::Own => "latency",
+        }
+    }
+}
+
+/// Two raw ADS-B reports further apart than this do not bracket a plot, s.
+pub const PROVISIONAL_GAP_S: f64 = 3.0;
+/// Without the fleet's UL as a prior, a provisional UL is used once its σ is under this, s.
+pub const PROVISIONAL_MAX_SIGMA_S: f64 = 0.1;
+/// Below this speed a plot says little of the UL and is not used, m/s.
+const PROVISIONAL_MIN_SPEED_MPS: f64 = 30.0;
+/// A plot whose UL measurement lies further than this many σ from the prior is an outlier.
+const PROVISIONAL_GATE_SIGMA: f64 = 4.0;
+/// Plots an aircraft may have waiting for its next ADS-B report.
+const PROVISIONAL_MAX_WAITING: usize = 16;
+/// Raw ADS-B reports kept per aircraft (at 2 Hz, 4 s).
+const PROVISIONAL_FIXES: usize = 8;
+
+/// A raw ADS-B position with its plane velocity and the along-track variance of its
+/// position noise.
+#[derive(Debug, Clone, Copy)]
+struct Fix {
+    t_s: f64,
+    p: [f64; 2],
+    v: [f64; 2],
+    var_m2: [[f64; 2]; 2],
+}
+
+/// A bias-corrected plot waiting for the ADS-B report after it.
+#[derive(Debug, Clone, Copy)]
+struct Waiting {
+    sensor: DataSourceId,
+    t_s: f64,
+    /// Position, corrected with `bias`.
+    z: [f64; 2],
+    /// Covariance of the radar's noise alone (the biases' uncertainty is carried apart).
+    r: [[f64; 2]; 2],
+    /// ∂(x, y)/∂(the five spatial bias terms).
+    hb: [[f64; 5]; 2],
+    /// The bias terms the plot was corrected with.
+    bias: [f64; 6],
+}
+
+/// A plot's UL measurement: `y` at the biases it was corrected with, the variance of the
+/// radar's and the ADS-B's noise in it, and ∂y/∂(bias terms).
+#[derive(Debug, Clone, Copy)]
+struct UlMeasurement {
+    sensor: DataSourceId,
+    y: f64,
+    var: f64,
+    dy_db: [f64; 6],
+    bias: [f64; 6],
+}
+
+/// The sums of one radar's UL measurements of an aircraft, kept so that the estimate can
+/// be taken at the radar's current biases: y(b) = y(0) + J·b for every plot, so
+/// Σ w·y(b) = Σ w·y(0) + (Σ w·J)·b.
+#[derive(Debug, Clone, Copy)]
+struct RadarSums {
+    sensor: DataSourceId,
+    /// Σ w, s⁻².
+    info: f64,
+    /// Σ w·y(0), s⁻¹.
+    w_y0: f64,
+    /// Σ w·J, s⁻².
+    w_j: [f64; 6],
+}
+
+/// What an aircraft's provisional UL is learned from, and the sums so far.
+#[derive(Debug, Clone, Default)]
+struct Provisional {
+    fixes: VecDeque<Fix>,
+    waiting: Vec<Waiting>,
+    radars: Vec<RadarSums>,
+    plots: u32,
+    outliers: u32,
+}
+
+fn quad(v: [f64; 2], r: &[[f64; 2]; 2]) -> f64 {
+    v[0] * (r[0][0] * v[0] + r[0][1] * v[1]) + v[1] * (r[1][0] * v[0] + r[1][1] * v[1])
+}
+
+impl Provisional {
+    /// The UL measurement of a plot from the fixes around it. With the ADS-B track a(t)
+    /// (interpolated) and the corrected plot z at the corrected time t,
+    /// y = vᵀ(z − a(t))/|v|²; the plot's position moves by −H_b·b with its spatial bias
+    /// terms and its time by −b₆, so ∂y/∂b = (−vᵀH_b/|v|², +1).
+    fn measure(&self, w: &Waiting) -> Option<UlMeasurement> {
+        let i = self.fixes.partition_point(|f| f.t_s < w.t_s);
+        let (a, b) = (self.fixes.get(i.checked_sub(1)?)?, self.fixes.get(i)?);
+        let dt = b.t_s - a.t_s;
+        if !(dt <= PROVISIONAL_GAP_S) {
+            return None;
+        }
+        let u = if dt > 0.0 { (w.t_s - a.t_s) / dt } else { 0.0 };
+        let near = if u < 0.5 { a } else { b };
+        let v = near.v;
+        let v2 = v[0] * v[0] + v[1] * v[1];
+        if !(v2 >= PROVISIONAL_MIN_SPEED_MPS * PROVISIONAL_MIN_SPEED_MPS) {
+            return None;
+        }
+        let d = [
+            w.z[0] - (a.p[0] + u * (b.p[0] - a.p[0])),
+            w.z[1] - (a.p[1] + u * (b.p[1] - a.p[1])),
+        ];
+        let y = (v[0] * d[0] + v[1] * d[1]) / v2;
+        let var = (quad(v, &w.r) + quad(v, &near.var_m2)) / (v2 * v2);
+        let mut dy_db = [0.0; 6];
+        for (k, g) in dy_db.iter_mut().take(5).enumerate() {
+            *g = -(v[0] * w.hb[0][k] + v[1] * w.hb[1][k]) / v2;
+        }
+        dy_db[5] = 1.0;
+        (y.is_finite() && var.is_finite() && var > 0.0).then_some(UlMeasurement {
+            sensor: w.sensor,
+            y,
+            var,
+            dy_db,
+            bias: w.bias,
+        })
+    }
+
+    /// Takes one measurement, unless it lies outside the gate around `prior` (mean and
+    /// variance, s and s²).
+    fn learn(&mut self, m: &UlMeasurement, prior: Option<(f64, f64)>) {
+        let (mean, s2) = prior.unwrap_or((0.0, 1.0));
+        if (m.y - mean).abs() > PROVISIONAL_GATE_SIGMA * (m.var + s2).sqrt() {
+            self.outliers += 1;
+            return;
+        }
+        let w = 1.0 / m.var;
+        let jb: f64 = (0..6).map(|k| m.dy_db[k] * m.bias[k]).sum();
+        let i = match self.radars.iter().position(|r| r.sensor == m.sensor) {
+            Some(i) => i,
+            None => {
+                self.radars.push(RadarSums {
+                    sensor: m.sensor,
+                    info: 0.0,
+                    w_y0: 0.0,
+                    w_j: [0.0; 6],
+                });
+                self.radars.len() - 1
+            }
+        };
+        let r = &mut self.radars[i];
+        r.info += w;
+        r.w_y0 += w * (m.y - jb);
+        for k in 0..6 {
+            r.w_j[k] += w * m.dy_db[k];
+        }
+        self.plots += 1;
+    }
+
+    /// A new fix, kept time-sorted; the waiting plots it closes are returned measured.
+    fn add_fix(&mut self, f: Fix) -> Vec<UlMeasurement> {
+        let i = self.fixes.partition_point(|g| g.t_s <= f.t_s);
+        self.fixes.insert(i, f);
+        while self.fixes.len() > PROVISIONAL_FIXES {
+            self.fixes.pop_front();
+        }
+        let newest = self.fixes.back().map_or(f.t_s, |g| g.t_s);
+        let mut out = Vec::new();
+        for w in std::mem::take(&mut self.waiting) {
+            if w.t_s > newest {
+                self.waiting.push(w);
+            } else if let Some(m) = self.measure(&w) {
+                out.push(m);
+            }
+        }
+        out
+    }
+
+    /// A bias-corrected plot: measured now if the fixes around it are in, else waiting
+    /// for the next one (unless it is older than every fix: then no fix will come).
+    fn add_plot(&mut self, w: Waiting) -> Option<UlMeasurement> {
+        let newest = self.fixes.back()?.t_s;
+        if w.t_s <= newest {
+            return self.measure(&w);
+        }
+        if self.waiting.len() >= PROVISIONAL_MAX_WAITING {
+            self.waiting.remove(0);
+        }
+        self.waiting.push(w);
+        None
+    }
+
+    /// The estimate at the current `biases`: from the plots alone, its variance the
+    /// noise's (1/Σw) plus what the biases' uncertainty makes of it (ḡ Σ_b ḡᵀ, ḡ = Σ w·J/Σw:
+    /// the bias errors are common to a radar's plots and do not average out); then with
+    /// the fleet's UL as the prior, or alone once precise enough.
+    fn estimate(&self, biases: &BiasSet, fleet: Option<(f64, f64)>) -> Option<(f64, f64)> {
+        let mut info = 0.0;
+        let mut sum = 0.0;
+        let mut g = Vec::with_capacity(self.radars.len());
+        for r in &self.radars {
+            let Some(b) = biases.get(r.sensor) else {
+                continue;
+            };
+            let jb: f64 = (0..6).map(|k| r.w_j[k] * b.estimate[k]).sum();
+            info += r.info;
+            sum += r.w_y0 + jb;
+            g.push((r.sensor, r.w_j));
+        }
+        if !(info > 0.0) {
+            return None;
+        }
+        for (_, gr) in &mut g {
+            for x in gr.iter_mut() {
+                *x /= info;
+            }
+        }
+        let (y, var) = (sum / info, 1.0 / info + biases.variance_of(&g));
+        let (ul, var) = match fleet {
+            Some((m, s)) if s > 0.0 => {
+                let (a, b) = (1.0 / var, 1.0 / (s * s));
+                ((y * a + m * b) / (a + b), 1.0 / (a + b))
+            }
+            _ if var.sqrt() <= PROVISIONAL_MAX_SIGMA_S => (y, var),
+            _ => return None,
+        };
+        let sigma = var.sqrt();
+        (ul.is_finite() && sigma.is_finite()).then_some((ul, sigma))
+    }
 }
 
 /// Aircraft with a UL the fleet's UL needs before it is used.
@@ -107,6 +372,8 @@ pub struct Corrections {
     ul: BTreeMap<TrackKey, (f64, f64)>,
     fleet: FleetUl,
     fleet_prior: bool,
+    provisional: BTreeMap<u32, Provisional>,
+    provisional_on: bool,
     velocity: BTreeMap<u32, (f64, f64, f64)>,
     nacp: NacpModel,
     model: LatencyModel,
@@ -139,6 +406,8 @@ impl Corrections {
             ul: BTreeMap::new(),
             fleet: FleetUl::default(),
             fleet_prior: true,
+            provisional: BTreeMap::new(),
+            provisional_on: true,
             velocity: BTreeMap::new(),
             nacp: NacpModel::default(),
             model: LatencyModel::default(),
@@ -181,6 +450,41 @@ impl Corrections {
         }
         let old = self.ul.insert(key, (latency_s, sigma_s)).map(|(ul, _)| ul);
         self.fleet.set(old, latency_s);
+    }
+
+    /// Whether an aircraft without a UL of its own gets a provisional one learned from its
+    /// plots (the default), or only the fleet's.
+    pub fn set_provisional(&mut self, on: bool) {
+        self.provisional_on = on;
+        if !on {
+            self.provisional.clear();
+        }
+    }
+
+    /// An aircraft's provisional UL and σ, s (with the fleet's as the prior when the fleet
+    /// prior is on), and the plots it rests on.
+    pub fn provisional_latency(&self, address: u32) -> Option<(f64, f64, u32)> {
+        let p = self.provisional.get(&address)?;
+        let (_, biases) = self.biases.as_ref()?;
+        let fleet = self.fleet_latency().filter(|_| self.fleet_prior);
+        p.estimate(biases, fleet).map(|(ul, s)| (ul, s, p.plots))
+    }
+
+    /// The prior a new UL measurement of `address` is gated against: (mean, variance).
+    fn gate_prior(&self, address: u32) -> Option<(f64, f64)> {
+        self.provisional_latency(address)
+            .map(|(m, s, _)| (m, s))
+            .or_else(|| self.fleet_latency().filter(|_| self.fleet_prior))
+            .map(|(m, s)| (m, s * s))
+    }
+
+    fn learn(&mut self, address: u32, measured: Vec<UlMeasurement>) {
+        for m in measured {
+            let prior = self.gate_prior(address);
+            if let Some(p) = self.provisional.get_mut(&address) {
+                p.learn(&m, prior);
+            }
+        }
     }
 
     /// Whether an aircraft without a UL of its own is corrected with the fleet's (the
@@ -227,7 +531,7 @@ impl Corrections {
             bias: [0.0; 6],
             bias_version: 0,
             latency: None,
-            fleet: false,
+            ul: UlSource::None,
         }
     }
 
@@ -240,7 +544,8 @@ impl Corrections {
                 };
                 let map: BTreeMap<DataSourceId, SensorBias> = [(r.sensor, b.clone())].into();
                 let c = correct_plot(r, &map).unwrap_or(*r);
-                let mut cov = self.noise_of(r.sensor).plane_covariance(o);
+                let noise = self.noise_of(r.sensor).plane_covariance(o);
+                let mut cov = noise;
                 // the bias estimate's own uncertainty (its spatial terms) adds H_b Σ H_bᵀ
                 let hb = radar_bias_jacobian(o, [0.0, 0.0]);
                 for i in 0..2 {
@@ -253,14 +558,30 @@ impl Corrections {
                         }
                     }
                 }
+                let bias = b.estimate;
+                if self.provisional_on
+                    && let Some(a) = r.address
+                {
+                    let spatial = |k: usize| std::array::from_fn(|j| hb[k][j]);
+                    let w = Waiting {
+                        sensor: r.sensor,
+                        t_s: c.t_s,
+                        z: [c.position.x_m, c.position.y_m],
+                        r: noise,
+                        hb: [spatial(0), spatial(1)],
+                        bias,
+                    };
+                    let measured = self.provisional.get_mut(&a).and_then(|p| p.add_plot(w));
+                    self.learn(a, measured.into_iter().collect());
+                }
                 Corrected {
                     report: c,
                     covariance_m2: cov,
                     corrected: true,
-                    bias: b.estimate,
+                    bias,
                     bias_version: version,
                     latency: None,
-                    fleet: false,
+                    ul: UlSource::None,
                 }
             }
             Observation::Adsb(o) => {
@@ -290,8 +611,32 @@ impl Corrections {
                 let own = r
                     .address
                     .and_then(|a| self.ul.get(&TrackKey::Address(a)).copied());
-                let fleet = own.is_none() && self.fleet_prior;
-                let ul = own.or_else(|| self.fleet_latency().filter(|_| fleet));
+                if self.provisional_on
+                    && let (Some(a), Some(v)) = (r.address, v)
+                {
+                    let fix = Fix {
+                        t_s: r.t_s,
+                        p: [r.position.x_m, r.position.y_m],
+                        v,
+                        var_m2: self.model.without_along_track(o),
+                    };
+                    let measured = self.provisional.entry(a).or_default().add_fix(fix);
+                    self.learn(a, measured);
+                }
+                // the aircraft's own UL or its provisional one, whichever is the more
+                // precise (they rest on the same plots: one is taken, not both); the
+                // fleet's until it has either
+                let prov = r
+                    .address
+                    .and_then(|a| self.provisional_latency(a))
+                    .map(|(u, s, _)| (u, s));
+                let (ul, source) = match (own, prov) {
+                    (Some(o), Some(p)) if p.1 < o.1 => (Some(p), UlSource::Provisional),
+                    (Some(o), _) => (Some(o), UlSource::Own),
+                    (None, Some(p)) => (Some(p), UlSource::Provisional),
+                    (None, None) if self.fleet_prior => (self.fleet_latency(), UlSource::Fleet),
+                    (None, None) => (None, UlSource::None),
+                };
                 match (ul, v) {
                     (Some((ul, sigma)), Some(v)) => {
                         let mut c = *r;
@@ -303,11 +648,11 @@ impl Corrections {
                             report: c,
                             // what is left along track after the shift: σ_UL·|v|
                             covariance_m2: self.model.covariance(o, v, sigma),
-                            corrected: !fleet,
+                            corrected: own.is_some(),
                             bias: [0.0; 6],
                             bias_version: 0,
                             latency: Some((ul, sigma)),
-                            fleet,
+                            ul: source,
                         }
                     }
                     _ => self.raw(r),
@@ -319,6 +664,8 @@ impl Corrections {
     /// Forgets the velocity of aircraft not heard for five minutes before `newest_s`.
     pub fn prune(&mut self, newest_s: f64) {
         self.velocity.retain(|_, v| v.0 >= newest_s - 300.0);
+        self.provisional
+            .retain(|_, p| p.fixes.back().is_some_and(|f| f.t_s >= newest_s - 300.0));
     }
 }
 
@@ -365,7 +712,7 @@ mod tests {
 
         // an aircraft of its own: moved by its UL, corrected
         let own = c.correct(&adsb(3, 0.0));
-        assert!(own.corrected && !own.fleet);
+        assert!(own.corrected && own.ul == UlSource::Own);
         assert!(
             own.report.position.x_m.abs() < 1e-6,
             "UL 0: {}",
@@ -375,7 +722,7 @@ mod tests {
         // a new aircraft: moved east by 200 m/s × 0.2 s, not marked corrected, and its
         // covariance along track (x) carries the fleet's spread
         let new = c.correct(&adsb(99, 1_000.0));
-        assert!(!new.corrected && new.fleet);
+        assert!(!new.corrected && new.ul == UlSource::Fleet);
         assert_eq!(new.latency, Some((mean, sigma)));
         let dx = new.report.position.x_m - 1_000.0;
         assert!((dx - 40.0).abs() < 0.5, "moved {dx} m");
@@ -387,12 +734,206 @@ mod tests {
         // off: passed through with the NACp model's covariance
         c.set_fleet_prior(false);
         let off = c.correct(&adsb(98, 1_000.0));
-        assert!(!off.corrected && !off.fleet && off.latency.is_none());
+        assert!(!off.corrected && off.ul == UlSource::None && off.latency.is_none());
         assert_eq!(off.report.position, adsb(98, 1_000.0).position);
         assert_eq!(off.covariance_m2, raw.covariance_m2);
 
         // a UL that is not a number is not taken
         c.set_latency(TrackKey::Address(7), f64::NAN, 0.01);
         assert_eq!(c.latencies(), fleet.len());
+    }
+
+    /// A straight eastbound aircraft 100 km north of a radar at the plane's origin, UL
+    /// 0.3 s; the radar's azimuth is 0.05° off and its clock 0.1 s ahead. Returns the
+    /// reports in order of time of measurement (ADS-B at 1 Hz without noise, velocity from
+    /// successive reports; a plot every 5 s with range and azimuth noise).
+    fn provisional_feed(seconds: u32) -> Vec<Report> {
+        use crate::report::RadarObs;
+        use rand::SeedableRng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let truth = |t: f64| [-20_000.0 + 200.0 * (t - 30_000.0), 100_000.0];
+        let mut out = Vec::new();
+        for k in 0..seconds {
+            let t = 30_000.0 + f64::from(k);
+            let p = truth(t - 0.3);
+            out.push(Report {
+                t_s: t,
+                sensor: DataSourceId { sac: 20, sic: 101 },
+                address: Some(0xABCDEF),
+                mode_3a: None,
+                callsign: None,
+                position: PlanePoint {
+                    x_m: p[0],
+                    y_m: p[1],
+                },
+                height_m: 10_000.0,
+                obs: Observation::Adsb(AdsbObs {
+                    nacp: Some(9),
+                    position_lsb_deg: 180.0 / f64::from(1u32 << 30),
+                    lat_rad: 45.4f64.to_radians(),
+                    ground_speed_mps: None,
+                    track_rad: None,
+                }),
+            });
+            if k % 5 == 2 {
+                let tm = t + 0.4;
+                let p = truth(tm);
+                let rho = p[0].hypot(p[1]) + 30.0 * crate::sim::noise::gaussian(&mut rng);
+                let th = p[0].atan2(p[1])
+                    + 0.05f64.to_radians()
+                    + 0.02f64.to_radians() * crate::sim::noise::gaussian(&mut rng);
+                let (st, ct) = th.sin_cos();
+                out.push(Report {
+                    t_s: tm + 0.1,
+                    sensor: DataSourceId { sac: 20, sic: 1 },
+                    address: Some(0xABCDEF),
+                    mode_3a: None,
+                    callsign: None,
+                    position: PlanePoint {
+                        x_m: rho * st,
+                        y_m: rho * ct,
+                    },
+                    height_m: 10_000.0,
+                    obs: Observation::Radar(RadarObs {
+                        range_m: rho,
+                        azimuth_rad: th,
+                        d_range: [st, ct],
+                        d_azimuth: [rho * ct, -rho * st],
+                        d_height: [0.0, 0.0],
+                    }),
+                });
+            }
+        }
+        out
+    }
+
+    /// Corrections with the radar's biases (azimuth and time offset as given) and noise,
+    /// and a fleet of five aircraft (mean UL 0, predictive σ 0.2 s).
+    fn provisional_corrections(azimuth_deg: f64, time_offset_s: f64) -> Corrections {
+        let plane = SystemPlane::new(Geodetic::from_degrees(44.5, 5.0, 0.0));
+        let mut c = Corrections::new(Some(plane));
+        let b = SensorBias {
+            sensor: DataSourceId { sac: 20, sic: 1 },
+            estimate: [0.0, 0.0, azimuth_deg.to_radians(), 0.0, 0.0, time_offset_s],
+            sigma: [1.0, 1e-6, 1e-6, 1e-6, 1e-6, 0.005],
+            trajectories: 10,
+        };
+        let noise = RadarNoise {
+            sigma_range_m: 30.0,
+            sigma_azimuth_rad: 0.02f64.to_radians(),
+            sigma_height_m: 7.62,
+            samples: 1000,
+        };
+        c.set_biases(
+            1,
+            BiasSet::diagonal(vec![b]),
+            [(DataSourceId { sac: 20, sic: 1 }, noise)].into(),
+        );
+        let s = 0.2 / 1.2f64.sqrt();
+        for (i, ul) in [-2.0 * s, -s, 0.0, s, 2.0 * s].into_iter().enumerate() {
+            c.set_latency(TrackKey::Address(i as u32), ul / 2.5f64.sqrt(), 0.01);
+        }
+        c
+    }
+
+    #[test]
+    fn a_provisional_ul_is_learned_from_the_plots_at_the_current_biases() {
+        let feed = provisional_feed(600);
+        let mut c = provisional_corrections(0.05, 0.1);
+        let (fleet, fleet_sigma) = c.fleet_latency().expect("five aircraft");
+        assert!(fleet.abs() < 1e-12 && (fleet_sigma - 0.2).abs() < 1e-9);
+        let mut last = None;
+        for r in &feed {
+            last = Some(c.correct(r)).filter(|_| !r.is_radar()).or(last);
+        }
+        let (ul, sigma, plots) = c.provisional_latency(0xABCDEF).expect("learned");
+        // 120 plots, each σ ≈ 35 m / 200 m/s along track; the fleet prior weighs little
+        assert!(plots >= 115, "{plots} plots");
+        assert!(sigma < 0.025, "σ {sigma}");
+        assert!((ul - 0.3).abs() < 3.0 * sigma, "UL {ul} ± {sigma}");
+        let last = last.expect("an ADS-B report");
+        assert_eq!(last.ul, UlSource::Provisional);
+        assert!(!last.corrected, "no UL of its own yet");
+        assert_eq!(last.latency, Some((ul, sigma)));
+
+        // arrival order does not matter: every plot after the ADS-B report that follows it
+        let mut late = provisional_corrections(0.05, 0.1);
+        let mut held: Vec<&Report> = Vec::new();
+        for r in &feed {
+            if r.is_radar() {
+                held.push(r);
+                continue;
+            }
+            late.correct(r);
+            for p in held.drain(..) {
+                late.correct(p);
+            }
+        }
+        let (ul2, sigma2, plots2) = late.provisional_latency(0xABCDEF).unwrap();
+        assert_eq!(plots2, plots);
+        assert!((ul2 - ul).abs() < 1e-9 && (sigma2 - sigma).abs() < 1e-12);
+
+        // new biases: the estimate is retaken at them — the same as if the plots had been
+        // corrected with them from the start
+        let mut again = provisional_corrections(0.06, 0.15);
+        for r in &feed {
+            again.correct(r);
+        }
+        let (ul3, sigma3, _) = again.provisional_latency(0xABCDEF).unwrap();
+        let b = SensorBias {
+            sensor: DataSourceId { sac: 20, sic: 1 },
+            estimate: [0.0, 0.0, 0.06f64.to_radians(), 0.0, 0.0, 0.15],
+            sigma: [1.0, 1e-6, 1e-6, 1e-6, 1e-6, 0.005],
+            trajectories: 10,
+        };
+        let noise = c.noise.clone();
+        c.set_biases(2, BiasSet::diagonal(vec![b]), noise);
+        let (ul4, sigma4, _) = c.provisional_latency(0xABCDEF).unwrap();
+        assert!((ul4 - ul3).abs() < 1e-6, "{ul4} vs {ul3}");
+        assert!((sigma4 - sigma3).abs() < 1e-12);
+        // 0.01° more azimuth moves the plots 17 m east at 100 km: 87 ms of UL less; 50 ms
+        // more clock offset: 50 ms of UL more
+        assert!((ul4 - ul + 0.087 - 0.05).abs() < 0.005, "{ul} → {ul4}");
+
+        // the biases' uncertainty is not averaged away: a 50 ms σ of the clock offset
+        // holds the provisional σ above it (with the fleet prior of 0.2 s)
+        let mut unsure = provisional_corrections(0.05, 0.1);
+        let b = SensorBias {
+            sensor: DataSourceId { sac: 20, sic: 1 },
+            estimate: [0.0, 0.0, 0.05f64.to_radians(), 0.0, 0.0, 0.1],
+            sigma: [1.0, 1e-6, 1e-6, 1e-6, 1e-6, 0.05],
+            trajectories: 10,
+        };
+        let noise = unsure.noise.clone();
+        unsure.set_biases(2, BiasSet::diagonal(vec![b]), noise);
+        for r in &feed {
+            unsure.correct(r);
+        }
+        let (_, s5, _) = unsure.provisional_latency(0xABCDEF).unwrap();
+        let expect = ((0.05f64.powi(2) + sigma.powi(2) - 0.005f64.powi(2)).recip()
+            + 0.2f64.powi(-2))
+        .sqrt()
+        .recip();
+        assert!((s5 - expect).abs() < 0.003, "σ {s5}, about {expect}");
+
+        // its own UL, once known, is applied while it is the more precise
+        c.set_latency(TrackKey::Address(0xABCDEF), 0.29, 0.5 * sigma4);
+        let own = c.correct(feed.iter().rev().find(|r| !r.is_radar()).unwrap());
+        assert_eq!((own.ul, own.corrected), (UlSource::Own, true));
+        c.set_latency(TrackKey::Address(0xABCDEF), 0.29, 2.0 * sigma4);
+        let prov = c.correct(feed.iter().rev().find(|r| !r.is_radar()).unwrap());
+        assert_eq!((prov.ul, prov.corrected), (UlSource::Provisional, true));
+
+        // off: the fleet's UL
+        c.set_provisional(false);
+        c.set_latency(TrackKey::Address(0xABCDEF), 0.29, 2.0 * sigma4);
+        let mut fresh = provisional_corrections(0.05, 0.1);
+        fresh.set_provisional(false);
+        let mut last = None;
+        for r in &feed {
+            last = Some(fresh.correct(r)).filter(|_| !r.is_radar()).or(last);
+        }
+        assert!(fresh.provisional_latency(0xABCDEF).is_none());
+        assert_eq!(last.unwrap().ul, UlSource::Fleet);
     }
 }
