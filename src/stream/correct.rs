@@ -144,6 +144,9 @@ struct Waiting {
     bias: [f64; 6],
 }
 
+/// A UL and its variance, s and s².
+type UlVariance = (f64, f64);
+
 /// A plot's UL measurement: `y` at the biases it was corrected with, the variance of the
 /// radar's and the ADS-B's noise in it, and ∂y/∂(bias terms).
 #[derive(Debug, Clone, Copy)]
@@ -177,6 +180,8 @@ struct Provisional {
     radars: Vec<RadarSums>,
     plots: u32,
     outliers: u32,
+    /// The estimate from the plots alone at (bias set, plots).
+    cached: Option<(u64, u32, Option<UlVariance>)>,
 }
 
 fn quad(v: [f64; 2], r: &[[f64; 2]; 2]) -> f64 {
@@ -192,14 +197,15 @@ impl Provisional {
         let i = self.fixes.partition_point(|f| f.t_s < w.t_s);
         let (a, b) = (self.fixes.get(i.checked_sub(1)?)?, self.fixes.get(i)?);
         let dt = b.t_s - a.t_s;
-        if !(dt <= PROVISIONAL_GAP_S) {
+        // NaN too
+        if dt.is_nan() || dt > PROVISIONAL_GAP_S {
             return None;
         }
         let u = if dt > 0.0 { (w.t_s - a.t_s) / dt } else { 0.0 };
         let near = if u < 0.5 { a } else { b };
         let v = near.v;
         let v2 = v[0] * v[0] + v[1] * v[1];
-        if !(v2 >= PROVISIONAL_MIN_SPEED_MPS * PROVISIONAL_MIN_SPEED_MPS) {
+        if v2.is_nan() || v2 < PROVISIONAL_MIN_SPEED_MPS * PROVISIONAL_MIN_SPEED_MPS {
             return None;
         }
         let d = [
@@ -286,11 +292,17 @@ impl Provisional {
         None
     }
 
-    /// The estimate at the current `biases`: from the plots alone, its variance the
-    /// noise's (1/Σw) plus what the biases' uncertainty makes of it (ḡ Σ_b ḡᵀ, ḡ = Σ w·J/Σw:
-    /// the bias errors are common to a radar's plots and do not average out); then with
-    /// the fleet's UL as the prior, or alone once precise enough.
-    fn estimate(&self, biases: &BiasSet, fleet: Option<(f64, f64)>) -> Option<(f64, f64)> {
+    /// The estimate from the plots alone at the current `biases` (set `epoch`):
+    /// (UL, variance), the variance the noise's (1/Σw) plus what the biases' uncertainty
+    /// makes of it (ḡ Σ_b ḡᵀ, ḡ = Σ w·J/Σw: the bias errors are common to a radar's plots
+    /// and do not average out). Kept until the plots or the biases change.
+    fn plots_estimate(&mut self, epoch: u64, biases: &BiasSet) -> Option<(f64, f64)> {
+        if let Some((v, n, e)) = self.cached
+            && v == epoch
+            && n == self.plots
+        {
+            return e;
+        }
         let mut info = 0.0;
         let mut sum = 0.0;
         let mut g = Vec::with_capacity(self.radars.len());
@@ -303,26 +315,32 @@ impl Provisional {
             sum += r.w_y0 + jb;
             g.push((r.sensor, r.w_j));
         }
-        if !(info > 0.0) {
-            return None;
-        }
-        for (_, gr) in &mut g {
-            for x in gr.iter_mut() {
-                *x /= info;
+        let e = (info > 0.0).then(|| {
+            for (_, gr) in &mut g {
+                for x in gr.iter_mut() {
+                    *x /= info;
+                }
             }
-        }
-        let (y, var) = (sum / info, 1.0 / info + biases.variance_of(&g));
-        let (ul, var) = match fleet {
-            Some((m, s)) if s > 0.0 => {
-                let (a, b) = (1.0 / var, 1.0 / (s * s));
-                ((y * a + m * b) / (a + b), 1.0 / (a + b))
-            }
-            _ if var.sqrt() <= PROVISIONAL_MAX_SIGMA_S => (y, var),
-            _ => return None,
-        };
-        let sigma = var.sqrt();
-        (ul.is_finite() && sigma.is_finite()).then_some((ul, sigma))
+            (sum / info, 1.0 / info + biases.variance_of(&g))
+        });
+        self.cached = Some((epoch, self.plots, e));
+        e
     }
+}
+
+/// A provisional UL from the plots alone (UL, variance) with the fleet's UL as the prior,
+/// or alone once precise enough: (UL, σ).
+fn with_fleet((y, var): (f64, f64), fleet: Option<(f64, f64)>) -> Option<(f64, f64)> {
+    let (ul, var) = match fleet {
+        Some((m, s)) if s > 0.0 => {
+            let (a, b) = (1.0 / var, 1.0 / (s * s));
+            ((y * a + m * b) / (a + b), 1.0 / (a + b))
+        }
+        _ if var.sqrt() <= PROVISIONAL_MAX_SIGMA_S => (y, var),
+        _ => return None,
+    };
+    let sigma = var.sqrt();
+    (ul.is_finite() && sigma.is_finite()).then_some((ul, sigma))
 }
 
 /// Aircraft with a UL the fleet's UL needs before it is used.
@@ -368,6 +386,8 @@ impl FleetUl {
 pub struct Corrections {
     plane: Option<SystemPlane>,
     biases: Option<(u64, BiasSet)>,
+    /// Bias sets taken so far.
+    bias_epoch: u64,
     noise: BTreeMap<DataSourceId, RadarNoise>,
     ul: BTreeMap<TrackKey, (f64, f64)>,
     fleet: FleetUl,
@@ -402,6 +422,7 @@ impl Corrections {
         Corrections {
             plane,
             biases: None,
+            bias_epoch: 0,
             noise: BTreeMap::new(),
             ul: BTreeMap::new(),
             fleet: FleetUl::default(),
@@ -435,6 +456,7 @@ impl Corrections {
         if self.biases.as_ref().is_none_or(|(v, _)| version >= *v) {
             self.biases = Some((version, biases));
             self.noise = noise;
+            self.bias_epoch += 1;
         }
     }
 
@@ -463,15 +485,16 @@ impl Corrections {
 
     /// An aircraft's provisional UL and σ, s (with the fleet's as the prior when the fleet
     /// prior is on), and the plots it rests on.
-    pub fn provisional_latency(&self, address: u32) -> Option<(f64, f64, u32)> {
-        let p = self.provisional.get(&address)?;
-        let (_, biases) = self.biases.as_ref()?;
+    pub fn provisional_latency(&mut self, address: u32) -> Option<(f64, f64, u32)> {
         let fleet = self.fleet_latency().filter(|_| self.fleet_prior);
-        p.estimate(biases, fleet).map(|(ul, s)| (ul, s, p.plots))
+        let (_, biases) = self.biases.as_ref()?;
+        let p = self.provisional.get_mut(&address)?;
+        let e = p.plots_estimate(self.bias_epoch, biases)?;
+        with_fleet(e, fleet).map(|(ul, s)| (ul, s, p.plots))
     }
 
     /// The prior a new UL measurement of `address` is gated against: (mean, variance).
-    fn gate_prior(&self, address: u32) -> Option<(f64, f64)> {
+    fn gate_prior(&mut self, address: u32) -> Option<(f64, f64)> {
         self.provisional_latency(address)
             .map(|(m, s, _)| (m, s))
             .or_else(|| self.fleet_latency().filter(|_| self.fleet_prior))
