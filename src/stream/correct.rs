@@ -119,8 +119,8 @@ const PROVISIONAL_MAX_WAITING: usize = 16;
 /// Raw ADS-B reports kept per aircraft (at 2 Hz, 4 s).
 const PROVISIONAL_FIXES: usize = 8;
 
-/// A raw ADS-B position with its plane velocity and the along-track variance of its
-/// position noise.
+/// A raw ADS-B position with its plane velocity and the covariance of its position noise
+/// without the latency's part (the latency model's P_q + P_nav).
 #[derive(Debug, Clone, Copy)]
 struct Fix {
     t_s: f64,
@@ -179,7 +179,6 @@ struct Provisional {
     waiting: Vec<Waiting>,
     radars: Vec<RadarSums>,
     plots: u32,
-    outliers: u32,
     /// The estimate from the plots alone at (bias set, plots).
     cached: Option<(u64, u32, Option<UlVariance>)>,
 }
@@ -228,12 +227,11 @@ impl Provisional {
         })
     }
 
-    /// Takes one measurement, unless it lies outside the gate around `prior` (mean and
-    /// variance, s and s²).
-    fn learn(&mut self, m: &UlMeasurement, prior: Option<(f64, f64)>) {
+    /// Takes one measurement, unless it lies outside the gate around `prior` (an outlier:
+    /// a jumped plot, a wrong address).
+    fn learn(&mut self, m: &UlMeasurement, prior: Option<UlVariance>) {
         let (mean, s2) = prior.unwrap_or((0.0, 1.0));
         if (m.y - mean).abs() > PROVISIONAL_GATE_SIGMA * (m.var + s2).sqrt() {
-            self.outliers += 1;
             return;
         }
         let w = 1.0 / m.var;
@@ -296,7 +294,7 @@ impl Provisional {
     /// (UL, variance), the variance the noise's (1/Σw) plus what the biases' uncertainty
     /// makes of it (ḡ Σ_b ḡᵀ, ḡ = Σ w·J/Σw: the bias errors are common to a radar's plots
     /// and do not average out). Kept until the plots or the biases change.
-    fn plots_estimate(&mut self, epoch: u64, biases: &BiasSet) -> Option<(f64, f64)> {
+    fn plots_estimate(&mut self, epoch: u64, biases: &BiasSet) -> Option<UlVariance> {
         if let Some((v, n, e)) = self.cached
             && v == epoch
             && n == self.plots
@@ -330,7 +328,7 @@ impl Provisional {
 
 /// A provisional UL from the plots alone (UL, variance) with the fleet's UL as the prior,
 /// or alone once precise enough: (UL, σ).
-fn with_fleet((y, var): (f64, f64), fleet: Option<(f64, f64)>) -> Option<(f64, f64)> {
+fn with_fleet((y, var): UlVariance, fleet: Option<(f64, f64)>) -> Option<(f64, f64)> {
     let (ul, var) = match fleet {
         Some((m, s)) if s > 0.0 => {
             let (a, b) = (1.0 / var, 1.0 / (s * s));
@@ -493,8 +491,8 @@ impl Corrections {
         with_fleet(e, fleet).map(|(ul, s)| (ul, s, p.plots))
     }
 
-    /// The prior a new UL measurement of `address` is gated against: (mean, variance).
-    fn gate_prior(&mut self, address: u32) -> Option<(f64, f64)> {
+    /// The prior a new UL measurement of `address` is gated against.
+    fn gate_prior(&mut self, address: u32) -> Option<UlVariance> {
         self.provisional_latency(address)
             .map(|(m, s, _)| (m, s))
             .or_else(|| self.fleet_latency().filter(|_| self.fleet_prior))
@@ -830,17 +828,27 @@ mod tests {
         out
     }
 
-    /// Corrections with the radar's biases (azimuth and time offset as given) and noise,
-    /// and a fleet of five aircraft (mean UL 0, predictive σ 0.2 s).
-    fn provisional_corrections(azimuth_deg: f64, time_offset_s: f64) -> Corrections {
-        let plane = SystemPlane::new(Geodetic::from_degrees(44.5, 5.0, 0.0));
-        let mut c = Corrections::new(Some(plane));
-        let b = SensorBias {
+    /// The radar's biases: azimuth and clock offset as given, the clock offset's σ as
+    /// given, the other terms zero and all but known.
+    fn provisional_bias(azimuth_deg: f64, time_offset_s: f64, time_sigma_s: f64) -> SensorBias {
+        SensorBias {
             sensor: DataSourceId { sac: 20, sic: 1 },
             estimate: [0.0, 0.0, azimuth_deg.to_radians(), 0.0, 0.0, time_offset_s],
-            sigma: [1.0, 1e-6, 1e-6, 1e-6, 1e-6, 0.005],
+            sigma: [1.0, 1e-6, 1e-6, 1e-6, 1e-6, time_sigma_s],
             trajectories: 10,
-        };
+        }
+    }
+
+    /// Corrections with the radar's biases ([`provisional_bias`]) and noise, and a fleet of
+    /// five aircraft (mean UL 0, predictive σ 0.2 s).
+    fn provisional_corrections(
+        azimuth_deg: f64,
+        time_offset_s: f64,
+        time_sigma_s: f64,
+    ) -> Corrections {
+        let plane = SystemPlane::new(Geodetic::from_degrees(44.5, 5.0, 0.0));
+        let mut c = Corrections::new(Some(plane));
+        let b = provisional_bias(azimuth_deg, time_offset_s, time_sigma_s);
         let noise = RadarNoise {
             sigma_range_m: 30.0,
             sigma_azimuth_rad: 0.02f64.to_radians(),
@@ -862,7 +870,7 @@ mod tests {
     #[test]
     fn a_provisional_ul_is_learned_from_the_plots_at_the_current_biases() {
         let feed = provisional_feed(600);
-        let mut c = provisional_corrections(0.05, 0.1);
+        let mut c = provisional_corrections(0.05, 0.1, 0.005);
         let (fleet, fleet_sigma) = c.fleet_latency().expect("five aircraft");
         assert!(fleet.abs() < 1e-12 && (fleet_sigma - 0.2).abs() < 1e-9);
         let mut last = None;
@@ -880,7 +888,7 @@ mod tests {
         assert_eq!(last.latency, Some((ul, sigma)));
 
         // arrival order does not matter: every plot after the ADS-B report that follows it
-        let mut late = provisional_corrections(0.05, 0.1);
+        let mut late = provisional_corrections(0.05, 0.1, 0.005);
         let mut held: Vec<&Report> = Vec::new();
         for r in &feed {
             if r.is_radar() {
@@ -898,19 +906,17 @@ mod tests {
 
         // new biases: the estimate is retaken at them — the same as if the plots had been
         // corrected with them from the start
-        let mut again = provisional_corrections(0.06, 0.15);
+        let mut again = provisional_corrections(0.06, 0.15, 0.005);
         for r in &feed {
             again.correct(r);
         }
         let (ul3, sigma3, _) = again.provisional_latency(0xABCDEF).unwrap();
-        let b = SensorBias {
-            sensor: DataSourceId { sac: 20, sic: 1 },
-            estimate: [0.0, 0.0, 0.06f64.to_radians(), 0.0, 0.0, 0.15],
-            sigma: [1.0, 1e-6, 1e-6, 1e-6, 1e-6, 0.005],
-            trajectories: 10,
-        };
         let noise = c.noise.clone();
-        c.set_biases(2, BiasSet::diagonal(vec![b]), noise);
+        c.set_biases(
+            2,
+            BiasSet::diagonal(vec![provisional_bias(0.06, 0.15, 0.005)]),
+            noise,
+        );
         let (ul4, sigma4, _) = c.provisional_latency(0xABCDEF).unwrap();
         assert!((ul4 - ul3).abs() < 1e-6, "{ul4} vs {ul3}");
         assert!((sigma4 - sigma3).abs() < 1e-12);
@@ -920,15 +926,7 @@ mod tests {
 
         // the biases' uncertainty is not averaged away: a 50 ms σ of the clock offset
         // holds the provisional σ above it (with the fleet prior of 0.2 s)
-        let mut unsure = provisional_corrections(0.05, 0.1);
-        let b = SensorBias {
-            sensor: DataSourceId { sac: 20, sic: 1 },
-            estimate: [0.0, 0.0, 0.05f64.to_radians(), 0.0, 0.0, 0.1],
-            sigma: [1.0, 1e-6, 1e-6, 1e-6, 1e-6, 0.05],
-            trajectories: 10,
-        };
-        let noise = unsure.noise.clone();
-        unsure.set_biases(2, BiasSet::diagonal(vec![b]), noise);
+        let mut unsure = provisional_corrections(0.05, 0.1, 0.05);
         for r in &feed {
             unsure.correct(r);
         }
@@ -950,7 +948,7 @@ mod tests {
         // off: the fleet's UL
         c.set_provisional(false);
         c.set_latency(TrackKey::Address(0xABCDEF), 0.29, 2.0 * sigma4);
-        let mut fresh = provisional_corrections(0.05, 0.1);
+        let mut fresh = provisional_corrections(0.05, 0.1, 0.005);
         fresh.set_provisional(false);
         let mut last = None;
         for r in &feed {
