@@ -164,10 +164,18 @@ pub fn radar_bias_jacobian(o: &RadarObs, v: [f64; 2]) -> [[f64; 6]; 2] {
 
 /// A radar plot corrected with its radar's biases: position and time.
 pub fn correct_plot(r: &Report, biases: &BTreeMap<DataSourceId, SensorBias>) -> Option<Report> {
+    match &r.obs {
+        Observation::Radar(_) => Some(correct_plot_with(r, biases.get(&r.sensor)?)),
+        _ => Some(*r),
+    }
+}
+
+/// A radar plot corrected with the biases `b` (its radar's): position and time; any other
+/// report as it is.
+pub fn correct_plot_with(r: &Report, b: &SensorBias) -> Report {
     let Observation::Radar(o) = &r.obs else {
-        return Some(*r);
+        return *r;
     };
-    let b = biases.get(&r.sensor)?;
     let e = &b.estimate;
     let (s, c) = o.azimuth_rad.sin_cos();
     let dr = e[0] + e[1] * o.range_m;
@@ -178,7 +186,7 @@ pub fn correct_plot(r: &Report, biases: &BTreeMap<DataSourceId, SensorBias>) -> 
         y_m: r.position.y_m - o.d_range[1] * dr - o.d_azimuth[1] * da,
     };
     out.t_s = r.t_s - e[5];
-    Some(out)
+    out
 }
 
 /// Along-track residual spread of ADS-B reports in seconds (for P_LT): the interpolation

@@ -47,7 +47,7 @@ use crate::associate::TrackKey;
 use crate::asterix::item::DataSourceId;
 use crate::estimate::adsb::{LatencyModel, NacpModel};
 use crate::estimate::bias::{BiasSet, SensorBias};
-use crate::estimate::latency::{correct_plot, radar_bias_jacobian};
+use crate::estimate::latency::{correct_plot_with, radar_bias_jacobian};
 use crate::estimate::noise::RadarNoise;
 use crate::geo::{Geodetic, PlanePoint, SystemPlane};
 use crate::report::{Observation, Report};
@@ -563,8 +563,7 @@ impl Corrections {
                 let Some((version, b)) = self.bias_of(r.sensor) else {
                     return self.raw(r);
                 };
-                let map: BTreeMap<DataSourceId, SensorBias> = [(r.sensor, b.clone())].into();
-                let c = correct_plot(r, &map).unwrap_or(*r);
+                let c = correct_plot_with(r, b);
                 let noise = self.noise_of(r.sensor).plane_covariance(o);
                 let mut cov = noise;
                 // the bias estimate's own uncertainty (its spatial terms) adds H_b Σ H_bᵀ
