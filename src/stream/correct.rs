@@ -484,7 +484,7 @@ impl Corrections {
     /// An aircraft's provisional UL and σ, s (with the fleet's as the prior when the fleet
     /// prior is on), and the plots it rests on.
     pub fn provisional_latency(&mut self, address: u32) -> Option<(f64, f64, u32)> {
-        let fleet = self.fleet_latency().filter(|_| self.fleet_prior);
+        let fleet = self.fleet_prior_latency();
         let (_, biases) = self.biases.as_ref()?;
         let p = self.provisional.get_mut(&address)?;
         let e = p.plots_estimate(self.bias_epoch, biases)?;
@@ -495,11 +495,16 @@ impl Corrections {
     fn gate_prior(&mut self, address: u32) -> Option<UlVariance> {
         self.provisional_latency(address)
             .map(|(m, s, _)| (m, s))
-            .or_else(|| self.fleet_latency().filter(|_| self.fleet_prior))
+            .or_else(|| self.fleet_prior_latency())
             .map(|(m, s)| (m, s * s))
     }
 
-    fn learn(&mut self, address: u32, measured: Vec<UlMeasurement>) {
+    /// The fleet's UL if the fleet prior is on.
+    fn fleet_prior_latency(&self) -> Option<(f64, f64)> {
+        self.fleet_latency().filter(|_| self.fleet_prior)
+    }
+
+    fn learn(&mut self, address: u32, measured: impl IntoIterator<Item = UlMeasurement>) {
         for m in measured {
             let prior = self.gate_prior(address);
             if let Some(p) = self.provisional.get_mut(&address) {
@@ -592,7 +597,7 @@ impl Corrections {
                         bias,
                     };
                     let measured = self.provisional.get_mut(&a).and_then(|p| p.add_plot(w));
-                    self.learn(a, measured.into_iter().collect());
+                    self.learn(a, measured);
                 }
                 Corrected {
                     report: c,
@@ -654,8 +659,10 @@ impl Corrections {
                     (Some(o), Some(p)) if p.1 < o.1 => (Some(p), UlSource::Provisional),
                     (Some(o), _) => (Some(o), UlSource::Own),
                     (None, Some(p)) => (Some(p), UlSource::Provisional),
-                    (None, None) if self.fleet_prior => (self.fleet_latency(), UlSource::Fleet),
-                    (None, None) => (None, UlSource::None),
+                    (None, None) => match self.fleet_prior_latency() {
+                        Some(f) => (Some(f), UlSource::Fleet),
+                        None => (None, UlSource::None),
+                    },
                 };
                 match (ul, v) {
                     (Some((ul, sigma)), Some(v)) => {
