@@ -58,6 +58,8 @@ crate::node_params! {
         ct_sojourn_s: Positive = Positive(ImmParams::default().ct_sojourn_s),
         /// A confirmed track without an update for this long is deleted, s.
         coast_s: Seconds = Seconds(TrackerParams::default().coast_s),
+        /// A track is confirmed (published) once its velocity is known to this σ, m/s.
+        confirm_sigma_speed_mps: Positive = Positive(TrackerParams::default().confirm_sigma_speed_mps),
     }
 }
 
@@ -75,6 +77,7 @@ impl TrackerNodeParams {
                 ..d.imm
             },
             coast_s: self.coast_s.0,
+            confirm_sigma_speed_mps: self.confirm_sigma_speed_mps.0,
             ..d
         }
     }
@@ -566,6 +569,7 @@ mod tests {
             ct_sigma_turn_rate_deg_s: Positive(1.5),
             ct_sojourn_s: Positive(20.0),
             coast_s: Seconds(12.0),
+            confirm_sigma_speed_mps: Positive(40.0),
             ..TrackerNodeParams::default()
         };
         let t = p.tracker();
@@ -575,9 +579,10 @@ mod tests {
                 t.imm.cv_sojourn_s,
                 t.imm.ct_sigma_accel_mps2,
                 t.imm.ct_sojourn_s,
-                t.coast_s
+                t.coast_s,
+                t.confirm_sigma_speed_mps
             ),
-            (0.5, 30.0, 4.0, 20.0, 12.0)
+            (0.5, 30.0, 4.0, 20.0, 12.0, 40.0)
         );
         assert!((t.imm.ct_sigma_turn_rate - 1.5f64.to_radians()).abs() < 1e-15);
         // what the node does not set stays the default

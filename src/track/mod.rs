@@ -9,7 +9,10 @@
 //!   a gated track without an address that carries its Mode 3/A code.
 //! - **filter**: an IMM of a constant-velocity and a coordinated-turn model ([`imm`]).
 //! - **initiation, confirmation, deletion**: a report no track takes starts a tentative
-//!   track; [`TrackerParams::confirm_updates`] updates confirm it; a tentative track not
+//!   track; [`TrackerParams::confirm_updates`] updates confirm it once its velocity is known
+//!   to [`TrackerParams::confirm_sigma_speed_mps`] (a radar track's first two plots, one
+//!   scan apart, give its velocity only to tens of m/s: not yet a track to publish); a
+//!   tentative track not
 //!   updated for [`TrackerParams::tentative_timeout_s`], a confirmed one not updated for
 //!   [`TrackerParams::coast_s`] is deleted.
 //! - **out-of-sequence reports**: radar time offsets and ADS-B latency make arrivals
@@ -122,8 +125,10 @@ pub struct TrackerParams {
     pub outlier_run: u32,
     /// σ of each velocity component of a new track, m/s.
     pub init_sigma_speed_mps: f64,
-    /// Updates that confirm a track.
+    /// Updates that confirm a track (with [`TrackerParams::confirm_sigma_speed_mps`]).
     pub confirm_updates: u32,
+    /// … and the velocity σ (the larger axis of its covariance) it must be known to, m/s.
+    pub confirm_sigma_speed_mps: f64,
     /// A tentative track not updated for this long is deleted, s.
     pub tentative_timeout_s: f64,
     /// A confirmed track not updated for this long is deleted, s.
@@ -143,6 +148,7 @@ impl Default for TrackerParams {
             outlier_run: 3,
             init_sigma_speed_mps: 300.0,
             confirm_updates: 2,
+            confirm_sigma_speed_mps: 25.0,
             tentative_timeout_s: 20.0,
             coast_s: 30.0,
             oos_window_s: 15.0,
@@ -171,6 +177,8 @@ pub struct SystemTrack {
     /// Outliers in a row (see [`TrackerParams::outlier_chi2`]).
     outliers_in_row: u32,
     updates: u64,
+    /// Confirmed (see [`TrackerParams::confirm_updates`]); once so, for good.
+    confirmed: bool,
     created_s: f64,
     last_update_s: f64,
 }
@@ -292,8 +300,22 @@ pub struct Tracker {
 }
 
 impl SystemTrack {
-    fn confirmed(&self, p: &TrackerParams) -> bool {
-        self.updates >= u64::from(p.confirm_updates)
+    fn confirmed(&self) -> bool {
+        self.confirmed
+    }
+
+    /// Whether the track is now good enough to be confirmed (it stays so).
+    fn ready(&self, p: &TrackerParams) -> bool {
+        if self.updates < u64::from(p.confirm_updates) {
+            return false;
+        }
+        if p.confirm_sigma_speed_mps.is_infinite() {
+            return true;
+        }
+        let c = self.imm.combined();
+        let (a, b, d) = (c.p[(2, 2)], c.p[(2, 3)], c.p[(3, 3)]);
+        let major = 0.5 * (a + d) + (0.25 * (a - d).powi(2) + b * b).sqrt();
+        major <= p.confirm_sigma_speed_mps.powi(2)
     }
 
     fn apply(&mut self, m: &Measurement, p: &TrackerParams) -> Result<bool, ()> {
@@ -398,7 +420,7 @@ impl SystemTrack {
             updates: self.updates,
             last_update_s: self.last_update_s,
             created_s: self.created_s,
-            confirmed: self.confirmed(p),
+            confirmed: self.confirmed(),
         }
     }
 }
@@ -492,7 +514,7 @@ impl Tracker {
             }
             // a confirmed track with another address, this code and this position: the
             // address is garbled (two aircraft with one code inside one gate are rarer)
-            let cands = self.with_code(code, |t| t.confirmed(&p));
+            let cands = self.with_code(code, |t| t.confirmed());
             let n = self.nearest(&cands, m, gate)?;
             self.stats.address_mismatch += 1;
             return Some(n);
@@ -505,11 +527,7 @@ impl Tracker {
                     // with its code: that track's (an outlier, or the track is wrong), not a new
                     // aircraft — a jumped plot would otherwise start a track that takes the
                     // aircraft's next plots
-                    self.nearest(
-                        &self.with_code(code, |t| t.confirmed(&p)),
-                        m,
-                        p.restart_chi2,
-                    )
+                    self.nearest(&self.with_code(code, |t| t.confirmed()), m, p.restart_chi2)
                 });
             if n.is_some() {
                 self.stats.by_mode_3a += 1;
@@ -572,7 +590,7 @@ impl Tracker {
         // (in sequence only: a late report is not compared with the newest estimate)
         if d2 > p.outlier_chi2
             && m.t_s >= t.imm.t_s
-            && t.confirmed(&p)
+            && t.confirmed()
             && t.outliers_in_row + 1 < p.outlier_run
         {
             t.outliers_in_row += 1;
@@ -598,10 +616,13 @@ impl Tracker {
             self.stats.restarts += 1;
             return Outcome::Updated(n);
         }
-        let was_confirmed = t.confirmed(&p);
+        let was_confirmed = t.confirmed();
         let old_code = t.mode_3a;
         let r = t.apply(m, &p);
-        let now_confirmed = t.confirmed(&p);
+        if !t.confirmed && t.ready(&p) {
+            t.confirmed = true;
+        }
+        let now_confirmed = t.confirmed();
         let new_code = t.mode_3a;
         self.index_code(n, old_code, new_code);
         if now_confirmed && !was_confirmed {
@@ -646,6 +667,7 @@ impl Tracker {
             vertical_rate_mps: 0.0,
             sensors: [(m.sensor, (m.t_s, m.radar))].into(),
             updates: 1,
+            confirmed: false,
             created_s: m.t_s,
             last_update_s: m.t_s,
             outliers_in_row: 0,
@@ -653,12 +675,14 @@ impl Tracker {
         if let Some(a) = m.address {
             self.by_address.insert(a, n);
         }
+        let mut t = t;
+        if t.ready(&self.p) {
+            t.confirmed = true;
+            self.stats.confirmed += 1;
+        }
         self.tracks.insert(n, t);
         self.index_code(n, None, m.mode_3a);
         self.stats.started += 1;
-        if self.p.confirm_updates <= 1 {
-            self.stats.confirmed += 1;
-        }
         self.stats.peak_tracks = self.stats.peak_tracks.max(self.tracks.len() as u64);
         Outcome::Started(n)
     }
@@ -671,7 +695,7 @@ impl Tracker {
             .tracks
             .values()
             .filter(|t| {
-                let limit = if t.confirmed(&p) {
+                let limit = if t.confirmed() {
                     p.coast_s
                 } else {
                     p.tentative_timeout_s
@@ -698,7 +722,7 @@ impl Tracker {
     pub fn snapshot(&self, t_s: f64) -> Vec<TrackState> {
         self.tracks
             .values()
-            .filter(|t| t.confirmed(&self.p))
+            .filter(|t| t.confirmed())
             .map(|t| t.state(t_s, &self.p))
             .collect()
     }
@@ -862,6 +886,61 @@ mod tests {
         let o = shuffled.push(&m(1.0, 220.0, 5.0, Some(1), None));
         assert_eq!(o, Outcome::TooLate);
         assert_eq!(shuffled.stats().too_late, 1);
+    }
+
+    #[test]
+    fn a_track_is_confirmed_once_its_velocity_is_known() {
+        // a radar-only aircraft seen every 4 s with σ 100 m, flying east at 200 m/s
+        let mut t = Tracker::new(TrackerParams::default());
+        let radar = |k: u32| Measurement {
+            covariance_m2: [[1e4, 0.0], [0.0, 1e4]],
+            ..m(
+                f64::from(k) * 4.0,
+                800.0 * f64::from(k),
+                0.0,
+                None,
+                Some(0o1234),
+            )
+        };
+        t.push(&radar(0));
+        t.push(&radar(1));
+        // two plots give a velocity to ±35 m/s: not a track to publish yet
+        assert_eq!(t.snapshot(4.0).len(), 0);
+        assert_eq!(t.stats().confirmed, 0);
+        let mut at = None;
+        for k in 2..10 {
+            t.push(&radar(k));
+            if at.is_none() && t.stats().confirmed == 1 {
+                at = Some(k + 1);
+            }
+        }
+        let plots = at.expect("confirmed within ten plots");
+        assert!((3..=6).contains(&plots), "confirmed after {plots} plots");
+        // it stays confirmed however its velocity σ moves after
+        assert_eq!(t.snapshot(40.0).len(), 1);
+        // an ADS-B track (σ 10 m, 1 s) is confirmed at its second report, as before; and
+        // without the velocity condition the radar track is too
+        for (sigma_m, dt, p) in [
+            (10.0, 1.0, TrackerParams::default()),
+            (
+                100.0,
+                4.0,
+                TrackerParams {
+                    confirm_sigma_speed_mps: f64::INFINITY,
+                    ..TrackerParams::default()
+                },
+            ),
+        ] {
+            let mut t = Tracker::new(p);
+            for k in 0..2 {
+                let s = f64::from(k) * dt;
+                t.push(&Measurement {
+                    covariance_m2: [[sigma_m * sigma_m, 0.0], [0.0, sigma_m * sigma_m]],
+                    ..m(s, 200.0 * s, 0.0, Some(0xABCDEF), None)
+                });
+            }
+            assert_eq!(t.stats().confirmed, 1, "σ {sigma_m} m every {dt} s");
+        }
     }
 
     #[test]
