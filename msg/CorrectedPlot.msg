@@ -25,7 +25,9 @@ float64 longitude_deg
 # noise and the uncertainty of the bias estimate.
 float64[4] covariance_m2
 # The terms removed (range_bias_m, range_gain, azimuth_bias_rad, eccentricity_sin_rad,
-# eccentricity_cos_rad, time_offset_s) and the SensorBias version they come from.
+# eccentricity_cos_rad, time_offset_s) and the SensorBias version they come from; version 0
+# with corrected true: the corrector's early biases (the radar has no SensorBias yet; its
+# plots against the aircraft's ADS-B tracks, cross track: no time offset).
 float64[6] bias
 uint64 bias_version
 # False: no bias known yet for this radar; the plot is passed through unchanged.

@@ -346,6 +346,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         no_tracker: false,
         no_fleet_prior: false,
         no_provisional_ul: false,
+        no_early_biases: false,
         cat062: None,
         tracks_jsonl: None,
         tracks: None,

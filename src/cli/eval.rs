@@ -69,6 +69,10 @@ pub struct Args {
     /// nothing, until its own is known).
     #[arg(long)]
     pub no_provisional_ul: bool,
+    /// Pass a radar's plots to the tracker uncorrected until its first SensorBias, instead
+    /// of correcting them by early biases from their cross-track residuals against ADS-B.
+    #[arg(long)]
+    pub no_early_biases: bool,
     /// Write the system tracks (with corrections) as ASTERIX CAT062 1.20 here.
     #[arg(long, value_name = "FILE")]
     pub cat062: Option<PathBuf>,
@@ -439,6 +443,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         );
         f.corrections.set_fleet_prior(!args.no_fleet_prior);
         f.corrections.set_provisional(!args.no_provisional_ul);
+        f.corrections.set_early_biases(!args.no_early_biases);
         f
     }));
     let score_p = TrackScoreParams {

@@ -58,6 +58,11 @@ crate::node_params! {
         /// UL as its prior (`model` "provisional"); kept after the aircraft's own UL is
         /// known when it is the more precise.
         provisional_ul: bool = true,
+        /// Correct the plots of a radar without a SensorBias yet by its early biases: its
+        /// plots' cross-track residuals against the aircraft's ADS-B tracks (`corrected` true,
+        /// `bias_version` 0, the estimate's uncertainty in the covariance); off: pass them
+        /// through until its first SensorBias.
+        early_biases: bool = true,
         /// Write the final biases, UL and a digest of the reference trajectories there, as
         /// JSON (what `survfuse demo` compares with `survfuse eval`).
         results_json: Option<PathBuf> = None,
@@ -350,6 +355,7 @@ impl Node for Corrector {
                 let mut c = Corrections::new(s.common.plane);
                 c.set_fleet_prior(p.fleet_prior);
                 c.set_provisional(p.provisional_ul);
+                c.set_early_biases(p.early_biases);
                 c
             },
             plane: s.common.plane,

@@ -36,6 +36,23 @@
 //! ADS-B aircraft went from 23.4 to 12.4 m RMS; [`Corrections::set_provisional`] turns it
 //! off.
 //!
+//! A radar's plots are uncorrected until its first SensorBias (its first straight sections
+//! have to close: six minutes on the `thesis` preset). Meanwhile its **early biases** are
+//! learned the same way: each raw plot of an aircraft with ADS-B is set against the
+//! aircraft's ADS-B track at the plot's time, and the part of the difference across the
+//! track is a measurement of the radar's five spatial bias terms, n̂ᵀ(z − a(t)) = n̂ᵀH_b·b +
+//! noise (n̂ the normal to the velocity). Across track the ADS-B report's latency does not
+//! show, nor the radar's time offset, so neither needs to be known; plots where the ADS-B
+//! track turns between its two reports are left out (the chord leaves the arc). The normal
+//! equations are summed per radar with a wide prior ([`EARLY_PRIOR_SIGMA`]) that keeps a
+//! geometry of few aircraft well-posed, and the plots are corrected by the solution once
+//! [`EARLY_MIN_PLOTS`] plots of [`EARLY_MIN_AIRCRAFT`] aircraft are in — marked corrected
+//! with bias version 0, and with the estimate's full 5×5 uncertainty projected into the
+//! covariance (H_b Σ H_bᵀ), so a tracker weighs them by what they rest on. The radar's first
+//! SensorBias replaces them. On the `thesis` preset this took the system tracker from 26.1
+//! to 24.6 m RMS (aircraft without ADS-B 55.1 → 51.2 m); [`Corrections::set_early_biases`]
+//! turns it off.
+//!
 //! [`Corrections`] is what `adsb_latency_corrector` publishes as the corrected streams and
 //! what `survfuse eval` feeds its system tracker with, so the two agree.
 //! [`Corrections::raw`] gives the same report uncorrected, with the covariance the same
@@ -68,7 +85,8 @@ pub struct Corrected {
     pub report: Report,
     /// Position covariance in the plane, m² ([[xx, xy], [yx, yy]]).
     pub covariance_m2: [[f64; 2]; 2],
-    /// Whether a correction was applied (radar: biases known; ADS-B: the aircraft's own UL
+    /// Whether a correction was applied (radar: biases known, or its early biases with
+    /// `bias_version` 0; ADS-B: the aircraft's own UL
     /// known — the UL applied is it or the provisional one, see `ul`).
     pub corrected: bool,
     /// Radar: the bias terms removed (SI; zero if none) and their version.
@@ -142,6 +160,129 @@ struct Waiting {
     hb: [[f64; 5]; 2],
     /// The bias terms the plot was corrected with.
     bias: [f64; 6],
+    /// An uncorrected plot of a radar without biases yet, for its early biases (else a
+    /// corrected one, for the UL).
+    early: bool,
+}
+
+/// A plot's cross-track residual against the aircraft's ADS-B track, for its radar's early
+/// biases: y = n̂ᵀ(z − a(t)) = n̂ᵀH_b·b + noise, n̂ the unit normal to the velocity.
+#[derive(Debug, Clone, Copy)]
+struct CrossMeasurement {
+    sensor: DataSourceId,
+    address: u32,
+    y: f64,
+    var: f64,
+    h: [f64; 5],
+}
+
+/// Plots a radar's early biases need, and aircraft among them, before they are used: few,
+/// since the covariance they come with says how little they rest on; the count only keeps
+/// one aircraft's wrong address from setting them alone (on the `thesis` preset 20 and 2
+/// gave 24.6 m tracker RMS, 50 and 3 24.9 m, 100 and 5 25.5 m).
+pub const EARLY_MIN_PLOTS: u32 = 20;
+/// See [`EARLY_MIN_PLOTS`].
+pub const EARLY_MIN_AIRCRAFT: usize = 2;
+/// Prior σ of the five spatial terms of the early biases (range bias m, range gain, azimuth
+/// bias and the two eccentricity terms rad): wide, only to keep a geometry that does not
+/// yet separate the terms well-posed.
+const EARLY_PRIOR_SIGMA: [f64; 5] = [500.0, 2e-3, 0.0087, 0.0087, 0.0087];
+/// A cross-track residual this large is a wrong address or a jumped plot, m: more than a
+/// radar in service shows (300 m of range bias and 0.2° of azimuth at 100 km, with 3σ of
+/// noise). A radar biased further gets no early biases, only its SensorBias. Tight, as until
+/// the estimate stands there is nothing else to gate with: at 2 km the 1 NM and 1° plot
+/// jumps of the faulty `thesis` feed took its tracker from 27.9 to 32.0 m RMS, at 600 m to
+/// 26.5 m.
+const EARLY_GROSS_M: f64 = 600.0;
+/// … and once an estimate stands, one this many σ off it.
+const EARLY_GATE_SIGMA: f64 = 5.0;
+/// The ADS-B track may turn by this much between the two reports around a plot, rad (in
+/// turns the interpolated chord leaves the arc).
+const EARLY_MAX_TURN_RAD: f64 = 0.01;
+
+/// A radar's early biases (time offset zero) and the covariance of their five spatial terms.
+pub type EarlyBiases = (SensorBias, [[f64; 5]; 5]);
+
+/// A radar's early biases: normal equations of its plots' cross-track residuals against
+/// ADS-B, until its first SensorBias comes.
+#[derive(Debug, Clone, Default)]
+struct EarlyBias {
+    info: [[f64; 5]; 5],
+    rhs: [f64; 5],
+    plots: u32,
+    aircraft: Vec<u32>,
+    /// The solution at (plots): the radar's biases (time offset zero) and the covariance
+    /// of the five spatial terms.
+    cached: Option<(u32, Option<EarlyBiases>)>,
+}
+
+impl EarlyBias {
+    fn learn(&mut self, m: &CrossMeasurement) {
+        if m.y.abs() > EARLY_GROSS_M {
+            return;
+        }
+        if let Some((b, cov)) = self.solve(m.sensor) {
+            let pred: f64 = (0..5).map(|k| m.h[k] * b.estimate[k]).sum();
+            let mut var = m.var;
+            for i in 0..5 {
+                for j in 0..5 {
+                    var += m.h[i] * cov[i][j] * m.h[j];
+                }
+            }
+            if (m.y - pred).abs() > EARLY_GATE_SIGMA * var.sqrt() {
+                return;
+            }
+        }
+        let w = 1.0 / m.var;
+        for i in 0..5 {
+            self.rhs[i] += w * m.h[i] * m.y;
+            for j in 0..5 {
+                self.info[i][j] += w * m.h[i] * m.h[j];
+            }
+        }
+        self.plots += 1;
+        if self.aircraft.len() < EARLY_MIN_AIRCRAFT && !self.aircraft.contains(&m.address) {
+            self.aircraft.push(m.address);
+        }
+    }
+
+    /// The estimate once there are enough plots of enough aircraft.
+    fn solve(&mut self, sensor: DataSourceId) -> Option<EarlyBiases> {
+        if let Some((n, e)) = &self.cached
+            && *n == self.plots
+        {
+            return e.clone();
+        }
+        let e = (self.plots >= EARLY_MIN_PLOTS && self.aircraft.len() >= EARLY_MIN_AIRCRAFT)
+            .then(|| {
+                let mut a = nalgebra::Matrix5::from_fn(|i, j| self.info[i][j]);
+                for k in 0..5 {
+                    a[(k, k)] += EARLY_PRIOR_SIGMA[k].powi(-2);
+                }
+                let cov = a.try_inverse()?;
+                let x = cov * nalgebra::Vector5::from_fn(|i, _| self.rhs[i]);
+                let mut estimate = [0.0; 6];
+                let mut sigma = [0.0; 6];
+                for k in 0..5 {
+                    estimate[k] = x[k];
+                    sigma[k] = cov[(k, k)].max(0.0).sqrt();
+                }
+                let c = std::array::from_fn(|i| std::array::from_fn(|j| cov[(i, j)]));
+                let ok = estimate.iter().chain(&sigma).all(|v| v.is_finite());
+                ok.then_some((
+                    SensorBias {
+                        sensor,
+                        estimate,
+                        sigma,
+                        trajectories: self.aircraft.len(),
+                    },
+                    c,
+                ))
+            })
+            .flatten();
+        self.cached = Some((self.plots, e.clone()));
+        e
+    }
 }
 
 /// A UL and its variance, s and s².
@@ -193,24 +334,9 @@ impl Provisional {
     /// y = vᵀ(z − a(t))/|v|²; the plot's position moves by −H_b·b with its spatial bias
     /// terms and its time by −b₆, so ∂y/∂b = (−vᵀH_b/|v|², +1).
     fn measure(&self, w: &Waiting) -> Option<UlMeasurement> {
-        let i = self.fixes.partition_point(|f| f.t_s < w.t_s);
-        let (a, b) = (self.fixes.get(i.checked_sub(1)?)?, self.fixes.get(i)?);
-        let dt = b.t_s - a.t_s;
-        // NaN too
-        if dt.is_nan() || dt > PROVISIONAL_GAP_S {
-            return None;
-        }
-        let u = if dt > 0.0 { (w.t_s - a.t_s) / dt } else { 0.0 };
-        let near = if u < 0.5 { a } else { b };
+        let (d, near, _) = self.against_track(w)?;
         let v = near.v;
         let v2 = v[0] * v[0] + v[1] * v[1];
-        if v2.is_nan() || v2 < PROVISIONAL_MIN_SPEED_MPS * PROVISIONAL_MIN_SPEED_MPS {
-            return None;
-        }
-        let d = [
-            w.z[0] - (a.p[0] + u * (b.p[0] - a.p[0])),
-            w.z[1] - (a.p[1] + u * (b.p[1] - a.p[1])),
-        ];
         let y = (v[0] * d[0] + v[1] * d[1]) / v2;
         let var = (quad(v, &w.r) + quad(v, &near.var_m2)) / (v2 * v2);
         let mut dy_db = [0.0; 6];
@@ -224,6 +350,50 @@ impl Provisional {
             var,
             dy_db,
             bias: w.bias,
+        })
+    }
+
+    /// The difference z − a(t) of a plot to the ADS-B track interpolated between the two
+    /// fixes around it, the fix nearer in time, and the track's turn between the two (rad).
+    fn against_track(&self, w: &Waiting) -> Option<([f64; 2], &Fix, f64)> {
+        let i = self.fixes.partition_point(|f| f.t_s < w.t_s);
+        let (a, b) = (self.fixes.get(i.checked_sub(1)?)?, self.fixes.get(i)?);
+        let dt = b.t_s - a.t_s;
+        // NaN too
+        if dt.is_nan() || dt > PROVISIONAL_GAP_S {
+            return None;
+        }
+        let u = if dt > 0.0 { (w.t_s - a.t_s) / dt } else { 0.0 };
+        let near = if u < 0.5 { a } else { b };
+        let v2 = near.v[0] * near.v[0] + near.v[1] * near.v[1];
+        if v2.is_nan() || v2 < PROVISIONAL_MIN_SPEED_MPS * PROVISIONAL_MIN_SPEED_MPS {
+            return None;
+        }
+        let d = [
+            w.z[0] - (a.p[0] + u * (b.p[0] - a.p[0])),
+            w.z[1] - (a.p[1] + u * (b.p[1] - a.p[1])),
+        ];
+        let turn = (a.v[0] * b.v[1] - a.v[1] * b.v[0]).atan2(a.v[0] * b.v[0] + a.v[1] * b.v[1]);
+        Some((d, near, turn.abs()))
+    }
+
+    /// A raw plot's cross-track residual, for its radar's early biases.
+    fn cross(&self, w: &Waiting, address: u32) -> Option<CrossMeasurement> {
+        let (d, near, turn) = self.against_track(w)?;
+        if turn.is_nan() || turn > EARLY_MAX_TURN_RAD {
+            return None;
+        }
+        let speed = near.v[0].hypot(near.v[1]);
+        let n = [near.v[1] / speed, -near.v[0] / speed];
+        let y = n[0] * d[0] + n[1] * d[1];
+        let var = quad(n, &w.r) + quad(n, &near.var_m2);
+        let h = std::array::from_fn(|k| n[0] * w.hb[0][k] + n[1] * w.hb[1][k]);
+        (y.is_finite() && var.is_finite() && var > 0.0).then_some(CrossMeasurement {
+            sensor: w.sensor,
+            address,
+            y,
+            var,
+            h,
         })
     }
 
@@ -257,8 +427,8 @@ impl Provisional {
         self.plots += 1;
     }
 
-    /// A new fix, kept time-sorted; the waiting plots it closes are returned measured.
-    fn add_fix(&mut self, f: Fix) -> Vec<UlMeasurement> {
+    /// A new fix, kept time-sorted; the waiting plots it closes are returned.
+    fn add_fix(&mut self, f: Fix) -> Vec<Waiting> {
         let i = self.fixes.partition_point(|g| g.t_s <= f.t_s);
         self.fixes.insert(i, f);
         while self.fixes.len() > PROVISIONAL_FIXES {
@@ -269,19 +439,19 @@ impl Provisional {
         for w in std::mem::take(&mut self.waiting) {
             if w.t_s > newest {
                 self.waiting.push(w);
-            } else if let Some(m) = self.measure(&w) {
-                out.push(m);
+            } else {
+                out.push(w);
             }
         }
         out
     }
 
-    /// A bias-corrected plot: measured now if the fixes around it are in, else waiting
-    /// for the next one (unless it is older than every fix: then no fix will come).
-    fn add_plot(&mut self, w: Waiting) -> Option<UlMeasurement> {
+    /// A plot: returned now if the fixes around it are in, else waiting for the next one
+    /// (unless it is older than every fix: then no fix will come).
+    fn add_plot(&mut self, w: Waiting) -> Option<Waiting> {
         let newest = self.fixes.back()?.t_s;
         if w.t_s <= newest {
-            return self.measure(&w);
+            return Some(w);
         }
         if self.waiting.len() >= PROVISIONAL_MAX_WAITING {
             self.waiting.remove(0);
@@ -392,6 +562,8 @@ pub struct Corrections {
     fleet_prior: bool,
     provisional: BTreeMap<u32, Provisional>,
     provisional_on: bool,
+    early: BTreeMap<DataSourceId, EarlyBias>,
+    early_on: bool,
     velocity: BTreeMap<u32, (f64, f64, f64)>,
     nacp: NacpModel,
     model: LatencyModel,
@@ -427,6 +599,8 @@ impl Corrections {
             fleet_prior: true,
             provisional: BTreeMap::new(),
             provisional_on: true,
+            early: BTreeMap::new(),
+            early_on: true,
             velocity: BTreeMap::new(),
             nacp: NacpModel::default(),
             model: LatencyModel::default(),
@@ -452,6 +626,7 @@ impl Corrections {
         noise: BTreeMap<DataSourceId, RadarNoise>,
     ) {
         if self.biases.as_ref().is_none_or(|(v, _)| version >= *v) {
+            self.early.retain(|id, _| biases.get(*id).is_none());
             self.biases = Some((version, biases));
             self.noise = noise;
             self.bias_epoch += 1;
@@ -481,6 +656,21 @@ impl Corrections {
         }
     }
 
+    /// Whether a radar without biases yet gets early ones from its plots against ADS-B (the
+    /// default), or its plots pass through uncorrected until its first SensorBias.
+    pub fn set_early_biases(&mut self, on: bool) {
+        self.early_on = on;
+        if !on {
+            self.early.clear();
+        }
+    }
+
+    /// A radar's early biases (time offset zero) and the covariance of their five spatial
+    /// terms, once there are enough plots of enough aircraft, until its first SensorBias.
+    pub fn early_biases(&mut self, sensor: DataSourceId) -> Option<EarlyBiases> {
+        self.early.get_mut(&sensor)?.solve(sensor)
+    }
+
     /// An aircraft's provisional UL and σ, s (with the fleet's as the prior when the fleet
     /// prior is on), and the plots it rests on.
     pub fn provisional_latency(&mut self, address: u32) -> Option<(f64, f64, u32)> {
@@ -504,11 +694,25 @@ impl Corrections {
         self.fleet_latency().filter(|_| self.fleet_prior)
     }
 
-    fn learn(&mut self, address: u32, measured: impl IntoIterator<Item = UlMeasurement>) {
-        for m in measured {
-            let prior = self.gate_prior(address);
-            if let Some(p) = self.provisional.get_mut(&address) {
-                p.learn(&m, prior);
+    /// Measures the plots of `address` whose ADS-B reports around them are in: a corrected
+    /// plot for the aircraft's provisional UL, an uncorrected one for its radar's early biases.
+    fn learn(&mut self, address: u32, ready: impl IntoIterator<Item = Waiting>) {
+        for w in ready {
+            let Some(p) = self.provisional.get(&address) else {
+                return;
+            };
+            if w.early {
+                let Some(m) = p.cross(&w, address) else {
+                    continue;
+                };
+                if self.bias_of(w.sensor).is_none() {
+                    self.early.entry(w.sensor).or_default().learn(&m);
+                }
+            } else if let Some(m) = p.measure(&w) {
+                let prior = self.gate_prior(address);
+                if let Some(p) = self.provisional.get_mut(&address) {
+                    p.learn(&m, prior);
+                }
             }
         }
     }
@@ -566,7 +770,7 @@ impl Corrections {
         match &r.obs {
             Observation::Radar(o) => {
                 let Some((version, b)) = self.bias_of(r.sensor) else {
-                    return self.raw(r);
+                    return self.early_correct(r, o);
                 };
                 let c = correct_plot_with(r, b);
                 let noise = self.noise_of(r.sensor).plane_covariance(o);
@@ -595,6 +799,7 @@ impl Corrections {
                         r: noise,
                         hb: [spatial(0), spatial(1)],
                         bias,
+                        early: false,
                     };
                     let measured = self.provisional.get_mut(&a).and_then(|p| p.add_plot(w));
                     self.learn(a, measured);
@@ -636,7 +841,7 @@ impl Corrections {
                 let own = r
                     .address
                     .and_then(|a| self.ul.get(&TrackKey::Address(a)).copied());
-                if self.provisional_on
+                if (self.provisional_on || self.early_on)
                     && let (Some(a), Some(v)) = (r.address, v)
                 {
                     let fix = Fix {
@@ -685,6 +890,53 @@ impl Corrections {
                     _ => self.raw(r),
                 }
             }
+        }
+    }
+
+    /// A plot of a radar without biases yet: taken for the radar's early biases, and
+    /// corrected with them once they stand (`corrected`, bias version 0), else as it is.
+    fn early_correct(&mut self, r: &Report, o: &crate::report::RadarObs) -> Corrected {
+        if !self.early_on {
+            return self.raw(r);
+        }
+        let noise = self.noise_of(r.sensor).plane_covariance(o);
+        let hb = radar_bias_jacobian(o, [0.0, 0.0]);
+        if let Some(a) = r.address {
+            let spatial = |k: usize| std::array::from_fn(|j| hb[k][j]);
+            let w = Waiting {
+                sensor: r.sensor,
+                t_s: r.t_s,
+                z: [r.position.x_m, r.position.y_m],
+                r: noise,
+                hb: [spatial(0), spatial(1)],
+                bias: [0.0; 6],
+                early: true,
+            };
+            let ready = self.provisional.get_mut(&a).and_then(|p| p.add_plot(w));
+            self.learn(a, ready);
+        }
+        let Some((b, bc)) = self.early_biases(r.sensor) else {
+            return self.raw(r);
+        };
+        let mut cov = noise;
+        // H_b Σ H_bᵀ over the five spatial terms, with their correlations
+        for i in 0..2 {
+            for j in 0..2 {
+                for k in 0..5 {
+                    for l in 0..5 {
+                        cov[i][j] += hb[i][k] * bc[k][l] * hb[j][l];
+                    }
+                }
+            }
+        }
+        Corrected {
+            report: correct_plot_with(r, &b),
+            covariance_m2: cov,
+            corrected: true,
+            bias: b.estimate,
+            bias_version: 0,
+            latency: None,
+            ul: UlSource::None,
         }
     }
 
@@ -962,5 +1214,192 @@ mod tests {
         }
         assert!(fresh.provisional_latency(0xABCDEF).is_none());
         assert_eq!(last.unwrap().ul, UlSource::Fleet);
+    }
+
+    /// Six aircraft around a radar at the plane's origin, each flying straight in its own
+    /// direction with UL 0.3 s (ADS-B at 1 Hz, no noise); the radar's plots every 4 s with
+    /// its biases and the default noise. Returns the reports in time order and the truth.
+    #[allow(clippy::type_complexity)]
+    fn early_feed(seconds: u32, bias: [f64; 5]) -> (Vec<Report>, Vec<(f64, [f64; 2])>) {
+        use crate::report::RadarObs;
+        use rand::SeedableRng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let n = &DEFAULT_RADAR_NOISE;
+        let mut out = Vec::new();
+        let mut truth_at_plot = Vec::new();
+        let aircraft: Vec<([f64; 2], [f64; 2])> = (0..6u32)
+            .map(|i| {
+                let bearing = f64::from(i) * 60f64.to_radians();
+                let range = 60_000.0 + 18_000.0 * f64::from(i);
+                let heading = bearing + [90f64, 20.0, 135.0][i as usize % 3].to_radians();
+                (
+                    [range * bearing.sin(), range * bearing.cos()],
+                    [220.0 * heading.sin(), 220.0 * heading.cos()],
+                )
+            })
+            .collect();
+        for k in 0..seconds {
+            let t = 30_000.0 + f64::from(k);
+            for (i, (p0, v)) in aircraft.iter().enumerate() {
+                let at = |t: f64| {
+                    let dt = t - 30_000.0;
+                    [p0[0] + v[0] * dt, p0[1] + v[1] * dt]
+                };
+                let p = at(t - 0.3);
+                out.push(Report {
+                    t_s: t,
+                    sensor: DataSourceId { sac: 20, sic: 101 },
+                    address: Some(0x100 + i as u32),
+                    mode_3a: None,
+                    callsign: None,
+                    position: PlanePoint {
+                        x_m: p[0],
+                        y_m: p[1],
+                    },
+                    height_m: 10_000.0,
+                    obs: Observation::Adsb(AdsbObs {
+                        nacp: Some(9),
+                        position_lsb_deg: 180.0 / f64::from(1u32 << 30),
+                        lat_rad: 45.4f64.to_radians(),
+                        ground_speed_mps: None,
+                        track_rad: None,
+                    }),
+                });
+                if (k + i as u32).is_multiple_of(4) {
+                    let tm = t + 0.5;
+                    let p = at(tm);
+                    let rho0 = p[0].hypot(p[1]);
+                    let th0 = p[0].atan2(p[1]);
+                    let rho = rho0
+                        + bias[0]
+                        + bias[1] * rho0
+                        + n.sigma_range_m * crate::sim::noise::gaussian(&mut rng);
+                    let th = th0
+                        + bias[2]
+                        + bias[3] * th0.sin()
+                        + bias[4] * th0.cos()
+                        + n.sigma_azimuth_rad * crate::sim::noise::gaussian(&mut rng);
+                    let (st, ct) = th.sin_cos();
+                    out.push(Report {
+                        t_s: tm,
+                        sensor: DataSourceId { sac: 20, sic: 1 },
+                        address: Some(0x100 + i as u32),
+                        mode_3a: None,
+                        callsign: None,
+                        position: PlanePoint {
+                            x_m: rho * st,
+                            y_m: rho * ct,
+                        },
+                        height_m: 10_000.0,
+                        obs: Observation::Radar(RadarObs {
+                            range_m: rho,
+                            azimuth_rad: th,
+                            d_range: [st, ct],
+                            d_azimuth: [rho * ct, -rho * st],
+                            d_height: [0.0, 0.0],
+                        }),
+                    });
+                    truth_at_plot.push((tm, p));
+                }
+            }
+        }
+        (out, truth_at_plot)
+    }
+
+    #[test]
+    fn a_radar_without_biases_gets_early_ones_from_its_plots_against_adsb() {
+        let radar = DataSourceId { sac: 20, sic: 1 };
+        let truth = [
+            80.0,
+            6e-5,
+            0.05f64.to_radians(),
+            0.02f64.to_radians(),
+            -0.015f64.to_radians(),
+        ];
+        let (feed, at) = early_feed(600, truth);
+        let plane = SystemPlane::new(Geodetic::from_degrees(44.5, 5.0, 0.0));
+        let mut c = Corrections::new(Some(plane));
+        let mut plots = Vec::new();
+        for r in &feed {
+            let k = c.correct(r);
+            if r.is_radar() {
+                plots.push((k, c.raw(r)));
+            }
+        }
+        // the first plots pass through: no estimate yet
+        assert!(!plots[0].0.corrected && plots[0].0.bias_version == 0);
+        let (b, cov) = c.early_biases(radar).expect("early biases");
+        assert_eq!(b.estimate[5], 0.0, "no time offset across track");
+        for k in 0..5 {
+            assert!(
+                (b.estimate[k] - truth[k]).abs() < 3.5 * b.sigma[k],
+                "term {k}: {} ± {} vs {}",
+                b.estimate[k],
+                b.sigma[k],
+                truth[k]
+            );
+            assert!((cov[k][k].sqrt() - b.sigma[k]).abs() < 1e-12 * b.sigma[k]);
+        }
+        // what the prior leaves aside, 900 plots of six aircraft pin the range bias and
+        // the azimuth: its σ well inside the wide prior's
+        assert!(b.sigma[0] < 25.0, "range bias σ {} m", b.sigma[0]);
+        assert!(
+            b.sigma[2].to_degrees() < 0.03,
+            "azimuth σ {}°",
+            b.sigma[2].to_degrees()
+        );
+
+        // the later plots come corrected by them (version 0), with their uncertainty added,
+        // and the correction is near what the true biases would take off (the noise aside)
+        let exact = SensorBias {
+            sensor: radar,
+            estimate: [truth[0], truth[1], truth[2], truth[3], truth[4], 0.0],
+            sigma: [0.0; 6],
+            trajectories: 6,
+        };
+        let (mut raw2, mut cor2, mut n) = (0.0, 0.0, 0.0);
+        for ((k, r), (t, _)) in plots.iter().zip(&at).skip(plots.len() / 2) {
+            assert!(k.corrected && k.bias_version == 0 && k.latency.is_none());
+            assert!((k.report.t_s - t).abs() < 1e-9, "the time is not moved");
+            let trace = |c: &[[f64; 2]; 2]| c[0][0] + c[1][1];
+            assert!(trace(&k.covariance_m2) > trace(&r.covariance_m2));
+            let p = correct_plot_with(&r.report, &exact).position;
+            let d =
+                |q: &Report| (q.position.x_m - p.x_m).powi(2) + (q.position.y_m - p.y_m).powi(2);
+            raw2 += d(&r.report);
+            cor2 += d(&k.report);
+            n += 1.0;
+        }
+        let (raw, cor) = ((raw2 / n).sqrt(), (cor2 / n).sqrt());
+        assert!(
+            raw > 100.0 && cor < 0.25 * raw,
+            "bias left: {raw:.1} m raw, {cor:.1} m corrected"
+        );
+
+        // a radar-only plot of the same radar is corrected by them too
+        let mut lone = *feed.iter().rev().find(|r| r.is_radar()).unwrap();
+        lone.address = None;
+        assert!(c.correct(&lone).corrected);
+
+        // the radar's first SensorBias replaces them
+        let sb = SensorBias {
+            sensor: radar,
+            estimate: [truth[0], truth[1], truth[2], truth[3], truth[4], 0.1],
+            sigma: [5.0, 1e-6, 1e-5, 1e-5, 1e-5, 0.01],
+            trajectories: 10,
+        };
+        c.set_biases(1, BiasSet::diagonal(vec![sb]), BTreeMap::new());
+        assert!(c.early_biases(radar).is_none());
+        let k = c.correct(&lone);
+        assert!(k.corrected && k.bias_version == 1 && k.bias[5] == 0.1);
+
+        // off: the plots pass through until then
+        let mut off = Corrections::new(Some(plane));
+        off.set_early_biases(false);
+        for r in &feed {
+            let k = off.correct(r);
+            assert!(!r.is_radar() || !k.corrected);
+        }
+        assert!(off.early_biases(radar).is_none());
     }
 }
