@@ -9,12 +9,12 @@
 //!   a gated track without an address that carries its Mode 3/A code.
 //! - **filter**: an IMM of a constant-velocity and a coordinated-turn model ([`imm`]).
 //! - **initiation, confirmation, deletion**: a report no track takes starts a tentative
-//!   track; [`TrackerParams::confirm_updates`] updates confirm it once its velocity is known
-//!   to [`TrackerParams::confirm_sigma_speed_mps`] (a radar track's first two plots, one
-//!   scan apart, give its velocity only to tens of m/s: not yet a track to publish); a
-//!   tentative track not
-//!   updated for [`TrackerParams::tentative_timeout_s`], a confirmed one not updated for
-//!   [`TrackerParams::coast_s`] is deleted.
+//!   track; after [`TrackerParams::confirm_updates`] updates it is established (it takes
+//!   part in the outlier tests, and coasts), and it is confirmed — published — once its
+//!   velocity is also known to [`TrackerParams::confirm_sigma_speed_mps`] (a radar track's
+//!   first two plots, one scan apart, give its velocity only to tens of m/s); a track not yet
+//!   established not updated for [`TrackerParams::tentative_timeout_s`], an established one
+//!   not updated for [`TrackerParams::coast_s`] is deleted.
 //! - **out-of-sequence reports**: radar time offsets and ADS-B latency make arrivals
 //!   non-monotonic in time of measurement. Each track keeps the updates of the last
 //!   [`TrackerParams::oos_window_s`] with the estimate before each; a late report is put in
@@ -300,8 +300,16 @@ pub struct Tracker {
 }
 
 impl SystemTrack {
+    /// Confirmed: published (see [`SystemTrack::ready`]).
     fn confirmed(&self) -> bool {
         self.confirmed
+    }
+
+    /// Updated often enough to be trusted in association, outlier tests and deletion — the
+    /// velocity condition only holds back its publication: a radar track of three plots
+    /// takes a second radar's plots of the aircraft (else they would start a second track).
+    fn established(&self, p: &TrackerParams) -> bool {
+        self.updates >= u64::from(p.confirm_updates)
     }
 
     /// Whether the track is now good enough to be confirmed (it stays so).
@@ -512,9 +520,9 @@ impl Tracker {
                 self.stats.by_mode_3a += 1;
                 return Some(n);
             }
-            // a confirmed track with another address, this code and this position: the
+            // an established track with another address, this code and this position: the
             // address is garbled (two aircraft with one code inside one gate are rarer)
-            let cands = self.with_code(code, |t| t.confirmed());
+            let cands = self.with_code(code, |t| t.established(&p));
             let n = self.nearest(&cands, m, gate)?;
             self.stats.address_mismatch += 1;
             return Some(n);
@@ -523,11 +531,15 @@ impl Tracker {
             let n = self
                 .nearest(&self.with_code(code, |_| true), m, gate)
                 .or_else(|| {
-                    // outside every gate, but within the restart distance of a confirmed track
+                    // outside every gate, but within the restart distance of an established track
                     // with its code: that track's (an outlier, or the track is wrong), not a new
                     // aircraft — a jumped plot would otherwise start a track that takes the
                     // aircraft's next plots
-                    self.nearest(&self.with_code(code, |t| t.confirmed()), m, p.restart_chi2)
+                    self.nearest(
+                        &self.with_code(code, |t| t.established(&p)),
+                        m,
+                        p.restart_chi2,
+                    )
                 });
             if n.is_some() {
                 self.stats.by_mode_3a += 1;
@@ -590,7 +602,7 @@ impl Tracker {
         // (in sequence only: a late report is not compared with the newest estimate)
         if d2 > p.outlier_chi2
             && m.t_s >= t.imm.t_s
-            && t.confirmed()
+            && t.established(&p)
             && t.outliers_in_row + 1 < p.outlier_run
         {
             t.outliers_in_row += 1;
@@ -695,7 +707,7 @@ impl Tracker {
             .tracks
             .values()
             .filter(|t| {
-                let limit = if t.confirmed() {
+                let limit = if t.established(&p) {
                     p.coast_s
                 } else {
                     p.tentative_timeout_s
