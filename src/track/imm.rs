@@ -56,12 +56,17 @@ pub struct ImmParams {
 /// and a livelier CT model (2 m/s², 60 s) took radar-only aircraft from 64–66 m to 60–62 m RMS
 /// on the thesis feeds (48 → 44 m on three_radar) and every feed's turns by 1.4–3 m against
 /// 0.3 m/s², 120 s, 1 m/s², 40 s; the figures move by under 0.5 m around the chosen values.
+/// A steadier turn rate (random walk 0.1°/s per √s against 0.3) took the thesis feeds' turns
+/// by 1.1–1.4 m (56.5 → 55.4 m on seed 1), `three_radar`'s by 0.4 m and `fir`'s by 0.6 m;
+/// 0.6 made them 2.5 m worse, a prior turn-rate σ of 3 or 4°/s instead of 2 also. The
+/// simulator's turns hold their rate from roll-in to roll-out: a feed of turns that build up
+/// more slowly may want more (`ct_sigma_turn_rate_deg_s` on the tracker node).
 impl Default for ImmParams {
     fn default() -> Self {
         ImmParams {
             cv_sigma_accel_mps2: 0.1,
             ct_sigma_accel_mps2: 2.0,
-            ct_sigma_turn_rate: 0.3f64.to_radians(),
+            ct_sigma_turn_rate: 0.1f64.to_radians(),
             prior_sigma_turn_rate: 2.0f64.to_radians(),
             cv_sojourn_s: 240.0,
             ct_sojourn_s: 60.0,
