@@ -1022,12 +1022,59 @@ mod tests {
         assert_eq!(c.latencies(), fleet.len());
     }
 
+    /// An ADS-B report of the test feeds: `address` at plane position `p`, time `t`.
+    fn feed_adsb(t: f64, address: u32, p: [f64; 2]) -> Report {
+        Report {
+            t_s: t,
+            sensor: DataSourceId { sac: 20, sic: 101 },
+            address: Some(address),
+            mode_3a: None,
+            callsign: None,
+            position: PlanePoint {
+                x_m: p[0],
+                y_m: p[1],
+            },
+            height_m: 10_000.0,
+            obs: Observation::Adsb(AdsbObs {
+                nacp: Some(9),
+                position_lsb_deg: 180.0 / f64::from(1u32 << 30),
+                lat_rad: 45.4f64.to_radians(),
+                ground_speed_mps: None,
+                track_rad: None,
+            }),
+        }
+    }
+
+    /// A plot of the test feeds' radar at the plane's origin: range and azimuth measured.
+    fn feed_plot(t: f64, address: u32, rho: f64, th: f64) -> Report {
+        use crate::report::RadarObs;
+        let (st, ct) = th.sin_cos();
+        Report {
+            t_s: t,
+            sensor: DataSourceId { sac: 20, sic: 1 },
+            address: Some(address),
+            mode_3a: None,
+            callsign: None,
+            position: PlanePoint {
+                x_m: rho * st,
+                y_m: rho * ct,
+            },
+            height_m: 10_000.0,
+            obs: Observation::Radar(RadarObs {
+                range_m: rho,
+                azimuth_rad: th,
+                d_range: [st, ct],
+                d_azimuth: [rho * ct, -rho * st],
+                d_height: [0.0, 0.0],
+            }),
+        }
+    }
+
     /// A straight eastbound aircraft 100 km north of a radar at the plane's origin, UL
     /// 0.3 s; the radar's azimuth is 0.05° off and its clock 0.1 s ahead. Returns the
     /// reports in order of time of measurement (ADS-B at 1 Hz without noise, velocity from
     /// successive reports; a plot every 5 s with range and azimuth noise).
     fn provisional_feed(seconds: u32) -> Vec<Report> {
-        use crate::report::RadarObs;
         use rand::SeedableRng;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let truth = |t: f64| [-20_000.0 + 200.0 * (t - 30_000.0), 100_000.0];
@@ -1035,25 +1082,7 @@ mod tests {
         for k in 0..seconds {
             let t = 30_000.0 + f64::from(k);
             let p = truth(t - 0.3);
-            out.push(Report {
-                t_s: t,
-                sensor: DataSourceId { sac: 20, sic: 101 },
-                address: Some(0xABCDEF),
-                mode_3a: None,
-                callsign: None,
-                position: PlanePoint {
-                    x_m: p[0],
-                    y_m: p[1],
-                },
-                height_m: 10_000.0,
-                obs: Observation::Adsb(AdsbObs {
-                    nacp: Some(9),
-                    position_lsb_deg: 180.0 / f64::from(1u32 << 30),
-                    lat_rad: 45.4f64.to_radians(),
-                    ground_speed_mps: None,
-                    track_rad: None,
-                }),
-            });
+            out.push(feed_adsb(t, 0xABCDEF, p));
             if k % 5 == 2 {
                 let tm = t + 0.4;
                 let p = truth(tm);
@@ -1061,26 +1090,7 @@ mod tests {
                 let th = p[0].atan2(p[1])
                     + 0.05f64.to_radians()
                     + 0.02f64.to_radians() * crate::sim::noise::gaussian(&mut rng);
-                let (st, ct) = th.sin_cos();
-                out.push(Report {
-                    t_s: tm + 0.1,
-                    sensor: DataSourceId { sac: 20, sic: 1 },
-                    address: Some(0xABCDEF),
-                    mode_3a: None,
-                    callsign: None,
-                    position: PlanePoint {
-                        x_m: rho * st,
-                        y_m: rho * ct,
-                    },
-                    height_m: 10_000.0,
-                    obs: Observation::Radar(RadarObs {
-                        range_m: rho,
-                        azimuth_rad: th,
-                        d_range: [st, ct],
-                        d_azimuth: [rho * ct, -rho * st],
-                        d_height: [0.0, 0.0],
-                    }),
-                });
+                out.push(feed_plot(tm + 0.1, 0xABCDEF, rho, th));
             }
         }
         out
@@ -1221,7 +1231,6 @@ mod tests {
     /// its biases and the default noise. Returns the reports in time order and the truth.
     #[allow(clippy::type_complexity)]
     fn early_feed(seconds: u32, bias: [f64; 5]) -> (Vec<Report>, Vec<(f64, [f64; 2])>) {
-        use crate::report::RadarObs;
         use rand::SeedableRng;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let n = &DEFAULT_RADAR_NOISE;
@@ -1246,25 +1255,7 @@ mod tests {
                     [p0[0] + v[0] * dt, p0[1] + v[1] * dt]
                 };
                 let p = at(t - 0.3);
-                out.push(Report {
-                    t_s: t,
-                    sensor: DataSourceId { sac: 20, sic: 101 },
-                    address: Some(0x100 + i as u32),
-                    mode_3a: None,
-                    callsign: None,
-                    position: PlanePoint {
-                        x_m: p[0],
-                        y_m: p[1],
-                    },
-                    height_m: 10_000.0,
-                    obs: Observation::Adsb(AdsbObs {
-                        nacp: Some(9),
-                        position_lsb_deg: 180.0 / f64::from(1u32 << 30),
-                        lat_rad: 45.4f64.to_radians(),
-                        ground_speed_mps: None,
-                        track_rad: None,
-                    }),
-                });
+                out.push(feed_adsb(t, 0x100 + i as u32, p));
                 if (k + i as u32).is_multiple_of(4) {
                     let tm = t + 0.5;
                     let p = at(tm);
@@ -1279,26 +1270,7 @@ mod tests {
                         + bias[3] * th0.sin()
                         + bias[4] * th0.cos()
                         + n.sigma_azimuth_rad * crate::sim::noise::gaussian(&mut rng);
-                    let (st, ct) = th.sin_cos();
-                    out.push(Report {
-                        t_s: tm,
-                        sensor: DataSourceId { sac: 20, sic: 1 },
-                        address: Some(0x100 + i as u32),
-                        mode_3a: None,
-                        callsign: None,
-                        position: PlanePoint {
-                            x_m: rho * st,
-                            y_m: rho * ct,
-                        },
-                        height_m: 10_000.0,
-                        obs: Observation::Radar(RadarObs {
-                            range_m: rho,
-                            azimuth_rad: th,
-                            d_range: [st, ct],
-                            d_azimuth: [rho * ct, -rho * st],
-                            d_height: [0.0, 0.0],
-                        }),
-                    });
+                    out.push(feed_plot(tm, 0x100 + i as u32, rho, th));
                     truth_at_plot.push((tm, p));
                 }
             }
