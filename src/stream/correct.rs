@@ -187,12 +187,14 @@ pub const EARLY_MIN_AIRCRAFT: usize = 2;
 /// bias and the two eccentricity terms rad): wide, only to keep a geometry that does not
 /// yet separate the terms well-posed.
 const EARLY_PRIOR_SIGMA: [f64; 5] = [500.0, 2e-3, 0.0087, 0.0087, 0.0087];
-/// A cross-track residual this large is a wrong address or a jumped plot, m: more than a
-/// radar in service shows (300 m of range bias and 0.2° of azimuth at 100 km, with 3σ of
-/// noise). A radar biased further gets no early biases, only its SensorBias. Tight, as until
-/// the estimate stands there is nothing else to gate with: at 2 km the 1 NM and 1° plot
-/// jumps of the faulty `thesis` feed took its tracker from 27.9 to 32.0 m RMS, at 600 m to
-/// 26.5 m.
+/// A cross-track residual this far from the estimate (from zero before it stands) is a wrong
+/// address or a jumped plot, m: more than a radar in service shows before (300 m of range
+/// bias and 0.2° of azimuth at 100 km, with 3σ of noise). Tight, as until the estimate
+/// stands there is nothing else to gate with: at 2 km the 1 NM and 1° plot jumps of the
+/// faulty `thesis` feed took its tracker from 27.9 to 32.0 m RMS, at 600 m to 26.5 m. A
+/// radar biased further loses its largest residuals only until the estimate stands, then
+/// they are taken against it: with 400 m and 0.3° on the thesis feed's first radar the
+/// tracker went from 38.3 m without early biases to 26.0 m.
 const EARLY_GROSS_M: f64 = 600.0;
 /// … and once an estimate stands, one this many σ off it.
 const EARLY_GATE_SIGMA: f64 = 5.0;
@@ -218,20 +220,21 @@ struct EarlyBias {
 
 impl EarlyBias {
     fn learn(&mut self, m: &CrossMeasurement) {
-        if m.y.abs() > EARLY_GROSS_M {
-            return;
-        }
-        if let Some((b, cov)) = self.solve(m.sensor) {
-            let pred: f64 = (0..5).map(|k| m.h[k] * b.estimate[k]).sum();
-            let mut var = m.var;
-            for i in 0..5 {
-                for j in 0..5 {
-                    var += m.h[i] * cov[i][j] * m.h[j];
+        let (pred, var) = match self.solve(m.sensor) {
+            Some((b, cov)) => {
+                let mut var = m.var;
+                for i in 0..5 {
+                    for j in 0..5 {
+                        var += m.h[i] * cov[i][j] * m.h[j];
+                    }
                 }
+                ((0..5).map(|k| m.h[k] * b.estimate[k]).sum(), var)
             }
-            if (m.y - pred).abs() > EARLY_GATE_SIGMA * var.sqrt() {
-                return;
-            }
+            None => (0.0, f64::INFINITY),
+        };
+        let off = (m.y - pred).abs();
+        if off > EARLY_GROSS_M || off > EARLY_GATE_SIGMA * var.sqrt() {
+            return;
         }
         let w = 1.0 / m.var;
         for i in 0..5 {
@@ -1364,6 +1367,26 @@ mod tests {
         assert!(c.early_biases(radar).is_none());
         let k = c.correct(&lone);
         assert!(k.corrected && k.bias_version == 1 && k.bias[5] == 0.1);
+
+        // a radar biased beyond the gross limit (about 520 m at 100 km) still gets them
+        let big = [400.0, 8e-5, 0.3f64.to_radians(), 0.02f64.to_radians(), 0.0];
+        let (feed_big, _) = early_feed(600, big);
+        let mut c = Corrections::new(Some(plane));
+        for r in &feed_big {
+            c.correct(r);
+        }
+        let (b, _) = c
+            .early_biases(radar)
+            .expect("early biases of a badly biased radar");
+        for k in [0, 2] {
+            assert!(
+                (b.estimate[k] - big[k]).abs() < 3.5 * b.sigma[k],
+                "term {k}: {} ± {} vs {}",
+                b.estimate[k],
+                b.sigma[k],
+                big[k]
+            );
+        }
 
         // off: the plots pass through until then
         let mut off = Corrections::new(Some(plane));
