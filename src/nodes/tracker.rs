@@ -56,7 +56,7 @@ crate::node_params! {
             Positive(ImmParams::default().ct_sigma_turn_rate.to_degrees()),
         /// … and its mean time in a turn, s.
         ct_sojourn_s: Positive = Positive(ImmParams::default().ct_sojourn_s),
-        /// A confirmed track without an update for this long is deleted, s.
+        /// An established track (two updates) without an update for this long is deleted, s.
         coast_s: Seconds = Seconds(TrackerParams::default().coast_s),
         /// A track is confirmed (published) once its velocity is known to this σ, m/s.
         confirm_sigma_speed_mps: Positive = Positive(TrackerParams::default().confirm_sigma_speed_mps),

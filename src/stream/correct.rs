@@ -794,18 +794,7 @@ impl Corrections {
                 if self.provisional_on
                     && let Some(a) = r.address
                 {
-                    let spatial = |k: usize| std::array::from_fn(|j| hb[k][j]);
-                    let w = Waiting {
-                        sensor: r.sensor,
-                        t_s: c.t_s,
-                        z: [c.position.x_m, c.position.y_m],
-                        r: noise,
-                        hb: [spatial(0), spatial(1)],
-                        bias,
-                        early: false,
-                    };
-                    let measured = self.provisional.get_mut(&a).and_then(|p| p.add_plot(w));
-                    self.learn(a, measured);
+                    self.hold_plot(a, &c, noise, &hb, bias, false);
                 }
                 Corrected {
                     report: c,
@@ -896,6 +885,34 @@ impl Corrections {
         }
     }
 
+    /// A plot of `address` at `at`'s time and position (corrected with `bias`, or raw for
+    /// the early biases), set against the aircraft's ADS-B track now or at its next report.
+    fn hold_plot(
+        &mut self,
+        address: u32,
+        at: &Report,
+        noise: [[f64; 2]; 2],
+        hb: &[[f64; 6]; 2],
+        bias: [f64; 6],
+        early: bool,
+    ) {
+        let spatial = |k: usize| std::array::from_fn(|j| hb[k][j]);
+        let w = Waiting {
+            sensor: at.sensor,
+            t_s: at.t_s,
+            z: [at.position.x_m, at.position.y_m],
+            r: noise,
+            hb: [spatial(0), spatial(1)],
+            bias,
+            early,
+        };
+        let ready = self
+            .provisional
+            .get_mut(&address)
+            .and_then(|p| p.add_plot(w));
+        self.learn(address, ready);
+    }
+
     /// A plot of a radar without biases yet: taken for the radar's early biases, and
     /// corrected with them once they stand (`corrected`, bias version 0), else as it is.
     fn early_correct(&mut self, r: &Report, o: &crate::report::RadarObs) -> Corrected {
@@ -905,18 +922,7 @@ impl Corrections {
         let noise = self.noise_of(r.sensor).plane_covariance(o);
         let hb = radar_bias_jacobian(o, [0.0, 0.0]);
         if let Some(a) = r.address {
-            let spatial = |k: usize| std::array::from_fn(|j| hb[k][j]);
-            let w = Waiting {
-                sensor: r.sensor,
-                t_s: r.t_s,
-                z: [r.position.x_m, r.position.y_m],
-                r: noise,
-                hb: [spatial(0), spatial(1)],
-                bias: [0.0; 6],
-                early: true,
-            };
-            let ready = self.provisional.get_mut(&a).and_then(|p| p.add_plot(w));
-            self.learn(a, ready);
+            self.hold_plot(a, r, noise, &hb, [0.0; 6], true);
         }
         let Some((b, bc)) = self.early_biases(r.sensor) else {
             return self.raw(r);

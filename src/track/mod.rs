@@ -125,13 +125,14 @@ pub struct TrackerParams {
     pub outlier_run: u32,
     /// σ of each velocity component of a new track, m/s.
     pub init_sigma_speed_mps: f64,
-    /// Updates that confirm a track (with [`TrackerParams::confirm_sigma_speed_mps`]).
+    /// Updates that establish a track (and confirm it, with
+    /// [`TrackerParams::confirm_sigma_speed_mps`]).
     pub confirm_updates: u32,
     /// … and the velocity σ (the larger axis of its covariance) it must be known to, m/s.
     pub confirm_sigma_speed_mps: f64,
-    /// A tentative track not updated for this long is deleted, s.
+    /// A track not yet established not updated for this long is deleted, s.
     pub tentative_timeout_s: f64,
-    /// A confirmed track not updated for this long is deleted, s.
+    /// An established track not updated for this long is deleted, s.
     pub coast_s: f64,
     /// Late reports up to this much older than a track's newest update are used in their
     /// place, s.
@@ -177,7 +178,7 @@ pub struct SystemTrack {
     /// Outliers in a row (see [`TrackerParams::outlier_chi2`]).
     outliers_in_row: u32,
     updates: u64,
-    /// Confirmed (see [`TrackerParams::confirm_updates`]); once so, for good.
+    /// Confirmed (see [`SystemTrack::ready`]); once so, for good.
     confirmed: bool,
     created_s: f64,
     last_update_s: f64,
@@ -314,7 +315,7 @@ impl SystemTrack {
 
     /// Whether the track is now good enough to be confirmed (it stays so).
     fn ready(&self, p: &TrackerParams) -> bool {
-        if self.updates < u64::from(p.confirm_updates) {
+        if !self.established(p) {
             return false;
         }
         if p.confirm_sigma_speed_mps.is_infinite() {
@@ -631,7 +632,7 @@ impl Tracker {
         let was_confirmed = t.confirmed();
         let old_code = t.mode_3a;
         let r = t.apply(m, &p);
-        if !t.confirmed && t.ready(&p) {
+        if !t.confirmed() && t.ready(&p) {
             t.confirmed = true;
         }
         let now_confirmed = t.confirmed();
@@ -668,7 +669,7 @@ impl Tracker {
             m: *m,
             before: None,
         });
-        let t = SystemTrack {
+        let mut t = SystemTrack {
             number: n,
             imm,
             history,
@@ -687,7 +688,6 @@ impl Tracker {
         if let Some(a) = m.address {
             self.by_address.insert(a, n);
         }
-        let mut t = t;
         if t.ready(&self.p) {
             t.confirmed = true;
             self.stats.confirmed += 1;
