@@ -74,6 +74,7 @@ fn pcap_records_match_independent_decoder() {
     assert_eq!(decoder.stats.records[48], 128);
     assert_eq!(decoder.stats.records[34], 34);
     let mut compared = 0usize;
+    let bds50 = std::cell::Cell::new(0usize);
     for (i, ((bytes, rec), exp)) in records.iter().zip(&expected).enumerate() {
         let hex = survfuse::asterix::item::hex(bytes);
         assert_eq!(
@@ -241,6 +242,26 @@ fn pcap_records_match_independent_decoder() {
                             format!("{:X}{:X}", reg.bds1, reg.bds2),
                             x["BDS"].as_str().unwrap()
                         );
+                        // BDS 5,0 (track and turn) as the independent decoder reads it:
+                        // angles signed in degrees, speeds in kt
+                        if let Some(t) = reg.track_and_turn() {
+                            let signed_deg = |v: f64| {
+                                let d = v.to_degrees();
+                                if d >= 180.0 { d - 360.0 } else { d }
+                            };
+                            for (k, ours, lsb) in [
+                                ("RA", t.roll_rad.map(f64::to_degrees), 45.0 / 256.0),
+                                ("TTA", t.track_rad.map(signed_deg), 90.0 / 512.0),
+                                ("GS", t.ground_speed_mps.map(|v| v / KT_MPS), 2.0),
+                                ("TAR", t.track_rate_rad_s.map(f64::to_degrees), 1.0 / 32.0),
+                                ("TAS", t.true_airspeed_mps.map(|v| v / KT_MPS), 2.0),
+                            ] {
+                                let status = x[format!("{k}_STATUS")].as_u64() == Some(1);
+                                assert_eq!(ours.is_some(), status, "record {i}: BDS 5,0 {k}");
+                                c(k, x[k].as_f64().filter(|_| status), ours, lsb);
+                            }
+                            bds50.set(bds50.get() + 1);
+                        }
                     }
                     n.set(n.get() + 1);
                 }
@@ -417,7 +438,11 @@ fn pcap_records_match_independent_decoder() {
             other => panic!("record {i}: unexpected CAT{:03}", other.category()),
         }
     }
-    eprintln!("compared {compared} values in 162 records");
+    eprintln!(
+        "compared {compared} values in 162 records ({} BDS 5,0 registers)",
+        bds50.get()
+    );
+    assert!(bds50.get() > 0, "no BDS 5,0 register compared");
     assert!(compared > 2500, "only {compared} values compared");
 }
 

@@ -427,13 +427,33 @@ pub struct BdsRegister {
 impl Serialize for BdsRegister {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
-        let mut m = s.serialize_map(Some(2))?;
+        let tt = self.track_and_turn();
+        let mut m = s.serialize_map(Some(2 + tt.is_some() as usize))?;
         m.serialize_entry("mb_data_hex", &super::item::hex(&self.mb_data))?;
         m.serialize_entry(
             "bds",
             &format_args!("{:X}{:X}", self.bds1, self.bds2).to_string(),
         )?;
+        if let Some(t) = tt {
+            m.serialize_entry("track_and_turn", &t)?;
+        }
         m.end()
+    }
+}
+
+impl BdsRegister {
+    /// The register decoded, if it is BDS 5,0 (track and turn report).
+    pub fn track_and_turn(&self) -> Option<super::bds::TrackAndTurn> {
+        ((self.bds1, self.bds2) == (5, 0)).then(|| super::bds::TrackAndTurn::decode(&self.mb_data))
+    }
+
+    /// A BDS 5,0 register.
+    pub fn from_track_and_turn(t: &super::bds::TrackAndTurn) -> Self {
+        BdsRegister {
+            mb_data: t.encode(),
+            bds1: 5,
+            bds2: 0,
+        }
     }
 }
 

@@ -36,6 +36,7 @@
 //! assert_eq!(decoder.stats.records_total(), 1);
 //! ```
 
+pub mod bds;
 pub mod cat001;
 pub mod cat002;
 pub mod cat021;
