@@ -283,6 +283,80 @@ fn values(rec: &Record) -> Vec<(&'static str, V)> {
     v
 }
 
+/// The BDS 5,0 registers (track and turn report) of a CAT048 record's I250 against the
+/// CLI's reading of them (its definitions: angles signed in degrees, speeds in kt; TAS as a
+/// signed field, which it is not, so its values agree modulo 2048 kt); and each against the
+/// radar's own track (I200) where the record has one, collected for the test's medians (the
+/// register is the aircraft's, up to 1.3 s old; the radar's track is smoothed and lags in
+/// turns). Returns the values compared.
+fn bds50(name: &str, i: usize, rec: &Record, body: &Value) -> usize {
+    let Record::Cat048(r) = rec else { return 0 };
+    let Some(regs) = &r.i250 else { return 0 };
+    let mut n = 0;
+    for (k, reg) in regs.0.iter().enumerate() {
+        let Some(t) = reg.track_and_turn() else {
+            continue;
+        };
+        let theirs = &body["I250"][k];
+        assert_eq!(
+            theirs["BDS"].as_str(),
+            Some("50"),
+            "{name}: record {i}: I250 {k}"
+        );
+        let kt = 3600.0 / NM_M;
+        let signed = |d: f64| if d >= 180.0 { d - 360.0 } else { d };
+        for (f, ours, lsb, modulo) in [
+            ("RA", t.roll_rad.map(f64::to_degrees), 45.0 / 256.0, None),
+            (
+                "TTA",
+                t.track_rad.map(|v| signed(v.to_degrees())),
+                90.0 / 512.0,
+                None,
+            ),
+            ("GS", t.ground_speed_mps.map(|v| v * kt), 2.0, None),
+            (
+                "TAR",
+                t.track_rate_rad_s.map(f64::to_degrees),
+                1.0 / 32.0,
+                None,
+            ),
+            (
+                "TAS",
+                t.true_airspeed_mps.map(|v| v * kt),
+                2.0,
+                Some(2048.0),
+            ),
+        ] {
+            let status = theirs[format!("{f}_STATUS")].as_u64();
+            assert_eq!(
+                ours.is_some(),
+                status == Some(1),
+                "{name}: record {i}: BDS 5,0 {f} status"
+            );
+            let Some(x) = ours else { continue };
+            let mut y = theirs[f].as_f64().unwrap();
+            if let Some(m) = modulo {
+                y = y.rem_euclid(m);
+            }
+            assert!(
+                (x - y).abs() < lsb * 1e-6 + 1e-9,
+                "{name}: record {i}: BDS 5,0 {f}: ours {x}, CLI {y}"
+            );
+            n += 1;
+        }
+        if let (Some(v), Some(gs), Some(trk)) = (r.i200, t.ground_speed_mps, t.track_rad) {
+            let dv = (gs - v.ground_speed_mps) * kt;
+            let dt = signed((trk - v.heading_rad).to_degrees().rem_euclid(360.0));
+            BDS50_VS_TRACK.lock().unwrap().push((dv.abs(), dt.abs()));
+        }
+    }
+    n
+}
+
+/// |Δ ground speed| (kt) and |Δ track| (°) of each BDS 5,0 ground vector against its
+/// record's I200.
+static BDS50_VS_TRACK: std::sync::Mutex<Vec<(f64, f64)>> = std::sync::Mutex::new(Vec::new());
+
 fn at<'a>(v: &'a Value, path: &str) -> Option<&'a Value> {
     path.split('/').try_fold(v, |v, k| v.get(k))
 }
@@ -359,6 +433,7 @@ fn compare(path: &Path, reference: &Path, flag: Option<&str>) -> (usize, usize) 
             }
             values_compared += 1;
         }
+        values_compared += bds50(&name, i, rec, body);
         // a CAT001 record without I010 takes the block's data source
         if *cat == 1 {
             assert!(source.is_some(), "{name}: record {i}: no data source");
@@ -504,8 +579,27 @@ fn every_real_recording_matches_the_croatiacontrol_cli() {
         values += v;
         checked += 1;
     }
-    eprintln!("{checked} files, {records} records, {values} values agree with the CLI");
+    // the aircraft's own ground vector against the radar's track of it: a wrong sign, bit
+    // boundary or LSB would put the medians far off (measured: 5.5 kt and 1.9° over 674
+    // registers; a few aircraft send a stale track, 100° off)
+    let mut d = BDS50_VS_TRACK.lock().unwrap().clone();
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    let (mut dv, mut dt): (Vec<f64>, Vec<f64>) = d.drain(..).unzip();
+    let n = dv.len();
+    let (mv, mt) = (median(&mut dv), median(&mut dt));
+    eprintln!(
+        "{checked} files, {records} records, {values} values agree with the CLI; \
+         {n} BDS 5,0 ground vectors against their radar track: median |Δ| {mv:.1} kt, {mt:.2}°"
+    );
     assert!(checked >= 33, "only {checked} files compared");
+    assert!(n >= 500, "only {n} BDS 5,0 registers against a radar track");
+    assert!(
+        mv < 20.0 && mt < 3.0,
+        "BDS 5,0 against I200: median {mv:.1} kt, {mt:.2}°"
+    );
     assert!(records > 200_000, "only {records} records compared");
 }
 

@@ -42,7 +42,7 @@ pub struct AdsbReport {
 
 /// True ground speed and track (relative to true north at the point) of the trajectory at
 /// `t`, from geodetic finite differences (the plane's scale and convergence accounted for).
-fn ground_velocity(a: &Aircraft, plane: &SystemPlane, t: f64) -> Option<(f64, f64)> {
+pub(crate) fn ground_velocity(a: &Aircraft, plane: &SystemPlane, t: f64) -> Option<(f64, f64)> {
     let h = 0.25;
     let (t1, t2) = (
         (t - h).max(a.trajectory.start_s()),

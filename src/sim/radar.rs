@@ -12,6 +12,7 @@ use rand::RngExt;
 
 use super::noise::{gaussian, stream};
 use super::scenario::{Aircraft, RadarConfig, Scenario};
+use crate::asterix::bds::TrackAndTurn;
 use crate::asterix::cat034::{AntennaRotationPeriod, Cat034Record, MessageType, Position3d};
 use crate::asterix::cat048::{self, Cat048Record};
 use crate::asterix::item::{
@@ -41,6 +42,9 @@ pub struct RadarReport {
     pub azimuth_rad: f64,
     /// True height above the ellipsoid, m.
     pub height_m: f64,
+    /// BDS 5,0 as the radar read it from the aircraft (an EHS radar and aircraft; values
+    /// before quantisation).
+    pub track_and_turn: Option<TrackAndTurn>,
 }
 
 /// A north-marker crossing.
@@ -125,6 +129,9 @@ pub fn simulate_radar(
     let site = RadarSite::new(cfg.position());
     let bias = RadarBias::of(cfg);
     let mut rng = stream(scenario.seed, &format!("radar/{}/{}", cfg.sac, cfg.sic));
+    // a stream of its own, so that the measurements stay those of scenarios without EHS
+    let mut ehs_rng = stream(scenario.seed, &format!("radar/{}/{}/ehs", cfg.sac, cfg.sic));
+    let ehs_radar = cfg.ehs && cfg.format == super::scenario::RadarFormat::Cat048;
     let period = cfg.rotation_period_s;
     let omega = TAU / period;
     let (t0, t_end) = (scenario.start_s(), scenario.end_s());
@@ -195,6 +202,9 @@ pub fn simulate_radar(
             let range = bias.apply_range(truth.range_m) + cfg.sigma_range_m * gaussian(&mut rng);
             let azimuth =
                 wrap_two_pi(bias.apply_azimuth(truth.azimuth_rad) + sigma_az * gaussian(&mut rng));
+            let track_and_turn = (ehs_radar && a.ehs)
+                .then(|| read_track_and_turn(&scenario.ehs, a, plane, t, &mut ehs_rng))
+                .flatten();
             this_scan.push(RadarReport {
                 radar: index,
                 aircraft: a.index,
@@ -205,6 +215,7 @@ pub fn simulate_radar(
                 range_m: range,
                 azimuth_rad: azimuth,
                 height_m: height,
+                track_and_turn,
             });
         }
         this_scan.sort_by(|a, b| {
@@ -217,6 +228,36 @@ pub fn simulate_radar(
         scan += 1;
     }
     (reports, markers)
+}
+
+/// BDS 5,0 as a radar reads it at `t`: the aircraft's state when it last refreshed the
+/// register (uniformly up to `refresh_s` before, plus the avionics delay), with its
+/// navigation system's noise; true track and ground speed over the ellipsoid, roll of a
+/// coordinated turn (tan φ = v·ω/g).
+fn read_track_and_turn(
+    m: &super::scenario::EhsModel,
+    a: &Aircraft,
+    plane: &SystemPlane,
+    t: f64,
+    rng: &mut impl rand::Rng,
+) -> Option<TrackAndTurn> {
+    let age = m.delay_s + m.refresh_s * rng.random::<f64>();
+    let ts = (t - age).max(a.trajectory.start_s());
+    let st = a.trajectory.state(ts)?;
+    let (gs, trk) =
+        super::adsb::ground_velocity(a, plane, ts).unwrap_or((st.speed_mps(), st.track_rad));
+    let rate = st.turn_rate_rad_s;
+    let roll = (gs * rate / 9.80665).atan();
+    let gs = (gs + m.ground_speed_sigma_mps * gaussian(rng)).max(0.0);
+    Some(TrackAndTurn {
+        roll_rad: Some(roll + m.roll_sigma_deg.to_radians() * gaussian(rng)),
+        track_rad: Some(wrap_two_pi(
+            trk + m.track_sigma_deg.to_radians() * gaussian(rng),
+        )),
+        ground_speed_mps: Some(gs),
+        track_rate_rad_s: Some(rate + m.track_rate_sigma_deg_s.to_radians() * gaussian(rng)),
+        true_airspeed_mps: Some(gs),
+    })
 }
 
 /// The CAT048 record of a detection.
@@ -259,6 +300,9 @@ pub fn encode_report(cfg: &RadarConfig, r: &RadarReport, a: &Aircraft) -> Cat048
             rad: 2,
             ..Default::default()
         }),
+        i250: r
+            .track_and_turn
+            .map(|t| cat048::BdsRegisters(vec![cat048::BdsRegister::from_track_and_turn(&t)])),
         ..Default::default()
     }
 }

@@ -86,6 +86,10 @@ pub struct RadarConfig {
     /// Mode S data, CAT002 north markers without a position).
     #[serde(default, skip_serializing_if = "RadarFormat::is_default")]
     pub format: RadarFormat,
+    /// Whether it is a Mode S EHS radar: its CAT048 plots of EHS aircraft carry BDS 5,0
+    /// (I048/250). A CAT001 radar never does.
+    #[serde(default = "default_true")]
+    pub ehs: bool,
 }
 
 /// The ASTERIX categories a simulated radar sends.
@@ -178,6 +182,43 @@ impl Default for AdsbModel {
             ground_speed_sigma_mps: 0.5,
             track_sigma_deg: 0.3,
             transmission_delay_s: 0.1,
+        }
+    }
+}
+
+/// Mode S Enhanced Surveillance: what an EHS radar reads from an aircraft's BDS 5,0 (track
+/// and turn report, I048/250) with each Mode S reply. The aircraft refreshes the register
+/// at least every 1.3 s (ICAO Doc 9871), so the values a radar reads are up to that old plus
+/// the avionics' own delay; the values come from the aircraft's navigation system (GNSS/IRS
+/// accuracy, then the register's LSBs). The simulated atmosphere has no wind: true airspeed
+/// is the ground speed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EhsModel {
+    /// The register's refresh interval, s: its data are uniformly 0 … this old, plus the
+    /// delay.
+    pub refresh_s: f64,
+    /// Avionics delay of the register's data, s.
+    pub delay_s: f64,
+    /// Ground speed noise σ, m/s.
+    pub ground_speed_sigma_mps: f64,
+    /// True track angle noise σ, degrees.
+    pub track_sigma_deg: f64,
+    /// Track angle rate noise σ, degrees/s.
+    pub track_rate_sigma_deg_s: f64,
+    /// Roll angle noise σ, degrees.
+    pub roll_sigma_deg: f64,
+}
+
+impl Default for EhsModel {
+    fn default() -> Self {
+        EhsModel {
+            refresh_s: 1.3,
+            delay_s: 0.2,
+            ground_speed_sigma_mps: 0.5,
+            track_sigma_deg: 0.2,
+            track_rate_sigma_deg_s: 0.05,
+            roll_sigma_deg: 0.2,
         }
     }
 }
@@ -291,6 +332,9 @@ pub struct AircraftConfig {
     /// Whether it transmits ADS-B (needs an address).
     #[serde(default = "default_true")]
     pub adsb: bool,
+    /// Whether its transponder answers EHS radars with BDS 5,0 (needs an address).
+    #[serde(default = "default_true")]
+    pub ehs: bool,
     /// ADS-B uncompensated latency, s (> 0: the reported position lies behind the aircraft).
     #[serde(default)]
     pub latency_s: f64,
@@ -353,6 +397,10 @@ pub struct RandomTraffic {
     pub without_adsb_fraction: f64,
     /// Fraction of Mode A/C-only aircraft (no address, no ADS-B).
     pub mode_ac_only_fraction: f64,
+    /// Fraction of Mode S aircraft without Enhanced Surveillance (no BDS 5,0), drawn
+    /// independently of ADS-B.
+    #[serde(default)]
+    pub without_ehs_fraction: f64,
     /// Uncompensated latency range, s.
     pub latency_min_s: f64,
     /// Uncompensated latency range, s.
@@ -402,6 +450,9 @@ pub struct Scenario {
     /// ADS-B model.
     #[serde(default)]
     pub adsb: AdsbModel,
+    /// Mode S EHS model (BDS 5,0 in the plots of EHS radars).
+    #[serde(default)]
+    pub ehs: EhsModel,
     /// The atmosphere: how pressure altitude (Mode C, I021/145) differs from geometric
     /// height (the truth, I021/140).
     #[serde(default)]
@@ -705,6 +756,7 @@ impl Scenario {
                 callsign: a.callsign.clone(),
                 mode_3a: Mode3ACode::from_octal(&a.mode_3a).map_or(0, |c| c.0),
                 adsb: a.adsb && address.is_some(),
+                ehs: a.ehs && address.is_some(),
                 latency_s: a.latency_s,
                 nacp: a.nacp,
                 position_item: a.position_item,
@@ -732,6 +784,8 @@ pub struct Aircraft {
     pub mode_3a: u16,
     /// Transmits ADS-B.
     pub adsb: bool,
+    /// Answers EHS radars with BDS 5,0.
+    pub ehs: bool,
     /// Uncompensated latency, s.
     pub latency_s: f64,
     /// Reported NACp.
@@ -916,12 +970,17 @@ fn generate(s: &Scenario, r: &RandomTraffic, out: &mut Vec<Aircraft>) -> Result<
         } else {
             PositionItem::I131
         };
+        // its own stream: the traffic's draws stay those of scenarios made before EHS
+        let ehs = address.is_some()
+            && !stream(s.seed, &format!("ehs/{}", out.len()))
+                .random_bool(r.without_ehs_fraction.clamp(0.0, 1.0));
         out.push(Aircraft {
             index: out.len(),
             address,
             callsign,
             mode_3a,
             adsb,
+            ehs,
             latency_s: (latency_s * 1000.0).round() / 1000.0,
             nacp,
             position_item,
