@@ -32,6 +32,15 @@ float64[6] bias
 uint64 bias_version
 # False: no bias known yet for this radar; the plot is passed through unchanged.
 bool corrected
+# Mode S EHS (BDS 5,0 in I048/250, the aircraft's track and turn report as its register held
+# it, up to about 1.5 s old): ground speed [m/s] and true track [rad from true north,
+# clockwise], valid if has_ground_vector; track angle rate [rad/s, clockwise positive], valid
+# if has_track_angle_rate.
+bool has_ground_vector
+float64 ground_speed_mps
+float64 track_angle_rad
+bool has_track_angle_rate
+float64 track_angle_rate_rad_s
 # Host wall-clock times: ingest received the datagram; the corrector published this.
 builtin_interfaces/Time received
 builtin_interfaces/Time published

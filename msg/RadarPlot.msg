@@ -33,3 +33,12 @@ float64 azimuth_rad
 float64[2] d_range
 float64[2] d_azimuth_m
 float64[2] d_height
+# Mode S EHS (BDS 5,0 in I048/250, the aircraft's track and turn report as its register held
+# it, up to about 1.5 s old): ground speed [m/s] and true track [rad from true north,
+# clockwise], valid if has_ground_vector; track angle rate [rad/s, clockwise positive], valid
+# if has_track_angle_rate.
+bool has_ground_vector
+float64 ground_speed_mps
+float64 track_angle_rad
+bool has_track_angle_rate
+float64 track_angle_rate_rad_s

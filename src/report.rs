@@ -44,6 +44,11 @@ pub struct RadarObs {
     pub d_azimuth: [f64; 2],
     /// ∂(x, y)/∂h (height), for the height error's share of the covariance.
     pub d_height: [f64; 2],
+    /// Mode S EHS (BDS 5,0 in I048/250): the aircraft's ground speed (m/s) and true track
+    /// (rad from true north, clockwise), as its register held them.
+    pub ground_vector: Option<[f64; 2]>,
+    /// … and its track angle rate, rad/s, clockwise (a right turn) positive.
+    pub track_rate_rad_s: Option<f64>,
 }
 
 /// What an ADS-B report carries for the ADS-B error models.
@@ -112,6 +117,8 @@ impl Report {
                 r.d_range[1],
                 r.d_azimuth[0],
                 r.d_azimuth[1],
+                r.ground_vector.map_or(0.0, |g| g[0] + g[1]),
+                r.track_rate_rad_s.unwrap_or(0.0),
             ]
             .iter()
             .all(|v| v.is_finite()),
@@ -181,6 +188,8 @@ pub fn radar_report(
             d_range,
             d_azimuth,
             d_height,
+            ground_vector: None,
+            track_rate_rad_s: None,
         }),
     };
     rep.is_finite().then_some(rep)
@@ -648,6 +657,12 @@ impl ReportBuilder {
         rep.address = address;
         rep.mode_3a = r.i070.filter(|m| m.v == 0 && m.g == 0).map(|m| m.mode_3a.0);
         rep.callsign = r.i240;
+        if let (Observation::Radar(o), Some(regs)) = (&mut rep.obs, &r.i250)
+            && let Some(t) = regs.0.iter().find_map(|b| b.track_and_turn())
+        {
+            o.ground_vector = t.ground_speed_mps.zip(t.track_rad).map(|(v, a)| [v, a]);
+            o.track_rate_rad_s = t.track_rate_rad_s;
+        }
         Ok(rep)
     }
 

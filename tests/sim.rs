@@ -42,6 +42,7 @@ fn far_aircraft(latency_s: f64) -> AircraftConfig {
         callsign: Some("SWR99".into()),
         mode_3a: "4321".into(),
         adsb: true,
+        ehs: true,
         latency_s,
         nacp: 9,
         position_item: PositionItem::I131,
@@ -278,7 +279,7 @@ fn written_asterix_decodes_to_the_truth() {
         radar_iter.insert((cfg.sac, cfg.sic), v.into_iter());
     }
     let mut adsb_iter = sim.adsb_reports.iter();
-    let (mut n48, mut n21, mut n34) = (0, 0, 0);
+    let (mut n48, mut n21, mut n34, mut n_bds) = (0, 0, 0, 0);
     let rho_lsb = survfuse::asterix::cat048::RHO_LSB_M;
     let theta_lsb = survfuse::asterix::cat048::THETA_LSB_RAD;
     for rec in &records {
@@ -306,6 +307,29 @@ fn written_asterix_decodes_to_the_truth() {
                     (r.i090.unwrap().pressure_altitude_m - sim_r.height_m).abs()
                         <= 7.62 / 2.0 + 1e-9
                 );
+                // BDS 5,0 of every EHS aircraft, within half an LSB of what the radar read
+                let bds = r
+                    .i250
+                    .as_ref()
+                    .and_then(|b| b.0.iter().find_map(|x| x.track_and_turn()));
+                assert_eq!(bds.is_some(), a.ehs, "EHS of aircraft {}", sim_r.aircraft);
+                if let (Some(got), Some(want)) = (bds, sim_r.track_and_turn) {
+                    let d = |a: Option<f64>, b: Option<f64>| (a.unwrap() - b.unwrap()).abs();
+                    let kt = 1852.0 / 3600.0;
+                    assert!(d(got.ground_speed_mps, want.ground_speed_mps) <= kt + 1e-9);
+                    assert!(
+                        survfuse::geo::wrap_pi(got.track_rad.unwrap() - want.track_rad.unwrap())
+                            .abs()
+                            .to_degrees()
+                            <= 90.0 / 1024.0 + 1e-9
+                    );
+                    assert!(
+                        d(got.track_rate_rad_s, want.track_rate_rad_s).to_degrees()
+                            <= 4.0 / 256.0 + 1e-9
+                    );
+                    assert!(d(got.roll_rad, want.roll_rad).to_degrees() <= 45.0 / 512.0 + 1e-9);
+                    n_bds += 1;
+                }
                 n48 += 1;
             }
             Record::Cat021(r) => {
@@ -352,6 +376,65 @@ fn written_asterix_decodes_to_the_truth() {
     assert_eq!(n48, sim.radar_reports.len());
     assert_eq!(n21, sim.adsb_reports.len());
     assert_eq!(n34, sim.north_markers.len());
+    assert!(n_bds > 0, "no BDS 5,0 written");
+}
+
+/// Without navigation noise, the BDS 5,0 an EHS radar reads is the aircraft's state between
+/// the avionics delay and that plus the refresh interval before the detection: in a 3 °/s
+/// turn its track lags the truth by 0.2–1.5 s of turn, on a straight leg it is the truth.
+#[test]
+fn ehs_registers_are_the_aircraft_state_a_little_earlier() {
+    let mut s = quiet(Scenario::load("smoke").unwrap());
+    s.ehs.ground_speed_sigma_mps = 0.0;
+    s.ehs.track_sigma_deg = 0.0;
+    s.ehs.track_rate_sigma_deg_s = 0.0;
+    s.ehs.roll_sigma_deg = 0.0;
+    s.traffic.aircraft.push(far_aircraft(0.0));
+    let sim = Simulation::run(&s).unwrap();
+    let k = sim.aircraft.len() - 1;
+    let a = &sim.aircraft[k];
+    let plane = s.plane();
+    let (lo, hi) = (s.ehs.delay_s, s.ehs.delay_s + s.ehs.refresh_s);
+    let (mut straight, mut turning, mut ages) = (0, 0, Vec::new());
+    for r in sim.radar_reports.iter().filter(|r| r.aircraft == k) {
+        let t = r
+            .track_and_turn
+            .expect("an EHS aircraft seen by an EHS radar");
+        let st = a.trajectory.state(r.t_detect_s).unwrap();
+        let Some(before) = a.trajectory.state(r.t_detect_s - hi) else {
+            continue;
+        };
+        let rate = t.track_rate_rad_s.unwrap();
+        if st.turn_rate_rad_s == 0.0 && before.turn_rate_rad_s == 0.0 {
+            assert_eq!(rate, 0.0);
+            assert!((t.ground_speed_mps.unwrap() - 240.0).abs() < 0.5);
+            straight += 1;
+        } else if st.turn_rate_rad_s != 0.0 && before.turn_rate_rad_s != 0.0 {
+            assert!((rate - 3f64.to_radians()).abs() < 1e-12);
+            // the register's ground vector in the plane, against the truth's track there
+            let v = survfuse::stream::correct::plane_velocity(
+                &plane,
+                &st.position,
+                st.height_m,
+                t.ground_speed_mps.unwrap(),
+                t.track_rad.unwrap(),
+            );
+            let lag = (st.track_rad - v[0].atan2(v[1])).rem_euclid(std::f64::consts::TAU);
+            // (the plane's grid convergence changes by under 0.01° over the age)
+            let age = lag / rate;
+            assert!(
+                age > lo - 0.05 && age < hi + 0.05,
+                "register {age:.2} s old (expected {lo}–{hi} s)"
+            );
+            ages.push(age);
+            turning += 1;
+        }
+    }
+    assert!(
+        straight > 10 && turning >= 3,
+        "{straight} straight, {turning} turning"
+    );
+    eprintln!("{straight} registers on straight legs, {turning} in the turn, ages {ages:.2?} s");
 }
 
 #[test]

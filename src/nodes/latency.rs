@@ -246,6 +246,11 @@ impl Corrector {
             bias: c.bias,
             bias_version: c.bias_version,
             corrected: c.corrected,
+            has_ground_vector: m.has_ground_vector,
+            ground_speed_mps: m.ground_speed_mps,
+            track_angle_rad: m.track_angle_rad,
+            has_track_angle_rate: m.has_track_angle_rate,
+            track_angle_rate_rad_s: m.track_angle_rate_rad_s,
             received: m.received,
             published: Time::now(),
         })

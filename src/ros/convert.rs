@@ -114,6 +114,11 @@ pub fn radar_plot(
         d_range: o.d_range,
         d_azimuth_m: o.d_azimuth,
         d_height: o.d_height,
+        has_ground_vector: o.ground_vector.is_some(),
+        ground_speed_mps: o.ground_vector.map_or(0.0, |g| g[0]),
+        track_angle_rad: o.ground_vector.map_or(0.0, |g| g[1]),
+        has_track_angle_rate: o.track_rate_rad_s.is_some(),
+        track_angle_rate_rad_s: o.track_rate_rad_s.unwrap_or(0.0),
     })
 }
 
@@ -177,6 +182,10 @@ pub fn from_radar_plot(m: &msg::RadarPlot) -> Report {
             d_range: m.d_range,
             d_azimuth: m.d_azimuth_m,
             d_height: m.d_height,
+            ground_vector: m
+                .has_ground_vector
+                .then_some([m.ground_speed_mps, m.track_angle_rad]),
+            track_rate_rad_s: m.has_track_angle_rate.then_some(m.track_angle_rate_rad_s),
         }),
     }
 }

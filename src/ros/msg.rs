@@ -163,6 +163,16 @@ message!(
         d_azimuth_m: [f64; 2],
         /// d(x, y)/dh.
         d_height: [f64; 2],
+        /// BDS 5,0 ground speed and track valid.
+        has_ground_vector: bool,
+        /// BDS 5,0 ground speed, m/s.
+        ground_speed_mps: f64,
+        /// BDS 5,0 true track, rad.
+        track_angle_rad: f64,
+        /// BDS 5,0 track angle rate valid.
+        has_track_angle_rate: bool,
+        /// BDS 5,0 track angle rate, rad/s.
+        track_angle_rate_rad_s: f64,
     }
 );
 
@@ -497,6 +507,16 @@ message!(
         bias_version: u64,
         /// Whether a bias was applied.
         corrected: bool,
+        /// BDS 5,0 ground speed and track valid.
+        has_ground_vector: bool,
+        /// BDS 5,0 ground speed, m/s.
+        ground_speed_mps: f64,
+        /// BDS 5,0 true track, rad.
+        track_angle_rad: f64,
+        /// BDS 5,0 track angle rate valid.
+        has_track_angle_rate: bool,
+        /// BDS 5,0 track angle rate, rad/s.
+        track_angle_rate_rad_s: f64,
         /// Ingest's receive time.
         received: Time,
         /// The corrector's publish time.

@@ -573,12 +573,15 @@ pub struct Corrections {
 }
 
 /// The plane velocity of a ground vector (speed, track angle from true north) at a
-/// position: a 1 s step along the track, projected.
+/// position and height: a 1 s step along the track at that height, projected (the plane
+/// projects latitude and longitude: at 10 km a ground speed spans 0.16 % less of them than
+/// at sea level, 0.4 m/s at 230 m/s, which a tracker given EHS velocities integrates into
+/// an along-track error of ten metres).
 pub fn plane_velocity(plane: &SystemPlane, at: &PlanePoint, h: f64, gs: f64, trk: f64) -> [f64; 2] {
     let g = plane.unproject(at, h);
     let lat = g.lat_rad;
-    let m = crate::geo::meridian_radius_m(lat);
-    let n = crate::geo::prime_vertical_radius_m(lat);
+    let m = crate::geo::meridian_radius_m(lat) + h;
+    let n = crate::geo::prime_vertical_radius_m(lat) + h;
     let ahead = Geodetic {
         lat_rad: lat + gs * trk.cos() / m,
         lon_rad: g.lon_rad + gs * trk.sin() / (n * lat.cos()),
@@ -1075,6 +1078,8 @@ mod tests {
                 d_range: [st, ct],
                 d_azimuth: [rho * ct, -rho * st],
                 d_height: [0.0, 0.0],
+                ground_vector: None,
+                track_rate_rad_s: None,
             }),
         }
     }
