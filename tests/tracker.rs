@@ -90,6 +90,30 @@ fn thesis_tracks_with_and_without_corrections() {
         "ADS-B aircraft: {with:.1} m with provisional ULs, {without:.1} m with the fleet's only"
     );
 
+    // the aircraft's own velocity and turn rate from Mode S EHS radars (BDS 5,0) are what
+    // holds a radar-only track in a turn: without them, the plots alone (measured
+    // 2026-12-22: turns 55.4 → 27.8 m, radar-only aircraft 51.1 → 32.9 m)
+    let no_ehs = dir.join("eval-no-ehs.json");
+    eval(
+        &dir,
+        true,
+        &["--no-ehs".as_ref(), "--json".as_ref(), no_ehs.as_os_str()],
+    );
+    let e: serde_json::Value = serde_json::from_slice(&std::fs::read(&no_ehs).unwrap()).unwrap();
+    let ne = &e["tracks"]["corrected"]["score"];
+    for (part, factor) in [("turn", 0.7), ("radar_only", 0.8), ("all", 0.9)] {
+        let (with, without) = (
+            f(&c[part]["rms_horizontal_m"]),
+            f(&ne[part]["rms_horizontal_m"]),
+        );
+        assert!(
+            with < factor * without,
+            "{part}: {with:.1} m with EHS, {without:.1} m without"
+        );
+    }
+    assert!(st["ehs_used"].as_u64().unwrap() > 10_000, "{st}");
+    assert_eq!(e["tracks"]["corrected"]["stats"]["ehs_used"], 0);
+
     // the same tracks read back from their CAT062 as another SDPS's output score alike
     let other = dir.join("eval-other.json");
     eval(

@@ -347,6 +347,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         no_fleet_prior: false,
         no_provisional_ul: false,
         no_early_biases: false,
+        no_ehs: false,
         cat062: None,
         tracks_jsonl: None,
         tracks: None,

@@ -73,6 +73,10 @@ pub struct Args {
     /// of correcting them by early biases from their cross-track residuals against ADS-B.
     #[arg(long)]
     pub no_early_biases: bool,
+    /// Do not give the tracker the aircraft's own velocity and turn rate that Mode S EHS
+    /// radars read (BDS 5,0 in I048/250).
+    #[arg(long)]
+    pub no_ehs: bool,
     /// Write the system tracks (with corrections) as ASTERIX CAT062 1.20 here.
     #[arg(long, value_name = "FILE")]
     pub cat062: Option<PathBuf>,
@@ -390,7 +394,7 @@ pub fn tracks_table(
         let Some(st) = st else { continue };
         let _ = writeln!(
             t,
-            "  {name:<10} {} reports: {} by address, {} by Mode 3/A, {} by gate; {} tracks started, {} confirmed, {} deleted, peak {}; {} late reports reprocessed, {} too late; {} outliers not used, {} with a garbled address",
+            "  {name:<10} {} reports: {} by address, {} by Mode 3/A, {} by gate; {} tracks started, {} confirmed, {} deleted, peak {}; {} late reports reprocessed, {} too late; {} outliers not used, {} with a garbled address; {} EHS velocities used, {} left out",
             st.reports,
             st.by_address,
             st.by_mode_3a,
@@ -402,7 +406,9 @@ pub fn tracks_table(
             st.reprocessed,
             st.too_late,
             st.outliers,
-            st.address_mismatch
+            st.address_mismatch,
+            st.ehs_used,
+            st.ehs_rejected
         );
     }
     let _ = writeln!(
@@ -437,7 +443,10 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     let fusion = std::cell::RefCell::new((!args.no_tracker).then(|| {
         let mut f = Fusion::new(
             input.plane,
-            TrackerParams::default(),
+            TrackerParams {
+                ehs: !args.no_ehs,
+                ..Default::default()
+            },
             args.tracks_period,
             true,
         );

@@ -60,6 +60,8 @@ crate::node_params! {
         coast_s: Seconds = Seconds(TrackerParams::default().coast_s),
         /// A track is confirmed (published) once its velocity is known to this σ, m/s.
         confirm_sigma_speed_mps: Positive = Positive(TrackerParams::default().confirm_sigma_speed_mps),
+        /// Use the aircraft's own velocity and turn rate that Mode S EHS radars read (BDS 5,0).
+        ehs: bool = true,
     }
 }
 
@@ -78,6 +80,7 @@ impl TrackerNodeParams {
             },
             coast_s: self.coast_s.0,
             confirm_sigma_speed_mps: self.confirm_sigma_speed_mps.0,
+            ehs: self.ehs,
             ..d
         }
     }
@@ -409,25 +412,34 @@ impl FusionTracker {
     }
 
     async fn process(&mut self, i: Input) -> anyhow::Result<()> {
-        let (frame, m, corrected, received) = match i {
+        let mut ehs = None;
+        let (frame, mut m, corrected, received) = match i {
             Input::Plot(m) => (
                 m.header.frame_id.clone(),
-                Measurement {
-                    t_s: m.time_s,
-                    sensor: DataSourceId {
-                        sac: m.sac,
-                        sic: m.sic,
-                    },
-                    address: m.has_target_address.then_some(m.target_address),
-                    mode_3a: m.has_mode_3a.then_some(m.mode_3a),
-                    callsign: callsign(&m.callsign),
-                    position: [m.x_m, m.y_m],
-                    covariance_m2: [
-                        [m.covariance_m2[0], m.covariance_m2[1]],
-                        [m.covariance_m2[2], m.covariance_m2[3]],
-                    ],
-                    height_m: m.height_m,
-                    radar: true,
+                {
+                    ehs = m.has_ground_vector.then_some((
+                        m.ground_speed_mps,
+                        m.track_angle_rad,
+                        m.has_track_angle_rate.then_some(m.track_angle_rate_rad_s),
+                    ));
+                    Measurement {
+                        t_s: m.time_s,
+                        sensor: DataSourceId {
+                            sac: m.sac,
+                            sic: m.sic,
+                        },
+                        address: m.has_target_address.then_some(m.target_address),
+                        mode_3a: m.has_mode_3a.then_some(m.mode_3a),
+                        callsign: callsign(&m.callsign),
+                        position: [m.x_m, m.y_m],
+                        covariance_m2: [
+                            [m.covariance_m2[0], m.covariance_m2[1]],
+                            [m.covariance_m2[2], m.covariance_m2[3]],
+                        ],
+                        height_m: m.height_m,
+                        radar: true,
+                        velocity: None,
+                    }
                 },
                 m.corrected,
                 m.received,
@@ -450,6 +462,7 @@ impl FusionTracker {
                     ],
                     height_m: m.height_m,
                     radar: false,
+                    velocity: None,
                 },
                 m.corrected,
                 m.received,
@@ -458,6 +471,21 @@ impl FusionTracker {
         if !self.learn_plane(&frame) {
             self.malformed += 1;
             return Ok(());
+        }
+        if let (Some((gs, trk, rate)), Some(plane)) = (ehs, self.plane) {
+            let at = PlanePoint {
+                x_m: m.position[0],
+                y_m: m.position[1],
+            };
+            m.velocity = crate::track::ehs_velocity(
+                &plane,
+                &at,
+                m.height_m,
+                gs,
+                trk,
+                rate,
+                &self.p.tracker(),
+            );
         }
         if let Some(plane) = self.plane
             && self.writer.is_none()
@@ -515,7 +543,7 @@ impl FusionTracker {
         }
         Ok(Ending {
             summary: format!(
-                "{} reports, {} tracks ({} confirmed, peak {} at once), {} track messages, {} CAT062 records{}; ingest received → track updated: p50 {p50:.2} ms, p99 {p99:.2} ms; {} late reports reprocessed, {} too late, {} outliers not used, {} with a garbled address; {} reports of one topic never came",
+                "{} reports, {} tracks ({} confirmed, peak {} at once), {} track messages, {} CAT062 records{}; ingest received → track updated: p50 {p50:.2} ms, p99 {p99:.2} ms; {} late reports reprocessed, {} too late, {} outliers not used, {} with a garbled address; {} EHS velocities used, {} left out; {} reports of one topic never came",
                 stats.reports,
                 stats.started,
                 stats.confirmed,
@@ -531,6 +559,8 @@ impl FusionTracker {
                 stats.too_late,
                 stats.outliers,
                 stats.address_mismatch,
+                stats.ehs_used,
+                stats.ehs_rejected,
                 self.merge.skipped,
             ),
             lost_data: self.malformed + self.merge.skipped > 0,

@@ -64,6 +64,14 @@ pub struct Fusion {
     last_seq: u64,
 }
 
+/// A corrected report as the tracker takes it, with its EHS velocity once the plane is known.
+fn measurement(c: &Corrected, plane: Option<&SystemPlane>, p: &TrackerParams) -> Measurement {
+    match plane {
+        Some(plane) => Measurement::from_corrected_in(c, plane, p),
+        None => Measurement::from_corrected(c),
+    }
+}
+
 /// The shortest output period, s; a shorter one is taken as this.
 pub const MIN_PERIOD_S: f64 = 1e-3;
 
@@ -135,7 +143,7 @@ impl Fusion {
         }
         self.advance(r.t_s, out);
         let c = self.corrections.correct(r);
-        let m = Measurement::from_corrected(&c);
+        let m = measurement(&c, self.corrections.plane(), self.corrected.params());
         self.corrected.push(&m);
         out(FusionOutput::Measurement(
             Variant::Corrected,
@@ -144,7 +152,7 @@ impl Fusion {
         ));
         if let Some(raw) = self.raw.as_mut() {
             let c: Corrected = self.corrections.raw(r);
-            let m = Measurement::from_corrected(&c);
+            let m = measurement(&c, self.corrections.plane(), raw.params());
             raw.push(&m);
             out(FusionOutput::Measurement(Variant::Raw, false, &m));
         }

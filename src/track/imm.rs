@@ -15,7 +15,9 @@
 //!   random walk of ω for CT.
 //! - Mode switching: a continuous-time Markov chain with mean sojourn times per model, so
 //!   the switching probability follows the update interval (ADS-B at 0.5 s, radar at 12 s).
-//! - Measurements are plane positions with a 2 × 2 covariance (H = [I₂ 0]).
+//! - Measurements are plane positions with a 2 × 2 covariance (H = [I₂ 0]), with, from
+//!   Mode S EHS radars, the aircraft's own velocity and turn rate beside them
+//!   ([`VelocityObs`]).
 //!
 //! Hand-written on nalgebra's fixed-size matrices (no allocation per update), because an
 //! update must cost about a microsecond: a busy FIR gives millions of reports per hour.
@@ -72,6 +74,20 @@ impl Default for ImmParams {
             ct_sojourn_s: 60.0,
         }
     }
+}
+
+/// A velocity in the plane measured beside a position (Mode S EHS: the aircraft's BDS 5,0
+/// ground vector), with the turn rate if it was sent. Its errors are independent of the
+/// position's, so the filter takes the three parts one after the other (exact for a linear
+/// measurement with a block-diagonal covariance, and the log-likelihoods add).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VelocityObs {
+    /// [vx, vy], m/s.
+    pub velocity_mps: [f64; 2],
+    /// Its covariance, m²/s².
+    pub covariance: [[f64; 2]; 2],
+    /// Turn rate (rad/s, clockwise positive) and its variance.
+    pub turn_rate: Option<(f64, f64)>,
 }
 
 /// One model's estimate.
@@ -192,17 +208,18 @@ impl ModelState {
         }
     }
 
-    /// Kalman update with a position; returns the log-likelihood of the innovation.
-    fn update(&mut self, z: &Vector2<f64>, r: &Matrix2<f64>) -> Option<f64> {
-        let nu = Vector2::new(z[0] - self.x[0], z[1] - self.x[1]);
-        let s = self.p.fixed_view::<2, 2>(0, 0).into_owned() + r;
+    /// Kalman update with a measurement of the state's components `at` and `at + 1` (0: the
+    /// position, 2: the velocity); returns the log-likelihood of the innovation.
+    fn update(&mut self, at: usize, z: &Vector2<f64>, r: &Matrix2<f64>) -> Option<f64> {
+        let nu = Vector2::new(z[0] - self.x[at], z[1] - self.x[at + 1]);
+        let s = self.p.fixed_view::<2, 2>(at, at).into_owned() + r;
         let det = s[(0, 0)] * s[(1, 1)] - s[(0, 1)] * s[(1, 0)];
         if !det.is_finite() || det <= 0.0 || det.is_nan() {
             return None;
         }
         let si = Matrix2::new(s[(1, 1)], -s[(0, 1)], -s[(1, 0)], s[(0, 0)]) / det;
-        // K = P Hᵀ S⁻¹: the first two columns of P times S⁻¹
-        let pht = self.p.fixed_view::<5, 2>(0, 0).into_owned();
+        // K = P Hᵀ S⁻¹: two columns of P times S⁻¹
+        let pht = self.p.fixed_view::<5, 2>(0, at).into_owned();
         let k = pht * si;
         self.x += k * nu;
         // P − K S Kᵀ = P − K (P Hᵀ)ᵀ
@@ -211,6 +228,67 @@ impl ModelState {
         let d2 = (nu.transpose() * si * nu)[0];
         Some(-0.5 * (d2 + det.ln()) - std::f64::consts::LN_2 - std::f64::consts::PI.ln())
     }
+
+    /// Kalman update with a turn rate and its variance; the log-likelihood.
+    fn update_turn_rate(&mut self, w: f64, var: f64) -> Option<f64> {
+        let nu = w - self.x[4];
+        let s = self.p[(4, 4)] + var;
+        if !s.is_finite() || s <= 0.0 {
+            return None;
+        }
+        let ph = self.p.column(4).into_owned();
+        let k = ph / s;
+        self.x += k * nu;
+        self.p -= k * ph.transpose();
+        self.p = (self.p + self.p.transpose()) * 0.5;
+        Some(-0.5 * (nu * nu / s + s.ln() + std::f64::consts::TAU.ln()))
+    }
+
+    /// The position, then the velocity and turn rate if measured; the summed
+    /// log-likelihood. The CV model's turn rate is 0, not a state: a measured one only
+    /// weighs the model (likelihood of the rate against 0 with the measurement's variance)
+    /// — with its prior variance instead, the CV model would explain a turn as well as
+    /// straight flight, and lose to the CT model in straight flight.
+    fn update_all(
+        &mut self,
+        model: usize,
+        z: &Vector2<f64>,
+        r: &Matrix2<f64>,
+        v: Option<&VelocityObs>,
+    ) -> Option<f64> {
+        let mut ll = self.update(0, z, r)?;
+        if let Some(v) = v {
+            let zv = Vector2::new(v.velocity_mps[0], v.velocity_mps[1]);
+            let c = &v.covariance;
+            ll += self.update(2, &zv, &Matrix2::new(c[0][0], c[0][1], c[1][0], c[1][1]))?;
+            if let Some((w, var)) = v.turn_rate {
+                if model == CV {
+                    if !(var.is_finite() && var > 0.0) {
+                        return None;
+                    }
+                    ll += -0.5 * (w * w / var + var.ln() + std::f64::consts::TAU.ln());
+                } else {
+                    ll += self.update_turn_rate(w, var)?;
+                }
+            }
+        }
+        Some(ll)
+    }
+}
+
+/// Squared Mahalanobis distance of a measured velocity to a predicted estimate.
+pub fn velocity_mahalanobis2(c: &Combined, v: &VelocityObs) -> f64 {
+    let nu = [v.velocity_mps[0] - c.x[2], v.velocity_mps[1] - c.x[3]];
+    let r = &v.covariance;
+    let s = [
+        [c.p[(2, 2)] + r[0][0], c.p[(2, 3)] + r[0][1]],
+        [c.p[(3, 2)] + r[1][0], c.p[(3, 3)] + r[1][1]],
+    ];
+    let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+    if det.is_nan() || det <= 0.0 {
+        return f64::INFINITY;
+    }
+    (s[1][1] * nu[0] * nu[0] - (s[0][1] + s[1][0]) * nu[0] * nu[1] + s[0][0] * nu[1] * nu[1]) / det
 }
 
 /// Squared Mahalanobis distance of a position to a predicted estimate.
@@ -329,13 +407,25 @@ impl Imm {
     /// One update with a position at `t_s` (predicting to it first); false if the
     /// innovation covariance was degenerate (the estimate is then only predicted).
     pub fn update(&mut self, t_s: f64, z: [f64; 2], r: &[[f64; 2]; 2], p: &ImmParams) -> bool {
+        self.update_with(t_s, z, r, None, p)
+    }
+
+    /// One update with a position and, if measured, a velocity and turn rate.
+    pub fn update_with(
+        &mut self,
+        t_s: f64,
+        z: [f64; 2],
+        r: &[[f64; 2]; 2],
+        v: Option<&VelocityObs>,
+        p: &ImmParams,
+    ) -> bool {
         self.predict(t_s, p);
         let zv = Vector2::new(z[0], z[1]);
         let rm = Matrix2::new(r[0][0], r[0][1], r[1][0], r[1][1]);
         let mut ll = [f64::NEG_INFINITY; MODELS];
         let before = self.models;
         for j in 0..MODELS {
-            match self.models[j].update(&zv, &rm) {
+            match self.models[j].update_all(j, &zv, &rm, v) {
                 Some(l) => ll[j] = l,
                 None => {
                     self.models = before;
@@ -479,5 +569,95 @@ mod tests {
         }
         let w = probe.models[CT].x[4].to_degrees();
         assert!((w - 3.0).abs() < 0.3, "turn rate {w:.2} °/s");
+    }
+
+    /// A radar-only aircraft (σ 60 m, one plot per 5 s) through a 3 °/s turn, with and
+    /// without its EHS velocity and turn rate beside each plot (exact values 0.85 s old,
+    /// advanced by rate × 0.85 s as `ehs_velocity` does).
+    #[test]
+    fn ehs_velocity_and_turn_rate_take_the_turn_error_down() {
+        use rand::SeedableRng;
+        let p = ImmParams::default();
+        let v = 220.0;
+        let w = 3f64.to_radians();
+        // straight north-east 200 s, right turn 60 s, straight
+        let truth = |t: f64| -> (f64, f64, f64, f64, f64) {
+            let a0 = 45f64.to_radians();
+            let (t1, t2) = (200.0, 260.0);
+            let leg = |x0: f64, y0: f64, a: f64, dt: f64| {
+                (
+                    x0 + v * a.sin() * dt,
+                    y0 + v * a.cos() * dt,
+                    v * a.sin(),
+                    v * a.cos(),
+                )
+            };
+            if t <= t1 {
+                let (x, y, vx, vy) = leg(0.0, 0.0, a0, t);
+                (x, y, vx, vy, 0.0)
+            } else {
+                let r0 = v / w;
+                let (x1, y1, _, _) = leg(0.0, 0.0, a0, t1);
+                // centre to the right of the track
+                let (cx, cy) = (x1 + r0 * a0.cos(), y1 - r0 * a0.sin());
+                let arc = |dt: f64| {
+                    let a = a0 + w * dt;
+                    (
+                        cx - r0 * a.cos(),
+                        cy + r0 * a.sin(),
+                        v * a.sin(),
+                        v * a.cos(),
+                    )
+                };
+                if t <= t2 {
+                    let (x, y, vx, vy) = arc(t - t1);
+                    (x, y, vx, vy, w)
+                } else {
+                    let (x2, y2, _, _) = arc(t2 - t1);
+                    let (x, y, vx, vy) = leg(x2, y2, a0 + w * (t2 - t1), t - t2);
+                    (x, y, vx, vy, 0.0)
+                }
+            }
+        };
+        let run = |ehs: bool| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+            let sigma = 60.0;
+            let r = [[sigma * sigma, 0.0], [0.0, sigma * sigma]];
+            let (x0, y0, ..) = truth(0.0);
+            let mut imm = Imm::new(0.0, [x0, y0], &r, None, 300.0, &p);
+            let (mut e2, mut n) = (0.0, 0);
+            let mut t = 0.0;
+            while t < 400.0 {
+                t += 5.0;
+                let (x, y, ..) = truth(t);
+                let (.., vx, vy, rate) = truth(t - 0.85);
+                let g = |rng: &mut rand_chacha::ChaCha8Rng| crate::sim::noise::gaussian(rng);
+                let z = [x + sigma * g(&mut rng), y + sigma * g(&mut rng)];
+                let a = vx.atan2(vy) + rate * 0.85;
+                let obs = VelocityObs {
+                    velocity_mps: [v * a.sin(), v * a.cos()],
+                    covariance: [[4.0, 0.0], [0.0, 4.0]],
+                    turn_rate: Some((rate, 0.1f64.to_radians().powi(2))),
+                };
+                assert!(imm.update_with(t, z, &r, ehs.then_some(&obs), &p));
+                // the track between plots, every second, as it is put out
+                for k in 0..5 {
+                    let ts = t + k as f64;
+                    let c = imm.predicted(ts, &p);
+                    let (xt, yt, ..) = truth(ts);
+                    if (200.0..280.0).contains(&ts) {
+                        e2 += (c.x[0] - xt).powi(2) + (c.x[1] - yt).powi(2);
+                        n += 1;
+                    }
+                }
+            }
+            (e2 / n as f64).sqrt()
+        };
+        let (with, without) = (run(true), run(false));
+        eprintln!("RMS in and after the turn: {with:.1} m with EHS, {without:.1} m without");
+        assert!(
+            with < 0.5 * without,
+            "RMS in and after the turn: {with:.1} m with EHS, {without:.1} m without"
+        );
     }
 }

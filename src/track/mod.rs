@@ -55,7 +55,7 @@ pub mod imm;
 use std::collections::{BTreeMap, HashMap, VecDeque};
 
 use crate::asterix::item::{Callsign, DataSourceId};
-use imm::{Imm, ImmParams};
+use imm::{Imm, ImmParams, VelocityObs};
 
 /// One report as the tracker takes it: a plane position with its covariance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,6 +78,9 @@ pub struct Measurement {
     pub height_m: f64,
     /// A radar plot (else ADS-B).
     pub radar: bool,
+    /// The aircraft's own velocity (and turn rate) in the plane, from Mode S EHS
+    /// ([`ehs_velocity`]).
+    pub velocity: Option<VelocityObs>,
 }
 
 impl Measurement {
@@ -94,7 +97,31 @@ impl Measurement {
             covariance_m2: c.covariance_m2,
             height_m: r.height_m,
             radar: r.is_radar(),
+            velocity: None,
         }
+    }
+
+    /// … with the EHS velocity of a radar plot that has one, when `p.ehs` says so.
+    pub fn from_corrected_in(
+        c: &crate::stream::correct::Corrected,
+        plane: &crate::geo::SystemPlane,
+        p: &TrackerParams,
+    ) -> Self {
+        let mut m = Self::from_corrected(c);
+        if let crate::report::Observation::Radar(o) = &c.report.obs
+            && let Some([gs, trk]) = o.ground_vector
+        {
+            m.velocity = ehs_velocity(
+                plane,
+                &c.report.position,
+                c.report.height_m,
+                gs,
+                trk,
+                o.track_rate_rad_s,
+                p,
+            );
+        }
+        m
     }
 
     fn is_finite(&self) -> bool {
@@ -102,7 +129,71 @@ impl Measurement {
             && self.position.iter().all(|v| v.is_finite())
             && self.covariance_m2.iter().flatten().all(|v| v.is_finite())
             && self.height_m.is_finite()
+            && self.velocity.is_none_or(|v| {
+                v.velocity_mps.iter().all(|x| x.is_finite())
+                    && v.covariance.iter().flatten().all(|x| x.is_finite())
+                    && v.turn_rate
+                        .is_none_or(|(w, s)| w.is_finite() && s.is_finite())
+            })
     }
+}
+
+/// An EHS plot starts its track with the aircraft's velocity (σ: its covariance's larger
+/// axis).
+fn initial_velocity(m: &Measurement) -> Option<([f64; 2], f64)> {
+    m.velocity.map(|v| {
+        let c = &v.covariance;
+        let major = 0.5 * (c[0][0] + c[1][1])
+            + (0.25 * (c[0][0] - c[1][1]).powi(2) + c[0][1] * c[1][0]).sqrt();
+        (v.velocity_mps, major.sqrt())
+    })
+}
+
+/// The velocity an EHS radar's plot tells (BDS 5,0: ground speed `gs` m/s, true track `trk`
+/// rad, track angle rate `rate` rad/s) as a measurement in the plane, or None when
+/// `p.ehs` is off or the values are not usable.
+///
+/// The register's values are older than the plot by [`TrackerParams::ehs_age_s`] on average
+/// (the aircraft refreshes it at least every 1.3 s, ICAO Doc 9871, and the radar reads it at
+/// a random point of that interval): the track is advanced by rate × that age, and the
+/// spread of the age (σ [`TrackerParams::ehs_sigma_age_s`]) adds gs·|rate|·σ across the track.
+/// Along the track σ is [`TrackerParams::ehs_sigma_speed_mps`], across it
+/// gs·[`TrackerParams::ehs_sigma_track_deg`]; the turn rate has σ
+/// [`TrackerParams::ehs_sigma_turn_rate_deg_s`].
+pub fn ehs_velocity(
+    plane: &crate::geo::SystemPlane,
+    at: &crate::geo::PlanePoint,
+    height_m: f64,
+    gs: f64,
+    trk: f64,
+    rate: Option<f64>,
+    p: &TrackerParams,
+) -> Option<VelocityObs> {
+    if !p.ehs || !(gs.is_finite() && trk.is_finite() && gs >= 0.0) {
+        return None;
+    }
+    let rate = rate.filter(|w| w.is_finite());
+    let trk = trk + rate.unwrap_or(0.0) * p.ehs_age_s;
+    let v = crate::stream::correct::plane_velocity(plane, at, height_m, gs, trk);
+    if !(v[0].is_finite() && v[1].is_finite()) {
+        return None;
+    }
+    let along = p.ehs_sigma_speed_mps.powi(2);
+    let across = (gs * p.ehs_sigma_track_deg.to_radians()).powi(2)
+        + (gs * rate.unwrap_or(0.0).abs() * p.ehs_sigma_age_s).powi(2);
+    // the plane direction of the track
+    let a = v[0].atan2(v[1]);
+    let (s, c) = a.sin_cos();
+    // R = U diag(along, across) Uᵀ, U = [[s, c], [c, −s]] (columns: along, across)
+    let cov = [
+        [s * s * along + c * c * across, s * c * (along - across)],
+        [s * c * (along - across), c * c * along + s * s * across],
+    ];
+    Some(VelocityObs {
+        velocity_mps: v,
+        covariance: cov,
+        turn_rate: rate.map(|w| (w, p.ehs_sigma_turn_rate_deg_s.to_radians().powi(2))),
+    })
 }
 
 /// Parameters of the tracker.
@@ -123,6 +214,9 @@ pub struct TrackerParams {
     pub outlier_chi2: f64,
     /// Outliers in a row after which the next is used after all.
     pub outlier_run: u32,
+    /// A track with fewer updates than this restarts at an outlier (by address) instead
+    /// of leaving it out.
+    pub young_updates: u32,
     /// σ of each velocity component of a new track, m/s.
     pub init_sigma_speed_mps: f64,
     /// Updates that establish a track (and confirm it, with
@@ -137,6 +231,21 @@ pub struct TrackerParams {
     /// Late reports up to this much older than a track's newest update are used in their
     /// place, s.
     pub oos_window_s: f64,
+    /// Whether radar plots' Mode S EHS velocity and turn rate (BDS 5,0) are used.
+    pub ehs: bool,
+    /// Mean age of a BDS 5,0 register's values at the plot, s.
+    pub ehs_age_s: f64,
+    /// σ of that age, s.
+    pub ehs_sigma_age_s: f64,
+    /// σ of the EHS ground speed, m/s.
+    pub ehs_sigma_speed_mps: f64,
+    /// σ of the EHS track angle, degrees.
+    pub ehs_sigma_track_deg: f64,
+    /// σ of the EHS turn rate, degrees/s.
+    pub ehs_sigma_turn_rate_deg_s: f64,
+    /// An EHS velocity this far from its track (squared Mahalanobis distance, 2 degrees of
+    /// freedom) is not used (a stale or wrong register; the plot's position still is).
+    pub ehs_gate_chi2: f64,
 }
 
 impl Default for TrackerParams {
@@ -147,12 +256,23 @@ impl Default for TrackerParams {
             restart_chi2: 2_500.0,
             outlier_chi2: 30.0,
             outlier_run: 3,
+            young_updates: 5,
             init_sigma_speed_mps: 300.0,
             confirm_updates: 2,
             confirm_sigma_speed_mps: 25.0,
             tentative_timeout_s: 20.0,
             coast_s: 30.0,
             oos_window_s: 15.0,
+            ehs: true,
+            // a register refreshed every 1.3 s at most, read at a random point of it, plus
+            // about 0.2 s of avionics: 0.2 + 1.3/2 on average, 1.3/√12 spread
+            ehs_age_s: 0.85,
+            ehs_sigma_age_s: 0.4,
+            // LSBs of 2 kt and 0.18° (σ 0.3 kt, 0.05°) and the navigation system's noise
+            ehs_sigma_speed_mps: 1.0,
+            ehs_sigma_track_deg: 0.3,
+            ehs_sigma_turn_rate_deg_s: 0.1,
+            ehs_gate_chi2: 100.0,
         }
     }
 }
@@ -286,6 +406,10 @@ pub struct TrackerStats {
     pub address_mismatch: u64,
     /// Most tracks alive at once.
     pub peak_tracks: u64,
+    /// Reports with an EHS velocity that was used.
+    pub ehs_used: u64,
+    /// EHS velocities left out, too far from their track.
+    pub ehs_rejected: u64,
 }
 
 /// The tracker.
@@ -331,7 +455,13 @@ impl SystemTrack {
         let late = m.t_s < self.imm.t_s;
         if !late {
             let before = self.imm;
-            self.imm.update(m.t_s, m.position, &m.covariance_m2, &p.imm);
+            self.imm.update_with(
+                m.t_s,
+                m.position,
+                &m.covariance_m2,
+                m.velocity.as_ref(),
+                &p.imm,
+            );
             self.history.push_back(Update {
                 m: *m,
                 before: Some(before),
@@ -345,7 +475,13 @@ impl SystemTrack {
                 return Err(());
             };
             self.imm = before;
-            self.imm.update(m.t_s, m.position, &m.covariance_m2, &p.imm);
+            self.imm.update_with(
+                m.t_s,
+                m.position,
+                &m.covariance_m2,
+                m.velocity.as_ref(),
+                &p.imm,
+            );
             self.history.insert(
                 i,
                 Update {
@@ -356,7 +492,13 @@ impl SystemTrack {
             for k in i + 1..self.history.len() {
                 let u = self.history[k].m;
                 self.history[k].before = Some(self.imm);
-                self.imm.update(u.t_s, u.position, &u.covariance_m2, &p.imm);
+                self.imm.update_with(
+                    u.t_s,
+                    u.position,
+                    &u.covariance_m2,
+                    u.velocity.as_ref(),
+                    &p.imm,
+                );
             }
         }
         let newest = self.imm.t_s;
@@ -595,13 +737,24 @@ impl Tracker {
             return self.start(m);
         };
         let d2 = self.distance2(n, m);
-        let restart = m.address.is_some() && d2 > self.p.restart_chi2;
         let p = self.p;
         let Some(t) = self.tracks.get_mut(&n) else {
             return self.start(m);
         };
+        // a report far outside its track by address restarts the track's estimate there;
+        // so does an outlier of a young track (fewer than `young_updates` updates): one of
+        // its few reports is wrong, and it would otherwise carry that error — an EHS track
+        // knows its velocity from its first plot, so a plot jumped by 1 NM among its first
+        // held it 1.7 km off for five minutes, its radar's good plots left out as outliers.
+        // If the report was the wrong one, the next restarts it again.
+        let young = m.address.is_some()
+            && d2 > p.outlier_chi2
+            && t.updates < u64::from(p.young_updates)
+            && m.t_s >= t.imm.t_s;
+        let restart = young || (m.address.is_some() && d2 > p.restart_chi2);
         // (in sequence only: a late report is not compared with the newest estimate)
-        if d2 > p.outlier_chi2
+        if !young
+            && d2 > p.outlier_chi2
             && m.t_s >= t.imm.t_s
             && t.established(&p)
             && t.outliers_in_row + 1 < p.outlier_run
@@ -611,12 +764,23 @@ impl Tracker {
             return Outcome::Outlier(n);
         }
         t.outliers_in_row = 0;
+        let mut m = *m;
+        if let Some(v) = &m.velocity {
+            let c = t.imm.predicted(m.t_s, &p.imm);
+            if imm::velocity_mahalanobis2(&c, v) > p.ehs_gate_chi2 {
+                m.velocity = None;
+                self.stats.ehs_rejected += 1;
+            } else {
+                self.stats.ehs_used += 1;
+            }
+        }
+        let m = &m;
         if restart && m.t_s >= t.imm.t_s {
             t.imm = Imm::new(
                 m.t_s,
                 m.position,
                 &m.covariance_m2,
-                None,
+                initial_velocity(m),
                 p.init_sigma_speed_mps,
                 &p.imm,
             );
@@ -626,6 +790,9 @@ impl Tracker {
                 before: None,
             });
             t.last_update_s = m.t_s;
+            if young {
+                t.updates = 1;
+            }
             self.stats.restarts += 1;
             return Outcome::Updated(n);
         }
@@ -656,11 +823,15 @@ impl Tracker {
 
     fn start(&mut self, m: &Measurement) -> Outcome {
         let n = self.new_number();
+        let velocity = initial_velocity(m);
+        if velocity.is_some() {
+            self.stats.ehs_used += 1;
+        }
         let imm = Imm::new(
             m.t_s,
             m.position,
             &m.covariance_m2,
-            None,
+            velocity,
             self.p.init_sigma_speed_mps,
             &self.p.imm,
         );
@@ -760,7 +931,92 @@ mod tests {
             covariance_m2: [[2500.0, 0.0], [0.0, 2500.0]],
             height_m: 10_000.0,
             radar: true,
+            velocity: None,
         }
+    }
+
+    #[test]
+    fn an_ehs_ground_vector_becomes_a_plane_velocity_with_its_age_and_errors() {
+        use crate::geo::{Geodetic, PlanePoint, SystemPlane};
+        let plane = SystemPlane::new(Geodetic::from_degrees(44.3, 5.4, 0.0));
+        let at = PlanePoint { x_m: 0.0, y_m: 0.0 };
+        let p = TrackerParams::default();
+        let (gs, trk, h) = (230.0, 60f64.to_radians(), 10_000.0);
+        // straight: the plane velocity at the reference point is the ground vector scaled to
+        // the ellipsoid (the plane projects latitude and longitude)
+        let v = ehs_velocity(&plane, &at, h, gs, trk, Some(0.0), &p).unwrap();
+        let speed = v.velocity_mps[0].hypot(v.velocity_mps[1]);
+        let r = crate::geo::meridian_radius_m(44.3f64.to_radians());
+        assert!((speed - gs * r / (r + h)).abs() < 0.05, "{speed}");
+        let dir = v.velocity_mps[0].atan2(v.velocity_mps[1]);
+        assert!((dir - trk).abs() < 1e-4, "{}", dir.to_degrees());
+        // along track σ 1 m/s, across gs · 0.3° = 1.2 m/s: the covariance's axes
+        let c = v.covariance;
+        let along = [trk.sin(), trk.cos()];
+        let across = [trk.cos(), -trk.sin()];
+        let q = |u: [f64; 2]| {
+            u[0] * (c[0][0] * u[0] + c[0][1] * u[1]) + u[1] * (c[1][0] * u[0] + c[1][1] * u[1])
+        };
+        assert!((q(along) - 1.0).abs() < 1e-9);
+        assert!((q(across) - (gs * 0.3f64.to_radians()).powi(2)).abs() < 1e-9);
+        assert_eq!(v.turn_rate, Some((0.0, 0.1f64.to_radians().powi(2))));
+        // turning right at 3 °/s: the register is 0.85 s old, the track has moved on by
+        // 2.55°, and the age's spread widens the covariance across track
+        let w = 3f64.to_radians();
+        let t = ehs_velocity(&plane, &at, h, gs, trk, Some(w), &p).unwrap();
+        let dir = t.velocity_mps[0].atan2(t.velocity_mps[1]);
+        assert!((dir - trk - w * 0.85).abs() < 1e-4, "{}", dir.to_degrees());
+        let c = t.covariance;
+        assert!(c[0][0] + c[1][1] > 1.0 + (gs * w * 0.4).powi(2));
+        // off, or not numbers: none
+        let off = TrackerParams { ehs: false, ..p };
+        assert!(ehs_velocity(&plane, &at, h, gs, trk, None, &off).is_none());
+        assert!(ehs_velocity(&plane, &at, h, f64::NAN, trk, None, &p).is_none());
+        assert!(ehs_velocity(&plane, &at, h, -1.0, trk, None, &p).is_none());
+    }
+
+    /// An EHS track of two radars — a far one (σ 300 m, a plot every 4 s) and a near one
+    /// (σ 30 m, every 8 s) whose first plot jumped by 1 NM: that plot, the track's second,
+    /// pulls the young track to itself, the near radar's good plots are then outliers and
+    /// the far radar's plots, inside the gate, reset the outlier run, so the track stays off
+    /// (1.7 km on the faulty thesis feed). Restarted at the outlier it is on the aircraft.
+    #[test]
+    fn a_young_track_restarts_at_an_outlier_instead_of_carrying_it() {
+        let run = |young_updates: u32| {
+            let p = TrackerParams {
+                young_updates,
+                ..TrackerParams::default()
+            };
+            let mut t = Tracker::new(p);
+            let v = VelocityObs {
+                velocity_mps: [200.0, 0.0],
+                covariance: [[1.0, 0.0], [0.0, 1.5]],
+                turn_rate: Some((0.0, 0.1f64.to_radians().powi(2))),
+            };
+            let mut plots = Vec::new();
+            for k in 0..40 {
+                plots.push((4.0 * k as f64, 300.0, 1, 0.0));
+            }
+            for k in 0..20 {
+                let jump = if k == 0 { 1852.0 } else { 0.0 };
+                plots.push((2.5 + 8.0 * k as f64, 30.0, 2, jump));
+            }
+            plots.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for (ts, sigma, sic, jump) in plots {
+                let mut r = m(ts, 200.0 * ts, jump, Some(0xABC), Some(0o1234));
+                r.sensor = DataSourceId { sac: 0, sic };
+                r.covariance_m2 = [[sigma * sigma, 0.0], [0.0, sigma * sigma]];
+                r.velocity = Some(v);
+                t.push(&r);
+            }
+            let s = t.snapshot(156.0);
+            assert_eq!(s.len(), 1);
+            (s[0].position_m[0] - 200.0 * 156.0).hypot(s[0].position_m[1])
+        };
+        let (with, without) = (run(5), run(0));
+        eprintln!("{with:.0} m off with young restarts, {without:.0} m without");
+        assert!(with < 30.0, "{with:.0} m off after a young restart");
+        assert!(without > 300.0, "{without:.0} m off without it");
     }
 
     #[test]
