@@ -13,7 +13,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 200000
+        depth: 50000
         reliability: reliable
         durability: volatile
         deadline:
