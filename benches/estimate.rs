@@ -122,15 +122,18 @@ fn bench_tracker(c: &mut Criterion) {
     o.sensors = sim.sensors();
     let reports = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
     let corr = Corrections::new(Some(s.plane()));
+    // with the EHS velocities of the plots, as the tracker takes them
     let ms: Vec<Measurement> = reports
         .iter()
-        .map(|r| Measurement::from_corrected(&corr.raw(r)))
+        .map(|r| {
+            Measurement::from_corrected_in(&corr.raw(r), &s.plane(), &TrackerParams::default())
+        })
         .collect();
     let mut g = c.benchmark_group("tracker");
     g.throughput(Throughput::Elements(ms.len() as u64));
     g.sample_size(20);
     g.bench_function(
-        format!("IMM CV+CT, association, OOS ({} reports)", ms.len()),
+        format!("IMM CV+CT, association, OOS, EHS ({} reports)", ms.len()),
         |b| {
             b.iter(|| {
                 let mut t = Tracker::new(TrackerParams::default());

@@ -166,6 +166,11 @@ fn every_message_matches_its_definition() {
         bias: [1.0, 2e-5, 3e-4, 4e-4, 5e-4, 0.06],
         bias_version: 9,
         corrected: true,
+        has_ground_vector: true,
+        ground_speed_mps: 231.5,
+        track_angle_rad: 4.1,
+        has_track_angle_rate: true,
+        track_angle_rate_rad_s: -0.05,
         received: msg::Time::from_unix_s(1.8e9),
         published: msg::Time::from_unix_s(1.8e9 + 0.003),
         ..Default::default()

@@ -7,14 +7,18 @@
 //!   radar's plots join the aircraft's track); else by the gate alone, nearest first
 //!   (primary-only plots). A report with an address that has no track yet first takes over
 //!   a gated track without an address that carries its Mode 3/A code.
-//! - **filter**: an IMM of a constant-velocity and a coordinated-turn model ([`imm`]).
+//! - **filter**: an IMM of a constant-velocity and a coordinated-turn model ([`imm`]),
+//!   updated with each report's position and, for a plot of a Mode S EHS radar, the
+//!   aircraft's own velocity and turn rate (BDS 5,0, [`ehs_velocity`]).
 //! - **initiation, confirmation, deletion**: a report no track takes starts a tentative
 //!   track; after [`TrackerParams::confirm_updates`] updates it is established (it takes
 //!   part in the outlier tests, and coasts), and it is confirmed — published — once its
 //!   velocity is also known to [`TrackerParams::confirm_sigma_speed_mps`] (a radar track's
 //!   first two plots, one scan apart, give its velocity only to tens of m/s); a track not yet
 //!   established not updated for [`TrackerParams::tentative_timeout_s`], an established one
-//!   not updated for [`TrackerParams::coast_s`] is deleted.
+//!   not updated for [`TrackerParams::coast_s`] is deleted. A report far outside its track
+//!   is an outlier and left out, unless the track is young
+//!   ([`TrackerParams::young_updates`]): then the track restarts at it.
 //! - **out-of-sequence reports**: radar time offsets and ADS-B latency make arrivals
 //!   non-monotonic in time of measurement. Each track keeps the updates of the last
 //!   [`TrackerParams::oos_window_s`] with the estimate before each; a late report is put in
@@ -40,6 +44,7 @@
 //!         covariance_m2: r,
 //!         height_m: 11_000.0,
 //!         radar: true,
+//!         velocity: None,
 //!     };
 //!     t.push(&m);
 //! }
@@ -736,11 +741,13 @@ impl Tracker {
         let Some(n) = self.assign(m) else {
             return self.start(m);
         };
-        let d2 = self.distance2(n, m);
         let p = self.p;
         let Some(t) = self.tracks.get_mut(&n) else {
             return self.start(m);
         };
+        // one prediction for the position's and the velocity's tests
+        let predicted = t.imm.predicted(m.t_s, &p.imm);
+        let d2 = imm::mahalanobis2(&predicted, m.position, &m.covariance_m2);
         // a report far outside its track by address restarts the track's estimate there;
         // so does an outlier of a young track (fewer than `young_updates` updates): one of
         // its few reports is wrong, and it would otherwise carry that error — an EHS track
@@ -766,8 +773,7 @@ impl Tracker {
         t.outliers_in_row = 0;
         let mut m = *m;
         if let Some(v) = &m.velocity {
-            let c = t.imm.predicted(m.t_s, &p.imm);
-            if imm::velocity_mahalanobis2(&c, v) > p.ehs_gate_chi2 {
+            if imm::velocity_mahalanobis2(&predicted, v) > p.ehs_gate_chi2 {
                 m.velocity = None;
                 self.stats.ehs_rejected += 1;
             } else {
