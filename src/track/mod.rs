@@ -174,7 +174,7 @@ pub fn ehs_velocity(
     rate: Option<f64>,
     p: &TrackerParams,
 ) -> Option<VelocityObs> {
-    if !p.ehs || !(gs.is_finite() && trk.is_finite() && gs >= 0.0) {
+    if !(p.ehs && gs.is_finite() && trk.is_finite() && gs >= 0.0) {
         return None;
     }
     let rate = rate.filter(|w| w.is_finite());
