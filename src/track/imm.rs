@@ -276,13 +276,13 @@ impl ModelState {
     }
 }
 
-/// Squared Mahalanobis distance of a measured velocity to a predicted estimate.
-pub fn velocity_mahalanobis2(c: &Combined, v: &VelocityObs) -> f64 {
-    let nu = [v.velocity_mps[0] - c.x[2], v.velocity_mps[1] - c.x[3]];
-    let r = &v.covariance;
+/// Squared Mahalanobis distance of a measurement `z` (covariance `r`) of the state's
+/// components `at` and `at + 1` to a predicted estimate.
+fn mahalanobis2_at(c: &Combined, at: usize, z: [f64; 2], r: &[[f64; 2]; 2]) -> f64 {
+    let nu = [z[0] - c.x[at], z[1] - c.x[at + 1]];
     let s = [
-        [c.p[(2, 2)] + r[0][0], c.p[(2, 3)] + r[0][1]],
-        [c.p[(3, 2)] + r[1][0], c.p[(3, 3)] + r[1][1]],
+        [c.p[(at, at)] + r[0][0], c.p[(at, at + 1)] + r[0][1]],
+        [c.p[(at + 1, at)] + r[1][0], c.p[(at + 1, at + 1)] + r[1][1]],
     ];
     let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
     if det.is_nan() || det <= 0.0 {
@@ -291,18 +291,14 @@ pub fn velocity_mahalanobis2(c: &Combined, v: &VelocityObs) -> f64 {
     (s[1][1] * nu[0] * nu[0] - (s[0][1] + s[1][0]) * nu[0] * nu[1] + s[0][0] * nu[1] * nu[1]) / det
 }
 
+/// Squared Mahalanobis distance of a measured velocity to a predicted estimate.
+pub fn velocity_mahalanobis2(c: &Combined, v: &VelocityObs) -> f64 {
+    mahalanobis2_at(c, 2, v.velocity_mps, &v.covariance)
+}
+
 /// Squared Mahalanobis distance of a position to a predicted estimate.
 pub fn mahalanobis2(c: &Combined, z: [f64; 2], r: &[[f64; 2]; 2]) -> f64 {
-    let nu = [z[0] - c.x[0], z[1] - c.x[1]];
-    let s = [
-        [c.p[(0, 0)] + r[0][0], c.p[(0, 1)] + r[0][1]],
-        [c.p[(1, 0)] + r[1][0], c.p[(1, 1)] + r[1][1]],
-    ];
-    let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
-    if det.is_nan() || det <= 0.0 {
-        return f64::INFINITY;
-    }
-    (s[1][1] * nu[0] * nu[0] - (s[0][1] + s[1][0]) * nu[0] * nu[1] + s[0][0] * nu[1] * nu[1]) / det
+    mahalanobis2_at(c, 0, z, r)
 }
 
 impl Imm {

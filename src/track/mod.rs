@@ -129,6 +129,17 @@ impl Measurement {
         m
     }
 
+    /// Updates a track's filter with it.
+    fn update(&self, imm: &mut Imm, p: &TrackerParams) {
+        imm.update_with(
+            self.t_s,
+            self.position,
+            &self.covariance_m2,
+            self.velocity.as_ref(),
+            &p.imm,
+        );
+    }
+
     fn is_finite(&self) -> bool {
         self.t_s.is_finite()
             && self.position.iter().all(|v| v.is_finite())
@@ -146,12 +157,14 @@ impl Measurement {
 /// An EHS plot starts its track with the aircraft's velocity (σ: its covariance's larger
 /// axis).
 fn initial_velocity(m: &Measurement) -> Option<([f64; 2], f64)> {
-    m.velocity.map(|v| {
-        let c = &v.covariance;
-        let major = 0.5 * (c[0][0] + c[1][1])
-            + (0.25 * (c[0][0] - c[1][1]).powi(2) + c[0][1] * c[1][0]).sqrt();
-        (v.velocity_mps, major.sqrt())
-    })
+    m.velocity
+        .map(|v| (v.velocity_mps, major_axis2(v.covariance).sqrt()))
+}
+
+/// The larger eigenvalue of a symmetric 2 × 2 covariance.
+fn major_axis2(c: [[f64; 2]; 2]) -> f64 {
+    let (a, b, d) = (c[0][0], c[0][1], c[1][1]);
+    0.5 * (a + d) + (0.25 * (a - d).powi(2) + b * b).sqrt()
 }
 
 /// The velocity an EHS radar's plot tells (BDS 5,0: ground speed `gs` m/s, true track `trk`
@@ -451,22 +464,15 @@ impl SystemTrack {
             return true;
         }
         let c = self.imm.combined();
-        let (a, b, d) = (c.p[(2, 2)], c.p[(2, 3)], c.p[(3, 3)]);
-        let major = 0.5 * (a + d) + (0.25 * (a - d).powi(2) + b * b).sqrt();
-        major <= p.confirm_sigma_speed_mps.powi(2)
+        major_axis2([[c.p[(2, 2)], c.p[(2, 3)]], [c.p[(3, 2)], c.p[(3, 3)]]])
+            <= p.confirm_sigma_speed_mps.powi(2)
     }
 
     fn apply(&mut self, m: &Measurement, p: &TrackerParams) -> Result<bool, ()> {
         let late = m.t_s < self.imm.t_s;
         if !late {
             let before = self.imm;
-            self.imm.update_with(
-                m.t_s,
-                m.position,
-                &m.covariance_m2,
-                m.velocity.as_ref(),
-                &p.imm,
-            );
+            m.update(&mut self.imm, p);
             self.history.push_back(Update {
                 m: *m,
                 before: Some(before),
@@ -480,13 +486,7 @@ impl SystemTrack {
                 return Err(());
             };
             self.imm = before;
-            self.imm.update_with(
-                m.t_s,
-                m.position,
-                &m.covariance_m2,
-                m.velocity.as_ref(),
-                &p.imm,
-            );
+            m.update(&mut self.imm, p);
             self.history.insert(
                 i,
                 Update {
@@ -497,13 +497,7 @@ impl SystemTrack {
             for k in i + 1..self.history.len() {
                 let u = self.history[k].m;
                 self.history[k].before = Some(self.imm);
-                self.imm.update_with(
-                    u.t_s,
-                    u.position,
-                    &u.covariance_m2,
-                    u.velocity.as_ref(),
-                    &p.imm,
-                );
+                u.update(&mut self.imm, p);
             }
         }
         let newest = self.imm.t_s;
