@@ -60,8 +60,19 @@ crate::node_params! {
         coast_s: Seconds = Seconds(TrackerParams::default().coast_s),
         /// A track is confirmed (published) once its velocity is known to this σ, m/s.
         confirm_sigma_speed_mps: Positive = Positive(TrackerParams::default().confirm_sigma_speed_mps),
-        /// Use the aircraft's own velocity and turn rate that Mode S EHS radars read (BDS 5,0).
+        /// Use the aircraft's own velocity and turn rate that Mode S EHS radars read (BDS 5,0) …
         ehs: bool = true,
+        /// … taking the register's values as this old on average, s …
+        ehs_age_s: Seconds = Seconds(TrackerParams::default().ehs_age_s),
+        /// … with this spread of the age, s …
+        ehs_sigma_age_s: Seconds = Seconds(TrackerParams::default().ehs_sigma_age_s),
+        /// … and these σ: ground speed, m/s …
+        ehs_sigma_speed_mps: Positive = Positive(TrackerParams::default().ehs_sigma_speed_mps),
+        /// … track angle, degrees …
+        ehs_sigma_track_deg: Positive = Positive(TrackerParams::default().ehs_sigma_track_deg),
+        /// … and turn rate, degrees/s.
+        ehs_sigma_turn_rate_deg_s: Positive =
+            Positive(TrackerParams::default().ehs_sigma_turn_rate_deg_s),
     }
 }
 
@@ -81,6 +92,11 @@ impl TrackerNodeParams {
             coast_s: self.coast_s.0,
             confirm_sigma_speed_mps: self.confirm_sigma_speed_mps.0,
             ehs: self.ehs,
+            ehs_age_s: self.ehs_age_s.0,
+            ehs_sigma_age_s: self.ehs_sigma_age_s.0,
+            ehs_sigma_speed_mps: self.ehs_sigma_speed_mps.0,
+            ehs_sigma_track_deg: self.ehs_sigma_track_deg.0,
+            ehs_sigma_turn_rate_deg_s: self.ehs_sigma_turn_rate_deg_s.0,
             ..d
         }
     }
@@ -615,6 +631,28 @@ mod tests {
             (0.5, 30.0, 4.0, 20.0, 12.0, 40.0)
         );
         assert!((t.imm.ct_sigma_turn_rate - 1.5f64.to_radians()).abs() < 1e-15);
+        // the EHS model
+        let e = TrackerNodeParams {
+            ehs: false,
+            ehs_age_s: Seconds(1.5),
+            ehs_sigma_age_s: Seconds(0.7),
+            ehs_sigma_speed_mps: Positive(2.0),
+            ehs_sigma_track_deg: Positive(0.5),
+            ehs_sigma_turn_rate_deg_s: Positive(0.25),
+            ..TrackerNodeParams::default()
+        }
+        .tracker();
+        assert_eq!(
+            (
+                e.ehs,
+                e.ehs_age_s,
+                e.ehs_sigma_age_s,
+                e.ehs_sigma_speed_mps,
+                e.ehs_sigma_track_deg,
+                e.ehs_sigma_turn_rate_deg_s
+            ),
+            (false, 1.5, 0.7, 2.0, 0.5, 0.25)
+        );
         // what the node does not set stays the default
         assert_eq!(t.gate_chi2, TrackerParams::default().gate_chi2);
     }
