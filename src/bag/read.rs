@@ -267,6 +267,7 @@ pub(super) fn read_stream(
             .with_record_length_limit(RECORD_LENGTH_LIMIT),
     );
     let mut channels = Channels::from_summary(file.summary);
+    let chunk_starts = chunk_starts(file.summary);
     let mut offset: u64 = mcap::MAGIC.len() as u64;
     let mut chunks = 0u64;
     let mut in_file = 0u64;
@@ -317,6 +318,13 @@ pub(super) fn read_stream(
                 data_end = true;
                 break;
             }
+            // other records are skipped, as the format wants of records a reader does not
+            // use — but not a chunk whose opcode was damaged (its messages would be lost
+            // without a word), nor opcode 0, which no record has
+            _ if chunk_starts.contains(&at) => Err(format!(
+                "opcode 0x{opcode:02x} where the summary's chunk index has a chunk"
+            )),
+            0 => Err("opcode 0x00, which no record has".to_string()),
             _ => continue,
         };
         if let Err(e) = r {
@@ -330,7 +338,7 @@ pub(super) fn read_stream(
             if !tolerant {
                 return Err(fail(reason));
             }
-            if opcode == op::CHUNK {
+            if opcode == op::CHUNK || chunk_starts.contains(&at) {
                 state.summary.skipped_chunks += 1;
             }
             state.damage(format!("{fp}: {reason}"));
@@ -352,6 +360,20 @@ pub(super) fn read_stream(
         return Err(fail("the data section has no end record".into()));
     }
     Ok(ControlFlow::Continue(()))
+}
+
+/// Where the summary's chunk indexes say the chunks start (none without a summary).
+fn chunk_starts(summary: &[u8]) -> std::collections::BTreeSet<u64> {
+    let mut out = std::collections::BTreeSet::new();
+    let mut rest = summary;
+    while let Ok(Some((op, body))) = next_record(&mut rest) {
+        if op == mcap::records::op::CHUNK_INDEX
+            && let Ok(mcap::records::Record::ChunkIndex(c)) = mcap::parse_record(op, body)
+        {
+            out.insert(c.chunk_start_offset);
+        }
+    }
+    out
 }
 
 /// Decompresses and checks one chunk record, then links its records; `out` gets its messages
