@@ -113,6 +113,8 @@ pub enum Input {
 /// The node.
 pub struct FusionTracker {
     p: TrackerNodeParams,
+    /// The tracker's parameters, from `p` once.
+    tracker: TrackerParams,
     fusion: Option<Fusion>,
     plane: Option<SystemPlane>,
     date_days: i64,
@@ -128,6 +130,30 @@ pub struct FusionTracker {
     malformed: u64,
     end_s: f64,
     name: String,
+}
+
+/// What both corrected streams give the tracker (no address, code or EHS velocity yet).
+fn measurement(
+    t_s: f64,
+    (sac, sic): (u8, u8),
+    callsign_text: &str,
+    position: [f64; 2],
+    c: [f64; 4],
+    height_m: f64,
+    radar: bool,
+) -> Measurement {
+    Measurement {
+        t_s,
+        sensor: DataSourceId { sac, sic },
+        address: None,
+        mode_3a: None,
+        callsign: callsign(callsign_text),
+        position,
+        covariance_m2: [[c[0], c[1]], [c[2], c[3]]],
+        height_m,
+        radar,
+        velocity: None,
+    }
 }
 
 fn callsign(s: &str) -> Option<Callsign> {
@@ -237,7 +263,7 @@ impl FusionTracker {
         let fusion = self.fusion.get_or_insert_with(|| {
             Fusion::new(
                 plane,
-                self.p.tracker(),
+                self.tracker,
                 if period > 0.0 { period } else { 1.0 },
                 false,
             )
@@ -372,6 +398,7 @@ impl Node for FusionTracker {
             _ => None,
         };
         Ok(FusionTracker {
+            tracker: p.tracker(),
             fusion: None,
             plane: s.common.plane,
             date_days: s.common.date_days,
@@ -428,60 +455,47 @@ impl FusionTracker {
     }
 
     async fn process(&mut self, i: Input) -> anyhow::Result<()> {
-        let mut ehs = None;
-        let (frame, mut m, corrected, received) = match i {
+        let (frame, mut m, corrected, received, ehs) = match i {
             Input::Plot(m) => (
                 m.header.frame_id.clone(),
-                {
-                    ehs = m.has_ground_vector.then_some((
-                        m.ground_speed_mps,
-                        m.track_angle_rad,
-                        m.has_track_angle_rate.then_some(m.track_angle_rate_rad_s),
-                    ));
-                    Measurement {
-                        t_s: m.time_s,
-                        sensor: DataSourceId {
-                            sac: m.sac,
-                            sic: m.sic,
-                        },
-                        address: m.has_target_address.then_some(m.target_address),
-                        mode_3a: m.has_mode_3a.then_some(m.mode_3a),
-                        callsign: callsign(&m.callsign),
-                        position: [m.x_m, m.y_m],
-                        covariance_m2: [
-                            [m.covariance_m2[0], m.covariance_m2[1]],
-                            [m.covariance_m2[2], m.covariance_m2[3]],
-                        ],
-                        height_m: m.height_m,
-                        radar: true,
-                        velocity: None,
-                    }
+                Measurement {
+                    address: m.has_target_address.then_some(m.target_address),
+                    mode_3a: m.has_mode_3a.then_some(m.mode_3a),
+                    ..measurement(
+                        m.time_s,
+                        (m.sac, m.sic),
+                        &m.callsign,
+                        [m.x_m, m.y_m],
+                        m.covariance_m2,
+                        m.height_m,
+                        true,
+                    )
                 },
                 m.corrected,
                 m.received,
+                m.has_ground_vector.then_some((
+                    m.ground_speed_mps,
+                    m.track_angle_rad,
+                    m.has_track_angle_rate.then_some(m.track_angle_rate_rad_s),
+                )),
             ),
             Input::Adsb(m) => (
                 m.header.frame_id.clone(),
                 Measurement {
-                    t_s: m.time_s,
-                    sensor: DataSourceId {
-                        sac: m.sac,
-                        sic: m.sic,
-                    },
                     address: Some(m.target_address),
-                    mode_3a: None,
-                    callsign: callsign(&m.callsign),
-                    position: [m.x_m, m.y_m],
-                    covariance_m2: [
-                        [m.covariance_m2[0], m.covariance_m2[1]],
-                        [m.covariance_m2[2], m.covariance_m2[3]],
-                    ],
-                    height_m: m.height_m,
-                    radar: false,
-                    velocity: None,
+                    ..measurement(
+                        m.time_s,
+                        (m.sac, m.sic),
+                        &m.callsign,
+                        [m.x_m, m.y_m],
+                        m.covariance_m2,
+                        m.height_m,
+                        false,
+                    )
                 },
                 m.corrected,
                 m.received,
+                None,
             ),
         };
         if !self.learn_plane(&frame) {
@@ -493,15 +507,8 @@ impl FusionTracker {
                 x_m: m.position[0],
                 y_m: m.position[1],
             };
-            m.velocity = crate::track::ehs_velocity(
-                &plane,
-                &at,
-                m.height_m,
-                gs,
-                trk,
-                rate,
-                &self.p.tracker(),
-            );
+            m.velocity =
+                crate::track::ehs_velocity(&plane, &at, m.height_m, gs, trk, rate, &self.tracker);
         }
         if let Some(plane) = self.plane
             && self.writer.is_none()
