@@ -481,47 +481,48 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     let mut writer = Cat062Writer::new(input.plane, DataSourceId { sac: 0, sic: 100 }, 1);
     let mut write_err: Option<anyhow::Error> = None;
     let mut snapshots = 0u64;
+    // what the fusion puts out, while the feed runs and at its end alike: scored, and the
+    // corrected tracker's tracks written
+    let mut on_fusion = |o: FusionOutput<'_>| match o {
+        FusionOutput::Measurement(v, corrected, m) => {
+            if let Some(s) = tscore.as_mut() {
+                s[v as usize].on_report(m, corrected);
+                if v == Variant::Raw {
+                    s[2].on_report(m, false);
+                }
+            }
+        }
+        FusionOutput::Tracks(v, t, tracks) => {
+            snapshots += u64::from(v == Variant::Corrected);
+            if let Some(s) = tscore.as_mut() {
+                s[v as usize].on_snapshot(t, tracks);
+            }
+            if v == Variant::Corrected && (cat062_out.is_some() || jsonl_out.is_some()) {
+                let recs: Vec<_> = tracks
+                    .iter()
+                    .filter_map(|s| writer.record(s, false).ok())
+                    .collect();
+                if let Err(e) =
+                    write_tracks(&mut cat062_out, &mut jsonl_out, &recs, tracks, &input.plane)
+                {
+                    write_err.get_or_insert(e);
+                }
+            }
+        }
+        FusionOutput::Deleted(v, t, numbers) => {
+            if v == Variant::Corrected && cat062_out.is_some() {
+                let recs = writer.ended(numbers, t);
+                if let Err(e) = write_tracks(&mut cat062_out, &mut None, &recs, &[], &input.plane) {
+                    write_err.get_or_insert(e);
+                }
+            }
+        }
+    };
     let mut fuse = |r: &survfuse::report::Report| {
         let mut f = fusion.borrow_mut();
         let Some(f) = f.as_mut() else { return };
         let t0 = std::time::Instant::now();
-        f.push(r, &mut |o| match o {
-            FusionOutput::Measurement(v, corrected, m) => {
-                if let Some(s) = tscore.as_mut() {
-                    s[v as usize].on_report(m, corrected);
-                    if v == Variant::Raw {
-                        s[2].on_report(m, false);
-                    }
-                }
-            }
-            FusionOutput::Tracks(v, t, tracks) => {
-                snapshots += u64::from(v == Variant::Corrected);
-                if let Some(s) = tscore.as_mut() {
-                    s[v as usize].on_snapshot(t, tracks);
-                }
-                if v == Variant::Corrected && (cat062_out.is_some() || jsonl_out.is_some()) {
-                    let recs: Vec<_> = tracks
-                        .iter()
-                        .filter_map(|s| writer.record(s, false).ok())
-                        .collect();
-                    if let Err(e) =
-                        write_tracks(&mut cat062_out, &mut jsonl_out, &recs, tracks, &input.plane)
-                    {
-                        write_err.get_or_insert(e);
-                    }
-                }
-            }
-            FusionOutput::Deleted(v, t, numbers) => {
-                if v == Variant::Corrected && cat062_out.is_some() {
-                    let recs = writer.ended(numbers, t);
-                    if let Err(e) =
-                        write_tracks(&mut cat062_out, &mut None, &recs, &[], &input.plane)
-                    {
-                        write_err.get_or_insert(e);
-                    }
-                }
-            }
-        });
+        f.push(r, &mut on_fusion);
         // the cost of correcting and tracking one report, both trackers (µs)
         let us = t0.elapsed().as_secs_f64() * 1e6;
         if cost.len() < 2_000_000 {
@@ -566,6 +567,9 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         chain.push(r, &mut on)
     })?;
     chain.finish(&mut on);
+    if let Some(f) = fusion.borrow_mut().as_mut() {
+        f.finish(&mut on_fusion);
+    }
     if let Some(e) = write_err {
         return Err(e);
     }
@@ -575,13 +579,6 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     {
         use std::io::Write as _;
         w.flush().context("writing the tracks")?;
-    }
-    if let Some(f) = fusion.borrow_mut().as_mut() {
-        f.finish(&mut |o| {
-            if let (FusionOutput::Tracks(v, t, tracks), Some(s)) = (o, tscore.as_mut()) {
-                s[v as usize].on_snapshot(t, tracks);
-            }
-        });
     }
 
     let stats = chain.track.stats();

@@ -26,7 +26,7 @@ use crate::geo::SystemPlane;
 use crate::ros::convert::{self, from_adsb_report, from_event, from_radar_plot, from_sensor_bias};
 use crate::ros::msg::{
     AdsbReport, CorrectedAdsbReport, CorrectedPlot, LatencyEstimate, RadarPlot,
-    ReferenceTrajectory, Segment, SensorBias, Time,
+    ReferenceTrajectory, Segment, SensorBias,
 };
 use crate::ros::topics;
 use crate::stream::correct::Corrections;
@@ -114,7 +114,6 @@ pub struct Corrector {
     first_version: Option<u64>,
     first_event: Option<u64>,
     end_s: f64,
-    newest_s: f64,
     name: String,
 }
 
@@ -223,37 +222,13 @@ impl Corrector {
             return Ok(());
         }
         let c = self.corrections.correct(&r);
-        let cov = c.covariance_m2;
-        let g = plane.unproject(&c.report.position, c.report.height_m);
-        out.send(CorrectedPlot {
-            header: convert::header_in(self.date_days, c.report.t_s, &plane),
-            sequence: m.sequence,
-            topic_sequence: out.count(),
-            sac: m.sac,
-            sic: m.sic,
-            target_address: m.target_address,
-            has_target_address: m.has_target_address,
-            mode_3a: m.mode_3a,
-            has_mode_3a: m.has_mode_3a,
-            callsign: m.callsign.clone(),
-            time_s: c.report.t_s,
-            x_m: c.report.position.x_m,
-            y_m: c.report.position.y_m,
-            height_m: c.report.height_m,
-            latitude_deg: g.lat_deg(),
-            longitude_deg: g.lon_deg(),
-            covariance_m2: [cov[0][0], cov[0][1], cov[1][0], cov[1][1]],
-            bias: c.bias,
-            bias_version: c.bias_version,
-            corrected: c.corrected,
-            has_ground_vector: m.has_ground_vector,
-            ground_speed_mps: m.ground_speed_mps,
-            track_angle_rad: m.track_angle_rad,
-            has_track_angle_rate: m.has_track_angle_rate,
-            track_angle_rate_rad_s: m.track_angle_rate_rad_s,
-            received: m.received,
-            published: Time::now(),
-        })
+        out.send(convert::corrected_plot(
+            &m,
+            &c,
+            self.date_days,
+            &plane,
+            out.count(),
+        ))
         .await
     }
 
@@ -265,38 +240,14 @@ impl Corrector {
         if r.is_radar() {
             return Ok(());
         }
-        self.newest_s = self.newest_s.max(r.t_s);
         let c = self.corrections.correct(&r);
-        let cov = c.covariance_m2;
-        let pos = c.report.position;
-        let g = plane.unproject(&pos, r.height_m);
-        out.send(CorrectedAdsbReport {
-            header: convert::header_in(self.date_days, r.t_s, &plane),
-            sequence: m.sequence,
-            topic_sequence: out.count(),
-            sac: m.sac,
-            sic: m.sic,
-            target_address: m.target_address,
-            mode_3a: m.mode_3a,
-            has_mode_3a: m.has_mode_3a,
-            callsign: m.callsign.clone(),
-            time_s: r.t_s,
-            x_m: pos.x_m,
-            y_m: pos.y_m,
-            height_m: r.height_m,
-            latitude_deg: g.lat_deg(),
-            longitude_deg: g.lon_deg(),
-            ground_speed_mps: m.ground_speed_mps,
-            track_rad: m.track_rad,
-            has_ground_vector: m.has_ground_vector,
-            covariance_m2: [cov[0][0], cov[0][1], cov[1][0], cov[1][1]],
-            model: c.ul.model().into(),
-            latency_s: c.latency.map_or(0.0, |u| u.0),
-            latency_sigma_s: c.latency.map_or(0.0, |u| u.1),
-            corrected: c.corrected,
-            received: m.received,
-            published: Time::now(),
-        })
+        out.send(convert::corrected_adsb(
+            &m,
+            &c,
+            self.date_days,
+            &plane,
+            out.count(),
+        ))
         .await
     }
 }
@@ -376,7 +327,6 @@ impl Node for Corrector {
             first_version: None,
             first_event: None,
             end_s: 0.0,
-            newest_s: f64::MIN,
             name: s.name.clone(),
             p,
         })
@@ -450,8 +400,6 @@ impl Node for Corrector {
         if !self.pending.is_empty() {
             self.process(false).await?;
         }
-        // aircraft not heard for five minutes are of no more use to the corrected stream
-        self.corrections.prune(self.newest_s);
         Ok(())
     }
 

@@ -132,7 +132,8 @@ pub struct FusionTracker {
     name: String,
 }
 
-/// What both corrected streams give the tracker (no address, code or EHS velocity yet).
+/// What both corrected streams give the tracker (no address, Mode 3/A code or EHS velocity
+/// yet: the caller sets those of its stream).
 fn measurement(
     t_s: f64,
     (sac, sic): (u8, u8),
@@ -483,6 +484,7 @@ impl FusionTracker {
                 m.header.frame_id.clone(),
                 Measurement {
                     address: Some(m.target_address),
+                    mode_3a: m.has_mode_3a.then_some(m.mode_3a),
                     ..measurement(
                         m.time_s,
                         (m.sac, m.sic),
@@ -553,6 +555,12 @@ impl FusionTracker {
                 .map_or(f64::NAN, |v| f64::from(*v) * 1e3)
         };
         let (p50, p99) = (q(0.5), q(0.99));
+        // reports replayed from a bag carry no receive time of ingest's
+        let latency = if self.latency_s.is_empty() {
+            "no receive times".to_string()
+        } else {
+            format!("p50 {p50:.2} ms, p99 {p99:.2} ms")
+        };
         if let Some(path) = &self.p.results_json {
             let doc = serde_json::json!({
                 "stats": stats,
@@ -566,7 +574,7 @@ impl FusionTracker {
         }
         Ok(Ending {
             summary: format!(
-                "{} reports, {} tracks ({} confirmed, peak {} at once), {} track messages, {} CAT062 records{}; ingest received → track updated: p50 {p50:.2} ms, p99 {p99:.2} ms; {} late reports reprocessed, {} too late, {} outliers not used, {} with a garbled address; {} EHS velocities used, {} left out; {} reports of one topic never came",
+                "{} reports, {} tracks ({} confirmed, peak {} at once), {} track messages, {} CAT062 records{}; ingest received → track updated: {latency}; {} late reports reprocessed, {} too late, {} outliers not used, {} with a garbled address; {} EHS velocities used, {} left out; {} reports of one topic never came",
                 stats.reports,
                 stats.started,
                 stats.confirmed,

@@ -13,6 +13,7 @@ use crate::estimate::noise::RadarNoise;
 use crate::estimate::reference::{ErrorModel, ReferencePoint, ReferenceTrajectory};
 use crate::geo::{PlanePoint, SystemPlane};
 use crate::report::{AdsbObs, Observation, RadarObs, Report};
+use crate::stream::correct::Corrected;
 use crate::stream::{TrackEvent, TrackPiece};
 
 /// A header stamped `time_s` after midnight of `date_days`, with no frame (messages without
@@ -158,6 +159,91 @@ pub fn adsb_report(
         track_rad: o.track_rad.unwrap_or(0.0),
         has_ground_vector: o.ground_speed_mps.is_some() && o.track_rad.is_some(),
     })
+}
+
+/// A radar plot as the corrector publishes it: `c` is what [`Corrections::correct`] made
+/// of it, `topic_sequence` its index on the corrected topic. Stamped `published` now.
+///
+/// [`Corrections::correct`]: crate::stream::correct::Corrections::correct
+pub fn corrected_plot(
+    m: &msg::RadarPlot,
+    c: &Corrected,
+    date_days: i64,
+    plane: &SystemPlane,
+    topic_sequence: u64,
+) -> msg::CorrectedPlot {
+    let cov = c.covariance_m2;
+    let g = plane.unproject(&c.report.position, c.report.height_m);
+    msg::CorrectedPlot {
+        header: header_in(date_days, c.report.t_s, plane),
+        sequence: m.sequence,
+        topic_sequence,
+        sac: m.sac,
+        sic: m.sic,
+        target_address: m.target_address,
+        has_target_address: m.has_target_address,
+        mode_3a: m.mode_3a,
+        has_mode_3a: m.has_mode_3a,
+        callsign: m.callsign.clone(),
+        time_s: c.report.t_s,
+        x_m: c.report.position.x_m,
+        y_m: c.report.position.y_m,
+        height_m: c.report.height_m,
+        latitude_deg: g.lat_deg(),
+        longitude_deg: g.lon_deg(),
+        covariance_m2: [cov[0][0], cov[0][1], cov[1][0], cov[1][1]],
+        bias: c.bias,
+        bias_version: c.bias_version,
+        corrected: c.corrected,
+        has_ground_vector: m.has_ground_vector,
+        ground_speed_mps: m.ground_speed_mps,
+        track_angle_rad: m.track_angle_rad,
+        has_track_angle_rate: m.has_track_angle_rate,
+        track_angle_rate_rad_s: m.track_angle_rate_rad_s,
+        received: m.received,
+        published: msg::Time::now(),
+    }
+}
+
+/// An ADS-B report as the corrector publishes it (see [`corrected_plot`]): its time stays
+/// the report's; the position is the corrected one.
+pub fn corrected_adsb(
+    m: &msg::AdsbReport,
+    c: &Corrected,
+    date_days: i64,
+    plane: &SystemPlane,
+    topic_sequence: u64,
+) -> msg::CorrectedAdsbReport {
+    let cov = c.covariance_m2;
+    let pos = c.report.position;
+    let g = plane.unproject(&pos, m.height_m);
+    msg::CorrectedAdsbReport {
+        header: header_in(date_days, m.time_s, plane),
+        sequence: m.sequence,
+        topic_sequence,
+        sac: m.sac,
+        sic: m.sic,
+        target_address: m.target_address,
+        mode_3a: m.mode_3a,
+        has_mode_3a: m.has_mode_3a,
+        callsign: m.callsign.clone(),
+        time_s: m.time_s,
+        x_m: pos.x_m,
+        y_m: pos.y_m,
+        height_m: m.height_m,
+        latitude_deg: g.lat_deg(),
+        longitude_deg: g.lon_deg(),
+        ground_speed_mps: m.ground_speed_mps,
+        track_rad: m.track_rad,
+        has_ground_vector: m.has_ground_vector,
+        covariance_m2: [cov[0][0], cov[0][1], cov[1][0], cov[1][1]],
+        model: c.ul.model().into(),
+        latency_s: c.latency.map_or(0.0, |u| u.0),
+        latency_sigma_s: c.latency.map_or(0.0, |u| u.1),
+        corrected: c.corrected,
+        received: m.received,
+        published: msg::Time::now(),
+    }
 }
 
 /// A radar plot message back to a report.

@@ -570,7 +570,14 @@ pub struct Corrections {
     velocity: BTreeMap<u32, (f64, f64, f64)>,
     nacp: NacpModel,
     model: LatencyModel,
+    /// Data time of the next forgetting of silent aircraft ([`Corrections::prune`]).
+    next_prune_s: f64,
 }
+
+/// How often, in data time, [`Corrections::correct`] forgets aircraft not heard for five
+/// minutes: by the reports themselves, so that every user of the corrections (the corrector
+/// node, `eval`'s tracker) holds the same state for the same sequence of reports.
+const PRUNE_EVERY_S: f64 = 10.0;
 
 /// The plane velocity of a ground vector (speed, track angle from true north) at a
 /// position and height: a 1 s step along the track at that height, projected (the plane
@@ -610,6 +617,7 @@ impl Corrections {
             velocity: BTreeMap::new(),
             nacp: NacpModel::default(),
             model: LatencyModel::default(),
+            next_prune_s: f64::NEG_INFINITY,
         }
     }
 
@@ -771,8 +779,13 @@ impl Corrections {
         }
     }
 
-    /// The report corrected with the estimates as they stand.
+    /// The report corrected with the estimates as they stand. Every [`PRUNE_EVERY_S`] of
+    /// data time it first forgets the aircraft not heard for five minutes.
     pub fn correct(&mut self, r: &Report) -> Corrected {
+        if r.t_s >= self.next_prune_s && r.t_s.is_finite() {
+            self.prune(r.t_s);
+            self.next_prune_s = ((r.t_s / PRUNE_EVERY_S).floor() + 1.0) * PRUNE_EVERY_S;
+        }
         match &r.obs {
             Observation::Radar(o) => {
                 let Some((version, b)) = self.bias_of(r.sensor) else {
@@ -952,7 +965,8 @@ impl Corrections {
         }
     }
 
-    /// Forgets the velocity of aircraft not heard for five minutes before `newest_s`.
+    /// Forgets the velocity of aircraft not heard for five minutes before `newest_s`
+    /// ([`Corrections::correct`] calls it as data time goes on).
     pub fn prune(&mut self, newest_s: f64) {
         self.velocity.retain(|_, v| v.0 >= newest_s - 300.0);
         self.provisional

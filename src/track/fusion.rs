@@ -6,7 +6,10 @@
 //! The output instants are the multiples of the period: when the first report at or after
 //! the next instant arrives, every confirmed track is predicted to the instant and put out
 //! before that report is used (what an SDPS does at each period), so an output never
-//! contains a report from after its instant. Deletion runs at each instant too.
+//! contains a report from after its instant. Deletion runs at each instant too. "At or
+//! after" is by the time the tracker takes the report at — a radar plot's corrected time
+//! for the corrected tracker, its raw time for the raw one — so each tracker has its own
+//! clock of instants, and the corrected one's is the `fusion_tracker` node's.
 
 use std::collections::BTreeMap;
 
@@ -59,7 +62,8 @@ pub struct Fusion {
     /// The tracker on raw reports, if run.
     pub raw: Option<Tracker>,
     period_s: f64,
-    next_s: Option<f64>,
+    /// The next output instant of each tracker, by [`Variant`].
+    next_s: [Option<f64>; 2],
     last_noise: BTreeMap<DataSourceId, RadarNoise>,
     last_seq: u64,
 }
@@ -90,7 +94,7 @@ impl Fusion {
             } else {
                 1.0
             },
-            next_s: None,
+            next_s: [None; 2],
             last_noise: BTreeMap::new(),
             last_seq: 0,
         }
@@ -101,39 +105,42 @@ impl Fusion {
         self.period_s
     }
 
-    fn output(&mut self, t_s: f64, out: &mut impl FnMut(FusionOutput<'_>)) {
-        self.corrections.prune(t_s);
-        for (v, tr) in [
-            (Variant::Corrected, Some(&mut self.corrected)),
-            (Variant::Raw, self.raw.as_mut()),
-        ] {
-            let Some(tr) = tr else { continue };
-            let gone = tr.prune(t_s);
-            if !gone.is_empty() {
-                out(FusionOutput::Deleted(v, t_s, &gone));
-            }
-            let s = tr.snapshot(t_s);
-            out(FusionOutput::Tracks(v, t_s, &s));
+    fn output(&mut self, v: Variant, t_s: f64, out: &mut impl FnMut(FusionOutput<'_>)) {
+        let tr = match v {
+            Variant::Corrected => &mut self.corrected,
+            Variant::Raw => match self.raw.as_mut() {
+                Some(r) => r,
+                None => return,
+            },
+        };
+        let gone = tr.prune(t_s);
+        if !gone.is_empty() {
+            out(FusionOutput::Deleted(v, t_s, &gone));
         }
+        let s = tr.snapshot(t_s);
+        out(FusionOutput::Tracks(v, t_s, &s));
     }
 
-    fn advance(&mut self, t_s: f64, out: &mut impl FnMut(FusionOutput<'_>)) {
-        let next = *self
-            .next_s
-            .get_or_insert_with(|| (t_s / self.period_s).ceil() * self.period_s);
+    /// Puts out `v`'s instants up to `t_s`, the time of the report it takes next.
+    fn advance(&mut self, v: Variant, t_s: f64, out: &mut impl FnMut(FusionOutput<'_>)) {
+        if !t_s.is_finite() {
+            return;
+        }
+        let period = self.period_s;
+        let next = *self.next_s[v as usize].get_or_insert_with(|| (t_s / period).ceil() * period);
         if t_s < next {
             return;
         }
         // a gap of more than 1 000 periods is not filled instant by instant
         let mut k = next;
-        if (t_s - k) / self.period_s > 1_000.0 {
-            k = (t_s / self.period_s).floor() * self.period_s;
+        if (t_s - k) / period > 1_000.0 {
+            k = (t_s / period).floor() * period;
         }
         while k <= t_s {
-            self.output(k, out);
-            k += self.period_s;
+            self.output(v, k, out);
+            k += period;
         }
-        self.next_s = Some(k);
+        self.next_s[v as usize] = Some(k);
     }
 
     /// Takes one report (in arrival order).
@@ -141,19 +148,26 @@ impl Fusion {
         if !r.t_s.is_finite() {
             return;
         }
-        self.advance(r.t_s, out);
         let c = self.corrections.correct(r);
         let m = measurement(&c, self.corrections.plane(), self.corrected.params());
+        self.advance(Variant::Corrected, m.t_s, out);
         self.corrected.push(&m);
         out(FusionOutput::Measurement(
             Variant::Corrected,
             c.corrected,
             &m,
         ));
-        if let Some(raw) = self.raw.as_mut() {
+        if self.raw.is_some() {
             let c: Corrected = self.corrections.raw(r);
-            let m = measurement(&c, self.corrections.plane(), raw.params());
-            raw.push(&m);
+            let plane = self.corrections.plane().copied();
+            let m = match self.raw.as_ref() {
+                Some(raw) => measurement(&c, plane.as_ref(), raw.params()),
+                None => return,
+            };
+            self.advance(Variant::Raw, m.t_s, out);
+            if let Some(raw) = self.raw.as_mut() {
+                raw.push(&m);
+            }
             out(FusionOutput::Measurement(Variant::Raw, false, &m));
         }
     }
@@ -170,7 +184,7 @@ impl Fusion {
         if !m.t_s.is_finite() {
             return self.corrected.push(m);
         }
-        self.advance(m.t_s, out);
+        self.advance(Variant::Corrected, m.t_s, out);
         let o = self.corrected.push(m);
         out(FusionOutput::Measurement(Variant::Corrected, corrected, m));
         o
@@ -198,8 +212,10 @@ impl Fusion {
 
     /// The end of the input: one last output at the next instant.
     pub fn finish(&mut self, out: &mut impl FnMut(FusionOutput<'_>)) {
-        if let Some(k) = self.next_s {
-            self.output(k, out);
+        for v in [Variant::Corrected, Variant::Raw] {
+            if let Some(k) = self.next_s[v as usize] {
+                self.output(v, k, out);
+            }
         }
     }
 
