@@ -435,3 +435,126 @@ fn gross_faults_barely_move_the_tracks() {
     assert!(stats["outliers"].as_u64().unwrap() > 100, "{stats}");
     assert!(stats["address_mismatch"].as_u64().unwrap() > 10, "{stats}");
 }
+
+/// The `fusion_tracker` node, fed over DDS (by `replay`, from a bag) exactly the corrected
+/// streams that `survfuse eval`'s corrected tracker takes, puts out eval's tracks: the same
+/// tracks at the same output instants, at the same positions and velocities to the LSBs of
+/// CAT062 (I100 0.5 m, I185 0.25 m/s). The node and `eval` run one tracker; the node's merge
+/// of its two topics restores ingest's order; and both take an instant by the time each
+/// report is tracked at (a radar plot's clock-corrected time).
+#[test]
+fn the_tracker_node_puts_out_evals_tracks_from_the_same_corrected_streams() {
+    use serde_json::Value;
+    use survfuse::sim::{Scenario, Simulation};
+    let root = common::scratch("tracker-node-eval");
+    let dir = common::simulate(&root, "thesis");
+    let jsonl = dir.join("tracks.jsonl");
+    eval(&dir, true, &["--tracks-jsonl".as_ref(), jsonl.as_os_str()]);
+
+    // the same feed's corrected streams, as a bag
+    let scenario = Scenario::load("thesis").unwrap();
+    let sim = Simulation::run(&scenario).unwrap();
+    let mut o = survfuse::report::ReportOptions::for_plane(scenario.plane());
+    o.sensors = sim.sensors();
+    let bag = root.join("corrected");
+    let written = survfuse::pipeline::write_corrected_bag(
+        &bag,
+        sim.datagrams.iter().map(|d| d.bytes.as_slice()),
+        o,
+        survfuse::time::parse_date(&scenario.date).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(written.messages, 82_169);
+
+    // replay → fusion_tracker, two processes on DDS (loopback)
+    let cat062 = root.join("node-tracks.ast");
+    let common_params = format!(
+        "        - {{name: reference_lat_deg, value: {}}}\n        - {{name: reference_lon_deg, value: {}}}\n        - {{name: date, value: \"{}\"}}\n        - {{name: domain_id, value: 41}}\n",
+        scenario.system_reference.lat_deg, scenario.system_reference.lon_deg, scenario.date
+    );
+    let launch = root.join("launch.yaml");
+    std::fs::write(
+        &launch,
+        format!(
+            "launch:\n  - node:\n      pkg: survfuse\n      exec: replay\n      param:\n{common_params}        - {{name: bag, value: \"{}\"}}\n        - {{name: rate, value: max}}\n  - node:\n      pkg: survfuse\n      exec: fusion_tracker\n      param:\n{common_params}        - {{name: end_after, value: [replay]}}\n        - {{name: cat062_file, value: \"{}\"}}\n",
+            bag.display(),
+            cat062.display()
+        ),
+    )
+    .unwrap();
+    let out = common::run_ok(
+        std::process::Command::new(common::bin())
+            .arg("launch")
+            .arg(&launch),
+    );
+    let log =
+        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout);
+    assert!(
+        log.contains("fusion_tracker: finished: 82169 reports"),
+        "{log}"
+    );
+
+    // eval's tracks by (number, instant)
+    let key = |n: u64, t: f64| (n, (t * 128.0).round() as i64);
+    let mut expected = std::collections::BTreeMap::new();
+    for l in std::fs::read_to_string(&jsonl).unwrap().lines() {
+        let v: Value = serde_json::from_str(l).unwrap();
+        expected.insert(
+            key(v["number"].as_u64().unwrap(), v["t_s"].as_f64().unwrap()),
+            v,
+        );
+    }
+    assert!(expected.len() > 50_000, "{} track outputs", expected.len());
+    // the node's, read back
+    let decoded = common::run_ok(
+        std::process::Command::new(common::bin())
+            .arg("decode")
+            .arg(&cat062),
+    );
+    let mut seen = std::collections::BTreeSet::new();
+    for l in String::from_utf8_lossy(&decoded.stdout).lines() {
+        let v: Value = serde_json::from_str(l).unwrap();
+        // I080's first extension: SIM TSE TSB FPC AFF STP KOS FX — the last record of a
+        // deleted track (TSE) is not an output of the JSON lines
+        let i080 = v["I080"]["raw_hex"].as_str().unwrap();
+        if i080.len() >= 4 && u8::from_str_radix(&i080[2..4], 16).unwrap() & 0x40 != 0 {
+            continue;
+        }
+        let n = v["I040"]["track_number"].as_u64().unwrap();
+        let t = v["I070"]["time_of_day_s"].as_f64().unwrap();
+        let e = expected
+            .get(&key(n, t))
+            .unwrap_or_else(|| panic!("the node's track {n} at {t}: not in eval's output"));
+        let f = |v: &Value| v.as_f64().unwrap();
+        let near = |what: &str, got: f64, want: f64, lsb: f64| {
+            assert!(
+                (got - want).abs() <= lsb / 2.0 + 1e-9,
+                "track {n} at {t}: {what} {got} from the node, {want} from eval"
+            );
+        };
+        near("x", f(&v["I100"]["x_m"]), f(&e["position_m"][0]), 0.5);
+        near("y", f(&v["I100"]["y_m"]), f(&e["position_m"][1]), 0.5);
+        near(
+            "vx",
+            f(&v["I185"]["vx_mps"]),
+            f(&e["velocity_mps"][0]),
+            0.25,
+        );
+        near(
+            "vy",
+            f(&v["I185"]["vy_mps"]),
+            f(&e["velocity_mps"][1]),
+            0.25,
+        );
+        assert!(seen.insert(key(n, t)), "track {n} at {t} twice");
+    }
+    let missing: Vec<_> = expected
+        .keys()
+        .filter(|k| !seen.contains(*k))
+        .take(5)
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "eval's outputs the node did not put out: {missing:?}"
+    );
+}

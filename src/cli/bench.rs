@@ -45,6 +45,9 @@ pub enum What {
     /// receiving a datagram to the corrected report being published, and the data time at
     /// which the first radar biases and the first UL appear.
     Live,
+    /// The `fusion_tracker` node fed the feed's corrected streams from a bag, as fast as it
+    /// takes them (how many times real time it keeps up with).
+    Tracker,
 }
 
 /// Arguments of `survfuse bench`.
@@ -87,6 +90,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             What::Dds,
             What::Bag,
             What::Replay,
+            What::Tracker,
         ];
     }
     what.sort();
@@ -129,6 +133,11 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                     minutes: args.minutes,
                 };
                 let (r, l) = dds(&scenario, &sim, args.domain_id, mode)?;
+                lost |= l;
+                rows.extend(r);
+            }
+            What::Tracker => {
+                let (r, l) = tracker(&scenario, &sim, args.domain_id)?;
                 lost |= l;
                 rows.extend(r);
             }
@@ -492,6 +501,72 @@ fn watch_live(
     ])
 }
 
+/// What a node-set run gives: the launch's result, each node's final status by name, the
+/// wall clock of the run, s, and the processes' user and system CPU, s.
+type NodeRun = (
+    super::launch::LaunchResult,
+    BTreeMap<String, StreamStatus>,
+    f64,
+    Option<(f64, f64)>,
+);
+
+/// Runs `specs` as processes on DDS `domain` (loopback) until they end, collecting each
+/// node's final status; with `live`, watching the corrected streams and the estimates too.
+fn run_nodes(
+    specs: &[NodeSpec],
+    domain: u16,
+    live: Option<std::sync::Arc<std::sync::Mutex<Watched>>>,
+) -> anyhow::Result<NodeRun> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    let (result, finals, wall, cpu) = rt.block_on(async {
+        let settings = DdsSettings {
+            domain_id: domain,
+            ..DdsSettings::default()
+        };
+        let bus = Bus::dds(&settings, "/", "survfuse_bench", BTreeMap::new())?;
+        let mut status = bus.snapshot_subscriber::<StreamStatus>(topics::STATUS)?;
+        let watchers = match live {
+            Some(w) => watch_live(&bus, w)?,
+            None => Vec::new(),
+        };
+        let shutdown = super::node::shutdown_on_signals();
+        let t0 = Instant::now();
+        let finals = std::sync::Arc::new(std::sync::Mutex::new(BTreeMap::new()));
+        let f = finals.clone();
+        let watch = tokio::spawn(async move {
+            while let Some(s) = status.recv().await {
+                if s.end_of_stream {
+                    let name = s.node.rsplit('/').next().unwrap_or(&s.node).to_string();
+                    if let Ok(mut f) = f.lock() {
+                        f.entry(name).or_insert(s);
+                    }
+                }
+            }
+        });
+        let cpu_before = super::node::children_cpu_s();
+        let result = super::launch::processes(specs, shutdown, false).await?;
+        let wall = t0.elapsed().as_secs_f64();
+        let cpu = cpu_before
+            .zip(super::node::children_cpu_s())
+            .map(|((u0, s0), (u1, s1))| (u1 - u0, s1 - s0));
+        // the nodes repeat their final status until they exit; give the last one a moment
+        tokio::time::sleep(Duration::from_millis(500)).await;
+        watch.abort();
+        for w in watchers {
+            w.abort();
+        }
+        let finals: BTreeMap<String, StreamStatus> =
+            finals.lock().map(|f| f.clone()).unwrap_or_default();
+        anyhow::Ok((result, finals, wall, cpu))
+    })?;
+    rt.shutdown_timeout(Duration::from_secs(1));
+    result.outcome()?;
+    Ok((result, finals, wall, cpu))
+}
+
 fn dds(
     scenario: &Scenario,
     sim: &Simulation,
@@ -563,55 +638,9 @@ fn dds(
         "  dds: starting {} node processes on DDS domain {domain} (loopback)…",
         specs.len()
     );
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()?;
     let watched = std::sync::Arc::new(std::sync::Mutex::new(Watched::default()));
-    let (result, finals, wall, cpu) = rt.block_on(async {
-        let settings = DdsSettings {
-            domain_id: domain,
-            ..DdsSettings::default()
-        };
-        let bus = Bus::dds(&settings, "/", "survfuse_bench", BTreeMap::new())?;
-        let mut status = bus.snapshot_subscriber::<StreamStatus>(topics::STATUS)?;
-        let watchers = if matches!(mode, Mode::Live { .. }) {
-            watch_live(&bus, watched.clone())?
-        } else {
-            Vec::new()
-        };
-        let shutdown = super::node::shutdown_on_signals();
-        let t0 = Instant::now();
-        let finals = std::sync::Arc::new(std::sync::Mutex::new(BTreeMap::new()));
-        let f = finals.clone();
-        let watch = tokio::spawn(async move {
-            while let Some(s) = status.recv().await {
-                if s.end_of_stream {
-                    let name = s.node.rsplit('/').next().unwrap_or(&s.node).to_string();
-                    if let Ok(mut f) = f.lock() {
-                        f.entry(name).or_insert(s);
-                    }
-                }
-            }
-        });
-        let cpu_before = super::node::children_cpu_s();
-        let result = super::launch::processes(&specs, shutdown, false).await?;
-        let wall = t0.elapsed().as_secs_f64();
-        let cpu = cpu_before
-            .zip(super::node::children_cpu_s())
-            .map(|((u0, s0), (u1, s1))| (u1 - u0, s1 - s0));
-        // the nodes repeat their final status until they exit; give the last one a moment
-        tokio::time::sleep(Duration::from_millis(500)).await;
-        watch.abort();
-        for w in watchers {
-            w.abort();
-        }
-        let finals: BTreeMap<String, StreamStatus> =
-            finals.lock().map(|f| f.clone()).unwrap_or_default();
-        anyhow::Ok((result, finals, wall, cpu))
-    })?;
-    rt.shutdown_timeout(Duration::from_secs(1));
-    result.outcome()?;
+    let live = matches!(mode, Mode::Live { .. }).then(|| watched.clone());
+    let (result, finals, wall, cpu) = run_nodes(&specs, domain, live)?;
     let get = |n: &str| {
         finals
             .get(n)
@@ -766,4 +795,93 @@ fn dds(
 
 fn path_str(p: &Path) -> String {
     p.display().to_string()
+}
+
+/// The `fusion_tracker` node fed the feed's corrected streams by `replay` from a bag, as
+/// fast as it takes them: how many times real time it keeps up with.
+fn tracker(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result<(Vec<Row>, bool)> {
+    let dir = Scratch(
+        std::env::temp_dir().join(format!("survfuse-bench-tracker-{}", std::process::id())),
+    );
+    std::fs::create_dir_all(&dir.0).with_context(|| format!("creating {}", dir.0.display()))?;
+    let bag_dir = dir.0.join("corrected");
+    eprintln!("  tracker: correcting the feed into a bag…");
+    let mut o = ReportOptions::for_plane(scenario.plane());
+    o.sensors = sim.sensors();
+    let days = survfuse::time::parse_date(&scenario.date).unwrap_or(0);
+    let bag = pipeline::write_corrected_bag(
+        &bag_dir,
+        sim.datagrams.iter().map(|d| d.bytes.as_slice()),
+        o,
+        days,
+    )?;
+    let (n, span_s) = (bag.messages, bag.span_s);
+    let common = [
+        (
+            "reference_lat_deg",
+            Value::from(scenario.system_reference.lat_deg),
+        ),
+        (
+            "reference_lon_deg",
+            Value::from(scenario.system_reference.lon_deg),
+        ),
+        ("date", Value::from(scenario.date.clone())),
+        ("domain_id", Value::from(u64::from(domain))),
+    ];
+    let mut r = common.to_vec();
+    r.push(("bag", Value::from(path_str(&bag_dir))));
+    r.push(("rate", Value::from("max")));
+    let mut t = common.to_vec();
+    t.push(("end_after", Value::from(vec![Value::from("replay")])));
+    let specs = [spec("replay", &r), spec("fusion_tracker", &t)];
+    eprintln!("  tracker: replay → fusion_tracker on DDS domain {domain} (loopback)…");
+    let (result, finals, _wall, cpu) = run_nodes(&specs, domain, None)?;
+    let get = |n: &str| {
+        finals
+            .get(n)
+            .with_context(|| format!("no final status from {n} on {}", topics::STATUS))
+    };
+    let rep = get("replay")?;
+    let trk = get("fusion_tracker")?;
+    let sent = count(rep, true, topics::PLOTS_CORRECTED) + count(rep, true, topics::ADSB_CORRECTED);
+    let got =
+        count(trk, false, topics::PLOTS_CORRECTED) + count(trk, false, topics::ADSB_CORRECTED);
+    let tracks = count(trk, true, topics::TRACKS);
+    let lost = n.saturating_sub(got);
+    let lossy = lost > 0
+        || sent < n
+        || result
+            .nodes
+            .iter()
+            .any(|(_, r)| r.as_ref().is_ok_and(|r| r.lost_data));
+    let secs = trk.last_activity.unix_s() - rep.first_activity.unix_s();
+    let loss = if lost == 0 {
+        "no loss".to_string()
+    } else {
+        format!("{lost} LOST")
+    };
+    let mut rows = vec![Row {
+        figure: "tracker: corrected streams → fusion_tracker".into(),
+        work: format!(
+            "{got} of {n} reports ({loss}), {tracks} track messages, {span_s:.0} s of data"
+        ),
+        seconds: secs,
+        rate: format!(
+            "{} ({:.0}× real time)",
+            si(got as f64 / secs.max(1e-9), "reports"),
+            span_s / secs.max(1e-9)
+        ),
+    }];
+    if let Some((user, system)) = cpu {
+        rows.push(Row {
+            figure: "tracker: CPU of replay and fusion_tracker".into(),
+            work: format!("user {user:.2} s + system {system:.2} s"),
+            seconds: user + system,
+            rate: format!(
+                "{:.1} µs per report",
+                (user + system) / n.max(1) as f64 * 1e6
+            ),
+        });
+    }
+    Ok((rows, lossy))
 }
