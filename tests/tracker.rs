@@ -379,7 +379,7 @@ fn cat062_decodes_alike_in_both_independent_decoders() {
 /// plots outside their track's gate, and gives garbled addresses to the track of their code
 /// and position, and restarts a young track at an outlier, so its corrected tracks stay
 /// within 10 % of the clean feed's overall and 15 % for radar-only aircraft, one track per
-/// aircraft (measured 2026-12-22, with EHS: 17.9 → 18.2 m, 32.9 → 33.6 m, 1.00; without the
+/// aircraft (measured 2026-12-22, with EHS: 17.8 → 18.2 m, 32.8 → 33.5 m, 1.00; without the
 /// young restart 33.9 m and 74.4 m; 2026-12-18, before EHS: 37.2 → 38.6 m, 64.0 → 66.4 m;
 /// without the outlier rules 36.8 → 55.8 m, 63.5 → 111.6 m, 1.21).
 #[test]
