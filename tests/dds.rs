@@ -686,6 +686,22 @@ fn the_whole_thesis_feed_crosses_dds_without_loss() {
         user + system <= cores * wall * 1.05,
         "{cpu} in {wall} s wall"
     );
+    // the datagrams the kernel dropped meanwhile, counted where Linux counts them, and the
+    // setting named when there were some and it is below what RustDDS asks
+    if std::path::Path::new("/proc/net/snmp").exists() {
+        let drops = stdout
+            .lines()
+            .find(|l| l.starts_with("dds: UDP datagrams the kernel dropped"))
+            .unwrap_or_else(|| panic!("no drops row in:\n{stdout}"));
+        let n: u64 = value_after(drops, "dropped ");
+        let cap: u64 = std::fs::read_to_string("/proc/sys/net/core/rmem_max")
+            .map_or(u64::MAX, |t| t.trim().parse().unwrap_or(u64::MAX));
+        assert_eq!(
+            drops.contains("sysctl -w net.core.rmem_max="),
+            n > 0 && cap < 8 << 20,
+            "{drops}"
+        );
+    }
 }
 
 /// A subscriber that stalls: the corrector is stopped (SIGSTOP) for 10 s a fifth of the way

@@ -502,13 +502,50 @@ fn watch_live(
 }
 
 /// What a node-set run gives: the launch's result, each node's final status by name, the
-/// wall clock of the run, s, and the processes' user and system CPU, s.
+/// wall clock of the run, s, the processes' user and system CPU, s, and the UDP datagrams
+/// the kernel dropped meanwhile for full receive buffers (machine-wide).
 type NodeRun = (
     super::launch::LaunchResult,
     BTreeMap<String, StreamStatus>,
     f64,
     Option<(f64, f64)>,
+    Option<u64>,
 );
+
+/// The kernel's count of UDP datagrams dropped for a full receive buffer (`RcvbufErrors`
+/// of /proc/net/snmp; machine-wide), where there is one.
+fn udp_rcvbuf_errors() -> Option<u64> {
+    let t = std::fs::read_to_string("/proc/net/snmp").ok()?;
+    let mut udp = t.lines().filter(|l| l.starts_with("Udp:"));
+    let (names, values) = (udp.next()?, udp.next()?);
+    let i = names.split_whitespace().position(|n| n == "RcvbufErrors")?;
+    values.split_whitespace().nth(i)?.parse().ok()
+}
+
+/// What RustDDS asks of the kernel for each of its sockets' receive buffers, bytes.
+const DDS_RECEIVE_BUFFER: u64 = 8 << 20;
+
+/// A row on the datagrams the kernel dropped during a node-set run, and why, if it did.
+fn drops_row(label: &str, drops: Option<u64>) -> Option<Row> {
+    let d = drops?;
+    let cap = std::fs::read_to_string("/proc/sys/net/core/rmem_max")
+        .ok()
+        .and_then(|t| t.trim().parse::<u64>().ok());
+    let why = match cap {
+        Some(c) if d > 0 && c < DDS_RECEIVE_BUFFER => format!(
+            "net.core.rmem_max {} KiB < the {} KiB RustDDS asks: sysctl -w net.core.rmem_max={DDS_RECEIVE_BUFFER}",
+            c >> 10,
+            DDS_RECEIVE_BUFFER >> 10
+        ),
+        _ => String::new(),
+    };
+    Some(Row {
+        figure: format!("{label}: UDP datagrams the kernel dropped"),
+        work: format!("{d} (buffers full; DDS repairs them, later)"),
+        seconds: 0.0,
+        rate: why,
+    })
+}
 
 /// Runs `specs` as processes on DDS `domain` (loopback) until they end, collecting each
 /// node's final status; with `live`, watching the corrected streams and the estimates too.
@@ -521,7 +558,7 @@ fn run_nodes(
         .worker_threads(2)
         .enable_all()
         .build()?;
-    let (result, finals, wall, cpu) = rt.block_on(async {
+    let (result, finals, wall, cpu, drops) = rt.block_on(async {
         let settings = DdsSettings {
             domain_id: domain,
             ..DdsSettings::default()
@@ -547,8 +584,12 @@ fn run_nodes(
             }
         });
         let cpu_before = super::node::children_cpu_s();
+        let drops_before = udp_rcvbuf_errors();
         let result = super::launch::processes(specs, shutdown, false).await?;
         let wall = t0.elapsed().as_secs_f64();
+        let drops = drops_before
+            .zip(udp_rcvbuf_errors())
+            .map(|(a, b)| b.saturating_sub(a));
         let cpu = cpu_before
             .zip(super::node::children_cpu_s())
             .map(|((u0, s0), (u1, s1))| (u1 - u0, s1 - s0));
@@ -560,11 +601,11 @@ fn run_nodes(
         }
         let finals: BTreeMap<String, StreamStatus> =
             finals.lock().map(|f| f.clone()).unwrap_or_default();
-        anyhow::Ok((result, finals, wall, cpu))
+        anyhow::Ok((result, finals, wall, cpu, drops))
     })?;
     rt.shutdown_timeout(Duration::from_secs(1));
     result.outcome()?;
-    Ok((result, finals, wall, cpu))
+    Ok((result, finals, wall, cpu, drops))
 }
 
 fn dds(
@@ -640,7 +681,7 @@ fn dds(
     );
     let watched = std::sync::Arc::new(std::sync::Mutex::new(Watched::default()));
     let live = matches!(mode, Mode::Live { .. }).then(|| watched.clone());
-    let (result, finals, wall, cpu) = run_nodes(&specs, domain, live)?;
+    let (result, finals, wall, cpu, drops) = run_nodes(&specs, domain, live)?;
     let get = |n: &str| {
         finals
             .get(n)
@@ -790,6 +831,7 @@ fn dds(
             ),
         });
     }
+    rows.extend(drops_row("dds", drops));
     Ok((rows, lossy))
 }
 
@@ -835,7 +877,7 @@ fn tracker(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result
     t.push(("end_after", Value::from(vec![Value::from("replay")])));
     let specs = [spec("replay", &r), spec("fusion_tracker", &t)];
     eprintln!("  tracker: replay → fusion_tracker on DDS domain {domain} (loopback)…");
-    let (result, finals, _wall, cpu) = run_nodes(&specs, domain, None)?;
+    let (result, finals, _wall, cpu, drops) = run_nodes(&specs, domain, None)?;
     let get = |n: &str| {
         finals
             .get(n)
@@ -883,5 +925,6 @@ fn tracker(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result
             ),
         });
     }
+    rows.extend(drops_row("tracker", drops));
     Ok((rows, lossy))
 }
