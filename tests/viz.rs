@@ -222,4 +222,65 @@ fn the_demo_runs_the_nodes_over_dds_and_agrees_with_eval() {
         summary.contains(&format!("CAT062: {records} records")),
         "{summary}"
     );
+    // the .rrd has the tracks as a layer, on the map and on the plane, and as a table
+    let peer = Command::new(common::venv("rerun"))
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/interop/viz_peer.py"
+        ))
+        .arg(dir.join("survfuse.rrd"))
+        .env("CI", "1")
+        .current_dir("/")
+        .output()
+        .unwrap();
+    let ptext = String::from_utf8_lossy(&peer.stdout);
+    assert!(
+        peer.status.success(),
+        "{ptext}\n{}",
+        String::from_utf8_lossy(&peer.stderr)
+    );
+    let v: Value = serde_json::from_str(ptext.trim()).unwrap();
+    let rows = v["rows"].as_object().unwrap();
+    for layer in ["world", "plane"] {
+        let n: u64 = rows
+            .iter()
+            .filter(|(k, _)| k.starts_with(&format!("/{layer}/aircraft/")) && k.ends_with("/track"))
+            .map(|(_, n)| n.as_u64().unwrap())
+            .sum();
+        assert!(n > 100, "{layer}: {n} track points");
+    }
+    // its last table: one line per track the tracker still held, each a CAT062 track
+    let table = v["tracks_table"]
+        .as_str()
+        .unwrap_or_else(|| panic!("no tracks table: {v}"));
+    let numbers: Vec<u64> = table
+        .lines()
+        .skip(2)
+        .map(|l| {
+            l.trim_matches('|')
+                .split('|')
+                .next()
+                .unwrap()
+                .trim()
+                .parse()
+                .unwrap()
+        })
+        .collect();
+    assert!(!numbers.is_empty(), "{table}");
+    let decoded = Command::new(common::bin())
+        .arg("decode")
+        .arg(dir.join("tracks.ast"))
+        .output()
+        .unwrap();
+    let in_cat062: std::collections::BTreeSet<u64> = String::from_utf8_lossy(&decoded.stdout)
+        .lines()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .filter_map(|r| r["I040"]["track_number"].as_u64())
+        .collect();
+    for n in &numbers {
+        assert!(
+            in_cat062.contains(n),
+            "track {n} of the table not in the CAT062:\n{table}"
+        );
+    }
 }

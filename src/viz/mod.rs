@@ -27,6 +27,7 @@
 //! | `latency/{id}` (+ `/truth`) | UL estimates, ms |
 //! | `errors/along_track/{model}` (+ `_rts`) | along-track error of reference points against truth, m |
 //! | `aircraft` | a Markdown table: address, callsign, UL ± σ, truth |
+//! | `tracks` | a Markdown table of the live system tracks (fusion_tracker), every 10 s of data |
 //! | `log` | end-of-stream and progress messages of the nodes |
 //!
 //! `{id}` is the track key in lower case (`3c65a1`, or `a1234_0` for a Mode 3/A track).
@@ -218,6 +219,15 @@ struct AircraftRow {
     truth_ul_s: Option<f64>,
 }
 
+/// A system track's line in the tracks table: its latest message.
+type TrackRow = crate::ros::msg::SystemTrack;
+
+/// Data time between two logs of the tracks table, ns.
+const TRACKS_TABLE_EVERY_NS: i64 = 10_000_000_000;
+
+/// A track not updated for this long (data time, ns) is off the table: deleted.
+const TRACKS_TABLE_KEEP_NS: i64 = 30_000_000_000;
+
 /// Logs survfuse messages to Rerun.
 pub struct Logger {
     rec: RecordingStream,
@@ -231,6 +241,10 @@ pub struct Logger {
     truth: Option<Truth>,
     aircraft: BTreeMap<String, AircraftRow>,
     table_dirty: bool,
+    /// The live system tracks by number, and when their table was last logged.
+    tracks: BTreeMap<u16, TrackRow>,
+    tracks_logged_ns: Option<i64>,
+    tracks_dirty: bool,
     last_time_ns: i64,
     last_flush: std::time::Instant,
     counts: VizCounts,
@@ -301,6 +315,9 @@ impl Logger {
             truth: None,
             aircraft: BTreeMap::new(),
             table_dirty: false,
+            tracks: BTreeMap::new(),
+            tracks_logged_ns: None,
+            tracks_dirty: false,
             last_time_ns: 0,
             last_flush: std::time::Instant::now(),
             counts: VizCounts::default(),
@@ -757,6 +774,27 @@ impl Logger {
         )? {
             self.counts.tracks += 1;
         }
+        self.tracks.insert(m.track_number, m.clone());
+        self.tracks_dirty = true;
+        let last = *self.tracks_logged_ns.get_or_insert(ns);
+        if ns - last >= TRACKS_TABLE_EVERY_NS {
+            self.log_tracks_table(ns)?;
+        }
+        Ok(())
+    }
+
+    /// Logs the tracks table at data time `ns`, without the tracks not updated for
+    /// [`TRACKS_TABLE_KEEP_NS`].
+    fn log_tracks_table(&mut self, ns: i64) -> Result<(), VizError> {
+        self.tracks
+            .retain(|_, t| ns - (t.header.stamp.unix_s() * 1e9) as i64 <= TRACKS_TABLE_KEEP_NS);
+        let doc = tracks_table(self.tracks.values());
+        self.set_time(ns);
+        self.rec
+            .log("tracks", &TextDocument::from_markdown(doc))
+            .map_err(rr)?;
+        self.tracks_logged_ns = Some(ns);
+        self.tracks_dirty = false;
         Ok(())
     }
 
@@ -1014,6 +1052,16 @@ impl Logger {
     /// Sends what is buffered and waits until the sinks have it (a viewer: at most
     /// [`DELIVERY_TIMEOUT`]); returns what was logged.
     pub fn finish(mut self) -> Result<VizCounts, VizError> {
+        if self.tracks_dirty {
+            // the tracks as they stood at the last one's time
+            let ns = self
+                .tracks
+                .values()
+                .map(|t| (t.header.stamp.unix_s() * 1e9) as i64)
+                .max()
+                .unwrap_or(self.last_time_ns);
+            self.log_tracks_table(ns)?;
+        }
         self.flush()?;
         let timeout = if self.viewer.is_some() {
             DELIVERY_TIMEOUT
@@ -1193,4 +1241,46 @@ fn hsv(h: f32, s: f32, v: f32) -> (u8, u8, u8) {
     };
     let q = |v: f32| ((v + m) * 255.0).round() as u8;
     (q(r), q(g), q(b))
+}
+
+/// The tracks table: one line per system track, as its latest message has it.
+fn tracks_table<'a>(tracks: impl Iterator<Item = &'a TrackRow>) -> String {
+    let mut s = String::from(
+        "| track | address | callsign | Mode 3/A | FL | speed (kt) | course (°, plane) | movement | sensors (age, s) | updates |\n|---:|---|---|---|---:|---:|---:|---|---|---:|\n",
+    );
+    for t in tracks {
+        let addr = if t.has_target_address {
+            format!("{:06X}", t.target_address)
+        } else {
+            "–".into()
+        };
+        let m3a = if t.has_mode_3a {
+            format!("{:04o}", t.mode_3a)
+        } else {
+            "–".into()
+        };
+        let fl = if t.has_height {
+            format!("{:.0}", t.flight_level)
+        } else {
+            "–".into()
+        };
+        let speed_kt = t.vx_mps.hypot(t.vy_mps) / 0.514_444;
+        let course = t.vx_mps.atan2(t.vy_mps).to_degrees().rem_euclid(360.0);
+        let sensors: Vec<String> = t
+            .sensors
+            .iter()
+            .zip(&t.sensor_ages_s)
+            .map(|(n, a)| format!("{n} {a:.1}"))
+            .collect();
+        s.push_str(&format!(
+            "| {} | {addr} | {} | {m3a} | {fl} | {speed_kt:.0} | {course:.0} | {} ({:.0} % turn) | {} | {} |\n",
+            t.track_number,
+            t.callsign.trim(),
+            t.turn,
+            t.turn_probability * 100.0,
+            sensors.join(", "),
+            t.updates
+        ));
+    }
+    s
 }

@@ -3,8 +3,9 @@ same version as the Rust crate.
 
   viz_peer.py RRD    `rerun rrd verify`, then, as one JSON object: the stores (recordings,
                      blueprints), rows per entity path (temporal chunks, from the chunk
-                     reader), and the last value of every `latency/*` series read back
-                     through a local catalog server (rr.server.Server on 127.0.0.1)
+                     reader), the last value of every `latency/*` series and the last
+                     `tracks` table (Markdown, when there is one) read back through a local
+                     catalog server (rr.server.Server on 127.0.0.1)
 """
 
 import json
@@ -52,11 +53,20 @@ def main(path):
             values = [v for v in table.column(name).to_pylist() if v]
             if values:
                 latency[entity] = values[-1][0]
+        tracks_table = None
+        if "/tracks" in rows:
+            t = ds.filter_contents(["/tracks"]).reader(index="time").to_arrow_table()
+            for name in t.column_names:
+                if name.startswith("/tracks:") and name.endswith(":text"):
+                    docs = [v for v in t.column(name).to_pylist() if v]
+                    if docs:
+                        tracks_table = docs[-1][0]
     finally:
         server.shutdown()
 
     print(json.dumps({"verify": True, "recordings": recordings, "blueprints": blueprints,
-                      "rows": rows, "static": static, "latency": latency}))
+                      "rows": rows, "static": static, "latency": latency,
+                      "tracks_table": tracks_table}))
     return 0
 
 
