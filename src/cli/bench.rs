@@ -231,8 +231,7 @@ fn decode(sim: &Simulation, min_s: f64) -> Row {
 }
 
 fn chain(scenario: &Scenario, sim: &Simulation, min_s: f64) -> Row {
-    let mut o = ReportOptions::for_plane(scenario.plane());
-    o.sensors = sim.sensors();
+    let o = report_options(scenario, sim);
     let mut n_reports = 0usize;
     let mut n_refs = 0usize;
     let (n, secs) = repeat(min_s, || {
@@ -252,6 +251,30 @@ fn chain(scenario: &Scenario, sim: &Simulation, min_s: f64) -> Row {
         seconds: per,
         rate: si(n_reports as f64 / per, "reports"),
     }
+}
+
+/// How the bench reads the simulated feed: in the scenario's plane, with its sensors.
+fn report_options(scenario: &Scenario, sim: &Simulation) -> ReportOptions {
+    let mut o = ReportOptions::for_plane(scenario.plane());
+    o.sensors = sim.sensors();
+    o
+}
+
+/// What every node of a bench run is given: the scenario's reference point and date, and
+/// the DDS domain.
+fn node_params(scenario: &Scenario, domain: u16) -> Vec<(&'static str, Value)> {
+    vec![
+        (
+            "reference_lat_deg",
+            Value::from(scenario.system_reference.lat_deg),
+        ),
+        (
+            "reference_lon_deg",
+            Value::from(scenario.system_reference.lon_deg),
+        ),
+        ("date", Value::from(scenario.date.clone())),
+        ("domain_id", Value::from(u64::from(domain))),
+    ]
 }
 
 fn spec(exec: &str, params: &[(&str, Value)]) -> NodeSpec {
@@ -317,8 +340,7 @@ fn bag(scenario: &Scenario, sim: &Simulation) -> anyhow::Result<Vec<Row>> {
     let dir =
         Scratch(std::env::temp_dir().join(format!("survfuse-bench-bag-{}", std::process::id())));
     let pk = packets(scenario, sim);
-    let mut o = ReportOptions::for_plane(scenario.plane());
-    o.sensors = sim.sensors();
+    let o = report_options(scenario, sim);
     let reps = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
     let days = survfuse::time::parse_date(&scenario.date).unwrap_or(0);
     let plane = scenario.plane();
@@ -634,18 +656,7 @@ fn dds(
     if replay {
         write_packets_bag(&bag_dir, &pk)?;
     }
-    let common = [
-        (
-            "reference_lat_deg",
-            Value::from(scenario.system_reference.lat_deg),
-        ),
-        (
-            "reference_lon_deg",
-            Value::from(scenario.system_reference.lon_deg),
-        ),
-        ("date", Value::from(scenario.date.clone())),
-        ("domain_id", Value::from(u64::from(domain))),
-    ];
+    let common = node_params(scenario, domain);
     let mut ingest = common.to_vec();
     let mut specs = Vec::new();
     if replay {
@@ -848,8 +859,7 @@ fn tracker(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result
     std::fs::create_dir_all(&dir.0).with_context(|| format!("creating {}", dir.0.display()))?;
     let bag_dir = dir.0.join("corrected");
     eprintln!("  tracker: correcting the feed into a bag…");
-    let mut o = ReportOptions::for_plane(scenario.plane());
-    o.sensors = sim.sensors();
+    let o = report_options(scenario, sim);
     let days = survfuse::time::parse_date(&scenario.date).unwrap_or(0);
     let bag = pipeline::write_corrected_bag(
         &bag_dir,
@@ -858,18 +868,7 @@ fn tracker(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result
         days,
     )?;
     let (n, span_s) = (bag.messages, bag.span_s);
-    let common = [
-        (
-            "reference_lat_deg",
-            Value::from(scenario.system_reference.lat_deg),
-        ),
-        (
-            "reference_lon_deg",
-            Value::from(scenario.system_reference.lon_deg),
-        ),
-        ("date", Value::from(scenario.date.clone())),
-        ("domain_id", Value::from(u64::from(domain))),
-    ];
+    let common = node_params(scenario, domain);
     let mut r = common.to_vec();
     r.push(("bag", Value::from(path_str(&bag_dir))));
     r.push(("rate", Value::from("max")));
