@@ -157,13 +157,11 @@ impl Fusion {
             c.corrected,
             &m,
         ));
-        if self.raw.is_some() {
+        let raw = self.raw.as_ref().map(|raw| {
             let c: Corrected = self.corrections.raw(r);
-            let plane = self.corrections.plane().copied();
-            let m = match self.raw.as_ref() {
-                Some(raw) => measurement(&c, plane.as_ref(), raw.params()),
-                None => return,
-            };
+            measurement(&c, self.corrections.plane(), raw.params())
+        });
+        if let Some(m) = raw {
             self.advance(Variant::Raw, m.t_s, out);
             if let Some(raw) = self.raw.as_mut() {
                 raw.push(&m);
