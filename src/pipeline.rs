@@ -182,7 +182,7 @@ pub enum CorrectedMessage {
 /// tracker — can be fed from a bag without the four processing nodes.
 pub struct CorrectedStreams {
     chain: Chain,
-    fusion: crate::track::fusion::Fusion,
+    corrections: crate::stream::correct::Corrections,
     date_days: i64,
     plane: crate::geo::SystemPlane,
     sequence: u64,
@@ -199,13 +199,7 @@ impl CorrectedStreams {
                 Combine::Information,
                 AdsbParams::default(),
             ),
-            // its corrections only: they take the chain's estimates as `eval`'s do
-            fusion: crate::track::fusion::Fusion::new(
-                plane,
-                crate::track::TrackerParams::default(),
-                1.0,
-                false,
-            ),
+            corrections: crate::stream::correct::Corrections::new(Some(plane)),
             date_days,
             plane,
             sequence: 0,
@@ -216,7 +210,7 @@ impl CorrectedStreams {
     /// Takes one report (in arrival order) and gives its corrected message.
     pub fn push(&mut self, r: Report, out: &mut impl FnMut(CorrectedMessage)) {
         use crate::ros::convert::{self, Ingested};
-        let c = self.fusion.corrections.correct(&r);
+        let c = self.corrections.correct(&r);
         let (days, plane) = (self.date_days, &self.plane);
         let ingested = |k: usize| Ingested {
             sequence: self.sequence,
@@ -243,8 +237,8 @@ impl CorrectedStreams {
             self.on_topic[1] += 1;
         }
         self.sequence += 1;
-        let fusion = &mut self.fusion;
-        self.chain.push(r, &mut |o| fusion.on_chain(&o));
+        let corrections = &mut self.corrections;
+        self.chain.push(r, &mut |o| corrections.on_chain(&o));
     }
 }
 

@@ -572,6 +572,10 @@ pub struct Corrections {
     model: LatencyModel,
     /// Data time of the next forgetting of silent aircraft ([`Corrections::prune`]).
     next_prune_s: f64,
+    /// The radar noise and event number of the chain's last event, which its next sensor
+    /// biases come with ([`Corrections::on_chain`]).
+    chain_noise: BTreeMap<DataSourceId, RadarNoise>,
+    chain_seq: u64,
 }
 
 /// How often, in data time, [`Corrections::correct`] forgets aircraft not heard for five
@@ -618,6 +622,31 @@ impl Corrections {
             nacp: NacpModel::default(),
             model: LatencyModel::default(),
             next_prune_s: f64::NEG_INFINITY,
+            chain_noise: BTreeMap::new(),
+            chain_seq: 0,
+        }
+    }
+
+    /// Takes what the estimation chain ([`crate::stream::Chain`]) gives, in process: its
+    /// sensor biases (versioned by the event they followed, with that event's radar noise)
+    /// and its ULs — what the corrector node takes from the `SensorBias` and
+    /// `LatencyEstimate` topics.
+    pub fn on_chain(&mut self, o: &crate::stream::ChainOutput<'_>) {
+        use crate::stream::{AdsbOutput, ChainOutput};
+        match o {
+            ChainOutput::Event(ev) => {
+                self.chain_noise = ev.noise().clone();
+                self.chain_seq = ev.seq();
+            }
+            ChainOutput::SensorBias(b) => self.set_biases(
+                self.chain_seq,
+                BiasSet::diagonal(b.to_vec()),
+                self.chain_noise.clone(),
+            ),
+            ChainOutput::Adsb(AdsbOutput::Latency { estimate, .. }) => {
+                self.set_latency(estimate.key, estimate.latency_s, estimate.sigma_s);
+            }
+            _ => {}
         }
     }
 

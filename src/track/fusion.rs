@@ -11,16 +11,11 @@
 //! for the corrected tracker, its raw time for the raw one — so each tracker has its own
 //! clock of instants, and the corrected one's is the `fusion_tracker` node's.
 
-use std::collections::BTreeMap;
-
 use super::{Measurement, TrackState, Tracker, TrackerParams, TrackerStats};
-use crate::asterix::item::DataSourceId;
-use crate::estimate::bias::BiasSet;
-use crate::estimate::noise::RadarNoise;
 use crate::geo::SystemPlane;
 use crate::report::Report;
+use crate::stream::ChainOutput;
 use crate::stream::correct::{Corrected, Corrections};
-use crate::stream::{AdsbOutput, ChainOutput};
 
 /// Which tracker an output comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
@@ -64,8 +59,6 @@ pub struct Fusion {
     period_s: f64,
     /// The next output instant of each tracker, by [`Variant`].
     next_s: [Option<f64>; 2],
-    last_noise: BTreeMap<DataSourceId, RadarNoise>,
-    last_seq: u64,
 }
 
 /// A corrected report as the tracker takes it, with its EHS velocity once the plane is known.
@@ -95,8 +88,6 @@ impl Fusion {
                 1.0
             },
             next_s: [None; 2],
-            last_noise: BTreeMap::new(),
-            last_seq: 0,
         }
     }
 
@@ -188,24 +179,10 @@ impl Fusion {
         o
     }
 
-    /// Takes what the estimation chain gives: new sensor biases and ULs.
+    /// Takes what the estimation chain gives: new sensor biases and ULs
+    /// ([`Corrections::on_chain`]).
     pub fn on_chain(&mut self, o: &ChainOutput<'_>) {
-        match o {
-            ChainOutput::Event(ev) => {
-                self.last_noise = ev.noise().clone();
-                self.last_seq = ev.seq();
-            }
-            ChainOutput::SensorBias(b) => self.corrections.set_biases(
-                self.last_seq,
-                BiasSet::diagonal(b.to_vec()),
-                self.last_noise.clone(),
-            ),
-            ChainOutput::Adsb(AdsbOutput::Latency { estimate, .. }) => {
-                self.corrections
-                    .set_latency(estimate.key, estimate.latency_s, estimate.sigma_s);
-            }
-            _ => {}
-        }
+        self.corrections.on_chain(o);
     }
 
     /// The end of the input: one last output at the next instant.
