@@ -13,6 +13,29 @@ use std::process::Command;
 
 use serde_json::Value;
 
+/// What the independent reader (`tests/interop/viz_peer.py`, the Python rerun-sdk) finds
+/// in `rrd`.
+fn viz_peer(rrd: &std::path::Path) -> Value {
+    let peer = Command::new(common::venv("rerun"))
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/interop/viz_peer.py"
+        ))
+        .arg(rrd)
+        // no usage analytics from Rerun's tools
+        .env("CI", "1")
+        .current_dir("/")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&peer.stdout);
+    assert!(
+        peer.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&peer.stderr)
+    );
+    serde_json::from_str(text.trim()).unwrap()
+}
+
 #[test]
 fn the_smoke_rrd_holds_every_report_plot_and_reference_point() {
     let dir = common::scratch("viz-smoke");
@@ -37,23 +60,7 @@ fn the_smoke_rrd_holds_every_report_plot_and_reference_point() {
         "the truth beside the input is used:\n{err}"
     );
 
-    let py = common::venv("rerun");
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/interop/viz_peer.py");
-    let peer = Command::new(py)
-        .arg(script)
-        .arg(&rrd)
-        // no usage analytics from Rerun's tools
-        .env("CI", "1")
-        .current_dir("/")
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&peer.stdout);
-    assert!(
-        peer.status.success(),
-        "{text}\n{}",
-        String::from_utf8_lossy(&peer.stderr)
-    );
-    let v: Value = serde_json::from_str(text.trim()).unwrap();
+    let v = viz_peer(&rrd);
     assert_eq!(v["verify"], true);
     assert_eq!(v["recordings"], serde_json::json!(["survfuse"]));
     assert_eq!(
@@ -223,23 +230,7 @@ fn the_demo_runs_the_nodes_over_dds_and_agrees_with_eval() {
         "{summary}"
     );
     // the .rrd has the tracks as a layer, on the map and on the plane, and as a table
-    let peer = Command::new(common::venv("rerun"))
-        .arg(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/interop/viz_peer.py"
-        ))
-        .arg(dir.join("survfuse.rrd"))
-        .env("CI", "1")
-        .current_dir("/")
-        .output()
-        .unwrap();
-    let ptext = String::from_utf8_lossy(&peer.stdout);
-    assert!(
-        peer.status.success(),
-        "{ptext}\n{}",
-        String::from_utf8_lossy(&peer.stderr)
-    );
-    let v: Value = serde_json::from_str(ptext.trim()).unwrap();
+    let v = viz_peer(&dir.join("survfuse.rrd"));
     let rows = v["rows"].as_object().unwrap();
     for layer in ["world", "plane"] {
         let n: u64 = rows

@@ -547,6 +547,20 @@ fn udp_rcvbuf_errors() -> Option<u64> {
 /// What RustDDS asks of the kernel for each of its sockets' receive buffers, bytes.
 const DDS_RECEIVE_BUFFER: u64 = 8 << 20;
 
+/// A row on the node processes' user and system CPU, per report of `reports`, if known.
+fn cpu_row(figure: &str, cpu: Option<(f64, f64)>, reports: u64) -> Option<Row> {
+    let (user, system) = cpu?;
+    Some(Row {
+        figure: figure.into(),
+        work: format!("user {user:.2} s + system {system:.2} s"),
+        seconds: user + system,
+        rate: format!(
+            "{:.1} µs per report",
+            (user + system) / reports.max(1) as f64 * 1e6
+        ),
+    })
+}
+
 /// A row on the datagrams the kernel dropped during a node-set run, and why, if it did.
 fn drops_row(label: &str, drops: Option<u64>) -> Option<Row> {
     let d = drops?;
@@ -831,17 +845,7 @@ fn dds(
     ];
     // the four processes' CPU time (start-up and discovery included): steadier on a shared
     // machine than the wall clock, and what bounds the rate on a given number of cores
-    if let Some((user, system)) = cpu {
-        rows.push(Row {
-            figure: "dds: CPU of the four processes".into(),
-            work: format!("user {user:.2} s + system {system:.2} s"),
-            seconds: user + system,
-            rate: format!(
-                "{:.1} µs per report",
-                (user + system) / sent.max(1) as f64 * 1e6
-            ),
-        });
-    }
+    rows.extend(cpu_row("dds: CPU of the four processes", cpu, sent));
     rows.extend(drops_row("dds", drops));
     Ok((rows, lossy))
 }
@@ -913,17 +917,7 @@ fn tracker(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result
             span_s / secs.max(1e-9)
         ),
     }];
-    if let Some((user, system)) = cpu {
-        rows.push(Row {
-            figure: "tracker: CPU of replay and fusion_tracker".into(),
-            work: format!("user {user:.2} s + system {system:.2} s"),
-            seconds: user + system,
-            rate: format!(
-                "{:.1} µs per report",
-                (user + system) / n.max(1) as f64 * 1e6
-            ),
-        });
-    }
+    rows.extend(cpu_row("tracker: CPU of replay and fusion_tracker", cpu, n));
     rows.extend(drops_row("tracker", drops));
     Ok((rows, lossy))
 }
