@@ -1038,3 +1038,83 @@ fn a_restarted_ingest_on_a_live_feed_and_the_results_stay_close() {
         "{lost} reports lost, {accounted} accounted for"
     );
 }
+
+/// A latched writer that nobody reads keeps its topic's depth, as keep-last means, not
+/// everything up to RustDDS's fallback of 8 192 samples: a late subscriber to the segments
+/// topic (depth 300) gets the last 300 of 400 published 8 s before it came (RustDDS trims
+/// a writer's history every 6 s). Before the writers
+/// had a resource limit it got all 400, and the topics nobody in a launch subscribes to
+/// (trajectory biases, 29 KB each) grew with the recording.
+#[test]
+fn a_writer_without_readers_keeps_its_depth_and_no_more() {
+    use ros2_client::qos::{Durability, History, WhenFull};
+    use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
+    use survfuse::ros::msg::RosMessage;
+    let _run = shared_run();
+    #[derive(Clone, serde::Serialize, serde::Deserialize)]
+    struct Numbered {
+        n: u32,
+    }
+    impl RosMessage for Numbered {
+        const PACKAGE: &'static str = "survfuse_msgs";
+        const NAME: &'static str = "Segment";
+        const DEFINITION: &'static str = "uint32 n\n";
+    }
+    let domain = 44;
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let bus = rt.block_on(async { test_bus(domain, "keeper") });
+    let writer = bus.publisher::<Numbered>("/surveillance/segments").unwrap();
+    rt.block_on(async {
+        for n in 0..400 {
+            writer.publish(Numbered { n }).await.unwrap();
+        }
+    });
+    // RustDDS trims a writer's history every 6 s
+    std::thread::sleep(Duration::from_secs(8));
+    // a late reader of its own (another participant, loopback only) with room for all
+    let dp = rustdds::DomainParticipantBuilder::new(domain)
+        .with_only_networks([std::net::IpAddr::from([127, 0, 0, 1])])
+        .build()
+        .unwrap();
+    let ctx = Context::from_domain_participant(dp).unwrap();
+    let mut node = ctx
+        .new_node(
+            NodeName::new("/test", "late").unwrap(),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .unwrap();
+    let qos = QosProfile::publisher_default()
+        .reliability_reliable(WhenFull::Block)
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: 10_000 });
+    let topic = node
+        .create_topic(
+            &Name::new("/surveillance", "segments").unwrap(),
+            MessageTypeName::new("survfuse_msgs", "Segment"),
+            &qos,
+        )
+        .unwrap();
+    let sub = node
+        .create_subscription::<Numbered>(&topic, Some(qos))
+        .unwrap();
+    let mut got = Vec::new();
+    let start = Instant::now();
+    // until the history has come and nothing more for 3 s (at most 60 s)
+    let mut last_new = Instant::now();
+    while start.elapsed() < Duration::from_secs(60)
+        && (got.is_empty() || last_new.elapsed() < Duration::from_secs(3))
+    {
+        match sub.take() {
+            Ok(Some((m, _))) => {
+                got.push(m.n);
+                last_new = Instant::now();
+            }
+            _ => std::thread::sleep(Duration::from_millis(10)),
+        }
+    }
+    drop(writer);
+    // the newest 300, and one more: RustDDS's cut is `newest − limit`, inclusive
+    let first = got.first().copied().unwrap_or(0);
+    assert!((99..=100).contains(&first), "kept from {first} on: {got:?}");
+    assert_eq!(got, (first..400).collect::<Vec<u32>>());
+}

@@ -65,7 +65,8 @@ pub struct LocalBus {
 /// The DDS side of a node: its participant and ros2-client node.
 pub struct DdsNode {
     node: Mutex<ros2_client::Node>,
-    _context: Context,
+    node_name: NodeName,
+    context: Context,
 }
 
 /// A node's view of the transport.
@@ -136,22 +137,50 @@ fn split_topic(topic: &str) -> Result<(String, String), BusError> {
     }
 }
 
-/// The DDS topic `name` (resolved) of message type `T` with the QoS of the topic table.
+/// RustDDS's limit of a writer's samples when its QoS names none (`rtps::constant::
+/// DEFAULT_WRITER_MAX_SAMPLES`): at most this many unacknowledged in flight, and this many
+/// kept when no reader is matched.
+const RUSTDDS_MAX_SAMPLES: usize = 8_192;
+
+/// The DDS topic `name` (resolved) of message type `T` with the QoS of the topic table, and
+/// a resource limit of `depth` samples, at most [`RUSTDDS_MAX_SAMPLES`], which its writers
+/// take from it (ros2-client's profile has no resource limits, so the topic is made on the
+/// participant, under the name ros2-client gives it). RustDDS keeps a writer's samples until
+/// every matched reader has acknowledged them and, with no reader matched at all, up to its
+/// limit whatever the depth: a topic that nobody in a launch subscribes to (trajectory
+/// biases, 29 KB each; reference trajectories) grew with the recording until 8 192 of them.
+/// The limit is also the writer's window of unacknowledged samples, so the per-report
+/// topics (depth 50 000) keep RustDDS's 8 192: a window of 50 000 halved the node set's
+/// throughput.
 fn dds_topic<T: RosMessage>(
-    node: &mut ros2_client::Node,
+    d: &DdsNode,
     name: &str,
     q: TopicQos,
 ) -> Result<rustdds::Topic, BusError> {
     let (ns, base) = split_topic(name)?;
-    node.create_topic(
-        &Name::new(&ns, &base).map_err(|e| BusError::Name {
-            name: name.to_string(),
-            reason: format!("{e:?}"),
-        })?,
-        MessageTypeName::new(T::PACKAGE, T::NAME),
-        &qos_profile(q),
-    )
-    .map_err(|e| BusError::Dds(format!("{e:?}")))
+    let ros_name = Name::new(&ns, &base).map_err(|e| BusError::Name {
+        name: name.to_string(),
+        reason: format!("{e:?}"),
+    })?;
+    let depth = i32::try_from(q.depth.min(RUSTDDS_MAX_SAMPLES)).unwrap_or(i32::MAX);
+    let qos = rustdds::QosPolicies::from(&qos_profile(q)).modify_by(
+        &rustdds::QosPolicyBuilder::new()
+            .resource_limits(rustdds::policy::ResourceLimits {
+                max_samples: depth,
+                max_instances: 1,
+                max_samples_per_instance: depth,
+            })
+            .build(),
+    );
+    d.context
+        .domain_participant()
+        .create_topic(
+            ros_name.to_dds_name("rt", &d.node_name, ""),
+            MessageTypeName::new(T::PACKAGE, T::NAME).dds_msg_type(),
+            &qos,
+            rustdds::TopicKind::NoKey,
+        )
+        .map_err(|e| BusError::Dds(format!("{e:?}")))
 }
 
 impl Bus {
@@ -183,7 +212,7 @@ impl Bus {
         })?;
         let mut node = context
             .new_node(
-                node_name,
+                node_name.clone(),
                 NodeOptions::new()
                     .enable_rosout(false)
                     .start_parameter_services(false),
@@ -198,7 +227,8 @@ impl Bus {
         Ok(Bus {
             kind: BusKind::Dds(Arc::new(DdsNode {
                 node: Mutex::new(node),
-                _context: context,
+                node_name,
+                context,
             })),
             remaps: Arc::new(remaps),
         })
@@ -226,7 +256,7 @@ impl Bus {
                     .node
                     .lock()
                     .map_err(|_| BusError::Dds("node lock poisoned".into()))?;
-                let t = dds_topic::<T>(&mut node, &name, q)?;
+                let t = dds_topic::<T>(d, &name, q)?;
                 let p = node
                     .create_publisher::<T>(&t, Some(qos_profile(q)))
                     .map_err(|e| BusError::Dds(format!("{e:?}")))?;
@@ -287,7 +317,7 @@ impl Bus {
                     .node
                     .lock()
                     .map_err(|_| BusError::Dds("node lock poisoned".into()))?;
-                let t = dds_topic::<T>(&mut node, &name, q)?;
+                let t = dds_topic::<T>(d, &name, q)?;
                 let reader_q = TopicQos {
                     // topics of large messages are held by bytes in flight: their
                     // history is all a reader needs, and more would be memory

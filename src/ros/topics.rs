@@ -124,10 +124,12 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TRAJECTORY_BIAS,
         "TrajectoryBias",
         TopicQos {
-            // small messages: room for the end-of-stream burst of every open section's
-            depth: 10_000,
+            // one per section, 29 KB each at ten radars (the covariance of all their
+            // terms): the end-of-stream burst of every open section's is held by flow
+            // control, not by the history
+            depth: 1_000,
             latched: false,
-            in_flight: 5_000,
+            in_flight: 500,
             in_flight_bytes: 0,
         },
     ),
