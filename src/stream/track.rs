@@ -82,13 +82,36 @@ pub struct OpenTrack {
     pub dropped_late: u64,
 }
 
+/// Where in `piece_s` a target's piece boundaries lie: whole seconds in `[0, piece_s)`,
+/// spread evenly over the targets by a fixed hash of the key (SplitMix64's finaliser), the
+/// same in every run and on every machine. With the boundaries at the same instants for
+/// every target (multiples of 10 min), each open track handed its piece on at once: on a
+/// busy FIR that was every held report copied into about 700 pieces in the same moment,
+/// 0.3–0.4 GB more memory in the association and a burst of references downstream.
+pub fn piece_phase_s(key: TrackKey, piece_s: f64) -> f64 {
+    let k = match key {
+        TrackKey::Address(a) => u64::from(a),
+        TrackKey::Mode3A(c, n) => (1 << 63) | (u64::from(c) << 32) | u64::from(n),
+    };
+    let mut z = k.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    let whole = piece_s.floor().max(1.0);
+    // the top 53 bits as a fraction in [0, 1)
+    ((z >> 11) as f64 / (1u64 << 53) as f64 * whole).floor()
+}
+
 impl OpenTrack {
     /// A track opened by its first report. Grid times and piece boundaries are multiples
     /// of the grid step and of the piece length, whatever the first report's time, so that
-    /// a report of the track that comes a little after a later one changes nothing.
+    /// a report of the track that comes a little after a later one changes nothing. The
+    /// piece boundaries are shifted by the target's [`piece_phase_s`], so that the open
+    /// tracks do not all hand on their pieces at the same instant.
     pub fn new(key: TrackKey, instance: u64, first: &Report, p: &StreamParams) -> Self {
         let step = p.segments.step_s.max(1e-3);
-        let piece_start_s = (first.t_s / p.piece_s).floor() * p.piece_s;
+        let phase = piece_phase_s(key, p.piece_s);
+        let piece_start_s = ((first.t_s - phase) / p.piece_s).floor() * p.piece_s + phase;
         OpenTrack {
             key,
             instance,
@@ -276,5 +299,33 @@ impl OpenTrack {
     /// Reports held.
     pub fn held(&self) -> usize {
         self.reports.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn piece_phases_are_fixed_whole_seconds_spread_over_the_piece() {
+        let piece_s = 600.0;
+        let mut bins = [0u32; 10];
+        for a in 0x3C_0000u32..0x3C_0000 + 20_000 {
+            let ph = piece_phase_s(TrackKey::Address(a), piece_s);
+            assert!((0.0..piece_s).contains(&ph) && ph.fract() == 0.0, "{ph}");
+            assert_eq!(ph, piece_phase_s(TrackKey::Address(a), piece_s));
+            bins[(ph / 60.0) as usize] += 1;
+        }
+        // consecutive addresses (as a state allocates them) land in every tenth evenly:
+        // 2 000 each, binomial σ 42
+        for (i, n) in bins.iter().enumerate() {
+            assert!((1_850..=2_150).contains(n), "tenth {i}: {n} of 20 000");
+        }
+        // Mode 3/A tracks sharing a code get phases of their own
+        let a = piece_phase_s(TrackKey::Mode3A(0o7000, 0), piece_s);
+        let b = piece_phase_s(TrackKey::Mode3A(0o7000, 1), piece_s);
+        assert_ne!(a, b);
+        // a degenerate piece length still gives a phase inside it
+        assert_eq!(piece_phase_s(TrackKey::Address(1), 0.5), 0.0);
     }
 }
