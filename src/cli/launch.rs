@@ -228,24 +228,28 @@ pub async fn processes(
         }
         children.push((name, child, kept));
     }
-    // forward Ctrl-C / SIGTERM
-    let pids: Vec<u32> = children.iter().filter_map(|(_, c, _)| c.id()).collect();
-    let sd = shutdown.clone();
-    tokio::spawn(async move {
-        sd.cancelled().await;
-        for pid in pids {
-            // SAFETY: kill(2) with a pid of a child we started; no memory is touched.
-            unsafe {
-                libc::kill(pid as i32, libc::SIGINT);
-            }
-        }
-    });
+    // forward Ctrl-C / SIGTERM; a node still running STOP_GRACE later, or at a second
+    // signal, is killed
+    let live: Arc<Mutex<Vec<u32>>> = Arc::new(Mutex::new(
+        children.iter().filter_map(|(_, c, _)| c.id()).collect(),
+    ));
+    let stopper = tokio::spawn(stop_children(
+        live.clone(),
+        shutdown.clone(),
+        STOP_GRACE,
+        second_signal(),
+    ));
     let mut nodes = Vec::new();
     for (name, mut child, kept) in children {
+        let pid = child.id();
         let st = child
             .wait()
             .await
             .with_context(|| format!("waiting for {name}"))?;
+        // reaped: its pid may be reused from now on, so it is no longer signalled
+        if let Ok(mut l) = live.lock() {
+            l.retain(|p| Some(*p) != pid);
+        }
         // the node's own summary: its last line, `NAME: …`
         tokio::time::sleep(std::time::Duration::from_millis(50)).await;
         let short = name.rsplit('/').next().unwrap_or(&name).to_string();
@@ -282,7 +286,57 @@ pub async fn processes(
         }
         nodes.push((name, r));
     }
+    stopper.abort();
     Ok(LaunchResult { nodes })
+}
+
+/// How long the nodes have to end after Ctrl-C or SIGTERM before they are killed (ROS 2's
+/// launch waits 5 s for SIGINT, then 5 s for SIGTERM, then kills).
+const STOP_GRACE: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// Resolves at a second Ctrl-C or SIGTERM (the first one cancels the launch's token).
+async fn second_signal() {
+    let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
+    tokio::select! {
+        _ = tokio::signal::ctrl_c() => {}
+        _ = async { match term.as_mut() { Some(s) => { s.recv().await; } None => std::future::pending::<()>().await } } => {}
+    }
+}
+
+/// Once `shutdown` is cancelled, sends SIGINT to the processes `live` (their pids, kept up
+/// to date by the caller as it reaps them); after `grace`, or as soon as `hurry` resolves,
+/// kills those still there, so that a node stuck at its end cannot hold the launch forever.
+/// Returns how many it killed.
+async fn stop_children(
+    live: Arc<Mutex<Vec<u32>>>,
+    shutdown: tokio_util::sync::CancellationToken,
+    grace: std::time::Duration,
+    hurry: impl std::future::Future<Output = ()>,
+) -> usize {
+    let signal_all = |sig: i32| -> usize {
+        let pids = live.lock().map(|l| l.clone()).unwrap_or_default();
+        for &pid in &pids {
+            // SAFETY: kill(2) with the pid of a child we started and have not reaped yet (an
+            // unreaped child keeps its pid); no memory is touched.
+            unsafe {
+                libc::kill(pid as i32, sig);
+            }
+        }
+        pids.len()
+    };
+    shutdown.cancelled().await;
+    signal_all(libc::SIGINT);
+    tokio::select! {
+        _ = tokio::time::sleep(grace) => {}
+        _ = hurry => {}
+    }
+    let n = signal_all(libc::SIGKILL);
+    if n > 0 {
+        tracing::warn!(
+            "{n} node process(es) still running {grace:?} after the stop (or a second signal): killed"
+        );
+    }
+    n
 }
 
 pub fn run(args: Args) -> anyhow::Result<Outcome> {
@@ -314,4 +368,90 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         }
     }
     result.outcome()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Children that ignore SIGINT and SIGTERM, as a node stuck at its end would.
+    fn stubborn() -> tokio::process::Child {
+        tokio::process::Command::new("sh")
+            .args(["-c", "trap '' INT TERM; sleep 30"])
+            .kill_on_drop(true)
+            .spawn()
+            .expect("sh")
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn a_node_that_ignores_the_stop_is_killed_after_the_grace_period() {
+        let mut a = stubborn();
+        let mut polite = tokio::process::Command::new("sleep")
+            .arg("30")
+            .kill_on_drop(true)
+            .spawn()
+            .expect("sleep");
+        let live = Arc::new(Mutex::new(vec![
+            a.id().expect("pid"),
+            polite.id().expect("pid"),
+        ]));
+        let token = tokio_util::sync::CancellationToken::new();
+        let grace = std::time::Duration::from_millis(800);
+        let stopper = tokio::spawn(stop_children(
+            live.clone(),
+            token.clone(),
+            grace,
+            std::future::pending(),
+        ));
+        // let `sh` install its trap before the stop
+        tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+        let t0 = std::time::Instant::now();
+        token.cancel();
+        // `sleep` ends at SIGINT at once
+        let st = polite.wait().await.expect("wait");
+        assert!(t0.elapsed() < grace, "SIGINT was not sent at the stop");
+        use std::os::unix::process::ExitStatusExt;
+        assert_eq!(st.signal(), Some(libc::SIGINT));
+        live.lock().unwrap().retain(|p| Some(*p) != polite.id());
+        // the stubborn one only at the end of the grace period, by SIGKILL
+        let st = a.wait().await.expect("wait");
+        let waited = t0.elapsed();
+        assert!(
+            waited >= grace,
+            "killed before the grace period: {waited:?}"
+        );
+        assert!(waited < grace * 4, "not killed in time: {waited:?}");
+        assert_eq!(st.signal(), Some(libc::SIGKILL));
+        assert_eq!(stopper.await.expect("join"), 2);
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn a_second_signal_kills_at_once() {
+        let mut a = stubborn();
+        let live = Arc::new(Mutex::new(vec![a.id().expect("pid")]));
+        let token = tokio_util::sync::CancellationToken::new();
+        let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+        let stopper = tokio::spawn(stop_children(
+            live,
+            token.clone(),
+            std::time::Duration::from_secs(60),
+            async {
+                let _ = rx.await;
+            },
+        ));
+        tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+        token.cancel();
+        tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+        assert!(
+            a.try_wait().expect("try_wait").is_none(),
+            "ended at SIGINT despite its trap"
+        );
+        let t0 = std::time::Instant::now();
+        tx.send(()).expect("send");
+        let st = a.wait().await.expect("wait");
+        assert!(t0.elapsed() < std::time::Duration::from_secs(5));
+        use std::os::unix::process::ExitStatusExt;
+        assert_eq!(st.signal(), Some(libc::SIGKILL));
+        assert_eq!(stopper.await.expect("join"), 1);
+    }
 }
