@@ -162,7 +162,16 @@ fn dds_topic<T: RosMessage>(
         name: name.to_string(),
         reason: format!("{e:?}"),
     })?;
-    let depth = i32::try_from(q.depth.min(RUSTDDS_MAX_SAMPLES)).unwrap_or(i32::MAX);
+    // The statuses keep RustDDS's window: every node writes them to every other node, and a
+    // window of their depth (100) filled with samples that a busy or ending reader had not
+    // acknowledged yet, so the writer's next status waited — the flow control upstream then
+    // saw that node take nothing more, and a node could hang at its end on its last status.
+    let limit = if name == crate::ros::topics::STATUS {
+        RUSTDDS_MAX_SAMPLES
+    } else {
+        q.depth.min(RUSTDDS_MAX_SAMPLES)
+    };
+    let depth = i32::try_from(limit).unwrap_or(i32::MAX);
     let qos = rustdds::QosPolicies::from(&qos_profile(q)).modify_by(
         &rustdds::QosPolicyBuilder::new()
             .resource_limits(rustdds::policy::ResourceLimits {
