@@ -330,10 +330,12 @@ async fn stop_children(
         _ = tokio::time::sleep(grace) => {}
         _ = hurry => {}
     }
+    // every pid not waited for yet: those still running, and any that ended after one still
+    // running (the launch waits for its children in order), which SIGKILL does not touch
     let n = signal_all(libc::SIGKILL);
     if n > 0 {
         tracing::warn!(
-            "{n} node process(es) still running {grace:?} after the stop (or a second signal): killed"
+            "killing the node processes still running {grace:?} after the stop (or at a second signal)"
         );
     }
     n
