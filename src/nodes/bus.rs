@@ -162,11 +162,12 @@ fn dds_topic<T: RosMessage>(
         name: name.to_string(),
         reason: format!("{e:?}"),
     })?;
-    // The statuses keep RustDDS's window: every node writes them to every other node, and a
-    // window of their depth (100) filled with samples that a busy or ending reader had not
-    // acknowledged yet, so the writer's next status waited — the flow control upstream then
-    // saw that node take nothing more, and a node could hang at its end on its last status.
-    let limit = if name == crate::ros::topics::STATUS {
+    // A topic without flow control (the statuses) keeps RustDDS's window: nothing bounds how
+    // many of its samples are unacknowledged. Every node writes its status to every other
+    // node, and a window of the statuses' depth (100) filled with samples a busy or ending
+    // reader had not acknowledged yet, so the writer's next status waited: the flow control
+    // upstream saw that node take nothing more, and a node hung at its end on its last status.
+    let limit = if q.in_flight == 0 {
         RUSTDDS_MAX_SAMPLES
     } else {
         q.depth.min(RUSTDDS_MAX_SAMPLES)
