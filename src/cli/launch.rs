@@ -237,7 +237,8 @@ pub async fn processes(
         live.clone(),
         shutdown.clone(),
         STOP_GRACE,
-        second_signal(),
+        // a second Ctrl-C or SIGTERM (the first one cancelled `shutdown`)
+        super::node::stop_signal(),
     ));
     let mut nodes = Vec::new();
     for (name, mut child, kept) in children {
@@ -294,19 +295,10 @@ pub async fn processes(
 /// launch waits 5 s for SIGINT, then 5 s for SIGTERM, then kills).
 const STOP_GRACE: std::time::Duration = std::time::Duration::from_secs(10);
 
-/// Resolves at a second Ctrl-C or SIGTERM (the first one cancels the launch's token).
-async fn second_signal() {
-    let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
-    tokio::select! {
-        _ = tokio::signal::ctrl_c() => {}
-        _ = async { match term.as_mut() { Some(s) => { s.recv().await; } None => std::future::pending::<()>().await } } => {}
-    }
-}
-
 /// Once `shutdown` is cancelled, sends SIGINT to the processes `live` (their pids, kept up
 /// to date by the caller as it reaps them); after `grace`, or as soon as `hurry` resolves,
 /// kills those still there, so that a node stuck at its end cannot hold the launch forever.
-/// Returns how many it killed.
+/// Returns how many pids it sent SIGKILL.
 async fn stop_children(
     live: Arc<Mutex<Vec<u32>>>,
     shutdown: tokio_util::sync::CancellationToken,
@@ -379,7 +371,7 @@ mod tests {
     /// Children that ignore SIGINT and SIGTERM, as a node stuck at its end would.
     fn stubborn() -> tokio::process::Child {
         tokio::process::Command::new("sh")
-            .args(["-c", "trap '' INT TERM; sleep 30"])
+            .args(["-c", "trap '' INT TERM; exec sleep 30"])
             .kill_on_drop(true)
             .spawn()
             .expect("sh")
