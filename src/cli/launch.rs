@@ -380,11 +380,19 @@ mod tests {
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn a_node_that_ignores_the_stop_is_killed_after_the_grace_period() {
         let mut a = stubborn();
-        let mut polite = tokio::process::Command::new("sleep")
-            .arg("30")
-            .kill_on_drop(true)
-            .spawn()
-            .expect("sleep");
+        let mut cmd = tokio::process::Command::new("sleep");
+        cmd.arg("30").kill_on_drop(true);
+        // started from a shell without job control (a background job, CI), a process and its
+        // children have SIGINT ignored; a node installs its own handler, `sleep` does not, so
+        // it gets the default back
+        // SAFETY: between fork and exec, only signal(2), which is async-signal-safe.
+        unsafe {
+            cmd.pre_exec(|| {
+                libc::signal(libc::SIGINT, libc::SIG_DFL);
+                Ok(())
+            });
+        }
+        let mut polite = cmd.spawn().expect("sleep");
         let live = Arc::new(Mutex::new(vec![
             a.id().expect("pid"),
             polite.id().expect("pid"),
