@@ -143,7 +143,8 @@ fn split_topic(topic: &str) -> Result<(String, String), BusError> {
 const RUSTDDS_MAX_SAMPLES: usize = 8_192;
 
 /// The DDS topic `name` (resolved) of message type `T` with the QoS of the topic table, and
-/// a resource limit of `depth` samples, at most [`RUSTDDS_MAX_SAMPLES`], which its writers
+/// a resource limit of `depth` samples, at most [`RUSTDDS_MAX_SAMPLES`] (a topic without flow
+/// control keeps [`RUSTDDS_MAX_SAMPLES`], see below), which its writers
 /// take from it (ros2-client's profile has no resource limits, so the topic is made on the
 /// participant, under the name ros2-client gives it). RustDDS keeps a writer's samples until
 /// every matched reader has acknowledged them and, with no reader matched at all, up to its
@@ -172,13 +173,13 @@ fn dds_topic<T: RosMessage>(
     } else {
         q.depth.min(RUSTDDS_MAX_SAMPLES)
     };
-    let depth = i32::try_from(limit).unwrap_or(i32::MAX);
+    let max_samples = i32::try_from(limit).unwrap_or(i32::MAX);
     let qos = rustdds::QosPolicies::from(&qos_profile(q)).modify_by(
         &rustdds::QosPolicyBuilder::new()
             .resource_limits(rustdds::policy::ResourceLimits {
-                max_samples: depth,
+                max_samples,
                 max_instances: 1,
-                max_samples_per_instance: depth,
+                max_samples_per_instance: max_samples,
             })
             .build(),
     );
