@@ -65,16 +65,27 @@ fn wall_now_s() -> f64 {
         .map_or(0.0, |d| d.as_secs_f64())
 }
 
+/// Adds one to `topic`'s count; the topic's name is copied only the first time (this runs
+/// once per message).
+fn bump(counts: &mut BTreeMap<String, u64>, topic: &str) {
+    match counts.get_mut(topic) {
+        Some(n) => *n += 1,
+        None => {
+            counts.insert(topic.to_string(), 1);
+        }
+    }
+}
+
 impl Counters {
     /// Counts one message received on `topic`.
     pub fn got(&mut self, topic: &str) {
-        *self.received.entry(topic.to_string()).or_default() += 1;
+        bump(&mut self.received, topic);
         self.touch();
     }
 
     /// Counts one message published on `topic`.
     pub fn sent(&mut self, topic: &str) {
-        *self.published.entry(topic.to_string()).or_default() += 1;
+        bump(&mut self.published, topic);
         self.touch();
     }
 
