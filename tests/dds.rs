@@ -125,6 +125,38 @@ fn processes_over_dds_match_the_in_process_run() {
     common::assert_same(&a, &b);
 }
 
+/// Ingest's `publish_arrays` (the reports of each datagram in one message) changes how the
+/// reports travel, not what the nodes make of them: the results over DDS equal the
+/// per-report in-process run's, to the last bit, and ingest says it published every report.
+#[test]
+fn reports_in_arrays_give_the_per_report_results() {
+    let _run = shared_run();
+    let dir = common::scratch("dds-arrays");
+    let sim = smoke(&dir);
+    let input = sim.join("asterix.pcap").display().to_string();
+    let (ra, rp) = (dir.join("arrays.json"), dir.join("reports.json"));
+    let arrays = [("asterix_ingest", "publish_arrays", "true")];
+    let (code, err) = run_launch(&launch_file(&dir, &input, 13, &ra, &arrays), false);
+    assert_eq!(code, 0, "{err}");
+    let ingest = err
+        .lines()
+        .find(|l| l.contains("asterix_ingest: finished"))
+        .unwrap_or_else(|| panic!("no ingest summary in:\n{err}"));
+    let (code, err) = run_launch(&launch_file(&dir, &input, 13, &rp, &[]), true);
+    assert_eq!(code, 0, "{err}");
+    let per_report = err
+        .lines()
+        .find(|l| l.contains("asterix_ingest: finished"))
+        .unwrap_or_else(|| panic!("no ingest summary in:\n{err}"));
+    let counts = |l: &str| (number_after(l, "records, "), number_after(l, "plots, "));
+    assert_eq!(counts(ingest), counts(per_report), "{ingest}\n{per_report}");
+    assert!(number_after(ingest, "reports (in ") > 0, "{ingest}");
+    assert!(!per_report.contains("arrays"), "{per_report}");
+    let (a, b) = (common::read_json(&ra), common::read_json(&rp));
+    check_results(&a);
+    common::assert_same(&a, &b);
+}
+
 /// The joint estimate in the nodes (`combine:=joint`, `method:=joint`) gives what
 /// `survfuse eval --method joint` gives on the same feed: the same radar biases and the same
 /// UL of every aircraft, to the last bit.
@@ -672,6 +704,15 @@ fn the_whole_thesis_feed_crosses_dds_without_loss() {
         .find(|l| l.starts_with("dds: ingest → association"))
         .unwrap_or_else(|| panic!("no DDS row in:\n{stdout}"));
     assert!(line.contains("82169 of 82169 reports (no loss)"), "{line}");
+    // and with each datagram's reports in one message: as many arrays came as went, and
+    // they held every report
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("dds, arrays: ingest → association"))
+        .unwrap_or_else(|| panic!("no arrays row in:\n{stdout}"));
+    let (got, sent): (u64, u64) = (value_after(line, "association"), value_after(line, " of "));
+    assert!(got == sent && got > 10_000, "{line}");
+    assert!(line.contains(" arrays, 82169 reports (no loss)"), "{line}");
     // the four processes' CPU: some, and no more than two cores over the whole run's wall
     let cpu = stdout
         .lines()

@@ -114,16 +114,29 @@ fn every_message_matches_its_definition() {
         topic_sequence: 3,
         received: msg::Time::from_unix_s(1.8e9 + 0.25),
     };
+    let mut plots = msg::RadarPlotArray {
+        header: convert::header(days, 28_800.5),
+        plots: Vec::new(),
+    };
+    let mut adsb = msg::AdsbReportArray {
+        header: convert::header(days, 28_800.5),
+        reports: Vec::new(),
+    };
     for r in reps.iter().take(50) {
         if let Some(m) = convert::radar_plot(r, days, &plane, ingested) {
             check(&m);
+            plots.plots.push(m);
             n += 1;
         }
         if let Some(m) = convert::adsb_report(r, days, &plane, ingested) {
             check(&m);
+            adsb.reports.push(m);
             n += 1;
         }
     }
+    assert!(!plots.plots.is_empty() && !adsb.reports.is_empty());
+    check(&plots);
+    check(&adsb);
     let seg = convert::segment(&res.bias.segments[0], days, &plane);
     assert!(!seg.plots.is_empty() && !seg.adsb.is_empty());
     check(&seg);

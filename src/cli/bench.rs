@@ -117,9 +117,11 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             What::Decode => rows.push(decode(&sim, args.min_seconds)),
             What::Chain => rows.push(chain(&scenario, &sim, args.min_seconds)),
             What::Dds => {
-                let (r, l) = dds(&scenario, &sim, args.domain_id, Mode::Direct)?;
-                lost |= l;
-                rows.extend(r);
+                for arrays in [false, true] {
+                    let (r, l) = dds(&scenario, &sim, args.domain_id, Mode::Direct { arrays })?;
+                    lost |= l;
+                    rows.extend(r);
+                }
             }
             What::Bag => rows.extend(bag(&scenario, &sim)?),
             What::Replay => {
@@ -421,8 +423,9 @@ fn bag(scenario: &Scenario, sim: &Simulation) -> anyhow::Result<Vec<Row>> {
 /// How the node set is fed.
 #[derive(Debug, Clone, Copy)]
 enum Mode {
-    /// ingest reads the raw file.
-    Direct,
+    /// ingest reads the raw file; with `arrays`, it publishes each datagram's reports as one
+    /// message (its `publish_arrays`).
+    Direct { arrays: bool },
     /// replay a bag of the packets, unpaced.
     Replay,
     /// replay a bag of the packets at `rate` × real time, watching the corrected streams.
@@ -650,7 +653,7 @@ fn dds(
     domain: u16,
     mode: Mode,
 ) -> anyhow::Result<(Vec<Row>, bool)> {
-    let replay = !matches!(mode, Mode::Direct);
+    let replay = !matches!(mode, Mode::Direct { .. });
     let dir = Scratch(std::env::temp_dir().join(format!("survfuse-bench-{}", std::process::id())));
     std::fs::create_dir_all(&dir.0).with_context(|| format!("creating {}", dir.0.display()))?;
     let input = dir.0.join("asterix.ast");
@@ -685,6 +688,10 @@ fn dds(
         specs.push(spec("replay", &r));
     } else {
         ingest.push(("input", Value::from(path_str(&input))));
+    }
+    let arrays = matches!(mode, Mode::Direct { arrays: true });
+    if arrays {
+        ingest.push(("publish_arrays", Value::from(true)));
     }
     specs.extend([
         spec("asterix_ingest", &ingest),
@@ -813,8 +820,29 @@ fn dds(
             lossy,
         ));
     }
-    let sent = count(ing, true, topics::PLOTS) + count(ing, true, topics::ADSB);
-    let got = count(ass, false, topics::PLOTS) + count(ass, false, topics::ADSB);
+    // with arrays, the counts are of arrays (one a datagram); the rates are of reports
+    let (plots_t, adsb_t, unit, label) = if arrays {
+        (
+            topics::PLOT_ARRAYS,
+            topics::ADSB_ARRAYS,
+            "arrays",
+            "dds, arrays",
+        )
+    } else {
+        (topics::PLOTS, topics::ADSB, "reports", "dds")
+    };
+    let sent = count(ing, true, plots_t) + count(ing, true, adsb_t);
+    let got = count(ass, false, plots_t) + count(ass, false, adsb_t);
+    let reports = if arrays {
+        pipeline::reports(
+            sim.datagrams.iter().map(|d| d.bytes.as_slice()),
+            report_options(scenario, sim),
+        )
+        .reports
+        .len() as u64
+    } else {
+        sent
+    };
     let lost = sent.saturating_sub(got);
     let span = |s: &StreamStatus| s.last_activity.unix_s() - s.first_activity.unix_s();
     let assoc_s = span(ass);
@@ -829,24 +857,33 @@ fn dds(
     } else {
         format!("{lost} LOST")
     };
+    let of_reports = if arrays {
+        format!(", {reports} reports")
+    } else {
+        String::new()
+    };
     let mut rows = vec![
         Row {
-            figure: "dds: ingest → association".into(),
-            work: format!("{got} of {sent} reports ({loss})"),
+            figure: format!("{label}: ingest → association"),
+            work: format!("{got} of {sent} {unit}{of_reports} ({loss})"),
             seconds: assoc_s,
-            rate: si(got as f64 / assoc_s.max(1e-9), "reports"),
+            rate: si(reports as f64 / assoc_s.max(1e-9), "reports"),
         },
         Row {
-            figure: "dds: four processes end to end".into(),
+            figure: format!("{label}: four processes end to end"),
             work: format!("first report → last result ({wall:.1} s wall)"),
             seconds: e2e_s,
-            rate: si(sent as f64 / e2e_s.max(1e-9), "reports"),
+            rate: si(reports as f64 / e2e_s.max(1e-9), "reports"),
         },
     ];
     // the four processes' CPU time (start-up and discovery included): steadier on a shared
     // machine than the wall clock, and what bounds the rate on a given number of cores
-    rows.extend(cpu_row("dds: CPU of the four processes", cpu, sent));
-    rows.extend(drops_row("dds", drops));
+    rows.extend(cpu_row(
+        &format!("{label}: CPU of the four processes"),
+        cpu,
+        reports,
+    ));
+    rows.extend(drops_row(label, drops));
     Ok((rows, lossy))
 }
 

@@ -89,7 +89,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         }
         let (recorded, _) = reader.topics(false)?;
         let has = |t: &str| recorded.iter().any(|r| r.name == t);
-        if has(topics::PLOTS) || has(topics::REFERENCE) {
+        if has(topics::PLOTS) || has(topics::PLOT_ARRAYS) || has(topics::REFERENCE) {
             // processed topics: show them as recorded
             specs.push(NodeSpec::new(
                 "replay",

@@ -17,7 +17,7 @@ use crate::associate::SegmentParams;
 use crate::geo::SystemPlane;
 use crate::report::Report;
 use crate::ros::convert::{self, from_adsb_report, from_radar_plot};
-use crate::ros::msg::{AdsbReport, Header, RadarPlot, Segment};
+use crate::ros::msg::{AdsbReport, AdsbReportArray, Header, RadarPlot, RadarPlotArray, Segment};
 use crate::ros::topics;
 use crate::stream::{StreamParams, TrackEvent, TrackStage};
 
@@ -50,6 +50,10 @@ pub enum Input {
     Plot(RadarPlot),
     /// An ADS-B report.
     Adsb(AdsbReport),
+    /// The plots of one datagram.
+    PlotArray(RadarPlotArray),
+    /// The ADS-B reports of one datagram.
+    AdsbArray(AdsbReportArray),
 }
 
 /// Puts two in-order topics back into their publisher's order: a message numbered `g`
@@ -289,6 +293,9 @@ impl Node for Association {
         sp.segments.max_heading_rate_deg_s = p.max_heading_rate_deg_s.0;
         s.subscribe_seq::<RadarPlot>(topics::PLOTS, Input::Plot, |m| m.topic_sequence)?;
         s.subscribe_seq::<AdsbReport>(topics::ADSB, Input::Adsb, |m| m.topic_sequence)?;
+        // ingest publishes one or the other (its publish_arrays)
+        s.subscribe::<RadarPlotArray>(topics::PLOT_ARRAYS, Input::PlotArray)?;
+        s.subscribe::<AdsbReportArray>(topics::ADSB_ARRAYS, Input::AdsbArray)?;
         let out = s.publisher::<Segment>(topics::SEGMENTS)?;
         let mut stage = TrackStage::new(sp);
         if s.bus.is_dds()
@@ -324,6 +331,20 @@ impl Node for Association {
                 let f = frame(&m.header);
                 self.merge
                     .push(1, m.sequence, m.topic_sequence, (from_adsb_report(&m), f))
+            }
+            Input::PlotArray(b) => {
+                for m in b.plots {
+                    let f = frame(&m.header);
+                    self.merge
+                        .push(0, m.sequence, m.topic_sequence, (from_radar_plot(&m), f))
+                }
+            }
+            Input::AdsbArray(b) => {
+                for m in b.reports {
+                    let f = frame(&m.header);
+                    self.merge
+                        .push(1, m.sequence, m.topic_sequence, (from_adsb_report(&m), f))
+                }
             }
         }
         self.drain(false).await

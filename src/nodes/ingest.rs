@@ -19,7 +19,9 @@ use super::runner::{Ending, Feed, FeedEnd, Node, Pub, Setup};
 use crate::geo::SystemPlane;
 use crate::report::{PlaneFinder, ReportBuilder, ReportOptions};
 use crate::ros::convert::{Ingested, adsb_report, radar_plot};
-use crate::ros::msg::{AdsbReport, AsterixPacket, Header, RadarPlot, Time};
+use crate::ros::msg::{
+    AdsbReport, AdsbReportArray, AsterixPacket, Header, RadarPlot, RadarPlotArray, Time,
+};
 use crate::ros::topics;
 use crate::source::{self, SourceOptions};
 
@@ -47,6 +49,12 @@ crate::node_params! {
         geometric_height: bool = true,
         /// Also publish the raw datagrams on `/asterix/packets` (to record them in a bag).
         publish_packets: bool = false,
+        /// Publish the reports of each datagram as one message (`RadarPlotArray` on
+        /// `/surveillance/radar/plot_arrays`, `AdsbReportArray` on
+        /// `/surveillance/adsb/report_arrays`) instead of one message per report: a
+        /// quarter less CPU for the node set at high rates. track_association and
+        /// adsb_latency_corrector take either; the per-report topics then stay empty.
+        publish_arrays: bool = false,
         /// Pace a file by its report times: 1 is real time, 10 ten times as fast (default:
         /// as fast as the subscribers take it).
         rate: Option<Positive> = None,
@@ -87,6 +95,9 @@ pub struct Ingest {
     p: IngestParams,
     plots: Pub<RadarPlot>,
     adsb: Pub<AdsbReport>,
+    /// With `publish_arrays`: the two array publishers, and the reports put in them.
+    arrays: Option<(Pub<RadarPlotArray>, Pub<AdsbReportArray>)>,
+    in_arrays: [u64; 2],
     packets: Option<Pub<AsterixPacket>>,
     options: ReportOptions,
     plane: Option<SystemPlane>,
@@ -147,13 +158,13 @@ impl Ingest {
         let mut reps = Vec::new();
         builder.push_datagram(&d.data, |r| reps.push(r));
         let latest = builder.latest_time_s;
+        // the receive time; a raw file has none: the latest record time so far
+        let stamp = match d.time_s {
+            Some(t) => Time::from_unix_s(t),
+            None if latest.is_finite() => crate::ros::convert::header(date, latest).stamp,
+            None => Time::default(),
+        };
         if let Some(po) = &self.packets {
-            // the receive time; a raw file has none: the latest record time so far
-            let stamp = match d.time_s {
-                Some(t) => Time::from_unix_s(t),
-                None if latest.is_finite() => crate::ros::convert::header(date, latest).stamp,
-                None => Time::default(),
-            };
             po.send(AsterixPacket {
                 header: Header {
                     stamp,
@@ -168,6 +179,23 @@ impl Ingest {
         if d.progress >= 0.0 {
             self.progress = d.progress;
         }
+        // with publish_arrays, the datagram's reports go out together after the loop
+        let header = Header {
+            stamp,
+            frame_id: plane.frame_id(),
+        };
+        let mut arrays = self.arrays.is_some().then(|| {
+            (
+                RadarPlotArray {
+                    header: header.clone(),
+                    plots: Vec::new(),
+                },
+                AdsbReportArray {
+                    header,
+                    reports: Vec::new(),
+                },
+            )
+        });
         for r in reps {
             self.last_time_s = r.t_s;
             if let Some(rate) = self.p.rate {
@@ -186,14 +214,30 @@ impl Ingest {
                 received: d.received,
             };
             if let Some(m) = radar_plot(&r, date, &plane, id) {
-                self.plots.send(m).await?;
+                match arrays.as_mut() {
+                    Some((a, _)) => a.plots.push(m),
+                    None => self.plots.send(m).await?,
+                }
             } else if let Some(m) = adsb_report(&r, date, &plane, id) {
-                self.adsb.send(m).await?;
+                match arrays.as_mut() {
+                    Some((_, a)) => a.reports.push(m),
+                    None => self.adsb.send(m).await?,
+                }
             } else {
                 continue;
             }
             self.sequence += 1;
             self.topic_sequence[k] += 1;
+        }
+        if let (Some((plots, adsb)), Some((p_out, a_out))) = (arrays, &self.arrays) {
+            self.in_arrays[0] += plots.plots.len() as u64;
+            self.in_arrays[1] += adsb.reports.len() as u64;
+            if !plots.plots.is_empty() {
+                p_out.send(plots).await?;
+            }
+            if !adsb.reports.is_empty() {
+                a_out.send(adsb).await?;
+            }
         }
         Ok(())
     }
@@ -309,6 +353,14 @@ impl Node for Ingest {
         })?;
         let plots = s.publisher(topics::PLOTS)?;
         let adsb = s.publisher(topics::ADSB)?;
+        let arrays = if p.publish_arrays {
+            Some((
+                s.publisher(topics::PLOT_ARRAYS)?,
+                s.publisher(topics::ADSB_ARRAYS)?,
+            ))
+        } else {
+            None
+        };
         let packets = if p.publish_packets {
             Some(s.publisher(topics::PACKETS)?)
         } else {
@@ -341,6 +393,8 @@ impl Node for Ingest {
         let mut node = Ingest {
             plots,
             adsb,
+            arrays,
+            in_arrays: [0, 0],
             packets,
             options,
             plane: None,
@@ -425,13 +479,18 @@ impl Node for Ingest {
                 )
             })
             .unwrap_or_default();
+        let in_arrays = self
+            .arrays
+            .as_ref()
+            .map(|(p, a)| format!(" (in {} arrays)", p.count() + a.count()))
+            .unwrap_or_default();
         Ok(Ending {
             summary: format!(
-                "{} datagrams, {} records, {} plots, {} ADS-B reports, {} decode errors, {} records not placed{held}",
+                "{} datagrams, {} records, {} plots, {} ADS-B reports{in_arrays}, {} decode errors, {} records not placed{held}",
                 d.datagrams,
                 d.records_total(),
-                self.plots.count(),
-                self.adsb.count(),
+                self.plots.count() + self.in_arrays[0],
+                self.adsb.count() + self.in_arrays[1],
                 d.errors_total(),
                 rejected
             ),

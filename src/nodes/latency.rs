@@ -25,8 +25,8 @@ use crate::eval::ReferenceDigest;
 use crate::geo::SystemPlane;
 use crate::ros::convert::{self, from_adsb_report, from_event, from_radar_plot, from_sensor_bias};
 use crate::ros::msg::{
-    AdsbReport, CorrectedAdsbReport, CorrectedPlot, LatencyEstimate, RadarPlot,
-    ReferenceTrajectory, Segment, SensorBias,
+    AdsbReport, AdsbReportArray, CorrectedAdsbReport, CorrectedPlot, LatencyEstimate, RadarPlot,
+    RadarPlotArray, ReferenceTrajectory, Segment, SensorBias,
 };
 use crate::ros::topics;
 use crate::stream::correct::Corrections;
@@ -86,6 +86,10 @@ pub enum Input {
     Plot(RadarPlot),
     /// An ADS-B report (for the corrected stream).
     Adsb(AdsbReport),
+    /// The plots of one datagram (for the corrected stream).
+    PlotArray(RadarPlotArray),
+    /// The ADS-B reports of one datagram (for the corrected stream).
+    AdsbArray(AdsbReportArray),
 }
 
 type Biases = (BiasSet, BTreeMap<DataSourceId, RadarNoise>);
@@ -293,6 +297,9 @@ impl Node for Corrector {
         let (plots_out, adsb_out) = if p.corrected {
             s.subscribe_seq::<RadarPlot>(topics::PLOTS, Input::Plot, |m| m.topic_sequence)?;
             s.subscribe_seq::<AdsbReport>(topics::ADSB, Input::Adsb, |m| m.topic_sequence)?;
+            // ingest publishes one or the other (its publish_arrays)
+            s.subscribe::<RadarPlotArray>(topics::PLOT_ARRAYS, Input::PlotArray)?;
+            s.subscribe::<AdsbReportArray>(topics::ADSB_ARRAYS, Input::AdsbArray)?;
             (
                 Some(s.publisher(topics::PLOTS_CORRECTED)?),
                 Some(s.publisher(topics::ADSB_CORRECTED)?),
@@ -390,6 +397,22 @@ impl Node for Corrector {
             Input::Adsb(m) => {
                 if self.learn_plane(&m.header.frame_id) {
                     self.correct_adsb(m).await?;
+                }
+                Ok(())
+            }
+            Input::PlotArray(b) => {
+                for m in b.plots {
+                    if self.learn_plane(&m.header.frame_id) {
+                        self.correct_plot(m).await?;
+                    }
+                }
+                Ok(())
+            }
+            Input::AdsbArray(b) => {
+                for m in b.reports {
+                    if self.learn_plane(&m.header.frame_id) {
+                        self.correct_adsb(m).await?;
+                    }
                 }
                 Ok(())
             }

@@ -41,6 +41,10 @@ pub enum Item {
     Plot(RadarPlot),
     /// An ADS-B report.
     Adsb(AdsbReport),
+    /// The plots of one datagram (ingest's `publish_arrays`).
+    PlotArray(crate::ros::msg::RadarPlotArray),
+    /// The ADS-B reports of one datagram.
+    AdsbArray(crate::ros::msg::AdsbReportArray),
     /// Sensor biases.
     SensorBias(SensorBias),
     /// A trajectory's biases.
@@ -62,6 +66,8 @@ impl Item {
         match self {
             Item::Plot(m) => Some(&m.header.frame_id),
             Item::Adsb(m) => Some(&m.header.frame_id),
+            Item::PlotArray(m) => Some(&m.header.frame_id),
+            Item::AdsbArray(m) => Some(&m.header.frame_id),
             Item::Reference(m) => Some(&m.header.frame_id),
             Item::Track(m) => Some(&m.header.frame_id),
             _ => None,
@@ -121,6 +127,8 @@ impl Node for Viz {
         };
         s.subscribe::<RadarPlot>(topics::PLOTS, Item::Plot)?;
         s.subscribe::<AdsbReport>(topics::ADSB, Item::Adsb)?;
+        s.subscribe::<crate::ros::msg::RadarPlotArray>(topics::PLOT_ARRAYS, Item::PlotArray)?;
+        s.subscribe::<crate::ros::msg::AdsbReportArray>(topics::ADSB_ARRAYS, Item::AdsbArray)?;
         s.subscribe::<SensorBias>(topics::SENSOR_BIAS, Item::SensorBias)?;
         s.subscribe::<TrajectoryBias>(topics::TRAJECTORY_BIAS, Item::TrajectoryBias)?;
         s.subscribe::<LatencyEstimate>(topics::LATENCY, Item::Latency)?;
@@ -171,6 +179,16 @@ impl Node for Viz {
                 match item {
                     Item::Plot(m) => l.plot(&m)?,
                     Item::Adsb(m) => l.adsb(&m)?,
+                    Item::PlotArray(a) => {
+                        for m in &a.plots {
+                            l.plot(m)?;
+                        }
+                    }
+                    Item::AdsbArray(a) => {
+                        for m in &a.reports {
+                            l.adsb(m)?;
+                        }
+                    }
                     Item::SensorBias(m) => l.sensor_bias(&m)?,
                     Item::TrajectoryBias(m) => l.trajectory_bias(&m)?,
                     Item::Latency(m) => l.latency(&m)?,

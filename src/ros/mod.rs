@@ -29,6 +29,14 @@ macro_rules! with_message_type {
                 type $T = $crate::ros::msg::AdsbReport;
                 $body
             }
+            "RadarPlotArray" => {
+                type $T = $crate::ros::msg::RadarPlotArray;
+                $body
+            }
+            "AdsbReportArray" => {
+                type $T = $crate::ros::msg::AdsbReportArray;
+                $body
+            }
             "Segment" => {
                 type $T = $crate::ros::msg::Segment;
                 $body

@@ -229,6 +229,26 @@ message!(
 );
 
 message!(
+    /// `survfuse_msgs/RadarPlotArray`: the plots of one datagram, in one message.
+    RadarPlotArray, "RadarPlotArray.msg" {
+        /// The datagram's receive time and the system plane.
+        header: Header,
+        /// Its plots, in order.
+        plots: Vec<RadarPlot>,
+    }
+);
+
+message!(
+    /// `survfuse_msgs/AdsbReportArray`: the ADS-B reports of one datagram, in one message.
+    AdsbReportArray, "AdsbReportArray.msg" {
+        /// The datagram's receive time and the system plane.
+        header: Header,
+        /// Its reports, in order.
+        reports: Vec<AdsbReport>,
+    }
+);
+
+message!(
     /// `survfuse_msgs/RadarNoise`.
     RadarNoise, "RadarNoise.msg" {
         /// SAC.
@@ -698,6 +718,8 @@ pub const MESSAGES: &[(&str, &str)] = &[
     ("AsterixPacket", AsterixPacket::DEFINITION),
     ("RadarPlot", RadarPlot::DEFINITION),
     ("AdsbReport", AdsbReport::DEFINITION),
+    ("RadarPlotArray", RadarPlotArray::DEFINITION),
+    ("AdsbReportArray", AdsbReportArray::DEFINITION),
     ("RadarNoise", RadarNoise::DEFINITION),
     ("Segment", Segment::DEFINITION),
     ("TrajectoryBias", TrajectoryBias::DEFINITION),

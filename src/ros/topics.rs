@@ -12,8 +12,12 @@
 pub const PACKETS: &str = "/asterix/packets";
 /// Radar plots.
 pub const PLOTS: &str = "/surveillance/radar/plots";
+/// The radar plots of each datagram in one message (ingest's `publish_arrays`).
+pub const PLOT_ARRAYS: &str = "/surveillance/radar/plot_arrays";
 /// ADS-B reports.
 pub const ADSB: &str = "/surveillance/adsb/reports";
+/// The ADS-B reports of each datagram in one message (ingest's `publish_arrays`).
+pub const ADSB_ARRAYS: &str = "/surveillance/adsb/report_arrays";
 /// Sections and tracks.
 pub const SEGMENTS: &str = "/surveillance/segments";
 /// Per-trajectory radar biases.
@@ -73,6 +77,14 @@ const SEGMENTS_IN_FLIGHT_BYTES: u64 = 8 << 20;
 const REPORTS_DEPTH: usize = 50_000;
 const REPORTS_IN_FLIGHT: u64 = 25_000;
 
+/// The same for the per-datagram arrays of reports (5.5 reports a datagram on the thesis
+/// feed, up to a few dozen on real radar feeds): 5 000 arrays, and at most 8 MiB of them in
+/// flight, as for the segments (RustDDS gives a missing sample up when more than 16 MiB
+/// wait behind it).
+const ARRAYS_DEPTH: usize = 10_000;
+const ARRAYS_IN_FLIGHT: u64 = 5_000;
+const ARRAYS_IN_FLIGHT_BYTES: u64 = 8 << 20;
+
 /// Every topic with its message type and QoS.
 pub const TOPICS: &[(&str, &str, TopicQos)] = &[
     (
@@ -93,6 +105,26 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
             latched: false,
             in_flight: REPORTS_IN_FLIGHT,
             in_flight_bytes: 0,
+        },
+    ),
+    (
+        PLOT_ARRAYS,
+        "RadarPlotArray",
+        TopicQos {
+            depth: ARRAYS_DEPTH,
+            latched: false,
+            in_flight: ARRAYS_IN_FLIGHT,
+            in_flight_bytes: ARRAYS_IN_FLIGHT_BYTES,
+        },
+    ),
+    (
+        ADSB_ARRAYS,
+        "AdsbReportArray",
+        TopicQos {
+            depth: ARRAYS_DEPTH,
+            latched: false,
+            in_flight: ARRAYS_IN_FLIGHT,
+            in_flight_bytes: ARRAYS_IN_FLIGHT_BYTES,
         },
     ),
     (
@@ -198,10 +230,10 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TRACKS,
         "SystemTrack",
         TopicQos {
-            depth: 10_000,
+            depth: ARRAYS_DEPTH,
             latched: false,
-            in_flight: 5_000,
-            in_flight_bytes: 0,
+            in_flight: ARRAYS_IN_FLIGHT,
+            in_flight_bytes: ARRAYS_IN_FLIGHT_BYTES,
         },
     ),
     (
@@ -219,20 +251,20 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         FIX,
         "sensor_msgs/msg/NavSatFix",
         TopicQos {
-            depth: 10_000,
+            depth: ARRAYS_DEPTH,
             latched: false,
-            in_flight: 5_000,
-            in_flight_bytes: 0,
+            in_flight: ARRAYS_IN_FLIGHT,
+            in_flight_bytes: ARRAYS_IN_FLIGHT_BYTES,
         },
     ),
     (
         TRAFFIC,
         "AdsbVehicle",
         TopicQos {
-            depth: 10_000,
+            depth: ARRAYS_DEPTH,
             latched: false,
-            in_flight: 5_000,
-            in_flight_bytes: 0,
+            in_flight: ARRAYS_IN_FLIGHT,
+            in_flight_bytes: ARRAYS_IN_FLIGHT_BYTES,
         },
     ),
 ];
