@@ -389,6 +389,12 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
         }
     }
     for (t, _, _) in topics::TOPICS {
+        if [topics::PLOT_ARRAYS, topics::ADSB_ARRAYS].contains(t) {
+            // carried only with ingest's publish_arrays, instead of the per-report topics
+            // this run checks (their CDR against the .msg: tests/ros_msgs.rs; their type
+            // hashes against rosidl's: below)
+            continue;
+        }
         assert!(
             counts[*t].as_u64().unwrap() > 0,
             "nothing on {t}: {counts:?}"
