@@ -3,5 +3,7 @@
 # DDS sample for the datagram instead of one per plot, for high rates.
 # Header: the datagram's receive time (else its latest record time) and the system plane.
 std_msgs/Header header
+# Index of this array on its topic (from 0), as topic_sequence is of a report.
+uint64 sequence
 
 RadarPlot[] plots

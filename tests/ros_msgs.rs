@@ -116,10 +116,12 @@ fn every_message_matches_its_definition() {
     };
     let mut plots = msg::RadarPlotArray {
         header: convert::header(days, 28_800.5),
+        sequence: 4,
         plots: Vec::new(),
     };
     let mut adsb = msg::AdsbReportArray {
         header: convert::header(days, 28_800.5),
+        sequence: 5,
         reports: Vec::new(),
     };
     for r in reps.iter().take(50) {

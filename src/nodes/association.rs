@@ -294,8 +294,8 @@ impl Node for Association {
         s.subscribe_seq::<RadarPlot>(topics::PLOTS, Input::Plot, |m| m.topic_sequence)?;
         s.subscribe_seq::<AdsbReport>(topics::ADSB, Input::Adsb, |m| m.topic_sequence)?;
         // ingest publishes one or the other (its publish_arrays)
-        s.subscribe::<RadarPlotArray>(topics::PLOT_ARRAYS, Input::PlotArray)?;
-        s.subscribe::<AdsbReportArray>(topics::ADSB_ARRAYS, Input::AdsbArray)?;
+        s.subscribe_seq::<RadarPlotArray>(topics::PLOT_ARRAYS, Input::PlotArray, |m| m.sequence)?;
+        s.subscribe_seq::<AdsbReportArray>(topics::ADSB_ARRAYS, Input::AdsbArray, |m| m.sequence)?;
         let out = s.publisher::<Segment>(topics::SEGMENTS)?;
         let mut stage = TrackStage::new(sp);
         if s.bus.is_dds()

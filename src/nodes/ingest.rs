@@ -180,18 +180,20 @@ impl Ingest {
             self.progress = d.progress;
         }
         // with publish_arrays, the datagram's reports go out together after the loop
-        let header = Header {
-            stamp,
-            frame_id: plane.frame_id(),
-        };
-        let mut arrays = self.arrays.is_some().then(|| {
+        let mut arrays = self.arrays.as_ref().map(|(p, a)| {
+            let header = Header {
+                stamp,
+                frame_id: plane.frame_id(),
+            };
             (
                 RadarPlotArray {
                     header: header.clone(),
+                    sequence: p.count(),
                     plots: Vec::new(),
                 },
                 AdsbReportArray {
                     header,
+                    sequence: a.count(),
                     reports: Vec::new(),
                 },
             )

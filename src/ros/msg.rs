@@ -233,6 +233,8 @@ message!(
     RadarPlotArray, "RadarPlotArray.msg" {
         /// The datagram's receive time and the system plane.
         header: Header,
+        /// Index of this array on its topic.
+        sequence: u64,
         /// Its plots, in order.
         plots: Vec<RadarPlot>,
     }
@@ -243,6 +245,8 @@ message!(
     AdsbReportArray, "AdsbReportArray.msg" {
         /// The datagram's receive time and the system plane.
         header: Header,
+        /// Index of this array on its topic.
+        sequence: u64,
         /// Its reports, in order.
         reports: Vec<AdsbReport>,
     }
