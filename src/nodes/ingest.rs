@@ -51,8 +51,8 @@ crate::node_params! {
         publish_packets: bool = false,
         /// Publish the reports of each datagram as one message (`RadarPlotArray` on
         /// `/surveillance/radar/plot_arrays`, `AdsbReportArray` on
-        /// `/surveillance/adsb/report_arrays`) instead of one message per report: a
-        /// quarter less CPU for the node set at high rates. track_association and
+        /// `/surveillance/adsb/report_arrays`) instead of one message per report: about
+        /// a quarter less CPU for the node set at high rates. track_association and
         /// adsb_latency_corrector take either; the per-report topics then stay empty.
         publish_arrays: bool = false,
         /// Pace a file by its report times: 1 is real time, 10 ten times as fast (default:
