@@ -230,10 +230,10 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         TRACKS,
         "SystemTrack",
         TopicQos {
-            depth: ARRAYS_DEPTH,
+            depth: 10_000,
             latched: false,
-            in_flight: ARRAYS_IN_FLIGHT,
-            in_flight_bytes: ARRAYS_IN_FLIGHT_BYTES,
+            in_flight: 5_000,
+            in_flight_bytes: 0,
         },
     ),
     (
@@ -251,20 +251,20 @@ pub const TOPICS: &[(&str, &str, TopicQos)] = &[
         FIX,
         "sensor_msgs/msg/NavSatFix",
         TopicQos {
-            depth: ARRAYS_DEPTH,
+            depth: 10_000,
             latched: false,
-            in_flight: ARRAYS_IN_FLIGHT,
-            in_flight_bytes: ARRAYS_IN_FLIGHT_BYTES,
+            in_flight: 5_000,
+            in_flight_bytes: 0,
         },
     ),
     (
         TRAFFIC,
         "AdsbVehicle",
         TopicQos {
-            depth: ARRAYS_DEPTH,
+            depth: 10_000,
             latched: false,
-            in_flight: ARRAYS_IN_FLIGHT,
-            in_flight_bytes: ARRAYS_IN_FLIGHT_BYTES,
+            in_flight: 5_000,
+            in_flight_bytes: 0,
         },
     ),
 ];
