@@ -95,9 +95,8 @@ pub struct Ingest {
     p: IngestParams,
     plots: Pub<RadarPlot>,
     adsb: Pub<AdsbReport>,
-    /// With `publish_arrays`: the two array publishers, and the reports put in them.
+    /// With `publish_arrays`: the two array publishers.
     arrays: Option<(Pub<RadarPlotArray>, Pub<AdsbReportArray>)>,
-    in_arrays: [u64; 2],
     packets: Option<Pub<AsterixPacket>>,
     options: ReportOptions,
     plane: Option<SystemPlane>,
@@ -232,8 +231,6 @@ impl Ingest {
             self.topic_sequence[k] += 1;
         }
         if let (Some((plots, adsb)), Some((p_out, a_out))) = (arrays, &self.arrays) {
-            self.in_arrays[0] += plots.plots.len() as u64;
-            self.in_arrays[1] += adsb.reports.len() as u64;
             if !plots.plots.is_empty() {
                 p_out.send(plots).await?;
             }
@@ -396,7 +393,6 @@ impl Node for Ingest {
             plots,
             adsb,
             arrays,
-            in_arrays: [0, 0],
             packets,
             options,
             plane: None,
@@ -491,8 +487,9 @@ impl Node for Ingest {
                 "{} datagrams, {} records, {} plots, {} ADS-B reports{in_arrays}, {} decode errors, {} records not placed{held}",
                 d.datagrams,
                 d.records_total(),
-                self.plots.count() + self.in_arrays[0],
-                self.adsb.count() + self.in_arrays[1],
+                // the reports published on each topic, one by one or in arrays
+                self.topic_sequence[0],
+                self.topic_sequence[1],
                 d.errors_total(),
                 rejected
             ),
