@@ -256,9 +256,15 @@ fn replaying_the_recording_through_the_nodes_gives_the_direct_results() {
     let p = dir.join("params.yaml");
     std::fs::write(
         &p,
-        std::fs::read_to_string(params("smoke"))
-            .unwrap()
-            .replace("domain_id: 0", "domain_id: 19"),
+        std::fs::read_to_string(params("smoke")).unwrap().replace(
+            "domain_id: 0",
+            &format!(
+                "domain_id: {}",
+                common::domain(
+                    "bag::replaying_the_recording_through_the_nodes_gives_the_direct_results"
+                )
+            ),
+        ),
     )
     .unwrap();
     let replayed = dir.join("replayed.json");
@@ -292,6 +298,10 @@ fn a_killed_recorder_leaves_a_bag_whose_complete_chunks_come_back() {
     let dir = common::scratch("bag-kill");
     let sample = concat!(env!("CARGO_MANIFEST_DIR"), "/bags/thesis_packets");
     let bag = dir.join("live");
+    let domain = format!(
+        "domain_id:={}",
+        common::domain("bag::a_killed_recorder_leaves_a_bag_whose_complete_chunks_come_back")
+    );
     let log = std::fs::File::create(dir.join("recorder.log")).unwrap();
     let mut rec = Child(
         Command::new(common::bin())
@@ -300,7 +310,7 @@ fn a_killed_recorder_leaves_a_bag_whose_complete_chunks_come_back() {
                 "recorder",
                 "--ros-args",
                 "-p",
-                "domain_id:=27",
+                &domain,
                 "-p",
                 &format!("bag:={}", s(&bag)),
                 "-p",
@@ -323,7 +333,7 @@ fn a_killed_recorder_leaves_a_bag_whose_complete_chunks_come_back() {
                 "300",
                 "--ros-args",
                 "-p",
-                "domain_id:=27",
+                &domain,
             ])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
@@ -399,9 +409,13 @@ fn bad_bags_get_clear_errors() {
     let dir = common::scratch("bag-bad");
     let junk = dir.join("junk.mcap");
     std::fs::write(&junk, b"PK\x03\x04 this is a zip file, not a bag").unwrap();
+    let domain = format!(
+        "domain_id:={}",
+        common::domain("bag::bad_bags_get_clear_errors")
+    );
     for args in [
         vec!["bag", "info", s(&junk)],
-        vec!["replay", s(&junk), "--ros-args", "-p", "domain_id:=29"],
+        vec!["replay", s(&junk), "--ros-args", "-p", &domain],
     ] {
         let out = survfuse(&args);
         assert_eq!(out.status.code(), Some(1), "{args:?}");

@@ -35,7 +35,7 @@ fn params_file() -> String {
 fn launch_file(
     dir: &Path,
     input: &str,
-    domain: u16,
+    domain: common::Domain,
     results: &Path,
     extra: &[(&str, &str, &str)],
 ) -> PathBuf {
@@ -113,12 +113,13 @@ fn check_results(v: &Value) {
 fn processes_over_dds_match_the_in_process_run() {
     let _run = shared_run();
     let dir = common::scratch("dds-match");
+    let domain = common::domain("dds::processes_over_dds_match_the_in_process_run");
     let sim = smoke(&dir);
     let input = sim.join("asterix.pcap").display().to_string();
     let (rd, ri) = (dir.join("dds.json"), dir.join("inproc.json"));
-    let (code, err) = run_launch(&launch_file(&dir, &input, 11, &rd, &[]), false);
+    let (code, err) = run_launch(&launch_file(&dir, &input, domain, &rd, &[]), false);
     assert_eq!(code, 0, "{err}");
-    let (code, err) = run_launch(&launch_file(&dir, &input, 11, &ri, &[]), true);
+    let (code, err) = run_launch(&launch_file(&dir, &input, domain, &ri, &[]), true);
     assert_eq!(code, 0, "{err}");
     let (a, b) = (common::read_json(&rd), common::read_json(&ri));
     check_results(&a);
@@ -132,17 +133,18 @@ fn processes_over_dds_match_the_in_process_run() {
 fn reports_in_arrays_give_the_per_report_results() {
     let _run = shared_run();
     let dir = common::scratch("dds-arrays");
+    let domain = common::domain("dds::reports_in_arrays_give_the_per_report_results");
     let sim = smoke(&dir);
     let input = sim.join("asterix.pcap").display().to_string();
     let (ra, rp) = (dir.join("arrays.json"), dir.join("reports.json"));
     let arrays = [("asterix_ingest", "publish_arrays", "true")];
-    let (code, err) = run_launch(&launch_file(&dir, &input, 13, &ra, &arrays), false);
+    let (code, err) = run_launch(&launch_file(&dir, &input, domain, &ra, &arrays), false);
     assert_eq!(code, 0, "{err}");
     let ingest = err
         .lines()
         .find(|l| l.contains("asterix_ingest: finished"))
         .unwrap_or_else(|| panic!("no ingest summary in:\n{err}"));
-    let (code, err) = run_launch(&launch_file(&dir, &input, 13, &rp, &[]), true);
+    let (code, err) = run_launch(&launch_file(&dir, &input, domain, &rp, &[]), true);
     assert_eq!(code, 0, "{err}");
     let per_report = err
         .lines()
@@ -171,7 +173,16 @@ fn the_joint_method_in_the_nodes_is_evals() {
         ("radar_bias_estimator", "combine", "joint"),
         ("adsb_latency_corrector", "method", "joint"),
     ];
-    let (code, err) = run_launch(&launch_file(&dir, &input, 12, &results, &extra), true);
+    let (code, err) = run_launch(
+        &launch_file(
+            &dir,
+            &input,
+            common::domain("dds::the_joint_method_in_the_nodes_is_evals"),
+            &results,
+            &extra,
+        ),
+        true,
+    );
     assert_eq!(code, 0, "{err}");
     let nodes = common::read_json(&results);
     check_results(&nodes);
@@ -234,7 +245,8 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
     let sim = smoke(&dir);
     let input = sim.join("asterix.pcap").display().to_string();
     // 1. Cyclone subscribes to the UL and the biases
-    let mut listener = peer(&["12", "listen", "90"]);
+    let domain = common::domain("dds::cyclone_dds_reads_our_results_and_feeds_our_ingest/results");
+    let mut listener = peer(&[&domain.to_string(), "listen", "90"]);
     assert!(
         listener.wait_for_stdout("\"ready\"", Duration::from_secs(60)),
         "the Cyclone listener did not create its readers"
@@ -244,7 +256,7 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
         &launch_file(
             &dir,
             &input,
-            12,
+            domain,
             &rd,
             &[("adsb_latency_corrector", "wait_for_subscribers", "1")],
         ),
@@ -277,13 +289,14 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
 
     // 2. Cyclone publishes the raw feed as AsterixPacket; our ingest reads the topic
     let rt = dir.join("topic.json");
+    let domain = common::domain("dds::cyclone_dds_reads_our_results_and_feeds_our_ingest/packets");
     let publisher = peer(&[
-        "13",
+        &domain.to_string(),
         "publish",
         sim.join("asterix.ast").to_str().unwrap(),
         "60",
     ]);
-    let (code, err) = run_launch(&launch_file(&dir, "topic", 13, &rt, &[]), false);
+    let (code, err) = run_launch(&launch_file(&dir, "topic", domain, &rt, &[]), false);
     let _ = publisher.wait();
     assert_eq!(code, 0, "{err}");
     common::assert_same(&common::read_json(&rt), &ours);
@@ -311,7 +324,7 @@ impl Drop for Node {
     }
 }
 
-fn node(exec: &str, domain: u16, params: &[(&str, String)], log: &Path) -> Node {
+fn node(exec: &str, domain: common::Domain, params: &[(&str, String)], log: &Path) -> Node {
     let mut cmd = Command::new(common::bin());
     cmd.args([
         "node",
@@ -331,11 +344,11 @@ fn node(exec: &str, domain: u16, params: &[(&str, String)], log: &Path) -> Node 
 
 /// A participant of the test's own on `domain` (loopback), node `/test/<name>`; inside a
 /// tokio runtime.
-fn test_bus(domain: u16, name: &str) -> survfuse::nodes::bus::Bus {
+fn test_bus(domain: common::Domain, name: &str) -> survfuse::nodes::bus::Bus {
     use survfuse::nodes::bus::{Bus, DdsSettings};
     Bus::dds(
         &DdsSettings {
-            domain_id: domain,
+            domain_id: domain.id(),
             ..Default::default()
         },
         "/test",
@@ -393,7 +406,7 @@ fn thesis_reference() -> &'static (PathBuf, PathBuf, String) {
             &launch_file(
                 &dir,
                 &input,
-                14,
+                common::domain("dds::thesis_reference"),
                 &reference,
                 &[("track_association", "track_timeout_s", "60")],
             ),
@@ -431,7 +444,7 @@ fn thesis_packets() -> &'static PathBuf {
 /// `<node>.log`, the restarted one's `second.log`), its results and the nodes' exit codes.
 fn kill_and_restart(
     victim: &str,
-    domain: u16,
+    domain: common::Domain,
     garbage: bool,
 ) -> (
     PathBuf,
@@ -657,7 +670,13 @@ fn number_after(line: &str, after: &str) -> u64 {
 #[test]
 fn a_restarted_corrector_gets_the_latched_events_and_bad_messages_are_skipped() {
     let _run = shared_run();
-    let (dir, restarted, codes, _) = kill_and_restart("adsb_latency_corrector", 15, true);
+    let (dir, restarted, codes, _) = kill_and_restart(
+        "adsb_latency_corrector",
+        common::domain(
+            "dds::a_restarted_corrector_gets_the_latched_events_and_bad_messages_are_skipped",
+        ),
+        true,
+    );
     // the bias estimator saw the garbage: it skipped it and says it lost data
     let bias_log = std::fs::read_to_string(dir.join("bias.log")).unwrap();
     assert!(
@@ -681,7 +700,11 @@ fn a_restarted_corrector_gets_the_latched_events_and_bad_messages_are_skipped() 
 #[test]
 fn a_restarted_bias_estimator_ends_with_the_undisturbed_results() {
     let _run = shared_run();
-    let (dir, restarted, _, _) = kill_and_restart("radar_bias_estimator", 20, false);
+    let (dir, restarted, _, _) = kill_and_restart(
+        "radar_bias_estimator",
+        common::domain("dds::a_restarted_bias_estimator_ends_with_the_undisturbed_results"),
+        false,
+    );
     let second = std::fs::read_to_string(dir.join("second.log")).unwrap();
     assert!(!second.contains("messages missing"), "{second}");
     common::assert_same(&restarted, &common::read_json(&thesis_reference().1));
@@ -693,7 +716,8 @@ fn a_restarted_bias_estimator_ends_with_the_undisturbed_results() {
 fn the_whole_thesis_feed_crosses_dds_without_loss() {
     let _alone = ALONE.write().unwrap_or_else(|e| e.into_inner());
     let out = Command::new(common::bin())
-        .args(["bench", "dds", "--domain-id", "17"])
+        .args(["bench", "dds", "--domain-id"])
+        .arg(common::domain("dds::the_whole_thesis_feed_crosses_dds_without_loss").to_string())
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -758,10 +782,11 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing_or_says_why() {
     let sim = smoke(&dir);
     let input = sim.join("asterix.pcap").display().to_string();
     let reference = dir.join("reference.json");
-    let (code, err) = run_launch(&launch_file(&dir, &input, 16, &reference, &[]), true);
+    let domain =
+        common::domain("dds::a_subscriber_stalled_for_ten_seconds_loses_nothing_or_says_why");
+    let (code, err) = run_launch(&launch_file(&dir, &input, domain, &reference, &[]), true);
     assert_eq!(code, 0, "{err}");
 
-    let domain = 16;
     let stalled = dir.join("stalled.json");
     // each waits for the other three (and their readers) before it sends, so the stall
     // comes mid-stream, not during discovery
@@ -861,7 +886,10 @@ fn a_slow_subscriber_holds_ingest_and_gets_everything() {
     let _run = shared_run();
     let dir = common::scratch("dds-slow");
     let input = smoke(&dir).join("asterix.pcap").display().to_string();
-    let (domain, window) = (24, 300u64);
+    let (domain, window) = (
+        common::domain("dds::a_slow_subscriber_holds_ingest_and_gets_everything"),
+        300u64,
+    );
     let mut ingest = node(
         "asterix_ingest",
         domain,
@@ -959,8 +987,21 @@ fn a_slow_subscriber_holds_ingest_and_gets_everything() {
 fn a_node_whose_dds_died_after_a_stop_says_so_and_exits() {
     let _run = shared_run();
     let dir = common::scratch("dds-stop-continue");
-    let mut n = node("radar_bias_estimator", 18, &[], &dir.join("bias.log"));
-    std::thread::sleep(Duration::from_secs(2));
+    let mut n = node(
+        "radar_bias_estimator",
+        common::domain("dds::a_node_whose_dds_died_after_a_stop_says_so_and_exits"),
+        &[],
+        &dir.join("bias.log"),
+    );
+    // stopped once its DDS runs (it says so), not after a guessed start-up time
+    let start = Instant::now();
+    while !std::fs::read_to_string(dir.join("bias.log")).is_ok_and(|l| l.contains("DDS domain")) {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the node did not start its DDS participant within 60 s"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
     let pid = n.0.id() as i32;
     // SAFETY: kill(2) on our own child.
     unsafe { libc::kill(pid, libc::SIGSTOP) };
@@ -1036,7 +1077,11 @@ fn deviation_in_sigma(run: &Value, reference: &Value) -> (f64, f64) {
 #[test]
 fn a_restarted_association_numbers_on_and_the_results_stay_close() {
     let _run = shared_run();
-    let (dir, restarted, _, last) = kill_and_restart("track_association", 21, false);
+    let (dir, restarted, _, last) = kill_and_restart(
+        "track_association",
+        common::domain("dds::a_restarted_association_numbers_on_and_the_results_stay_close"),
+        false,
+    );
     let line = log_line(&dir, "second.log", "a predecessor handed on");
     assert!(number_after(&line, "handed on ") > 0, "{line}");
     for log in ["bias.log", "corrector.log"] {
@@ -1065,7 +1110,11 @@ fn a_restarted_association_numbers_on_and_the_results_stay_close() {
 #[test]
 fn a_restarted_ingest_on_a_live_feed_and_the_results_stay_close() {
     let _run = shared_run();
-    let (dir, restarted, _, last) = kill_and_restart("asterix_ingest", 22, false);
+    let (dir, restarted, _, last) = kill_and_restart(
+        "asterix_ingest",
+        common::domain("dds::a_restarted_ingest_on_a_live_feed_and_the_results_stay_close"),
+        false,
+    );
     let assoc = std::fs::read_to_string(dir.join("assoc.log")).unwrap();
     assert!(assoc.contains(" 0 never came"), "{assoc}");
     let reference = common::read_json(&thesis_reference().1);
@@ -1101,7 +1150,7 @@ fn a_writer_without_readers_keeps_its_depth_and_no_more() {
         const NAME: &'static str = "Segment";
         const DEFINITION: &'static str = "uint32 n\n";
     }
-    let domain = 44;
+    let domain = common::domain("dds::a_writer_without_readers_keeps_its_depth_and_no_more");
     let rt = tokio::runtime::Runtime::new().unwrap();
     let bus = rt.block_on(async { test_bus(domain, "keeper") });
     let writer = bus.publisher::<Numbered>("/surveillance/segments").unwrap();
@@ -1113,7 +1162,7 @@ fn a_writer_without_readers_keeps_its_depth_and_no_more() {
     // RustDDS trims a writer's history every 6 s
     std::thread::sleep(Duration::from_secs(8));
     // a late reader of its own (another participant, loopback only) with room for all
-    let dp = rustdds::DomainParticipantBuilder::new(domain)
+    let dp = rustdds::DomainParticipantBuilder::new(domain.id())
         .with_only_networks([std::net::IpAddr::from([127, 0, 0, 1])])
         .build()
         .unwrap();
@@ -1158,4 +1207,76 @@ fn a_writer_without_readers_keeps_its_depth_and_no_more() {
     let first = got.first().copied().unwrap_or(0);
     assert!((99..=100).contains(&first), "kept from {first} on: {got:?}");
     assert_eq!(got, (first..400).collect::<Vec<u32>>());
+}
+
+/// The tests' DDS domains come from one table (`tests/common/domains.rs`): no two of its
+/// entries share a domain, each entry is taken by one place only, and no test names a
+/// domain by number (`domain_id:=N`, `--domain-id N`, `ROS_DOMAIN_ID=N` in a launch or
+/// parameter text, where the type [`common::Domain`] cannot guard it).
+#[test]
+fn every_dds_test_has_a_domain_of_its_own() {
+    use std::collections::BTreeMap;
+    let mut by_domain = BTreeMap::new();
+    let mut by_name = BTreeMap::new();
+    for (who, d) in common::domains::DOMAINS {
+        assert!((1..=232).contains(d) && *d != 42, "{who}: domain {d}");
+        if let Some(other) = by_domain.insert(*d, *who) {
+            panic!("domain {d} is both {other}'s and {who}'s");
+        }
+        assert!(
+            by_name.insert(*who, *d).is_none(),
+            "{who} twice in the table"
+        );
+    }
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests");
+    let mut sources = Vec::new();
+    for sub in [dir.clone(), dir.join("common")] {
+        for e in std::fs::read_dir(&sub).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "rs") && !p.ends_with("common/domains.rs") {
+                sources.push((p.clone(), std::fs::read_to_string(&p).unwrap()));
+            }
+        }
+    }
+    // each entry taken exactly once, and every lookup names an entry
+    let mut taken: BTreeMap<&str, Vec<String>> = BTreeMap::new();
+    for (p, text) in &sources {
+        // spelt in two halves, so that this test's own text is not a lookup
+        let lookup = concat!("common::", "domain(");
+        for (i, _) in text.match_indices(lookup) {
+            let rest = text[i + lookup.len()..].trim_start();
+            let Some(rest) = rest.strip_prefix('"') else {
+                panic!("{}: common::domain takes a literal name", p.display());
+            };
+            let name = &rest[..rest.find('"').unwrap()];
+            assert!(
+                by_name.contains_key(name),
+                "{}: the table has no entry {name}",
+                p.display()
+            );
+            taken.entry(name).or_default().push(p.display().to_string());
+        }
+    }
+    for who in by_name.keys() {
+        let at = taken.get(who).map_or(0, Vec::len);
+        assert_eq!(at, 1, "{who} taken {at} times: {:?}", taken.get(who));
+    }
+    // no domain by number in a launch, parameter or command-line text
+    for (p, text) in &sources {
+        for key in ["domain_id", "domain-id", "ROS_DOMAIN_ID"] {
+            for (i, _) in text.match_indices(key) {
+                let after = text[i + key.len()..]
+                    .trim_start_matches(|c: char| ":=\", {}".contains(c) || c == '\\');
+                let after = after.strip_prefix("value").unwrap_or(after);
+                let after = after.trim_start_matches(|c: char| ":=\", {".contains(c));
+                let digits: String = after.chars().take_while(char::is_ascii_digit).collect();
+                // "domain_id: 0" is what the shipped parameter files say, which tests replace
+                assert!(
+                    digits.is_empty() || digits == "0",
+                    "{}: a domain by number ({key} {digits}); take one from tests/common/domains.rs",
+                    p.display()
+                );
+            }
+        }
+    }
 }

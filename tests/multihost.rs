@@ -144,7 +144,15 @@ fn nodes_on_two_hosts_joined_by_a_veth_pair_give_the_one_process_results() {
         &params,
         std::fs::read_to_string(&params_file)
             .unwrap()
-            .replace("domain_id: 0", "domain_id: 23"),
+            .replace(
+                "domain_id: 0",
+                &format!(
+                    "domain_id: {}",
+                    common::domain(
+                        "multihost::nodes_on_two_hosts_joined_by_a_veth_pair_give_the_one_process_results"
+                    )
+                ),
+            ),
     )
     .unwrap();
     let sensors = format!("sensors:={}", s(&sim.join("sensors.json")));

@@ -83,7 +83,7 @@ fn workspace() -> &'static Workspace {
 }
 
 /// An rclpy peer (`tests/interop/rclpy_peer.py`) on `domain`.
-fn rclpy(domain: u16, args: &[&str]) -> common::Drained {
+fn rclpy(domain: common::Domain, args: &[&str]) -> common::Drained {
     let ws = workspace();
     common::spawn_drained(
         Command::new(&ws.python)
@@ -103,7 +103,7 @@ fn launch_file(
     dir: &Path,
     sensors: &Path,
     input: &str,
-    domain: u16,
+    domain: common::Domain,
     results: &Path,
     extra_peers: &[&str],
     bag: Option<&Path>,
@@ -322,7 +322,15 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
     let mut attempt = 0;
     let got = loop {
         attempt += 1;
-        let domain = 30 + attempt;
+        let domain = if attempt == 1 {
+            common::domain(
+                "ros2::rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest/listen",
+            )
+        } else {
+            common::domain(
+                "ros2::rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest/listen_again",
+            )
+        };
         let _ = std::fs::remove_dir_all(&bag);
         let mut listener = rclpy(domain, &["listen", "150", &topics_json()]);
         let file = launch_file(
@@ -451,8 +459,10 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
     assert_eq!(checked, topics::TOPICS.len());
 
     // 3. rclpy publishes the recording as AsterixPacket; our ingest reads the topic
+    let domain =
+        common::domain("ros2::rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest/publish");
     let publisher = rclpy(
-        39,
+        domain,
         &["publish", sim.join("asterix.ast").to_str().unwrap(), "90"],
     );
     let from_topic = dir.join("topic.json");
@@ -461,7 +471,7 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
             &dir,
             &sim.join("sensors.json"),
             "topic",
-            39,
+            domain,
             &from_topic,
             &[],
             None,

@@ -469,8 +469,13 @@ fn the_tracker_node_puts_out_evals_tracks_from_the_same_corrected_streams() {
     // replay → fusion_tracker, two processes on DDS (loopback)
     let cat062 = root.join("node-tracks.ast");
     let common_params = format!(
-        "        - {{name: reference_lat_deg, value: {}}}\n        - {{name: reference_lon_deg, value: {}}}\n        - {{name: date, value: \"{}\"}}\n        - {{name: domain_id, value: 41}}\n",
-        scenario.system_reference.lat_deg, scenario.system_reference.lon_deg, scenario.date
+        "        - {{name: reference_lat_deg, value: {}}}\n        - {{name: reference_lon_deg, value: {}}}\n        - {{name: date, value: \"{}\"}}\n        - {{name: domain_id, value: {}}}\n",
+        scenario.system_reference.lat_deg,
+        scenario.system_reference.lon_deg,
+        scenario.date,
+        common::domain(
+            "tracker::the_tracker_node_puts_out_evals_tracks_from_the_same_corrected_streams"
+        )
     );
     let launch = root.join("launch.yaml");
     std::fs::write(

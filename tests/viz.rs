@@ -153,7 +153,12 @@ fn the_smoke_rrd_holds_every_report_plot_and_reference_point() {
 fn the_demo_runs_the_nodes_over_dds_and_agrees_with_eval() {
     let dir = common::scratch("demo-smoke");
     let out = Command::new(common::bin())
-        .args(["demo", "--scenario", "smoke", "--domain-id", "31", "--out"])
+        .args(["demo", "--scenario", "smoke", "--domain-id"])
+        .arg(
+            common::domain("viz::the_demo_runs_the_nodes_over_dds_and_agrees_with_eval")
+                .to_string(),
+        )
+        .arg("--out")
         .arg(&dir)
         .output()
         .unwrap();

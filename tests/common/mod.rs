@@ -1,6 +1,10 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod domains;
+#[allow(unused_imports)]
+pub use domains::{Domain, domain};
+
 use std::path::PathBuf;
 
 /// `../shared` beside the checkout, if present (it is in CI). Tests that need it print why
