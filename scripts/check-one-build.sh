@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# One feature set for build and test (issue 19): after `cargo build --release`, the README's
-# test build (`cargo test --release --no-run`) must not compile again any crate the release
-# build compiled — only survfuse's own targets and the dev-dependencies that only tests use.
+# One feature set for build and test: after `cargo build --release`, the README's test build
+# (`cargo test --release --no-run`) must not compile again any crate the release build
+# compiled — only the workspace's own targets and the dev-dependencies that only tests use.
 # A dev-dependency that switches on a feature of a shared crate would rebuild that crate and
 # everything above it; this fails, naming them, when that happens. Prints both build times.
 set -euo pipefail
@@ -37,9 +37,11 @@ def artifacts(path):
 def key(m):
     return (m["package_id"], m.get("profile", {}).get("opt_level"))
 
-ours = os.path.realpath("Cargo.toml")
-built = {key(m) for m in artifacts(sys.argv[1])
-         if os.path.realpath(m.get("manifest_path", "")) != ours}
+# the workspace's own crates (the root package and crates/*): their test targets are new builds
+root = os.path.realpath(".") + os.sep
+def ours(m):
+    return os.path.realpath(m.get("manifest_path", "")).startswith(root)
+built = {key(m) for m in artifacts(sys.argv[1]) if not ours(m)}
 again = sorted({"%s (opt-level %s)" % key(m) for m in artifacts(sys.argv[2])
                 if not m.get("fresh", True) and key(m) in built})
 if again:

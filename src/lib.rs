@@ -1,28 +1,37 @@
 //! survfuse: air-traffic surveillance fusion — ASTERIX ingestion, track association, radar
 //! bias estimation, ADS-B uncompensated-latency estimation and reference trajectories.
 //!
-//! See the README for the tour; each module opens with its own primer.
+//! This crate is the `survfuse` command line and a facade over the workspace's crates, by
+//! layer, each usable alone:
+//!
+//! | crate | what | re-exported here as |
+//! |---|---|---|
+//! | `survfuse-asterix` | the ASTERIX codec, framings and sources | [`asterix`], [`source`] |
+//! | `survfuse-core` | association, estimators, streaming chain, tracker, simulator, evaluation | [`geo`], [`report`], [`stream`], [`estimate`], [`eval`], … |
+//! | `survfuse-ros` | ROS 2 messages, CDR, bags, the node set over DDS, launch files | [`ros`], [`bag`], [`nodes`], [`launch`] |
+//! | `survfuse-viz` | Rerun logging and the `viz` node (feature `rerun`) | [`viz`] |
 #![warn(missing_docs)]
-// Numeric code indexes several arrays by the same index; iterator chains would obscure it.
-#![allow(clippy::needless_range_loop)]
-#![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
-pub mod associate;
-pub mod asterix;
-pub mod bag;
-pub mod estimate;
-pub mod eval;
-pub mod geo;
-pub mod launch;
-pub mod nodes;
-pub mod pipeline;
-pub mod report;
-pub mod ros;
-pub mod sensors;
-pub mod sim;
-pub mod source;
-pub mod stream;
-pub mod time;
-pub mod track;
+pub use survfuse_asterix as asterix;
+pub use survfuse_asterix::source;
+pub use survfuse_core::{
+    associate, estimate, eval, geo, pipeline, report, sensors, sim, stream, time, track,
+};
+pub use survfuse_ros as ros;
+pub use survfuse_ros::{bag, launch, node_params, nodes, with_message_type};
 #[cfg(feature = "rerun")]
-pub mod viz;
+pub use survfuse_viz as viz;
+
+/// Every node this build has: [`nodes::BUILTIN`], and the Rerun `viz` node with the `rerun`
+/// feature.
+pub fn registry() -> nodes::Registry {
+    let r = nodes::Registry::builtin();
+    #[cfg(feature = "rerun")]
+    let r = r.with(survfuse_viz::node::KIND);
+    #[cfg(not(feature = "rerun"))]
+    let r = r.without(
+        "viz",
+        "this survfuse was built without the `rerun` feature (cargo build --features rerun)",
+    );
+    r
+}

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use proptest::prelude::*;
 use serde_yaml_ng::Value;
-use survfuse::nodes::{self, EXTRA_NODES, NODES, bus, params::NodeArgs, runtime::NodeContext};
+use survfuse::nodes::{bus, params::NodeArgs, runtime::NodeContext};
 use tokio_util::sync::CancellationToken;
 
 fn hostile() -> Vec<Value> {
@@ -67,7 +67,7 @@ fn try_node(rt: &tokio::runtime::Runtime, exec: &str, name: &str, value: &Value)
     };
     let exec_owned = exec.to_string();
     let res = rt.block_on(async move {
-        let h = tokio::spawn(async move { nodes::run(&exec_owned, ctx).await });
+        let h = tokio::spawn(async move { run(&exec_owned, ctx).await });
         tokio::time::sleep(std::time::Duration::from_millis(2)).await;
         shutdown.cancel();
         tokio::time::timeout(std::time::Duration::from_secs(20), h).await
@@ -94,7 +94,17 @@ fn try_node(rt: &tokio::runtime::Runtime, exec: &str, name: &str, value: &Value)
 }
 
 fn all_nodes() -> Vec<&'static str> {
-    NODES.iter().chain(EXTRA_NODES).copied().collect()
+    survfuse::registry().execs()
+}
+
+/// The node `exec` of this build, to its end.
+async fn run(exec: &str, ctx: NodeContext) -> anyhow::Result<survfuse::nodes::runtime::NodeReport> {
+    survfuse::registry().get(exec)?.run(ctx).await
+}
+
+/// The parameters of the node `exec`, if this build has it.
+fn param_docs(exec: &str) -> Option<Vec<survfuse::nodes::params::ParamDoc>> {
+    survfuse::registry().get(exec).ok().map(|k| k.param_docs())
 }
 
 /// A scratch working directory for the whole test binary (a recorder writes its bag there).
@@ -122,7 +132,7 @@ fn hostile_values_for_every_parameter_of_every_node() {
     let rt = runtime();
     let mut tried = 0;
     for exec in all_nodes() {
-        let Some(docs) = nodes::param_docs(exec) else {
+        let Some(docs) = param_docs(exec) else {
             eprintln!("SKIPPED: {exec} is not in this build");
             continue;
         };
@@ -177,7 +187,7 @@ fn typed_parameters_reject_out_of_range_values_by_name() {
             ready: Arc::new(tokio::sync::Notify::new()),
         };
         let r = rt.block_on(async {
-            tokio::time::timeout(std::time::Duration::from_secs(20), nodes::run(exec, ctx)).await
+            tokio::time::timeout(std::time::Duration::from_secs(20), run(exec, ctx)).await
         });
         let Ok(r) = r else {
             panic!("{exec} -p {name}:={v:?} was accepted: the node ran on");
@@ -207,7 +217,7 @@ proptest! {
         in_scratch();
         let nodes = all_nodes();
         let exec = nodes[node % nodes.len()];
-        if let Some(docs) = nodes::param_docs(exec) {
+        if let Some(docs) = param_docs(exec) {
             let d = &docs[param % docs.len()];
             let rt = runtime();
             try_node(&rt, exec, d.name, &value);

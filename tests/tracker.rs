@@ -457,7 +457,7 @@ fn the_tracker_node_puts_out_evals_tracks_from_the_same_corrected_streams() {
     let mut o = survfuse::report::ReportOptions::for_plane(scenario.plane());
     o.sensors = sim.sensors();
     let bag = root.join("corrected");
-    let written = survfuse::pipeline::write_corrected_bag(
+    let written = survfuse::ros::corrected::write_corrected_bag(
         &bag,
         sim.datagrams.iter().map(|d| d.bytes.as_slice()),
         o,

@@ -902,7 +902,7 @@ fn tracker(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result
     eprintln!("  tracker: correcting the feed into a bag…");
     let o = report_options(scenario, sim);
     let days = survfuse::time::parse_date(&scenario.date).unwrap_or(0);
-    let bag = pipeline::write_corrected_bag(
+    let bag = survfuse::ros::corrected::write_corrected_bag(
         &bag_dir,
         sim.datagrams.iter().map(|d| d.bytes.as_slice()),
         o,

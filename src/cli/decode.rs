@@ -41,7 +41,7 @@ pub struct Args {
     /// How the input is framed: detected from the content by default (plain blocks, pcap,
     /// FINAL, GPS, ORADIS; per datagram for UDP payloads), or forced. On a capture or live
     /// UDP, `oradis` reads ORADIS frames inside every payload.
-    #[arg(long, value_enum, default_value_t = Framing::Auto)]
+    #[arg(long, default_value_t = Framing::Auto, value_parser = super::input::framing_parser())]
     pub framing: Framing,
     /// Edition of a category, for every source or one: `21=0.26`, `21@20/5=0.26`,
     /// `21=auto` (repeatable; default auto: per source, the edition under which its first

@@ -213,7 +213,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         ("params".to_string(), s(params.clone())),
         ("out".to_string(), s(out.clone())),
     ];
-    let specs = survfuse::launch::parse(&launch_file, &overrides)?;
+    let specs = survfuse::launch::parse(&launch_file, &overrides, &survfuse::registry())?;
     eprintln!(
         "2/3 running {} nodes ({}) {}",
         specs.len(),
@@ -266,6 +266,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                         else {
                             return;
                         };
+                        let processing = survfuse::registry().processing();
                         let mut done = std::collections::BTreeSet::new();
                         while let Some(st) = status.recv().await {
                             let day = st.header.stamp.unix_s().rem_euclid(86_400.0);
@@ -273,18 +274,13 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                                 pb.set_position((day - start_s).max(0.0) as u64);
                             }
                             let short = st.node.rsplit('/').next().unwrap_or("").to_string();
-                            if st.end_of_stream && survfuse::nodes::NODES.contains(&short.as_str())
-                            {
+                            if st.end_of_stream && processing.contains(&short.as_str()) {
                                 done.insert(short);
                             }
                             pb.set_message(if done.is_empty() {
                                 "ingesting".to_string()
                             } else {
-                                format!(
-                                    "{} of {} nodes done",
-                                    done.len(),
-                                    survfuse::nodes::NODES.len()
-                                )
+                                format!("{} of {} nodes done", done.len(), processing.len())
                             });
                         }
                     }))

@@ -37,7 +37,7 @@ pub struct InputArgs {
     #[arg(long)]
     pub port: Option<u16>,
     /// How the input is framed (default: detected from its content).
-    #[arg(long, value_enum, default_value_t = Framing::Auto)]
+    #[arg(long, default_value_t = Framing::Auto, value_parser = framing_parser())]
     pub framing: Framing,
     /// Edition of a category: `21=0.26`, `21@SAC/SIC=0.26` (repeatable; default auto).
     #[arg(long = "edition", value_name = "CAT[@SAC/SIC]=EDITION", value_parser = parse_edition)]
@@ -215,4 +215,11 @@ impl Input {
             radar_reports: radar,
         })
     }
+}
+
+/// `--framing`: one of [`Framing::NAMES`], listed in the help.
+pub fn framing_parser() -> impl clap::builder::TypedValueParser<Value = Framing> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(["auto", "raw", "pcap", "final", "gps", "oradis"])
+        .map(|s| s.parse::<Framing>().unwrap_or_default())
 }

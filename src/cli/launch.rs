@@ -34,9 +34,9 @@ fn parse_override(s: &str) -> Result<(String, String), String> {
         .ok_or_else(|| format!("'{s}': expected NAME:=VALUE"))
 }
 
-/// Runs one node of any kind.
+/// Runs one node of any kind this build has.
 pub async fn run_node(exec: &str, ctx: NodeContext) -> anyhow::Result<NodeReport> {
-    survfuse::nodes::run(exec, ctx).await
+    survfuse::registry().get(exec)?.run(ctx).await
 }
 
 /// How the nodes of a launch ended.
@@ -334,7 +334,7 @@ async fn stop_children(
 }
 
 pub fn run(args: Args) -> anyhow::Result<Outcome> {
-    let specs = parse(&args.file, &args.overrides)?;
+    let specs = parse(&args.file, &args.overrides, &survfuse::registry())?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()

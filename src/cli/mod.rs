@@ -21,7 +21,7 @@ use clap::{Parser, Subcommand};
 
 /// survfuse: air-traffic surveillance fusion (ASTERIX, radar bias, ADS-B latency).
 #[derive(Debug, Parser)]
-#[command(name = "survfuse", version, about, long_about = None)]
+#[command(name = "survfuse", version, long_about = None)]
 pub struct Cli {
     /// More log output (-v debug, -vv trace). RUST_LOG overrides.
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]

@@ -50,25 +50,14 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let wants_help = |v: &str| v == "--help" || v == "-h";
     if wants_help(&args.name) {
         println!(
-            "survfuse node NAME [--params FILE]... [--ros-args -p NAME:=VALUE -r FROM:=TO ...]\n\nRuns one node as its own process over DDS (loopback unless `interfaces` names others).\nNodes: {}, {}.\n`survfuse node NAME --help` lists a node's parameters with their defaults.",
-            survfuse::nodes::NODES.join(", "),
-            survfuse::nodes::EXTRA_NODES.join(", ")
+            "survfuse node NAME [--params FILE]... [--ros-args -p NAME:=VALUE -r FROM:=TO ...]\n\nRuns one node as its own process over DDS (loopback unless `interfaces` names others).\nNodes: {}.\n`survfuse node NAME --help` lists a node's parameters with their defaults.",
+            survfuse::registry().execs().join(", ")
         );
         return Ok(Outcome::Ok);
     }
     if args.ros_args.iter().any(|a| wants_help(a)) {
-        match survfuse::nodes::help(&args.name) {
-            Some(h) => {
-                print!("{h}");
-                return Ok(Outcome::Ok);
-            }
-            None => anyhow::bail!(
-                "unknown node '{}' (nodes: {}, {})",
-                args.name,
-                survfuse::nodes::NODES.join(", "),
-                survfuse::nodes::EXTRA_NODES.join(", ")
-            ),
-        }
+        print!("{}", survfuse::registry().get(&args.name)?.help());
+        return Ok(Outcome::Ok);
     }
     let mut a = NodeArgs::new(&args.name);
     for p in &args.params {
