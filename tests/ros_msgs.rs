@@ -201,7 +201,7 @@ fn every_message_matches_its_definition() {
         covariance_m2: [151.0, 0.5, 0.5, 160.0],
         ..Default::default()
     });
-    let mut c = survfuse::nodes::runtime::Counters::default();
+    let mut c = survfuse::nodes::counters::Counters::default();
     c.got("/surveillance/segments");
     c.sent("/surveillance/radar/bias");
     check(&c.status("radar_bias_estimator", 0.5, true, "done".into(), days, 1.0));

@@ -34,11 +34,6 @@ fn parse_override(s: &str) -> Result<(String, String), String> {
         .ok_or_else(|| format!("'{s}': expected NAME:=VALUE"))
 }
 
-/// Runs one node of any kind this build has.
-pub async fn run_node(exec: &str, ctx: NodeContext) -> anyhow::Result<NodeReport> {
-    survfuse::registry().get(exec)?.run(ctx).await
-}
-
 /// How the nodes of a launch ended.
 pub struct LaunchResult {
     /// One line per node: name, outcome.
@@ -150,7 +145,7 @@ pub async fn in_process(
         };
         let exec = s.exec.clone();
         let name = s.args.fqn();
-        let h = tokio::spawn(async move { run_node(&exec, ctx).await });
+        let h = tokio::spawn(async move { super::node::run_node(&exec, ctx).await });
         if !is_source(s) {
             // a node that fails before subscribing must not hold the others up for long
             let _ =

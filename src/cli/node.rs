@@ -25,6 +25,14 @@ pub struct Args {
     pub ros_args: Vec<String>,
 }
 
+/// Runs one node of any kind this build has.
+pub async fn run_node(
+    exec: &str,
+    ctx: NodeContext,
+) -> anyhow::Result<survfuse::nodes::runtime::NodeReport> {
+    survfuse::registry().get(exec)?.run(ctx).await
+}
+
 /// A cancellation token cancelled by SIGINT or SIGTERM.
 pub fn shutdown_on_signals() -> tokio_util::sync::CancellationToken {
     let token = tokio_util::sync::CancellationToken::new();
@@ -91,7 +99,7 @@ pub fn run_on_dds(exec: &str, a: NodeArgs) -> anyhow::Result<Outcome> {
             shutdown,
             ready: Default::default(),
         };
-        let r = super::launch::run_node(&exec, ctx).await;
+        let r = run_node(&exec, ctx).await;
         // let DDS send its last acknowledgements before the participant goes
         tokio::time::sleep(std::time::Duration::from_millis(300)).await;
         r

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::msg::{Header, RosMessage};
+use crate::builtin::{Header, RosMessage};
 
 macro_rules! standard {
     ($(#[$m:meta])* $name:ident, $pkg:literal, $def:expr, { $($(#[$fm:meta])* $f:ident : $t:ty),* $(,)? }) => {
@@ -99,7 +99,7 @@ uint8 position_covariance_type
 ";
 
 /// Every standard message here (and `std_msgs/Header`, `builtin_interfaces/Time` of
-/// [`super::msg`]) by `pkg/Type`, with its definition.
+/// [`crate::builtin`]) by `pkg/Type`, with its definition.
 pub const DEFINITIONS: &[(&str, &str)] = &[
     ("builtin_interfaces/Duration", DURATION),
     ("geometry_msgs/Point", POINT),
@@ -324,7 +324,7 @@ impl RosMessage for MarkerArray {
     const DEFINITION: &'static str = MARKER_ARRAY;
 
     /// The newest stamp of its markers (it has no header of its own).
-    fn stamp(&self) -> Option<super::msg::Time> {
+    fn stamp(&self) -> Option<crate::builtin::Time> {
         self.markers
             .iter()
             .map(|m| m.header.stamp)

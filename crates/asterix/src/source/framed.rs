@@ -21,6 +21,8 @@
 
 use std::fmt;
 
+use crate::framing::RawRecord;
+
 /// A framing, as chosen on the command line (`--framing`) or in the ingest node's `framing`
 /// parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -297,7 +299,7 @@ pub(crate) fn chain(data: &[u8]) -> Chain {
         }
         c.blocks += 1;
         if crate::uap_for(cat).is_some() {
-            if super::raw::plausible_block(&rest[..len]).is_some() {
+            if plausible_block(&rest[..len]).is_some() {
                 c.good += 1;
             } else {
                 c.bad += 1;
@@ -530,6 +532,26 @@ pub fn split_payload(payload: &[u8], framing: PayloadFraming) -> (Vec<(usize, &[
             (parts, payload.len() - pos)
         }
     }
+}
+
+/// Length of a plausible block at the start of `data`: LEN fits, and for a known category
+/// every record parses and the records fill the block exactly.
+pub(crate) fn plausible_block(data: &[u8]) -> Option<usize> {
+    let [cat, hi, lo, ..] = *data else {
+        return None;
+    };
+    let len = u16::from_be_bytes([hi, lo]) as usize;
+    if len < 4 || len > data.len() {
+        return None;
+    }
+    let mut pos = 3;
+    while pos < len {
+        let rest = &data[pos..len];
+        let uap = crate::uap_for_record(cat, rest)?;
+        let rec = RawRecord::parse(cat, uap, rest, pos).ok()?;
+        pos += rec.bytes.len();
+    }
+    Some(len)
 }
 
 #[cfg(test)]

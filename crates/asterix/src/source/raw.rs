@@ -8,7 +8,6 @@ use std::ops::ControlFlow;
 use super::framed::{FileFraming, FrameAt, chain, frame_at};
 use super::window::Window;
 use super::{DatagramRef, DatagramSource, SourceError, SourceStats};
-use crate::framing::RawRecord;
 
 /// The longest frame: a block (LEN ≤ 65 535) and its framing, or two of them (what
 /// resynchronisation looks at past a candidate position).
@@ -66,26 +65,6 @@ impl RawFileSource {
         let size = Some(data.len() as u64);
         Self::new(name, Box::new(std::io::Cursor::new(data)), size)
     }
-}
-
-/// Length of a plausible block at the start of `data`: LEN fits, and for a known category
-/// every record parses and the records fill the block exactly.
-pub(crate) fn plausible_block(data: &[u8]) -> Option<usize> {
-    let [cat, hi, lo, ..] = *data else {
-        return None;
-    };
-    let len = u16::from_be_bytes([hi, lo]) as usize;
-    if len < 4 || len > data.len() {
-        return None;
-    }
-    let mut pos = 3;
-    while pos < len {
-        let rest = &data[pos..len];
-        let uap = crate::uap_for_record(cat, rest)?;
-        let rec = RawRecord::parse(cat, uap, rest, pos).ok()?;
-        pos += rec.bytes.len();
-    }
-    Some(len)
 }
 
 impl DatagramSource for RawFileSource {
@@ -221,11 +200,11 @@ fn frame_name(framing: FileFraming) -> &'static str {
 
 /// Whether reading may resume at the start of `data`: a frame whose payload is whole data
 /// blocks, at least one of a category the codec knows and all of those parsing (for plain
-/// blocks: [`plausible_block`]); a frame of unknown categories only when the next one
+/// blocks: [`super::framed::plausible_block`]); a frame of unknown categories only when the next one
 /// follows it, or the input ends with it.
 fn resumes(framing: FileFraming, data: &[u8], eof: bool) -> bool {
     if framing == FileFraming::Raw {
-        return plausible_block(data).is_some();
+        return super::framed::plausible_block(data).is_some();
     }
     let FrameAt::Frame(fr) = frame_at(framing, data) else {
         return false;

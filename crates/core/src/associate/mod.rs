@@ -17,7 +17,7 @@ use std::collections::BTreeMap;
 
 use crate::report::Report;
 
-pub use segment::{Segment, SegmentParams, segment};
+pub use segment::{Segment, SegmentParams};
 
 /// How a track was formed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

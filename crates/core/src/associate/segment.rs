@@ -11,7 +11,7 @@
 
 use std::collections::BTreeMap;
 
-use super::{Track, TrackKey};
+use super::TrackKey;
 use crate::report::{Observation, Report};
 use survfuse_asterix::item::DataSourceId;
 
@@ -285,28 +285,5 @@ pub fn sections_in(
             reports,
         });
     }
-    out
-}
-
-/// Cuts a whole `track` into straight sections: the streaming segmenter
-/// ([`crate::stream::OpenTrack`]) fed with the track and closed.
-pub fn segment(track: &Track, p: &SegmentParams) -> Vec<Segment> {
-    let Some(first) = track.reports.first() else {
-        return Vec::new();
-    };
-    let sp = crate::stream::StreamParams {
-        segments: *p,
-        ..Default::default()
-    };
-    let mut t = crate::stream::OpenTrack::new(track.key, 0, first, &sp);
-    for r in &track.reports[1..] {
-        let _ = t.insert(*r);
-    }
-    let mut out = Vec::new();
-    t.close(&sp, &mut |o| {
-        if let crate::stream::TrackOutput::Section(s) = o {
-            out.push(s);
-        }
-    });
     out
 }

@@ -28,7 +28,7 @@ use super::bias::{BiasSet, SensorBias};
 use super::cv::{self, Sample};
 use super::kalman::{AugmentedKf, Row2, Update};
 use super::noise::RadarNoise;
-use super::reference::{ReferenceParams, screen_gross_errors};
+use super::screen::{GrossErrorLimits, screen_gross_errors};
 use crate::associate::{Segment, TrackKey};
 use crate::geo::PlanePoint;
 use crate::report::{Observation, RadarObs, Report};
@@ -452,7 +452,7 @@ impl LatencyAccumulator {
             // gross errors (a position jump, a time stamp gone back) out before the filter,
             // whose gate cannot catch them while it is still converging
             piece.sort_by(|x, y| x.t_s.total_cmp(&y.t_s));
-            let keep = screen_gross_errors(&piece, &ReferenceParams::default());
+            let keep = screen_gross_errors(&piece, &GrossErrorLimits::default());
             let mut k = keep.iter();
             piece.retain(|_| k.next().copied().unwrap_or(true));
             if let Some(pl) = piece_latency(&piece, &by_id, noise, p) {

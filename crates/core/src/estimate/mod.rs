@@ -14,3 +14,4 @@ pub mod kalman;
 pub mod latency;
 pub mod noise;
 pub mod reference;
+pub mod screen;

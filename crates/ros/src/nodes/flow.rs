@@ -25,7 +25,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use super::runtime::Counters;
+use super::counters::Counters;
 use crate::msg::StreamStatus;
 
 /// A subscriber not heard from for this long holds no one back (a killed node never

@@ -22,6 +22,8 @@
 
 pub mod association;
 pub mod bus;
+pub mod common;
+pub mod counters;
 pub mod flow;
 pub mod ingest;
 pub mod latency;
@@ -65,7 +67,7 @@ fn run_boxed<N: runner::Node>(ctx: NodeContext) -> NodeRun {
 fn params_of<N: runner::Node>() -> Vec<params::ParamDoc> {
     use params::Params;
     let mut d = N::Params::docs();
-    d.extend(runner::CommonParams::docs());
+    d.extend(common::CommonParams::docs());
     d
 }
 

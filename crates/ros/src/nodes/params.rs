@@ -7,7 +7,6 @@
 //! -p k:=v --params-file F`, and `ROS_DOMAIN_ID` as the default domain.
 
 use std::collections::BTreeMap;
-use std::net::IpAddr;
 use std::path::{Path, PathBuf};
 
 /// A parameter's value, as a parameter file or `-p NAME:=VALUE` gives it (YAML).
@@ -286,48 +285,6 @@ impl NodeArgs {
     /// A path parameter.
     pub fn path(&self, name: &str) -> Option<PathBuf> {
         self.str(name).map(PathBuf::from)
-    }
-
-    /// The DDS settings: `domain_id` (else `ROS_DOMAIN_ID`, else 0) and `interfaces`
-    /// (addresses or interface names; loopback if absent).
-    pub fn dds(&self) -> Result<super::bus::DdsSettings, ParamError> {
-        let c: super::runner::CommonParams = self.typed(&mut BTreeMap::new())?;
-        let domain = match c.domain_id {
-            Some(d) => d,
-            None => match std::env::var("ROS_DOMAIN_ID") {
-                Ok(v) => v.trim().parse().map_err(|_| ParamError::Value {
-                    name: "ROS_DOMAIN_ID".into(),
-                    reason: format!("'{v}' is not a domain id"),
-                })?,
-                Err(_) => 0,
-            },
-        };
-        if domain > 232 {
-            return Err(ParamError::Value {
-                name: "domain_id".into(),
-                reason: format!("{domain}: ROS 2 domains are 0-232"),
-            });
-        }
-        let mut interfaces = Vec::new();
-        for i in &c.interfaces {
-            let ip: IpAddr = match i.parse() {
-                Ok(ip) => ip,
-                Err(_) => IpAddr::V4(survfuse_asterix::source::interface_ipv4(i).map_err(
-                    |reason| ParamError::Value {
-                        name: "interfaces".into(),
-                        reason,
-                    },
-                )?),
-            };
-            interfaces.push(ip);
-        }
-        if interfaces.is_empty() {
-            interfaces.push(IpAddr::from([127, 0, 0, 1]));
-        }
-        Ok(super::bus::DdsSettings {
-            domain_id: u16::from(domain),
-            interfaces,
-        })
     }
 }
 
