@@ -1,6 +1,6 @@
 # The sensor biases of every radar, combined over trajectories. Latched (transient local).
 std_msgs/Header header
-# How trajectories were combined: "information" or "thesis_weighted_mean".
+# How the biases were estimated: "information", "thesis" or "joint" (Combine in the core).
 string method
 # Time offsets have zero mean over the radars: only differences are observable.
 string convention

@@ -15,7 +15,7 @@
 pub use survfuse_asterix as asterix;
 pub use survfuse_asterix::source;
 pub use survfuse_core::{
-    associate, estimate, eval, geo, pipeline, report, sensors, sim, stream, time, track,
+    associate, estimate, eval, geo, pipeline, report, results, sensors, sim, stream, time, track,
 };
 pub use survfuse_ros as ros;
 pub use survfuse_ros::{bag, launch, node_params, nodes, with_message_type};

@@ -11,6 +11,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
+use survfuse::estimate::bias::BiasTerm;
+use survfuse::results::{BiasMethod, Results};
 
 /// The whole-feed test takes this for writing, the others for reading: it measures the node
 /// set, not two cores shared with three other node sets. With all four at once, one CI run
@@ -91,21 +93,15 @@ fn run_launch(file: &Path, in_process: bool) -> (i32, String) {
     }
 }
 
-fn check_results(v: &Value) {
-    assert_eq!(v["sensor_bias"]["final"], true);
-    assert_eq!(v["sensor_bias"]["radars"].as_array().unwrap().len(), 2);
-    assert_eq!(
-        v["latency"].as_array().unwrap().len(),
-        6,
-        "UL of the six smoke aircraft"
-    );
+fn check_results(v: &Results) {
+    let b = v.radar_bias.as_ref().expect("radar biases");
+    assert!(b.is_final);
+    assert_eq!(b.radars.len(), 2);
+    assert_eq!(v.latency.len(), 6, "UL of the six smoke aircraft");
     // every track piece of the six aircraft, with both models and both variants
-    let kinds = v["reference"]["by_kind"].as_object().unwrap();
+    let kinds = &v.references.as_ref().expect("references").digest;
     assert_eq!(kinds.len(), 4, "{kinds:?}");
-    let n: Vec<u64> = kinds
-        .values()
-        .map(|k| k["trajectories"].as_u64().unwrap())
-        .collect();
+    let n: Vec<u64> = kinds.values().map(|k| k.trajectories).collect();
     assert!(n.iter().all(|x| *x == n[0] && *x >= 6), "{n:?}");
 }
 
@@ -121,9 +117,9 @@ fn processes_over_dds_match_the_in_process_run() {
     assert_eq!(code, 0, "{err}");
     let (code, err) = run_launch(&launch_file(&dir, &input, domain, &ri, &[]), true);
     assert_eq!(code, 0, "{err}");
-    let (a, b) = (common::read_json(&rd), common::read_json(&ri));
+    let (a, b) = (common::read_results(&rd), common::read_results(&ri));
     check_results(&a);
-    common::assert_same(&a, &b);
+    common::assert_same_results(&a, &b);
 }
 
 /// Ingest's `publish_arrays` (the reports of each datagram in one message) changes how the
@@ -154,9 +150,9 @@ fn reports_in_arrays_give_the_per_report_results() {
     assert_eq!(counts(ingest), counts(per_report), "{ingest}\n{per_report}");
     assert!(number_after(ingest, "reports (in ") > 0, "{ingest}");
     assert!(!per_report.contains("arrays"), "{per_report}");
-    let (a, b) = (common::read_json(&ra), common::read_json(&rp));
+    let (a, b) = (common::read_results(&ra), common::read_results(&rp));
     check_results(&a);
-    common::assert_same(&a, &b);
+    common::assert_same_results(&a, &b);
 }
 
 /// The joint estimate in the nodes (`combine:=joint`, `method:=joint`) gives what
@@ -184,9 +180,10 @@ fn the_joint_method_in_the_nodes_is_evals() {
         true,
     );
     assert_eq!(code, 0, "{err}");
-    let nodes = common::read_json(&results);
+    let nodes = common::read_results(&results);
     check_results(&nodes);
-    assert_eq!(nodes["sensor_bias"]["method"], "joint");
+    let nb = nodes.radar_bias.as_ref().unwrap();
+    assert_eq!(nb.method, BiasMethod::Joint);
     let json = dir.join("eval.json");
     common::run_ok(
         Command::new(common::bin())
@@ -194,34 +191,34 @@ fn the_joint_method_in_the_nodes_is_evals() {
             .args(["--method", "joint", "--no-tracker", "--json"])
             .arg(&json),
     );
-    let eval = common::read_json(&json);
-    assert_eq!(eval["method"], "joint");
-    let rows = eval["radar_bias"].as_array().unwrap();
+    let eval = common::read_results(&json);
+    let eb = eval.radar_bias.as_ref().unwrap();
+    assert_eq!(eb.method, BiasMethod::Joint);
     let mut n = 0;
-    for r in nodes["sensor_bias"]["radars"].as_array().unwrap() {
-        let sensor = format!("{}/{}", r["sac"], r["sic"]);
-        for (k, term) in survfuse::estimate::bias::RADAR_TERMS.iter().enumerate() {
-            let e = rows
-                .iter()
-                .find(|x| x["sensor"] == sensor.as_str() && x["term"] == *term)
-                .unwrap_or_else(|| panic!("{sensor} {term} not in eval"));
+    for r in &nb.radars {
+        for term in BiasTerm::ALL {
+            let e = eb
+                .radar(r.sensor)
+                .and_then(|x| x.term(term))
+                .unwrap_or_else(|| panic!("{} {term} not in eval", r.sensor));
             assert_eq!(
-                r["estimate"][k].as_f64(),
-                e["estimate"].as_f64(),
-                "{sensor} {term}"
+                r.term(term).unwrap().estimate,
+                e.estimate,
+                "{} {term}",
+                r.sensor
             );
             n += 1;
         }
     }
     assert_eq!(n, 12);
-    let uls = eval["latency"].as_array().unwrap();
-    assert_eq!(uls.len(), 6);
-    for l in nodes["latency"].as_array().unwrap() {
-        let e = uls
+    assert_eq!(eval.latency.len(), 6);
+    for l in &nodes.latency {
+        let e = eval
+            .latency
             .iter()
-            .find(|x| x["target_address"] == l["target"])
-            .unwrap_or_else(|| panic!("{} not in eval", l["target"]));
-        assert_eq!(l["latency_s"].as_f64(), e["estimate_s"].as_f64(), "{l}");
+            .find(|x| x.target == l.target)
+            .unwrap_or_else(|| panic!("{} not in eval", l.target));
+        assert_eq!(l.latency_s, e.latency_s, "{l:?}");
     }
 }
 
@@ -269,7 +266,7 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
         "peer: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let ours = common::read_json(&rd);
+    let ours = common::read_results(&rd);
     check_results(&ours);
     let mut final_lat = Vec::new();
     let mut final_bias = None;
@@ -281,11 +278,39 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
             _ => {}
         }
     }
-    common::assert_same(&Value::Array(final_lat), &ours["latency"]);
-    common::assert_same(
-        final_bias.as_ref().expect("Cyclone got the final biases"),
-        &ours["sensor_bias"],
-    );
+    // what Cyclone decoded from our messages is what the corrector wrote
+    let close = |a: f64, b: &Value| (a - b.as_f64().unwrap()).abs() <= 1e-9 * a.abs().max(1.0);
+    assert_eq!(final_lat.len(), ours.latency.len());
+    for m in &final_lat {
+        let l = ours
+            .latency
+            .iter()
+            .find(|l| l.target.to_string() == m["target"].as_str().unwrap())
+            .unwrap_or_else(|| panic!("{m} not in our results"));
+        assert!(close(l.latency_s, &m["latency_s"]), "{m} {l:?}");
+        assert!(close(l.sigma_s, &m["sigma_s"]), "{m} {l:?}");
+        assert!(close(l.coverage_s, &m["coverage_s"]), "{m} {l:?}");
+        assert_eq!(u64::from(l.pieces), m["pieces"].as_u64().unwrap(), "{m}");
+    }
+    let fb = final_bias.as_ref().expect("Cyclone got the final biases");
+    let ob = ours.radar_bias.as_ref().unwrap();
+    assert_eq!(fb["method"], "information");
+    assert_eq!(fb["final"], true);
+    let radars = fb["radars"].as_array().unwrap();
+    assert_eq!(radars.len(), ob.radars.len());
+    for (m, r) in radars.iter().zip(&ob.radars) {
+        assert_eq!(
+            (m["sac"].as_u64(), m["sic"].as_u64()),
+            (Some(u64::from(r.sensor.sac)), Some(u64::from(r.sensor.sic)))
+        );
+        for t in &r.terms {
+            assert!(close(t.estimate, &m["estimate"][t.term.index()]), "{m}");
+            assert!(close(t.sigma, &m["sigma"][t.term.index()]), "{m}");
+        }
+    }
+    let cov = fb["covariance"].as_array().unwrap();
+    assert_eq!(cov.len(), ob.covariance.len());
+    assert!(ob.covariance.iter().zip(cov).all(|(a, b)| close(*a, b)));
 
     // 2. Cyclone publishes the raw feed as AsterixPacket; our ingest reads the topic
     let rt = dir.join("topic.json");
@@ -299,7 +324,7 @@ fn cyclone_dds_reads_our_results_and_feeds_our_ingest() {
     let (code, err) = run_launch(&launch_file(&dir, "topic", domain, &rt, &[]), false);
     let _ = publisher.wait();
     assert_eq!(code, 0, "{err}");
-    common::assert_same(&common::read_json(&rt), &ours);
+    common::assert_same_results(&common::read_results(&rt), &ours);
 }
 
 struct Node(std::process::Child);
@@ -448,7 +473,7 @@ fn kill_and_restart(
     garbage: bool,
 ) -> (
     PathBuf,
-    Value,
+    Results,
     Vec<(String, Option<i32>)>,
     survfuse::ros::msg::StreamStatus,
 ) {
@@ -566,7 +591,7 @@ fn kill_and_restart(
         // 0, or 3 where skipped input was counted
         assert!(matches!(c, Some(0) | Some(3)), "{n}: exit {c:?}\n{log}");
     }
-    (dir.clone(), common::read_json(&results), codes, last)
+    (dir.clone(), common::read_results(&results), codes, last)
 }
 
 /// The number just before the first `what` in `text`.
@@ -588,8 +613,8 @@ fn lost_and_accounted(
     dir: &Path,
     victim: &str,
     last: &survfuse::ros::msg::StreamStatus,
-    run: &Value,
-    reference: &Value,
+    run: &Results,
+    reference: &Results,
 ) -> (u64, u64) {
     let undisturbed = std::fs::read_to_string(dir.join("../reference.log")).unwrap();
     let line = |text: &str, node: &str| -> String {
@@ -624,11 +649,8 @@ fn lost_and_accounted(
         0
     };
     let missed = feed.saturating_sub(took_before + took_after);
-    let points = |v: &Value| {
-        v["reference"]["by_kind"]["latency"]["points"]
-            .as_u64()
-            .unwrap()
-    };
+    let points =
+        |v: &Results| v.references.as_ref().unwrap().digest[&"latency".parse().unwrap()].points;
     let lost = points(reference).saturating_sub(points(run));
     eprintln!(
         "{victim} restarted: {lost} of {} reports in references lost; {missed} reached neither it nor its successor ({took_before} before the kill, {took_after} after), {held} held at most",
@@ -691,7 +713,7 @@ fn a_restarted_corrector_gets_the_latched_events_and_bad_messages_are_skipped() 
     let line = log_line(&dir, "second.log", "first event");
     assert_eq!(number_after(&line, "first event "), 0, "{line}");
     assert_eq!(number_after(&line, "since version "), 0, "{line}");
-    common::assert_same(&restarted, &common::read_json(&thesis_reference().1));
+    common::assert_same_results(&restarted, &common::read_results(&thesis_reference().1));
 }
 
 /// Killed and restarted mid-stream, the radar bias estimator gets every event published
@@ -707,7 +729,7 @@ fn a_restarted_bias_estimator_ends_with_the_undisturbed_results() {
     );
     let second = std::fs::read_to_string(dir.join("second.log")).unwrap();
     assert!(!second.contains("messages missing"), "{second}");
-    common::assert_same(&restarted, &common::read_json(&thesis_reference().1));
+    common::assert_same_results(&restarted, &common::read_results(&thesis_reference().1));
 }
 
 /// The whole `thesis` feed (82 169 reports, published as fast as DDS takes them) reaches the
@@ -872,7 +894,10 @@ fn a_subscriber_stalled_for_ten_seconds_loses_nothing_or_says_why() {
     eprintln!("ingest's peak memory with a stalled subscriber: {peak} MB");
     assert!(peak < 100, "ingest peak memory {peak} MB");
     if corrector_code == Some(0) {
-        common::assert_same(&common::read_json(&stalled), &common::read_json(&reference));
+        common::assert_same_results(
+            &common::read_results(&stalled),
+            &common::read_results(&reference),
+        );
     }
 }
 
@@ -1020,37 +1045,21 @@ fn a_node_whose_dds_died_after_a_stop_says_so_and_exits() {
 /// away, so its estimate is less certain, not wrong): the largest over the radar bias terms
 /// and over the aircraft's UL. Every radar and every aircraft must be there, and at least
 /// 80 % of the reference trajectories.
-fn deviation_in_sigma(run: &Value, reference: &Value) -> (f64, f64) {
-    let radars = |v: &Value| v["sensor_bias"]["radars"].as_array().unwrap().clone();
+fn deviation_in_sigma(run: &Results, reference: &Results) -> (f64, f64) {
+    let radars = |v: &Results| v.radar_bias.as_ref().unwrap().radars.clone();
     let (rr, br) = (radars(reference), radars(run));
     assert_eq!(br.len(), rr.len(), "radars");
     let mut bias = 0f64;
     for (r, b) in rr.iter().zip(&br) {
-        assert_eq!((&r["sac"], &r["sic"]), (&b["sac"], &b["sic"]));
-        for k in 0..r["estimate"].as_array().unwrap().len() {
-            let (e, x, s) = (
-                r["estimate"][k].as_f64().unwrap(),
-                b["estimate"][k].as_f64().unwrap(),
-                r["sigma"][k]
-                    .as_f64()
-                    .unwrap()
-                    .hypot(b["sigma"][k].as_f64().unwrap()),
-            );
-            bias = bias.max((x - e).abs() / s);
+        assert_eq!(r.sensor, b.sensor);
+        for (e, x) in r.terms.iter().zip(&b.terms) {
+            bias = bias.max((x.estimate - e.estimate).abs() / e.sigma.hypot(x.sigma));
         }
     }
-    let uls = |v: &Value| -> std::collections::BTreeMap<String, (f64, f64)> {
-        v["latency"]
-            .as_array()
-            .unwrap()
+    let uls = |v: &Results| -> std::collections::BTreeMap<String, (f64, f64)> {
+        v.latency
             .iter()
-            .map(|l| {
-                let f = |k: &str| l[k].as_f64().unwrap();
-                (
-                    l["target"].as_str().unwrap().into(),
-                    (f("latency_s"), f("sigma_s")),
-                )
-            })
+            .map(|l| (l.target.to_string(), (l.latency_s, l.sigma_s)))
             .collect()
     };
     let (ru, bu) = (uls(reference), uls(run));
@@ -1088,7 +1097,7 @@ fn a_restarted_association_numbers_on_and_the_results_stay_close() {
         let text = std::fs::read_to_string(dir.join(log)).unwrap();
         assert!(!text.contains("out of order"), "{log}:\n{text}");
     }
-    let reference = common::read_json(&thesis_reference().1);
+    let reference = common::read_results(&thesis_reference().1);
     let (bias, ul) = deviation_in_sigma(&restarted, &reference);
     eprintln!("association restarted: biases within {bias:.2} σ, UL within {ul:.2} σ");
     assert!(bias < 3.0 && ul < 3.0, "biases {bias:.2} σ, UL {ul:.2} σ");
@@ -1117,7 +1126,7 @@ fn a_restarted_ingest_on_a_live_feed_and_the_results_stay_close() {
     );
     let assoc = std::fs::read_to_string(dir.join("assoc.log")).unwrap();
     assert!(assoc.contains(" 0 never came"), "{assoc}");
-    let reference = common::read_json(&thesis_reference().1);
+    let reference = common::read_results(&thesis_reference().1);
     let (bias, ul) = deviation_in_sigma(&restarted, &reference);
     eprintln!("ingest restarted: biases within {bias:.2} σ, UL within {ul:.2} σ");
     assert!(bias < 3.0 && ul < 3.0, "biases {bias:.2} σ, UL {ul:.2} σ");

@@ -5,9 +5,11 @@ mod common;
 
 use survfuse::associate::TrackKey;
 use survfuse::asterix::item::DataSourceId;
+use survfuse::estimate::bias::BiasTerm;
 use survfuse::estimate::bias::{self, Combine, SensorBias, TrajectoryBias};
 use survfuse::pipeline::{self, ChainParams};
 use survfuse::report::{Report, ReportOptions};
+use survfuse::results::BiasMethod;
 use survfuse::sim::{Scenario, Simulation};
 
 fn reports_of(s: &Scenario) -> Vec<Report> {
@@ -333,26 +335,35 @@ fn estimate_cli_writes_json_with_truth() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-    let rows = v["radar_bias"].as_array().unwrap();
+    let v = common::read_results(&json);
+    let info = v.radar_bias.as_ref().unwrap();
+    assert_eq!(info.method, BiasMethod::Information);
+    assert_eq!(info.radars.len(), 2);
+    let rows: Vec<_> = info.radars.iter().flat_map(|r| &r.terms).collect();
     assert_eq!(rows.len(), 12);
-    let terms: Vec<&str> = rows.iter().map(|r| r["term"].as_str().unwrap()).collect();
-    for t in survfuse::estimate::bias::RADAR_TERMS {
-        assert!(terms.contains(&t));
+    for t in BiasTerm::ALL {
+        assert!(info.radars.iter().all(|r| r.term(t).is_some()), "{t}");
     }
-    for r in rows {
-        assert!(r["error"].is_number() && r["truth"].is_number() && r["sigma"].is_number());
-        assert!(r["sensor"].as_str().unwrap().contains('/'));
+    for r in &rows {
+        assert!(
+            r.error.is_some() && r.truth.is_some() && r.sigma.is_finite(),
+            "{r:?}"
+        );
     }
     // every table carries the Cramér–Rao bound at the truth; the filter, which leaves ADS-B
     // out, claims no σ below it, and the joint estimate's error stays within a few of it
-    let joint = v["radar_bias_joint"].as_array().unwrap();
+    let joint = v
+        .radar_bias_other_methods
+        .iter()
+        .find(|b| b.method == BiasMethod::Joint)
+        .unwrap();
+    let joint: Vec<_> = joint.radars.iter().flat_map(|r| &r.terms).collect();
     assert_eq!(joint.len(), 12);
-    for (f, j) in rows.iter().zip(joint) {
-        let c = j["crlb"].as_f64().unwrap();
-        assert!(c > 0.0 && f["crlb"].as_f64() == Some(c), "{f} {j}");
-        assert!(f["sigma"].as_f64().unwrap() >= 0.95 * c, "{f}");
-        assert!(j["error"].as_f64().unwrap().abs() <= 4.0 * c, "{j}");
+    for (f, j) in rows.iter().zip(&joint) {
+        let c = j.crlb.unwrap();
+        assert!(c > 0.0 && f.crlb == Some(c), "{f:?} {j:?}");
+        assert!(f.sigma >= 0.95 * c, "{f:?}");
+        assert!(j.error.unwrap().abs() <= 4.0 * c, "{j:?}");
     }
     // positions learned from CAT034 when no sensor file is given
     let text = String::from_utf8_lossy(&out.stdout);
@@ -414,31 +425,32 @@ fn cat001_radar_end_to_end() {
         "--json".as_ref(),
         json.as_os_str(),
     ]);
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-    let joined = v["counts"]["by_mode_3a_to_address"].as_u64().unwrap();
-    let by_3a = v["counts"]["by_mode_3a"].as_u64().unwrap();
+    let v = common::read_results(&json);
+    let a = v.counts.as_ref().unwrap().association.unwrap();
+    let (joined, by_3a) = (a.by_mode_3a_to_address, a.by_mode_3a);
     eprintln!("{text}");
     assert!(
         joined > 5_000 && joined * 10 > by_3a * 8,
         "{joined} of {by_3a} Mode 3/A plots joined a Mode S target"
     );
-    let rows: Vec<&serde_json::Value> = ["radar_bias", "radar_bias_adsb_referenced"]
-        .iter()
-        .flat_map(|k| v[*k].as_array().unwrap())
-        .filter(|r| r["sensor"] == "20/2")
+    let second = survfuse::asterix::item::DataSourceId { sac: 20, sic: 2 };
+    let rows: Vec<_> = std::iter::once(v.radar_bias.as_ref().unwrap())
+        .chain(
+            v.radar_bias_other_methods
+                .iter()
+                .filter(|b| b.method == BiasMethod::AdsbReferenced),
+        )
+        .filter_map(|b| b.radar(second))
+        .flat_map(|r| &r.terms)
         .collect();
     assert_eq!(rows.len(), 12);
     for r in rows {
-        let (term, err, sigma) = (
-            r["term"].as_str().unwrap(),
-            r["error"].as_f64().unwrap(),
-            r["sigma"].as_f64().unwrap(),
-        );
+        let (term, err, sigma) = (r.term, r.error.unwrap(), r.sigma);
         assert!(
             err.abs() <= 3.5 * sigma,
             "20/2 {term}: error {err}, σ {sigma}"
         );
-        if term == "range_bias_m" {
+        if term == BiasTerm::RangeBias {
             assert!(err.abs() <= 5.0, "20/2 range bias error {err} m");
         }
     }

@@ -13,7 +13,7 @@ use survfuse::report::{Reject, ReportOptions};
 use survfuse::sim::{Scenario, Simulation};
 
 struct Run {
-    biases: Vec<eval::BiasRow>,
+    biases: survfuse::results::RadarBiases,
     ul_rms: f64,
     reference_rms: f64,
     records: u64,
@@ -41,15 +41,15 @@ fn run(faulty: bool, combine: Combine) -> Run {
         ..ChainParams::default()
     };
     let res = pipeline::full(&rep.reports, &cp, &AdsbParams::default());
-    let biases = eval::bias_rows(&res.bias.sensors, Some(&truth));
-    for b in &biases {
+    let biases = eval::radar_biases(combine.into(), &res.bias.sensors, Some(&truth));
+    for b in biases.radars.iter().flat_map(|r| &r.terms) {
         assert!(b.estimate.is_finite() && b.sigma.is_finite(), "{b:?}");
     }
-    let ul: Vec<f64> = eval::latency_rows(&res.latency, Some(&truth))
+    let ul: Vec<f64> = eval::aircraft_latencies(&res.latency, Some(&truth))
         .iter()
         .filter(|r| r.coverage_s >= 600.0)
         .map(|r| {
-            assert!(r.estimate_s.is_finite() && r.sigma_s.is_finite(), "{r:?}");
+            assert!(r.latency_s.is_finite() && r.sigma_s.is_finite(), "{r:?}");
             r.error_s.unwrap()
         })
         .collect();
@@ -82,17 +82,21 @@ fn gross_faults_leave_the_joint_estimate_and_the_references_as_they_were() {
     // about 1 % of the records, each counted
     let share = faulty.duplicates as f64 / faulty.records as f64;
     assert!((0.007..0.013).contains(&share), "{share}");
-    for (c, f) in clean.biases.iter().zip(&faulty.biases) {
-        assert_eq!((&c.sensor, c.term), (&f.sensor, f.term));
-        assert!(
-            (c.estimate - f.estimate).abs() <= 0.5 * c.sigma,
-            "{} {}: {} → {} (σ {})",
-            c.sensor,
-            c.term,
-            c.estimate,
-            f.estimate,
-            c.sigma
-        );
+    assert_eq!(clean.biases.radars.len(), faulty.biases.radars.len());
+    for (rc, rf) in clean.biases.radars.iter().zip(&faulty.biases.radars) {
+        assert_eq!(rc.sensor, rf.sensor);
+        for (c, f) in rc.terms.iter().zip(&rf.terms) {
+            assert_eq!(c.term, f.term);
+            assert!(
+                (c.estimate - f.estimate).abs() <= 0.5 * c.sigma,
+                "{} {}: {} → {} (σ {})",
+                rc.sensor,
+                c.term,
+                c.estimate,
+                f.estimate,
+                c.sigma
+            );
+        }
     }
     assert!(faulty.ul_rms <= 1.1 * clean.ul_rms);
     assert!(faulty.reference_rms <= 1.15 * clean.reference_rms);

@@ -3,11 +3,13 @@
 mod common;
 
 use survfuse::asterix::item::DataSourceId;
+use survfuse::estimate::bias::BiasTerm;
 use survfuse::estimate::reference::ErrorModel;
 use survfuse::eval::{self, EvalParams};
 use survfuse::geo::RadarSite;
 use survfuse::pipeline::{self, AdsbParams, ChainParams};
 use survfuse::report::{AdsbObs, Observation, Report, ReportOptions, radar_report};
+use survfuse::results::BiasMethod;
 use survfuse::sim::{Scenario, Simulation};
 
 fn quiet(mut s: Scenario) -> Scenario {
@@ -141,7 +143,7 @@ fn thesis_preset_latency_and_references_against_truth() {
     o.sensors = sim.sensors();
     let reps = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
     let res = pipeline::full(&reps, &ChainParams::default(), &AdsbParams::default());
-    let rows = eval::latency_rows(&res.latency, Some(&truth));
+    let rows = eval::aircraft_latencies(&res.latency, Some(&truth));
     let long: Vec<_> = rows.iter().filter(|r| r.coverage_s >= 600.0).collect();
     let rms =
         (long.iter().map(|r| r.error_s.unwrap().powi(2)).sum::<f64>() / long.len() as f64).sqrt();
@@ -211,51 +213,34 @@ fn eval_cli_tables_json_and_plots() {
     );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("Verdict:"), "{text}");
-    let v: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("eval.json")).unwrap()).unwrap();
-    let lat = v["latency"].as_array().unwrap();
+    let v = common::read_results(&dir.join("eval.json"));
+    let lat = &v.latency;
     assert_eq!(lat.len(), 1);
-    assert_eq!(lat[0]["target_address"], "3C65A1");
-    assert!(
-        lat[0]["estimate_s"].is_number()
-            && lat[0]["truth_s"].is_number()
-            && lat[0]["error_s"].is_number()
-    );
+    assert_eq!(lat[0].target.to_string(), "3C65A1");
+    assert!(lat[0].latency_s.is_finite() && lat[0].truth_s.is_some() && lat[0].error_s.is_some());
     // the bound beside σ: positive, and no larger than the σ the filter claims
-    let crlb = lat[0]["crlb_s"].as_f64().unwrap();
-    assert!(
-        crlb > 0.0 && crlb <= 1.05 * lat[0]["sigma_s"].as_f64().unwrap(),
-        "{}",
-        lat[0]
-    );
-    assert!(v["radar_bias"][0]["crlb"].as_f64().unwrap() > 0.0);
-    for m in ["nacp", "latency", "nacp_smoothed", "latency_smoothed"] {
-        for part in ["straight", "turn"] {
-            for k in [
-                "rms_along_m",
-                "rms_cross_m",
-                "rms_horizontal_m",
-                "mean_along_m",
+    let crlb = lat[0].crlb_s.unwrap();
+    assert!(crlb > 0.0 && crlb <= 1.05 * lat[0].sigma_s, "{:?}", lat[0]);
+    let b = v.radar_bias.as_ref().unwrap();
+    assert!(b.radars[0].terms[0].crlb.unwrap() > 0.0);
+    assert_eq!(b.radars.iter().map(|r| r.terms.len()).sum::<usize>(), 12);
+    let errs = &v.references.as_ref().unwrap().errors;
+    for k in survfuse::results::ReferenceKind::ALL {
+        let e = &errs[&k];
+        for part in [&e.straight, &e.turn] {
+            for x in [
+                part.rms_along_m,
+                part.rms_cross_m,
+                part.rms_horizontal_m,
+                part.mean_along_m,
             ] {
-                assert!(v["reference"][m][part][k].is_number(), "{m}.{part}.{k}");
+                assert!(x.is_finite(), "{k}: {part:?}");
             }
         }
     }
-    assert_eq!(v["radar_bias"].as_array().unwrap().len(), 12);
     // the NACp reference lags in the turn, the latency one does not
-    assert!(
-        v["reference"]["nacp"]["turn"]["mean_along_m"]
-            .as_f64()
-            .unwrap()
-            < -40.0
-    );
-    assert!(
-        v["reference"]["latency"]["turn"]["mean_along_m"]
-            .as_f64()
-            .unwrap()
-            .abs()
-            < 15.0
-    );
+    assert!(errs[&"nacp".parse().unwrap()].turn.mean_along_m < -40.0);
+    assert!(errs[&"latency".parse().unwrap()].turn.mean_along_m.abs() < 15.0);
     for f in [
         "turn_closeup.png",
         "latency_vs_truth.png",
@@ -276,7 +261,7 @@ fn eval_cli_tables_json_and_plots() {
 fn eval_cuts_straights_at_the_longest_section_asked_for() {
     let dir = common::scratch("eval-max-section");
     let sim = common::simulate(&dir, "thesis");
-    let eval = |extra: &[&str], json: &str| -> serde_json::Value {
+    let eval = |extra: &[&str], json: &str| -> survfuse::results::Results {
         common::run_ok(
             common::eval_cmd(&sim, "asterix.ast")
                 .arg("--no-tracker")
@@ -284,23 +269,20 @@ fn eval_cuts_straights_at_the_longest_section_asked_for() {
                 .arg(dir.join(json))
                 .args(extra),
         );
-        common::read_json(&dir.join(json))
+        common::read_results(&dir.join(json))
     };
-    let bound = |v: &serde_json::Value| -> f64 {
-        let l = v["latency"].as_array().unwrap();
-        let ms: f64 = l
-            .iter()
-            .map(|x| x["crlb_s"].as_f64().unwrap().powi(2))
-            .sum::<f64>()
-            / l.len() as f64;
+    let bound = |v: &survfuse::results::Results| -> f64 {
+        let l = &v.latency;
+        let ms: f64 = l.iter().map(|x| x.crlb_s.unwrap().powi(2)).sum::<f64>() / l.len() as f64;
         ms.sqrt()
     };
     let (long, short) = (
         eval(&[], "600.json"),
         eval(&["--max-section-s", "300"], "300.json"),
     );
-    assert_eq!(long["counts"]["reports"], short["counts"]["reports"]);
-    let n = |v: &serde_json::Value| v["counts"]["segments"].as_u64().unwrap();
+    let counts = |v: &survfuse::results::Results| v.counts.clone().unwrap();
+    assert_eq!(counts(&long).reports, counts(&short).reports);
+    let n = |v: &survfuse::results::Results| counts(v).segments;
     assert!(
         n(&short) > n(&long) * 5 / 4,
         "{} vs {}",
@@ -480,11 +462,15 @@ fn the_joint_estimate_is_order_free_and_folds_aircraft_exactly() {
         }
     }
     // against truth
-    let rows = eval::bias_rows(&a.biases, Some(&truth));
-    for r in rows.iter().filter(|r| r.term == "range_bias_m") {
+    let rows = eval::radar_biases(BiasMethod::Joint, &a.biases, Some(&truth));
+    for r in rows
+        .radars
+        .iter()
+        .filter_map(|r| r.term(BiasTerm::RangeBias))
+    {
         assert!(r.error.unwrap().abs() <= 3.0 * r.sigma, "{r:?}");
     }
-    let lrows = eval::latency_rows(&uls, Some(&truth));
+    let lrows = eval::aircraft_latencies(&uls, Some(&truth));
     let mut n = 0;
     for r in &lrows {
         if let Some(e) = r.error_s {
@@ -513,13 +499,14 @@ fn geometric_height_removes_a_warm_atmosphere() {
         let reports =
             pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
         let res = pipeline::full(&reports, &ChainParams::default(), &AdsbParams::default());
-        let rows = eval::bias_rows(&res.bias.sensors, Some(&truth));
+        let rows = eval::radar_biases(BiasMethod::Information, &res.bias.sensors, Some(&truth));
         let range: Vec<(f64, f64)> = rows
+            .radars
             .iter()
-            .filter(|r| r.term == "range_bias_m")
+            .filter_map(|r| r.term(BiasTerm::RangeBias))
             .map(|r| (r.error.unwrap(), r.sigma))
             .collect();
-        let ul: Vec<f64> = eval::latency_rows(&res.latency, Some(&truth))
+        let ul: Vec<f64> = eval::aircraft_latencies(&res.latency, Some(&truth))
             .iter()
             .filter(|r| r.coverage_s >= 600.0)
             .filter_map(|r| r.error_s)

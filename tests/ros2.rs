@@ -23,6 +23,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
+use survfuse::results::Results;
 
 use serde_json::Value;
 use survfuse::ros::topics;
@@ -215,15 +216,15 @@ fn wait_peer(child: common::Drained, what: &str) -> Value {
     serde_json::from_str(line).unwrap()
 }
 
-/// `survfuse eval` on the smoke recording: its JSON.
-fn eval(sim: &Path, dir: &Path) -> Value {
+/// `survfuse eval` on the smoke recording: its results.
+fn eval(sim: &Path, dir: &Path) -> Results {
     let json = dir.join("eval.json");
     common::run_ok(
         common::eval_cmd(sim, "asterix.pcap")
             .arg("--json")
             .arg(&json),
     );
-    common::read_json(&json)
+    common::read_results(&json)
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -232,7 +233,7 @@ fn close(a: f64, b: f64) -> bool {
 
 /// The final UL of every aircraft, and every radar's six terms, as rclpy received them, equal
 /// those of `survfuse eval`.
-fn check_against_eval(latency: &[Value], bias: &Value, eval: &Value) {
+fn check_against_eval(latency: &[Value], bias: &Value, eval: &Results) {
     let ours: BTreeMap<String, f64> = latency
         .iter()
         .filter(|l| l["final"] == true && l["has_target_address"] == true)
@@ -243,16 +244,10 @@ fn check_against_eval(latency: &[Value], bias: &Value, eval: &Value) {
             )
         })
         .collect();
-    let theirs: BTreeMap<String, f64> = eval["latency"]
-        .as_array()
-        .unwrap()
+    let theirs: BTreeMap<String, f64> = eval
+        .latency
         .iter()
-        .map(|l| {
-            (
-                l["target_address"].as_str().unwrap().to_string(),
-                l["estimate_s"].as_f64().unwrap(),
-            )
-        })
+        .map(|l| (l.target.to_string(), l.latency_s))
         .collect();
     assert_eq!(
         ours.keys().collect::<Vec<_>>(),
@@ -267,9 +262,9 @@ fn check_against_eval(latency: &[Value], bias: &Value, eval: &Value) {
         );
     }
     assert_eq!(bias["final"], true);
-    let rows = eval["radar_bias"].as_array().unwrap();
+    let rows = eval.radar_bias.as_ref().unwrap();
     let radars = bias["radars"].as_array().unwrap();
-    assert_eq!(radars.len() * 6, rows.len());
+    assert_eq!(radars.len(), rows.radars.len());
     for r in radars {
         let sensor = format!("{}/{}", r["sac"], r["sic"]);
         let est: Vec<f64> = r["estimate"]
@@ -279,13 +274,50 @@ fn check_against_eval(latency: &[Value], bias: &Value, eval: &Value) {
             .map(|x| x.as_f64().unwrap())
             .collect();
         let mine: Vec<f64> = rows
+            .radars
             .iter()
-            .filter(|row| row["sensor"] == sensor.as_str())
-            .map(|row| row["estimate"].as_f64().unwrap())
+            .filter(|row| row.sensor.to_string() == sensor)
+            .flat_map(|row| row.terms.iter().map(|t| t.estimate))
             .collect();
         assert_eq!(mine.len(), 6, "eval rows of {sensor}");
         for (k, (a, b)) in est.iter().zip(&mine).enumerate() {
             assert!(close(*a, *b), "{sensor} term {k}: rclpy {a}, eval {b}");
+        }
+    }
+}
+
+/// The nodes' results equal `survfuse eval`'s: every aircraft's final UL, every radar's six
+/// terms.
+fn check_results_against_eval(nodes: &Results, eval: &Results) {
+    assert_eq!(
+        nodes.latency.len(),
+        eval.latency.len(),
+        "aircraft with a UL"
+    );
+    for l in &nodes.latency {
+        let e = eval.latency.iter().find(|e| e.target == l.target);
+        let e = e.unwrap_or_else(|| panic!("{} not in eval", l.target));
+        assert!(
+            close(l.latency_s, e.latency_s),
+            "{}: nodes {l:?}, eval {e:?}",
+            l.target
+        );
+    }
+    let (nb, eb) = (
+        nodes.radar_bias.as_ref().unwrap(),
+        eval.radar_bias.as_ref().unwrap(),
+    );
+    assert!(nb.is_final);
+    assert_eq!(nb.radars.len(), eb.radars.len());
+    for r in &nb.radars {
+        let e = eb.radar(r.sensor).unwrap();
+        for (a, b) in r.terms.iter().zip(&e.terms) {
+            assert!(
+                close(a.estimate, b.estimate),
+                "{} {}: nodes {a:?}, eval {b:?}",
+                r.sensor,
+                a.term
+            );
         }
     }
 }
@@ -418,17 +450,10 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
     // one system track per confirmed track of eval's tracker
     assert_eq!(
         got["track_numbers"].as_array().unwrap().len() as u64,
-        eval["tracks"]["corrected"]["stats"]["confirmed"]
-            .as_u64()
-            .unwrap(),
+        u64::from(eval.tracks.as_ref().unwrap().corrected.stats.confirmed),
         "track numbers on /surveillance/tracks"
     );
-    let nodes = common::read_json(&results);
-    check_against_eval(
-        nodes["latency"].as_array().unwrap(),
-        &nodes["sensor_bias"],
-        &eval,
-    );
+    check_results_against_eval(&common::read_results(&results), &eval);
 
     // 2. the type hashes rosidl generated are those in our bag
     let meta: Value =
@@ -482,8 +507,7 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
     }
     let sent = wait_peer(publisher, "publisher");
     assert!(sent["published"].as_u64().unwrap() > 0);
-    let v = common::read_json(&from_topic);
-    check_against_eval(v["latency"].as_array().unwrap(), &v["sensor_bias"], &eval);
+    check_results_against_eval(&common::read_results(&from_topic), &eval);
 }
 
 /// RIHS01 of a topic type as rosidl generated it: survfuse_msgs' (`<ty>`) in the colcon

@@ -97,11 +97,11 @@ fn the_smoke_rrd_holds_every_report_plot_and_reference_point() {
     }
 
     // reference points, per model and variant, as the corrector counted them
-    let r = common::read_json(&results);
+    let r = common::read_results(&results);
     let mut want: BTreeMap<String, u64> = BTreeMap::new();
-    for (kind, d) in r["reference"]["by_kind"].as_object().unwrap() {
-        let name = kind.replace("_smoothed", "_rts");
-        want.insert(name, d["points"].as_u64().unwrap());
+    for (kind, d) in &r.references.as_ref().unwrap().digest {
+        let name = kind.to_string().replace("_smoothed", "_rts");
+        want.insert(name, d.points);
     }
     assert_eq!(want.len(), 4, "{want:?}");
     for (name, n) in &want {
@@ -133,15 +133,15 @@ fn the_smoke_rrd_holds_every_report_plot_and_reference_point() {
 
     // the final UL of every aircraft, read back through the catalog server
     let lat = v["latency"].as_object().unwrap();
-    let finals = r["latency"].as_array().unwrap();
+    let finals = &r.latency;
     assert!(!finals.is_empty());
     for l in finals {
-        let id = l["target"].as_str().unwrap().to_ascii_lowercase();
+        let id = l.target.to_string().to_ascii_lowercase();
         let got = lat
             .get(&format!("/latency/{id}"))
             .and_then(Value::as_f64)
             .unwrap_or_else(|| panic!("no UL series for {id}: {lat:?}"));
-        let want_ms = l["latency_s"].as_f64().unwrap() * 1e3;
+        let want_ms = l.latency_s * 1e3;
         assert!(
             (got - want_ms).abs() < 1e-9 * want_ms.abs().max(1.0),
             "{id}: {got} ms vs {want_ms} ms"
@@ -213,16 +213,14 @@ fn the_demo_runs_the_nodes_over_dds_and_agrees_with_eval() {
         assert!(dir.join(f).exists(), "{f}");
     }
     // the tracker node's system tracks: every report taken, CAT062 that decodes
-    let t: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("tracks.json")).unwrap()).unwrap();
-    let eval_json: serde_json::Value = {
-        let j = dir.join("eval.json");
-        serde_json::from_slice(&std::fs::read(j).unwrap()).unwrap()
-    };
-    assert_eq!(t["stats"]["reports"], eval_json["counts"]["reports"]);
-    assert_eq!(t["stats"]["too_late"], 0, "{t}");
-    let records = t["cat062_records"].as_u64().unwrap();
-    assert!(records > 1000, "{t}");
+    let t = common::read_results(&dir.join("tracks.json"))
+        .tracks
+        .unwrap();
+    let eval = common::read_results(&dir.join("eval.json"));
+    assert_eq!(t.corrected.stats.reports, eval.counts.unwrap().reports);
+    assert_eq!(t.corrected.stats.too_late, 0, "{t:?}");
+    let records = t.cat062.unwrap().records;
+    assert!(records > 1000, "{t:?}");
     let dec = Command::new(common::bin())
         .args(["decode", "--format", "summary"])
         .arg(dir.join("tracks.ast"))

@@ -65,101 +65,6 @@ fn write_params(path: &Path, s: &Scenario, domain: u16) -> anyhow::Result<()> {
     std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
 }
 
-/// Compares the nodes' final results with the offline evaluation; returns what differs.
-fn compare(nodes: &serde_json::Value, eval: &serde_json::Value) -> Vec<String> {
-    let mut diffs = Vec::new();
-    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-12);
-    // radar biases: estimate of each term
-    let rows = eval["radar_bias"].as_array().cloned().unwrap_or_default();
-    let radars = nodes["sensor_bias"]["radars"]
-        .as_array()
-        .cloned()
-        .unwrap_or_default();
-    if radars.is_empty() {
-        diffs.push("the nodes published no sensor biases".into());
-    }
-    for r in &radars {
-        let name = format!(
-            "{}/{}",
-            r["sac"].as_u64().unwrap_or(0),
-            r["sic"].as_u64().unwrap_or(0)
-        );
-        let terms = survfuse::estimate::bias::RADAR_TERMS;
-        for (i, term) in terms.iter().enumerate() {
-            let got = r["estimate"][i].as_f64().unwrap_or(f64::NAN);
-            let want = rows
-                .iter()
-                .find(|b| b["sensor"].as_str() == Some(name.as_str()) && b["term"] == *term)
-                .and_then(|b| b["estimate"].as_f64());
-            match want {
-                Some(w) if close(got, w) => {}
-                Some(w) => diffs.push(format!("radar {name} {term}: nodes {got}, eval {w}")),
-                None => diffs.push(format!("radar {name} {term}: not in the evaluation")),
-            }
-        }
-    }
-    // UL per aircraft
-    let lat = eval["latency"].as_array().cloned().unwrap_or_default();
-    let node_lat = nodes["latency"].as_array().cloned().unwrap_or_default();
-    if node_lat.len() != lat.len() {
-        diffs.push(format!(
-            "UL: the nodes estimated {} aircraft, eval {}",
-            node_lat.len(),
-            lat.len()
-        ));
-    }
-    for l in &node_lat {
-        let target = l["target"].as_str().unwrap_or("");
-        let got = l["latency_s"].as_f64().unwrap_or(f64::NAN);
-        let want = lat
-            .iter()
-            .find(|e| e["target_address"].as_str() == Some(target))
-            .and_then(|e| e["estimate_s"].as_f64());
-        match want {
-            Some(w) if close(got, w) => {}
-            Some(w) => diffs.push(format!("UL {target}: nodes {got} s, eval {w} s")),
-            None => diffs.push(format!("UL {target}: not in the evaluation")),
-        }
-    }
-    // reference trajectories: their digests (count and points per model and variant
-    // exactly, coordinate sums to 1e-9; the messages carry ADS-B latitudes recomputed from
-    // the plane, which moves the last bits of the ADS-B quantization covariance)
-    let (ours, theirs) = (
-        &nodes["reference"]["by_kind"],
-        &eval["reference_digest"]["by_kind"],
-    );
-    let same = |a: &serde_json::Value, b: &serde_json::Value| {
-        a["trajectories"] == b["trajectories"]
-            && a["points"] == b["points"]
-            && ["sum_x_m", "sum_y_m"].iter().all(
-                |k| matches!((a[k].as_f64(), b[k].as_f64()), (Some(x), Some(y)) if close(x, y)),
-            )
-    };
-    match (ours.as_object(), theirs.as_object()) {
-        (Some(a), Some(b)) => {
-            for k in a
-                .keys()
-                .chain(b.keys())
-                .collect::<std::collections::BTreeSet<_>>()
-            {
-                let ok = match (a.get(k), b.get(k)) {
-                    (Some(x), Some(y)) => same(x, y),
-                    _ => false,
-                };
-                if !ok {
-                    diffs.push(format!(
-                        "reference trajectories {k}: nodes {}, eval {}",
-                        a.get(k).map_or("none".into(), |v| v.to_string()),
-                        b.get(k).map_or("none".into(), |v| v.to_string())
-                    ));
-                }
-            }
-        }
-        _ => diffs.push("no reference digest to compare".into()),
-    }
-    diffs
-}
-
 pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let t0 = Instant::now();
     let out = &args.out;
@@ -337,7 +242,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         plots: Some(plots.clone()),
         reference_sigma_accel: 6.0,
         tracks_period: 1.0,
-        method: super::montecarlo::Method::Information,
+        method: survfuse::estimate::bias::Combine::Information,
         max_section_s: survfuse::associate::SegmentParams::default().max_duration_s,
         no_tracker: false,
         no_fleet_prior: false,
@@ -351,28 +256,27 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let e = super::eval::evaluate(&eval_args)?;
     std::fs::write(
         out.join("eval.json"),
-        serde_json::to_string_pretty(&e.json)? + "\n",
+        serde_json::to_string_pretty(&e.results)? + "\n",
     )?;
     println!();
     print!("{}", e.text);
     println!();
     let results = out.join("results.json");
-    let nodes: serde_json::Value = serde_json::from_str(
+    let nodes: survfuse::results::Results = serde_json::from_str(
         &std::fs::read_to_string(&results)
             .with_context(|| format!("reading the nodes' results {}", results.display()))?,
     )
     .with_context(|| format!("parsing {}", results.display()))?;
-    let diffs = compare(&nodes, &e.json);
+    let diffs = nodes.differences(&e.results, ("nodes", "eval"));
     if diffs.is_empty() {
         println!(
             "The nodes' results (biases of {} radars, UL of {} aircraft, {} reference trajectories) equal `survfuse eval --input {}`'s.",
-            nodes["sensor_bias"]["radars"]
-                .as_array()
-                .map_or(0, Vec::len),
-            nodes["latency"].as_array().map_or(0, Vec::len),
-            e.json["counts"]["reference_trajectories"]
-                .as_u64()
-                .unwrap_or(0),
+            nodes.radar_bias.as_ref().map_or(0, |b| b.radars.len()),
+            nodes.latency.len(),
+            e.results
+                .references
+                .as_ref()
+                .map_or(0, |r| r.trajectories()),
             sim.join("asterix.ast").display()
         );
     } else {

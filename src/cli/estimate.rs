@@ -6,12 +6,13 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use serde_json::json;
 
 use super::Outcome;
 use super::input::InputArgs;
 use survfuse::estimate::bias::{AdsbBias, BiasParams, Combine};
-use survfuse::eval::{TIME_CONVENTION, bias_rows, bias_table};
+use survfuse::eval::tables::bias_table;
+use survfuse::eval::{TIME_CONVENTION, radar_biases};
+use survfuse::results::{AssociationCounts, BiasMethod, Counts, RadarNoise, Results};
 use survfuse::stream::{BiasStage, StreamParams, TrackStage};
 
 /// ADS-B bias model of the referenced variant.
@@ -118,14 +119,22 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             n.samples
         );
     }
-    let mut rows = bias_rows(info.biases(), truth);
-    let mut rows_thesis = bias_rows(thesis.biases(), truth);
-    let mut rows_ref = bias_rows(referenced.biases(), truth);
-    let mut rows_joint = bias_rows(joint.biases(), truth);
+    let mut rows = radar_biases(BiasMethod::Information, info.biases(), truth);
+    let mut rows_thesis = radar_biases(BiasMethod::Thesis, thesis.biases(), truth);
+    let mut rows_ref = radar_biases(BiasMethod::AdsbReferenced, referenced.biases(), truth);
+    let mut rows_joint = radar_biases(BiasMethod::Joint, joint.biases(), truth);
     if let Some(b) = bound.and_then(|b| b.finish()) {
         for r in [&mut rows, &mut rows_thesis, &mut rows_ref, &mut rows_joint] {
-            survfuse::eval::add_bounds(r, &mut [], &[], &b);
+            survfuse::eval::add_bounds(r, &mut [], &b);
         }
+    }
+    for r in &mut rows.radars {
+        r.noise = noise.get(&r.sensor).map(|n| RadarNoise {
+            sigma_range_m: n.sigma_range_m,
+            sigma_azimuth_rad: n.sigma_azimuth_rad,
+            sigma_height_m: None,
+            samples: Some(n.samples as u64),
+        });
     }
     println!();
     print!(
@@ -162,28 +171,30 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     println!("\n{TIME_CONVENTION}");
 
     if let Some(path) = &args.json {
-        let doc = json!({
-            "input": args.input.input.display().to_string(),
-            "convention": TIME_CONVENTION,
-            "method": "bias-augmented Kalman filter per straight section, radars only; information-form fusion over trajectories",
-            "radar_bias": rows,
-            "radar_bias_thesis_weighted_mean": rows_thesis,
-            "radar_bias_adsb_referenced": rows_ref,
-            "radar_bias_joint": rows_joint,
-            "radar_noise": noise.iter().map(|(id, n)| json!({"sensor": id.to_string(), "sigma_range_m": n.sigma_range_m, "sigma_azimuth_rad": n.sigma_azimuth_rad, "samples": n.samples})).collect::<Vec<_>>(),
-            "counts": {
-                "reports": read.reports,
-                "radar_reports": read.radar_reports,
-                "tracks": stats.tracks,
-                "segments": stats.sections,
-                "trajectories": info.trajectories(),
-                "by_address": a.by_address,
-                "by_mode_3a": a.by_mode_3a,
-                "by_mode_3a_to_address": a.by_mode_3a_to_address,
-                "unassociated": a.unassociated,
-            },
-            "rejected": rejected.iter().map(|(k, n)| (k.name().to_string(), *n)).collect::<std::collections::BTreeMap<_, _>>(),
-        });
+        let doc = Results {
+            input: Some(args.input.input.display().to_string()),
+            convention: TIME_CONVENTION.into(),
+            radar_bias: Some(rows),
+            radar_bias_other_methods: vec![rows_thesis, rows_ref, rows_joint],
+            counts: Some(Counts {
+                reports: read.reports,
+                radar_reports: Some(read.radar_reports),
+                tracks: stats.tracks as u64,
+                segments: stats.sections as u64,
+                association: Some(AssociationCounts {
+                    by_address: a.by_address as u64,
+                    by_mode_3a: a.by_mode_3a as u64,
+                    by_mode_3a_to_address: a.by_mode_3a_to_address as u64,
+                    unassociated: a.unassociated as u64,
+                }),
+                rejected: rejected
+                    .iter()
+                    .map(|(k, n)| (k.name().to_string(), *n))
+                    .collect(),
+                ..Default::default()
+            }),
+            ..Default::default()
+        };
         std::fs::write(path, serde_json::to_string_pretty(&doc)? + "\n")
             .with_context(|| format!("writing {}", path.display()))?;
     }

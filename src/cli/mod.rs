@@ -130,6 +130,16 @@ pub fn progress_bar(total: u64, min_total: u64, what: &str) -> indicatif::Progre
     bar
 }
 
+/// `--method`: how radar biases and ULs are estimated, one of the core's
+/// [`Combine`](survfuse::estimate::bias::Combine) names, listed in the help.
+pub fn method_parser()
+-> impl clap::builder::TypedValueParser<Value = survfuse::estimate::bias::Combine> {
+    use clap::builder::TypedValueParser;
+    use survfuse::estimate::bias::Combine;
+    clap::builder::PossibleValuesParser::new(Combine::ALL.map(Combine::name))
+        .map(|s| s.parse::<Combine>().unwrap_or_default())
+}
+
 /// A clap value parser for a finite number > 0.
 pub fn positive_f64(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {

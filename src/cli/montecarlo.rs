@@ -26,45 +26,14 @@ pub struct Args {
     #[arg(long, default_value_t = 600.0, value_parser = non_negative_f64)]
     pub min_coverage_s: f64,
     /// Only this method (default: all three).
-    #[arg(long, value_enum)]
-    pub method: Option<Method>,
+    #[arg(long, value_parser = super::method_parser())]
+    pub method: Option<Combine>,
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
     /// Write the summary as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
-}
-
-/// The estimation methods.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Method {
-    /// Information-form fusion of the sections' full covariances (the default chain).
-    Information,
-    /// The thesis' per-term inverse-variance weighted mean.
-    Thesis,
-    /// The joint estimate of every radar term and every UL.
-    Joint,
-}
-
-impl Method {
-    /// The chain's method.
-    pub fn combine(self) -> Combine {
-        match self {
-            Method::Information => Combine::Information,
-            Method::Thesis => Combine::Thesis,
-            Method::Joint => Combine::Joint,
-        }
-    }
-
-    /// Its name in JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Information => "information",
-            Method::Thesis => "thesis",
-            Method::Joint => "joint",
-        }
-    }
 }
 
 fn non_negative_f64(s: &str) -> Result<f64, String> {
@@ -84,7 +53,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         ..MonteCarloParams::default()
     };
     if let Some(m) = args.method {
-        p.methods = vec![m.combine()];
+        p.methods = vec![m];
     }
     if let Some(t) = args.threads {
         p.threads = t as usize;

@@ -198,6 +198,22 @@ pub fn read_json(p: &std::path::Path) -> serde_json::Value {
     .unwrap()
 }
 
+/// The results a command or a node wrote ([`survfuse::results::Results`]).
+pub fn read_results(p: &std::path::Path) -> survfuse::results::Results {
+    serde_json::from_str(
+        &std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display())),
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// [`assert_same`] of two results.
+pub fn assert_same_results(a: &survfuse::results::Results, b: &survfuse::results::Results) {
+    assert_same(
+        &serde_json::to_value(a).unwrap(),
+        &serde_json::to_value(b).unwrap(),
+    );
+}
+
 pub fn assert_same(a: &serde_json::Value, b: &serde_json::Value) {
     let mut d = Vec::new();
     same_json("results", a, b, &mut d);

@@ -16,6 +16,7 @@ pub mod eval;
 pub mod geo;
 pub mod pipeline;
 pub mod report;
+pub mod results;
 pub mod sensors;
 pub mod sim;
 pub mod stream;

@@ -6,13 +6,15 @@ use std::collections::BTreeMap;
 
 use super::msg;
 use survfuse_asterix::item::{Callsign, DataSourceId};
-use survfuse_core::associate::{Segment, TrackKey};
+use survfuse_core::associate::Segment;
 use survfuse_core::estimate::bias::{BiasSet, RADAR_TERMS, SensorBias, TrajectoryBias};
+use survfuse_core::estimate::bias::{BiasTerm, Combine};
 use survfuse_core::estimate::latency::LatencyEstimate;
 use survfuse_core::estimate::noise::RadarNoise;
 use survfuse_core::estimate::reference::{ErrorModel, ReferencePoint, ReferenceTrajectory};
 use survfuse_core::geo::{PlanePoint, SystemPlane};
 use survfuse_core::report::{AdsbObs, Observation, RadarObs, Report};
+use survfuse_core::results::{self, AircraftLatency, RadarBiases};
 use survfuse_core::stream::correct::Corrected;
 use survfuse_core::stream::{TrackEvent, TrackPiece};
 
@@ -57,19 +59,6 @@ pub fn parse_sensor(s: &str) -> Option<DataSourceId> {
         sac: a.parse().ok()?,
         sic: b.parse().ok()?,
     })
-}
-
-/// Parses a target key ("3C65A1" or "A1234#0").
-pub fn parse_key(s: &str) -> Option<TrackKey> {
-    if let Some(rest) = s.strip_prefix('A')
-        && let Some((code, n)) = rest.split_once('#')
-    {
-        return Some(TrackKey::Mode3A(
-            u16::from_str_radix(code, 8).ok()?,
-            n.parse().ok()?,
-        ));
-    }
-    u32::from_str_radix(s, 16).ok().map(TrackKey::Address)
 }
 
 fn callsign_text(c: &Option<Callsign>) -> String {
@@ -439,7 +428,7 @@ pub struct ConvertError {
 
 /// A Segment message back to the track event it carries.
 pub fn from_event(m: &msg::Segment) -> Result<TrackEvent, ConvertError> {
-    let key = parse_key(&m.target).ok_or_else(|| ConvertError {
+    let key = m.target.parse().map_err(|_| ConvertError {
         message: "Segment",
         field: "target",
         value: m.target.clone(),
@@ -540,7 +529,7 @@ pub fn sensor_bias(
     msg::SensorBias {
         header: header(date_days, time_s),
         method: method.into(),
-        convention: survfuse_core::eval::TIME_CONVENTION.into(),
+        convention: results::TIME_CONVENTION.into(),
         covariance: set.covariance.clone(),
         radars: set
             .biases
@@ -606,6 +595,67 @@ pub fn from_sensor_bias(m: &msg::SensorBias) -> (BiasSet, BTreeMap<DataSourceId,
     (set, noise)
 }
 
+/// A SensorBias message as results (its method parsed once).
+pub fn radar_biases(m: &msg::SensorBias) -> Result<RadarBiases, ConvertError> {
+    let method: Combine = m.method.parse().map_err(|_| ConvertError {
+        message: "SensorBias",
+        field: "method",
+        value: m.method.clone(),
+    })?;
+    Ok(RadarBiases {
+        method: method.into(),
+        is_final: m.r#final,
+        radars: m
+            .radars
+            .iter()
+            .map(|r| results::RadarBias {
+                sensor: DataSourceId {
+                    sac: r.sac,
+                    sic: r.sic,
+                },
+                trajectories: u64::from(r.trajectories),
+                terms: BiasTerm::ALL
+                    .iter()
+                    .map(|&term| results::TermEstimate {
+                        term,
+                        estimate: r.estimate[term.index()],
+                        sigma: r.sigma[term.index()],
+                        truth: None,
+                        error: None,
+                        crlb: None,
+                    })
+                    .collect(),
+                noise: Some(results::RadarNoise {
+                    sigma_range_m: r.sigma_range_m,
+                    sigma_azimuth_rad: r.sigma_azimuth_rad,
+                    sigma_height_m: Some(r.sigma_height_m),
+                    samples: None,
+                }),
+            })
+            .collect(),
+        covariance: m.covariance.clone(),
+    })
+}
+
+/// A LatencyEstimate message as results (its target parsed once).
+pub fn aircraft_latency(m: &msg::LatencyEstimate) -> Result<AircraftLatency, ConvertError> {
+    Ok(AircraftLatency {
+        target: m.target.parse().map_err(|_| ConvertError {
+            message: "LatencyEstimate",
+            field: "target",
+            value: m.target.clone(),
+        })?,
+        callsign: (!m.callsign.is_empty()).then(|| m.callsign.clone()),
+        latency_s: m.latency_s,
+        sigma_s: m.sigma_s,
+        coverage_s: m.coverage_s,
+        pieces: m.pieces,
+        truth_s: None,
+        error_s: None,
+        crlb_s: None,
+    })
+}
+
 /// A UL estimate as a message.
 pub fn latency(
     l: &LatencyEstimate,
@@ -622,7 +672,7 @@ pub fn latency(
         latency_s: l.latency_s,
         sigma_s: l.sigma_s,
         pieces: l.pieces.len() as u32,
-        coverage_s: l.pieces.iter().map(|p| p.t_end_s - p.t_start_s).sum(),
+        coverage_s: l.coverage_s(),
         r#final: is_final,
     }
 }
@@ -671,22 +721,16 @@ pub fn reference(
 
 /// A reference trajectory message back (ADS-B count unknown: 1 if the model is latency).
 pub fn from_reference(m: &msg::ReferenceTrajectory) -> Result<ReferenceTrajectory, ConvertError> {
-    let key = parse_key(&m.target).ok_or_else(|| ConvertError {
+    let key = m.target.parse().map_err(|_| ConvertError {
         message: "ReferenceTrajectory",
         field: "target",
         value: m.target.clone(),
     })?;
-    let model = match m.model.as_str() {
-        "nacp" => ErrorModel::Nacp,
-        "latency" => ErrorModel::Latency,
-        other => {
-            return Err(ConvertError {
-                message: "ReferenceTrajectory",
-                field: "model",
-                value: other.into(),
-            });
-        }
-    };
+    let model: ErrorModel = m.model.parse().map_err(|_| ConvertError {
+        message: "ReferenceTrajectory",
+        field: "model",
+        value: m.model.clone(),
+    })?;
     Ok(ReferenceTrajectory {
         key,
         model,
@@ -715,11 +759,12 @@ pub fn from_reference(m: &msg::ReferenceTrajectory) -> Result<ReferenceTrajector
 #[cfg(test)]
 mod tests {
     use super::*;
+    use survfuse_core::associate::TrackKey;
 
     #[test]
     fn keys_and_sensors_round_trip() {
         for k in [TrackKey::Address(0x3C65A1), TrackKey::Mode3A(0o1234, 7)] {
-            assert_eq!(parse_key(&k.to_string()), Some(k));
+            assert_eq!(k.to_string().parse::<TrackKey>(), Ok(k));
         }
         assert_eq!(parse_sensor("20/1"), Some(DataSourceId { sac: 20, sic: 1 }));
         assert_eq!(parse_sensor("20-1"), None);

@@ -55,6 +55,7 @@ use re_sdk_types::components::{Color, Radius};
 use re_sdk_types::datatypes as dt;
 
 use survfuse_core::estimate::bias::RADAR_TERMS;
+use survfuse_core::estimate::reference::ErrorModel;
 use survfuse_core::geo::{PlanePoint, SystemPlane};
 use survfuse_core::sensors::Sensors;
 use survfuse_core::sim::truth::Truth;
@@ -943,8 +944,8 @@ impl Logger {
     /// and the piece as the aircraft's current line.
     pub fn reference(&mut self, m: &ReferenceTrajectory) -> Result<(), VizError> {
         let id = entity_id(&m.target);
-        let latency = m.model == "latency";
-        let model = if latency { "latency" } else { "nacp" };
+        let model = m.model.parse().unwrap_or(ErrorModel::Nacp);
+        let latency = model == ErrorModel::Latency;
         let suffix = if m.smoothed {
             format!("{model}_rts")
         } else {
@@ -967,7 +968,9 @@ impl Logger {
         let truth = self.truth.take();
         // the truth aircraft, its plane and the radars' mean clock offset, once per message
         let tt = truth.as_ref().and_then(|t| {
-            survfuse_ros::convert::parse_key(&m.target)
+            m.target
+                .parse()
+                .ok()
                 .and_then(|k| survfuse_core::eval::truth_target(t, &k))
                 .map(|a| (a, t.plane(), t.mean_radar_time_offset_s()))
         });

@@ -37,6 +37,28 @@ impl std::fmt::Display for TrackKey {
     }
 }
 
+/// What [`Display`](std::fmt::Display) writes: six hex digits for a Mode S address
+/// (`3C65A1`), `A`, four octal digits, `#` and a number for a Mode 3/A track (`A1234#0`).
+impl std::str::FromStr for TrackKey {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("'{s}' is not a target (3C65A1 or A1234#0)");
+        if let Some(rest) = s.strip_prefix('A')
+            && let Some((code, n)) = rest.split_once('#')
+        {
+            let code = u16::from_str_radix(code, 8).map_err(|_| bad())?;
+            if code > 0o7777 {
+                return Err(bad());
+            }
+            return Ok(TrackKey::Mode3A(code, n.parse().map_err(|_| bad())?));
+        }
+        match u32::from_str_radix(s, 16) {
+            Ok(a) if s.len() <= 6 && a <= 0xFF_FFFF => Ok(TrackKey::Address(a)),
+            _ => Err(bad()),
+        }
+    }
+}
+
 /// A target track: all reports of one target, every sensor, in time order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Track {

@@ -49,6 +49,59 @@ pub const RADAR_TERMS: [&str; 6] = [
     "eccentricity_cos_rad",
     "time_offset_s",
 ];
+/// A radar bias term (thesis eq. 3.5), named with its SI unit.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+pub enum BiasTerm {
+    /// Range bias, m.
+    #[serde(rename = "range_bias_m")]
+    RangeBias,
+    /// Range gain (dimensionless).
+    #[serde(rename = "range_gain")]
+    RangeGain,
+    /// Azimuth bias, rad.
+    #[serde(rename = "azimuth_bias_rad")]
+    AzimuthBias,
+    /// Eccentricity, the sin θ term, rad.
+    #[serde(rename = "eccentricity_sin_rad")]
+    EccentricitySin,
+    /// Eccentricity, the cos θ term, rad.
+    #[serde(rename = "eccentricity_cos_rad")]
+    EccentricityCos,
+    /// Time offset, s.
+    #[serde(rename = "time_offset_s")]
+    TimeOffset,
+}
+
+impl BiasTerm {
+    /// The six, in the order of the state ([`RADAR_TERMS`]).
+    pub const ALL: [BiasTerm; 6] = [
+        BiasTerm::RangeBias,
+        BiasTerm::RangeGain,
+        BiasTerm::AzimuthBias,
+        BiasTerm::EccentricitySin,
+        BiasTerm::EccentricityCos,
+        BiasTerm::TimeOffset,
+    ];
+
+    /// Its index in a radar's block of six.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Its name, with the unit ([`RADAR_TERMS`]).
+    pub fn name(self) -> &'static str {
+        RADAR_TERMS[self.index()]
+    }
+}
+
+impl std::fmt::Display for BiasTerm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// SI value = internal value × SCALE.
 pub const RADAR_SCALE: [f64; 6] = [1.0, 1e-6, 1e-3, 1e-3, 1e-3, 1e-3];
 /// Index of the time offset term.
@@ -459,6 +512,40 @@ pub enum Combine {
     /// ([`super::joint`]). A [`BiasAccumulator`] given trajectory estimates under this
     /// method fuses them as [`Combine::Information`] does.
     Joint,
+}
+
+impl Combine {
+    /// The three, the default first.
+    pub const ALL: [Combine; 3] = [Combine::Information, Combine::Thesis, Combine::Joint];
+
+    /// Its name in parameters, messages and results.
+    pub fn name(self) -> &'static str {
+        match self {
+            Combine::Thesis => "thesis",
+            Combine::Information => "information",
+            Combine::Joint => "joint",
+        }
+    }
+}
+
+impl std::fmt::Display for Combine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Combine {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            // what SensorBias messages said for the thesis' mean before this name
+            "thesis_weighted_mean" => Ok(Combine::Thesis),
+            _ => Combine::ALL
+                .into_iter()
+                .find(|c| c.name() == s)
+                .ok_or_else(|| format!("unknown method '{s}' (information, thesis or joint)")),
+        }
+    }
 }
 
 /// One radar's estimated biases.

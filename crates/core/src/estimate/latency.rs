@@ -124,6 +124,11 @@ pub struct LatencyEstimate {
 }
 
 impl LatencyEstimate {
+    /// Time covered by its pieces, s.
+    pub fn coverage_s(&self) -> f64 {
+        self.pieces.iter().map(|p| p.t_end_s - p.t_start_s).sum()
+    }
+
     /// The UL re-evaluated with `biases`: its pieces' inverse-variance weighted mean, each
     /// piece at those biases (what [`LatencyAccumulator::estimate`] gives with them); `None`
     /// without a piece of positive σ.

@@ -25,7 +25,9 @@ use crate::report::{Observation, Report};
 use survfuse_asterix::item::DataSourceId;
 
 /// The ADS-B error model of a reference trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ErrorModel {
     /// The current model (NACp).
@@ -40,6 +42,25 @@ impl ErrorModel {
         match self {
             ErrorModel::Nacp => "nacp",
             ErrorModel::Latency => "latency",
+        }
+    }
+}
+
+impl std::fmt::Display for ErrorModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ErrorModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "nacp" => Ok(ErrorModel::Nacp),
+            "latency" => Ok(ErrorModel::Latency),
+            other => Err(format!(
+                "unknown ADS-B error model '{other}' (nacp or latency)"
+            )),
         }
     }
 }

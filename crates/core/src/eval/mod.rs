@@ -1,41 +1,20 @@
-//! Evaluation against simulated truth, and the tables and JSON the commands print.
+//! Evaluation against simulated truth: the truth's columns of the [`crate::results`], the
+//! reference trajectories' errors, the tables the commands print ([`tables`]).
 
 pub mod crlb;
 pub mod montecarlo;
 pub mod plots;
+pub mod run;
+pub mod tables;
 pub mod tracks;
 
 use serde::Serialize;
 
-use crate::estimate::bias::{RADAR_TERMS, SensorBias, TIME_TERM};
+use crate::estimate::bias::{BiasTerm, SensorBias, TIME_TERM};
+use crate::results::{AircraftLatency, BiasMethod, RadarBias, RadarBiases, TermEstimate};
 use crate::sim::truth::Truth;
 
-/// One term of one radar, as printed and written to JSON.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BiasRow {
-    /// `SAC/SIC`.
-    pub sensor: String,
-    /// Term name (SI unit in the name).
-    pub term: &'static str,
-    /// Estimate, SI.
-    pub estimate: f64,
-    /// σ, SI.
-    pub sigma: f64,
-    /// Trajectories used.
-    pub trajectories: usize,
-    /// Truth (time offset: minus the mean over the radars), SI.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub truth: Option<f64>,
-    /// Estimate − truth.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub error: Option<f64>,
-    /// Cramér–Rao bound at the truth ([`crlb::joint_bound`]), SI.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub crlb: Option<f64>,
-}
-
-/// The convention the time offsets are reported in.
-pub const TIME_CONVENTION: &str = "time_offset_s has zero mean over the radars: only differences of radar clocks are observable (truth is compared in the same frame: truth minus the mean truth offset over the radars)";
+pub use crate::results::TIME_CONVENTION;
 
 /// The true radar biases of a simulation in the frame of the estimates (time offsets minus
 /// their mean over the radars), σ zero: what the UL would rest on if the biases were known
@@ -60,10 +39,14 @@ pub fn true_biases(truth: &Truth) -> crate::estimate::bias::BiasSet {
     )
 }
 
-/// Rows of every term of every radar, with truth when given.
-pub fn bias_rows(biases: &[SensorBias], truth: Option<&Truth>) -> Vec<BiasRow> {
+/// Every radar's biases as results, with the truth's columns when given.
+pub fn radar_biases(
+    method: BiasMethod,
+    biases: &[SensorBias],
+    truth: Option<&Truth>,
+) -> RadarBiases {
+    // the mean over the radars that were estimated: the frame of the estimates
     let mean_t = truth.map(|t| {
-        // mean over the radars that were estimated, which is the frame of the estimates
         let ts: Vec<f64> = biases
             .iter()
             .filter_map(|b| {
@@ -79,120 +62,76 @@ pub fn bias_rows(biases: &[SensorBias], truth: Option<&Truth>) -> Vec<BiasRow> {
             ts.iter().sum::<f64>() / ts.len() as f64
         }
     });
-    let mut out = Vec::new();
-    for b in biases {
-        let tr = truth.and_then(|t| t.radars.iter().find(|r| r.id() == b.sensor));
-        for (k, term) in RADAR_TERMS.iter().enumerate() {
-            let truth_v = tr.map(|r| {
-                r.bias.terms()[k]
-                    - if k == TIME_TERM {
-                        mean_t.unwrap_or(0.0)
-                    } else {
-                        0.0
+    let radars = biases
+        .iter()
+        .map(|b| {
+            let tr = truth.and_then(|t| t.radars.iter().find(|r| r.id() == b.sensor));
+            let terms = BiasTerm::ALL
+                .iter()
+                .map(|&term| {
+                    let k = term.index();
+                    let truth_v = tr.map(|r| {
+                        r.bias.terms()[k]
+                            - if k == TIME_TERM {
+                                mean_t.unwrap_or(0.0)
+                            } else {
+                                0.0
+                            }
+                    });
+                    TermEstimate {
+                        term,
+                        estimate: b.estimate[k],
+                        sigma: b.sigma[k],
+                        truth: truth_v,
+                        error: truth_v.map(|t| b.estimate[k] - t),
+                        crlb: None,
                     }
-            });
-            out.push(BiasRow {
-                sensor: b.sensor.to_string(),
-                term,
-                estimate: b.estimate[k],
-                sigma: b.sigma[k],
-                trajectories: b.trajectories,
-                truth: truth_v,
-                error: truth_v.map(|t| b.estimate[k] - t),
-                crlb: None,
-            });
-        }
+                })
+                .collect();
+            RadarBias {
+                sensor: b.sensor,
+                trajectories: b.trajectories as u64,
+                terms,
+                noise: None,
+            }
+        })
+        .collect();
+    RadarBiases {
+        method,
+        is_final: true,
+        radars,
+        covariance: Vec::new(),
     }
-    out
 }
 
-/// Puts the bounds of `bound` beside the rows' σ (rows of a radar or an aircraft it does not
-/// know keep none).
+/// Puts the bounds of `bound` beside the estimates' σ (a radar or an aircraft it does not
+/// know keeps none).
 pub fn add_bounds(
-    bias: &mut [BiasRow],
-    latency: &mut [LatencyRow],
-    est: &[LatencyEstimate],
+    bias: &mut RadarBiases,
+    latency: &mut [AircraftLatency],
     bound: &crlb::JointBound,
 ) {
-    let b = bias_rows(&bound.radars.biases, None);
-    for r in bias.iter_mut() {
-        r.crlb = b
-            .iter()
-            .find(|x| x.sensor == r.sensor && x.term == r.term)
-            .map(|x| x.sigma);
+    for r in &mut bias.radars {
+        let b = bound.radars.biases.iter().find(|b| b.sensor == r.sensor);
+        for t in &mut r.terms {
+            t.crlb = b.map(|b| b.sigma[t.term.index()]);
+        }
     }
-    for (r, e) in latency.iter_mut().zip(est) {
-        r.crlb_s = bound.ul.get(&e.key).map(|u| u.0);
+    for l in latency {
+        l.crlb_s = bound.ul.get(&l.target).map(|u| u.0);
     }
 }
 
 /// A term's value in the unit used for display, with the unit.
-pub fn display_unit(term: &str, v: f64) -> (f64, &'static str) {
+pub fn display_unit(term: BiasTerm, v: f64) -> (f64, &'static str) {
     match term {
-        "range_gain" => (v * 1e6, "ppm"),
-        "azimuth_bias_rad" | "eccentricity_sin_rad" | "eccentricity_cos_rad" => {
+        BiasTerm::RangeGain => (v * 1e6, "ppm"),
+        BiasTerm::AzimuthBias | BiasTerm::EccentricitySin | BiasTerm::EccentricityCos => {
             (v.to_degrees(), "°")
         }
-        "time_offset_s" => (v * 1e3, "ms"),
-        _ => (v, "m"),
+        BiasTerm::TimeOffset => (v * 1e3, "ms"),
+        BiasTerm::RangeBias => (v, "m"),
     }
-}
-
-/// A text table of bias rows.
-pub fn bias_table(title: &str, rows: &[BiasRow]) -> String {
-    use std::fmt::Write as _;
-    let mut t = String::new();
-    let _ = writeln!(t, "{title}");
-    let with_truth = rows.iter().any(|r| r.truth.is_some());
-    let with_crlb = rows.iter().any(|r| r.crlb.is_some());
-    let _ = write!(
-        t,
-        "  {:<8} {:<22} {:>12} {:>10}",
-        "sensor", "term", "estimate", "σ"
-    );
-    if with_crlb {
-        let _ = write!(t, " {:>10}", "CRLB");
-    }
-    if with_truth {
-        let _ = write!(t, " {:>12} {:>10}", "truth", "error");
-    }
-    let _ = writeln!(t, "  unit  trajectories");
-    for r in rows {
-        let (e, unit) = display_unit(r.term, r.estimate);
-        let (s, _) = display_unit(r.term, r.sigma);
-        let _ = write!(
-            t,
-            "  {:<8} {:<22} {:>12.4} {:>10.4}",
-            r.sensor, r.term, e, s
-        );
-        if with_crlb {
-            match r.crlb {
-                Some(c) => {
-                    let _ = write!(t, " {:>10.4}", display_unit(r.term, c).0);
-                }
-                None => {
-                    let _ = write!(t, " {:>10}", "-");
-                }
-            }
-        }
-        if with_truth {
-            match (r.truth, r.error) {
-                (Some(tv), Some(ev)) => {
-                    let _ = write!(
-                        t,
-                        " {:>12.4} {:>10.4}",
-                        display_unit(r.term, tv).0,
-                        display_unit(r.term, ev).0
-                    );
-                }
-                _ => {
-                    let _ = write!(t, " {:>12} {:>10}", "-", "-");
-                }
-            }
-        }
-        let _ = writeln!(t, "  {unit:<4}  {}", r.trajectories);
-    }
-    t
 }
 
 use std::collections::BTreeMap;
@@ -204,7 +143,7 @@ use crate::geo::{PlanePoint, SystemPlane};
 use crate::sim::truth::TruthTarget;
 
 /// Along, cross and horizontal error statistics.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
 pub struct ErrorStats {
     /// Points.
     pub n: usize,
@@ -251,7 +190,7 @@ impl Acc {
 }
 
 /// Errors of one kind of reference, split into straight and turning parts.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
 pub struct ReferenceErrors {
     /// Where the truth turns slower than the threshold.
     pub straight: ErrorStats,
@@ -384,92 +323,21 @@ pub fn reference_errors(
     s.errors()
 }
 
-/// A digest of reference trajectories, per model and variant: how many, how many points,
-/// and the sums of their coordinates — equal for two runs that built the same trajectories
-/// (what `survfuse demo` compares between the nodes and `survfuse eval`, without keeping
-/// the trajectories).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, serde::Deserialize)]
-pub struct ReferenceDigest {
-    /// By `nacp`, `latency`, `nacp_smoothed`, `latency_smoothed`.
-    pub by_kind: BTreeMap<String, DigestEntry>,
-}
-
-/// One entry of a [`ReferenceDigest`].
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
-pub struct DigestEntry {
-    /// Trajectories (track pieces).
-    pub trajectories: u64,
-    /// Points.
-    pub points: u64,
-    /// Σ x, m.
-    pub sum_x_m: f64,
-    /// Σ y, m.
-    pub sum_y_m: f64,
-}
-
-impl ReferenceDigest {
-    /// Adds a trajectory.
-    pub fn add(&mut self, r: &ReferenceTrajectory) {
-        let kind = format!(
-            "{}{}",
-            r.model.name(),
-            if r.smoothed { "_smoothed" } else { "" }
-        );
-        let e = self.by_kind.entry(kind).or_default();
-        e.trajectories += 1;
-        for p in &r.points {
-            e.points += 1;
-            e.sum_x_m += p.x_m;
-            e.sum_y_m += p.y_m;
-        }
-    }
-
-    /// Trajectories in all.
-    pub fn trajectories(&self) -> u64 {
-        self.by_kind.values().map(|e| e.trajectories).sum()
-    }
-}
-
-/// One aircraft's UL against truth.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct LatencyRow {
-    /// Mode S address, 6 hex digits.
-    pub target_address: String,
-    /// Callsign.
-    pub callsign: Option<String>,
-    /// Estimate, s (> 0: reported position behind the aircraft).
-    pub estimate_s: f64,
-    /// σ, s.
-    pub sigma_s: f64,
-    /// Time covered by the pieces used, s.
-    pub coverage_s: f64,
-    /// Truth in the radars' mean-clock frame: UL_truth − mean radar truth time offset, s.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub truth_s: Option<f64>,
-    /// Estimate − truth, s.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub error_s: Option<f64>,
-    /// Cramér–Rao bound at the truth, radar biases unknown ([`crlb::joint_bound`]), s.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub crlb_s: Option<f64>,
-}
-
-/// UL rows, with truth when given.
-pub fn latency_rows(est: &[LatencyEstimate], truth: Option<&Truth>) -> Vec<LatencyRow> {
+/// Every aircraft's UL as results, with the truth's columns when given.
+pub fn aircraft_latencies(est: &[LatencyEstimate], truth: Option<&Truth>) -> Vec<AircraftLatency> {
     let dt = truth.map_or(0.0, |t| t.mean_radar_time_offset_s());
     est.iter()
         .map(|l| {
             let tr = truth
                 .and_then(|t| truth_target(t, &l.key))
                 .map(|t| t.info.latency_s - dt);
-            LatencyRow {
-                target_address: l
-                    .address
-                    .map_or_else(|| l.key.to_string(), |a| format!("{a:06X}")),
+            AircraftLatency {
+                target: l.key,
                 callsign: l.callsign.clone(),
-                estimate_s: l.latency_s,
+                latency_s: l.latency_s,
                 sigma_s: l.sigma_s,
-                coverage_s: l.pieces.iter().map(|p| p.t_end_s - p.t_start_s).sum(),
+                coverage_s: l.coverage_s(),
+                pieces: l.pieces.len() as u32,
                 truth_s: tr,
                 error_s: tr.map(|t| l.latency_s - t),
                 crlb_s: None,

@@ -16,12 +16,15 @@
 
 use serde::Serialize;
 
-use super::{BiasRow, LatencyRow, bias_rows, latency_rows, true_biases};
+use super::{aircraft_latencies, radar_biases, true_biases};
+use crate::estimate::bias::BiasTerm;
 use crate::estimate::bias::Combine;
 use crate::pipeline::{self, AdsbParams, ChainParams};
 use crate::report::ReportOptions;
+use crate::results::{AircraftLatency, BiasMethod, RadarBiases};
 use crate::sim::truth::{Truth, TruthError};
 use crate::sim::{Scenario, SimError, Simulation};
+use survfuse_asterix::item::DataSourceId;
 
 /// What a Monte Carlo run does.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,7 +126,7 @@ pub struct TermStats {
     /// `SAC/SIC`.
     pub sensor: String,
     /// Term (SI unit in the name).
-    pub term: &'static str,
+    pub term: BiasTerm,
     /// Its statistics.
     #[serde(flatten)]
     pub stats: ErrorStats,
@@ -202,7 +205,7 @@ pub fn method_name(c: Combine) -> &'static str {
 /// One run of one method: its radar rows, and (error, σ) of each UL with the estimated and
 /// with the true radar biases.
 struct RunResult {
-    bias: Vec<BiasRow>,
+    bias: RadarBiases,
     ul: Vec<(f64, f64)>,
     ul_true: Vec<(f64, f64)>,
     /// (error, CRLB) of the aircraft whose bound could be computed.
@@ -210,7 +213,7 @@ struct RunResult {
     /// (error, bound with radar biases unknown, with them known) of the latency model.
     ul_crlb_joint: Vec<(f64, f64, f64)>,
     /// (sensor, term, bound) of every radar term.
-    bias_crlb: Vec<(String, &'static str, f64)>,
+    bias_crlb: Vec<(DataSourceId, BiasTerm, f64)>,
 }
 
 fn one_run(
@@ -238,7 +241,7 @@ fn one_run(
         let res = pipeline::full(&reports, &cp, &AdsbParams::default());
         let bound =
             bound.get_or_insert_with(|| super::crlb::joint_bound(&truth, &res.bias.segments));
-        let rows: Vec<LatencyRow> = latency_rows(&res.latency, Some(&truth));
+        let rows: Vec<AircraftLatency> = aircraft_latencies(&res.latency, Some(&truth));
         let mut ul = Vec::new();
         let mut ul_true = Vec::new();
         let mut ul_crlb = Vec::new();
@@ -271,14 +274,15 @@ fn one_run(
         let bias_crlb = bound
             .as_ref()
             .map(|b| {
-                bias_rows(&b.radars.biases, None)
-                    .into_iter()
-                    .map(|r| (r.sensor, r.term, r.sigma))
+                b.radars
+                    .biases
+                    .iter()
+                    .flat_map(|r| BiasTerm::ALL.map(|t| (r.sensor, t, r.sigma[t.index()])))
                     .collect()
             })
             .unwrap_or_default();
         out.push(RunResult {
-            bias: bias_rows(&res.bias.sensors, Some(&truth)),
+            bias: radar_biases(BiasMethod::from(combine), &res.bias.sensors, Some(&truth)),
             ul,
             ul_true,
             ul_crlb,
@@ -351,11 +355,13 @@ pub fn run(
 fn summarize<'a>(c: Combine, runs: impl Iterator<Item = &'a RunResult> + Clone) -> MethodSummary {
     // terms in the order of the first run's rows; a radar a run did not estimate is absent
     // from that run's samples
-    let mut keys: Vec<(String, &'static str)> = Vec::new();
+    let mut keys: Vec<(DataSourceId, BiasTerm)> = Vec::new();
     for r in runs.clone() {
-        for b in &r.bias {
-            if !keys.iter().any(|(s, t)| *s == b.sensor && *t == b.term) {
-                keys.push((b.sensor.clone(), b.term));
+        for b in &r.bias.radars {
+            for t in &b.terms {
+                if !keys.contains(&(b.sensor, t.term)) {
+                    keys.push((b.sensor, t.term));
+                }
             }
         }
     }
@@ -364,8 +370,7 @@ fn summarize<'a>(c: Combine, runs: impl Iterator<Item = &'a RunResult> + Clone) 
         .map(|(sensor, term)| {
             let pairs: Vec<(f64, f64)> = runs
                 .clone()
-                .flat_map(|r| r.bias.iter())
-                .filter(|b| b.sensor == sensor && b.term == term)
+                .filter_map(|r| r.bias.radar(sensor).and_then(|b| b.term(term)))
                 .filter_map(|b| b.error.map(|e| (e, b.sigma)))
                 .collect();
             let bounds: Vec<f64> = runs
@@ -378,7 +383,7 @@ fn summarize<'a>(c: Combine, runs: impl Iterator<Item = &'a RunResult> + Clone) 
             let crlb =
                 (bounds.iter().map(|b| b * b).sum::<f64>() / bounds.len().max(1) as f64).sqrt();
             TermStats {
-                sensor,
+                sensor: sensor.to_string(),
                 term,
                 rms_error_over_crlb: stats.rms_error / crlb,
                 stats,
@@ -474,7 +479,7 @@ pub fn table(s: &Summary) -> String {
                    term: &str,
                    st: &ErrorStats,
                    crlb: f64,
-                   unit_of: &str| {
+                   unit_of: BiasTerm| {
             let u = |v: f64| super::display_unit(unit_of, v);
             let _ = writeln!(
                 t,
@@ -493,7 +498,14 @@ pub fn table(s: &Summary) -> String {
             );
         };
         for ts in &m.terms {
-            row(&mut t, &ts.sensor, ts.term, &ts.stats, ts.crlb, ts.term);
+            row(
+                &mut t,
+                &ts.sensor,
+                ts.term.name(),
+                &ts.stats,
+                ts.crlb,
+                ts.term,
+            );
         }
         let l = &m.latency;
         row(
@@ -502,7 +514,7 @@ pub fn table(s: &Summary) -> String {
             "UL",
             &l.estimated,
             l.crlb_joint_rms_s,
-            "time_offset_s",
+            BiasTerm::TimeOffset,
         );
         row(
             &mut t,
@@ -510,7 +522,7 @@ pub fn table(s: &Summary) -> String {
             "UL, true radar biases",
             &l.true_radar_biases,
             l.crlb_joint_known_biases_rms_s,
-            "time_offset_s",
+            BiasTerm::TimeOffset,
         );
         let _ = writeln!(
             t,

@@ -6,11 +6,12 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::{LatencyRow, truth_target};
+use super::truth_target;
 use crate::associate::TrackKey;
 use crate::estimate::reference::{ErrorModel, ReferenceTrajectory};
 use crate::geo::SystemPlane;
 use crate::report::Report;
+use crate::results::AircraftLatency;
 use crate::sim::truth::Truth;
 
 /// Errors of plotting.
@@ -403,13 +404,13 @@ pub fn turn_closeup(
 }
 
 /// Draws UL estimates against truth, with ±σ bars.
-pub fn latency_vs_truth(path: &Path, rows: &[LatencyRow]) -> Result<(), PlotError> {
+pub fn latency_vs_truth(path: &Path, rows: &[AircraftLatency]) -> Result<(), PlotError> {
     let e = err(path);
     let pts: Vec<(f64, f64, f64)> = rows
         .iter()
         .filter_map(|r| {
             r.truth_s
-                .map(|t| (t * 1e3, r.estimate_s * 1e3, r.sigma_s * 1e3))
+                .map(|t| (t * 1e3, r.latency_s * 1e3, r.sigma_s * 1e3))
         })
         .collect();
     if pts.is_empty() {
@@ -569,7 +570,7 @@ pub fn write_all(
     plane: &SystemPlane,
     refs: &[ReferenceTrajectory],
     reports: &[Report],
-    rows: &[LatencyRow],
+    rows: &[AircraftLatency],
 ) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|x| err(dir)(x.to_string()))?;
     let mut out = Vec::new();

@@ -13,7 +13,7 @@
 
 use std::collections::{BTreeSet, HashMap};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{EvalParams, to_plane};
 use crate::geo::SystemPlane;
@@ -42,7 +42,7 @@ impl Default for TrackScoreParams {
 }
 
 /// Horizontal error statistics of one part.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct PositionStats {
     /// Samples (track × output instant).
     pub n: u64,
@@ -61,7 +61,7 @@ pub struct PositionStats {
 }
 
 /// The score of one tracker run.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct TrackScore {
     /// Straight flight (truth turn rate below the threshold).
     pub straight: PositionStats,

@@ -25,10 +25,11 @@ use crate::msg::{
 use crate::topics;
 use survfuse_asterix::item::DataSourceId;
 use survfuse_core::estimate::bias::BiasSet;
+use survfuse_core::estimate::bias::Combine;
 use survfuse_core::estimate::noise::RadarNoise;
 use survfuse_core::estimate::reference::ReferenceParams;
-use survfuse_core::eval::ReferenceDigest;
 use survfuse_core::geo::SystemPlane;
+use survfuse_core::results::{References, Results, TIME_CONVENTION};
 use survfuse_core::stream::correct::Corrections;
 use survfuse_core::stream::stages::AdsbParams;
 use survfuse_core::stream::{AdsbOutput, AdsbStage, TrackEvent};
@@ -111,7 +112,7 @@ pub struct Corrector {
     ref_out: Pub<ReferenceTrajectory>,
     plots_out: Option<Pub<CorrectedPlot>>,
     adsb_out: Option<Pub<CorrectedAdsbReport>>,
-    digest: ReferenceDigest,
+    digest: References,
     finals: Vec<LatencyEstimate>,
     inexact: u64,
     malformed: u64,
@@ -331,7 +332,7 @@ impl Node for Corrector {
             ref_out: s.publisher(topics::REFERENCE)?,
             plots_out,
             adsb_out,
-            digest: ReferenceDigest::default(),
+            digest: References::default(),
             finals: Vec::new(),
             inexact: 0,
             malformed: 0,
@@ -370,7 +371,7 @@ impl Node for Corrector {
                 }
                 if self.latest.as_ref().is_none_or(|(v, _, _)| m.version >= *v) {
                     if self.latest.is_none() {
-                        if (m.method == "joint") != self.joint {
+                        if (m.method.parse() == Ok(Combine::Joint)) != self.joint {
                             tracing::warn!(
                                 "{}: the sensor biases come from method '{}' but this node's UL from '{}': the UL will not be the joint estimate's",
                                 self.name,
@@ -441,11 +442,20 @@ impl Node for Corrector {
         }
         self.emit(outs).await?;
         if let Some(path) = &self.p.results_json {
-            let doc = serde_json::json!({
-                "sensor_bias": self.latest.as_ref().map(|l| &l.2),
-                "latency": self.finals,
-                "reference": self.digest,
-            });
+            let doc = Results {
+                convention: TIME_CONVENTION.into(),
+                radar_bias: match self.latest.as_ref() {
+                    Some(l) => Some(convert::radar_biases(&l.2)?),
+                    None => None,
+                },
+                latency: self
+                    .finals
+                    .iter()
+                    .map(convert::aircraft_latency)
+                    .collect::<Result<_, _>>()?,
+                references: Some(self.digest.clone()),
+                ..Default::default()
+            };
             std::fs::write(path, serde_json::to_string(&doc)? + "\n")
                 .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         }

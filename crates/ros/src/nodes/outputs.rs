@@ -22,6 +22,8 @@
 //! the same messages.
 
 use std::collections::{BTreeMap, HashMap, VecDeque};
+use survfuse_core::associate::TrackKey;
+use survfuse_core::estimate::reference::ErrorModel;
 
 use super::params::{Positive, Seconds};
 use super::runner::{Ending, Node, Pub, Setup};
@@ -409,11 +411,11 @@ impl StandardOutputs {
         if !self.p.references || r.points.is_empty() || !self.same_plane(&r.header.frame_id) {
             return;
         }
-        let z = u32::from_str_radix(&r.target, 16)
-            .ok()
-            .and_then(|a| self.aircraft.get(&a))
-            .map_or(0.0, |a| a.height_m);
-        let latency = r.model == "latency";
+        let z = match r.target.parse() {
+            Ok(TrackKey::Address(a)) => self.aircraft.get(&a).map_or(0.0, |a| a.height_m),
+            _ => 0.0,
+        };
+        let latency = r.model.parse() == Ok(ErrorModel::Latency);
         let header = self.header(r.header.stamp);
         self.queue(Marker {
             header,

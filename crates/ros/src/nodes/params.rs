@@ -367,6 +367,19 @@ impl ParamValue for survfuse_asterix::source::Framing {
     }
 }
 
+impl ParamValue for survfuse_core::estimate::bias::Combine {
+    const KIND: &'static str = "information, thesis or joint";
+    fn from_value(v: &Value) -> Result<Self, String> {
+        match v {
+            Value::String(s) => s.parse(),
+            other => Err(format!("{} is not a method", show_value(other))),
+        }
+    }
+    fn show(&self) -> String {
+        self.name().to_string()
+    }
+}
+
 impl ParamValue for bool {
     const KIND: &'static str = "true/false";
     fn from_value(v: &Value) -> Result<Self, String> {
@@ -637,6 +650,7 @@ fn flatten(prefix: &str, m: &serde_yaml_ng::Mapping, out: &mut BTreeMap<String, 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::net::IpAddr;
 
     #[test]
     fn ros_args_and_files() {

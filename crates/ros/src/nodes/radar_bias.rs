@@ -21,7 +21,7 @@ crate::node_params! {
         /// full covariances), `thesis` (the filter, the thesis' per-term weighted mean, 3.46)
         /// or `joint` (one estimate of every radar term and every UL; run
         /// adsb_latency_corrector with `method:=joint` beside it).
-        combine: String = "information".to_string(),
+        combine: Combine = Combine::Information,
         /// Take ADS-B as a reference in the filter (two bias terms per ADS-B sensor), which
         /// makes the absolute radar biases observable.
         use_adsb: bool = false,
@@ -56,19 +56,6 @@ impl RadarBias {
     }
 }
 
-/// Parses the combination method.
-pub fn combine_method(s: &str) -> Result<(Combine, &'static str), super::params::ParamError> {
-    match s {
-        "information" => Ok((Combine::Information, "information")),
-        "thesis" | "thesis_weighted_mean" => Ok((Combine::Thesis, "thesis_weighted_mean")),
-        "joint" => Ok((Combine::Joint, "joint")),
-        other => Err(super::params::ParamError::Value {
-            name: "combine".into(),
-            reason: format!("'{other}' (information, thesis or joint)"),
-        }),
-    }
-}
-
 impl Node for RadarBias {
     type Params = RadarBiasParams;
     type Input = Segment;
@@ -81,7 +68,7 @@ impl Node for RadarBias {
     }
 
     async fn create(p: RadarBiasParams, s: &mut Setup<Segment>) -> anyhow::Result<Self> {
-        let (combine, method) = combine_method(&p.combine)?;
+        let (combine, method) = (p.combine, p.combine.name());
         let params = BiasParams {
             use_adsb: p.use_adsb,
             ..Default::default()

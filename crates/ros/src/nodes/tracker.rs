@@ -569,13 +569,24 @@ impl FusionTracker {
             format!("p50 {p50:.2} ms, p99 {p99:.2} ms")
         };
         if let Some(path) = &self.p.results_json {
-            let doc = serde_json::json!({
-                "stats": stats,
-                "published": self.published,
-                "cat062_records": self.writer.as_ref().map_or(0, |w| w.records),
-                "cat062_datagrams": self.datagrams,
-                "ingest_to_track_update_ms": {"p50": p50, "p99": p99},
-            });
+            use survfuse_core::results::{
+                Cat062Output, Quantiles, Results, TrackResults, TrackRun,
+            };
+            let doc = Results {
+                tracks: Some(TrackResults {
+                    period_s: self.p.period_s.0,
+                    outputs: self.published,
+                    corrected: TrackRun { score: None, stats },
+                    ingest_to_update_ms: (!self.latency_s.is_empty())
+                        .then_some(Quantiles { p50, p99 }),
+                    cat062: self.writer.as_ref().map(|w| Cat062Output {
+                        records: w.records,
+                        datagrams: self.datagrams,
+                    }),
+                    ..Default::default()
+                }),
+                ..Default::default()
+            };
             std::fs::write(path, serde_json::to_string(&doc)? + "\n")
                 .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         }
