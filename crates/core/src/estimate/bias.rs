@@ -40,72 +40,9 @@ use crate::associate::{Segment, TrackKey};
 use crate::report::Observation;
 use survfuse_asterix::item::DataSourceId;
 
-/// Names of the six radar terms, in state order (SI units in the name).
-pub const RADAR_TERMS: [&str; 6] = [
-    "range_bias_m",
-    "range_gain",
-    "azimuth_bias_rad",
-    "eccentricity_sin_rad",
-    "eccentricity_cos_rad",
-    "time_offset_s",
-];
-/// A radar bias term (thesis eq. 3.5), named with its SI unit.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
-)]
-pub enum BiasTerm {
-    /// Range bias, m.
-    #[serde(rename = "range_bias_m")]
-    RangeBias,
-    /// Range gain (dimensionless).
-    #[serde(rename = "range_gain")]
-    RangeGain,
-    /// Azimuth bias, rad.
-    #[serde(rename = "azimuth_bias_rad")]
-    AzimuthBias,
-    /// Eccentricity, the sin θ term, rad.
-    #[serde(rename = "eccentricity_sin_rad")]
-    EccentricitySin,
-    /// Eccentricity, the cos θ term, rad.
-    #[serde(rename = "eccentricity_cos_rad")]
-    EccentricityCos,
-    /// Time offset, s.
-    #[serde(rename = "time_offset_s")]
-    TimeOffset,
-}
-
-impl BiasTerm {
-    /// The six, in the order of the state ([`RADAR_TERMS`]).
-    pub const ALL: [BiasTerm; 6] = [
-        BiasTerm::RangeBias,
-        BiasTerm::RangeGain,
-        BiasTerm::AzimuthBias,
-        BiasTerm::EccentricitySin,
-        BiasTerm::EccentricityCos,
-        BiasTerm::TimeOffset,
-    ];
-
-    /// Its index in a radar's block of six.
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// Its name, with the unit ([`RADAR_TERMS`]).
-    pub fn name(self) -> &'static str {
-        RADAR_TERMS[self.index()]
-    }
-}
-
-impl std::fmt::Display for BiasTerm {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// SI value = internal value × SCALE.
-pub const RADAR_SCALE: [f64; 6] = [1.0, 1e-6, 1e-3, 1e-3, 1e-3, 1e-3];
-/// Index of the time offset term.
-pub const TIME_TERM: usize = 5;
+use super::information::RadarInformation;
+pub use super::information::{BiasSet, SensorBias};
+pub use super::terms::{BiasTerm, RADAR_SCALE, RADAR_TERMS, TIME_TERM};
 
 /// Parameters of the bias filter.
 #[derive(Debug, Clone, PartialEq)]
@@ -548,80 +485,6 @@ impl std::str::FromStr for Combine {
     }
 }
 
-/// One radar's estimated biases.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SensorBias {
-    /// The radar.
-    pub sensor: DataSourceId,
-    /// Estimates of the six terms, SI (time offset: zero mean over the radars).
-    pub estimate: [f64; 6],
-    /// σ of each term.
-    pub sigma: [f64; 6],
-    /// Trajectories that contributed.
-    pub trajectories: usize,
-}
-
-/// Every radar's biases with the joint covariance of all their terms (what a quantity that
-/// depends on several radars' biases needs for its own uncertainty).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct BiasSet {
-    /// Per radar, sorted by radar.
-    pub biases: Vec<SensorBias>,
-    /// Covariance of every term, (6·n)² row-major, radars in the order of `biases`, SI.
-    pub covariance: Vec<f64>,
-}
-
-impl BiasSet {
-    /// A set whose covariance is the diagonal of the terms' σ (no correlations known).
-    pub fn diagonal(biases: Vec<SensorBias>) -> Self {
-        let m = biases.len() * 6;
-        let mut covariance = vec![0.0; m * m];
-        for (r, b) in biases.iter().enumerate() {
-            for k in 0..6 {
-                let i = r * 6 + k;
-                covariance[i * m + i] = if b.sigma[k].is_finite() {
-                    b.sigma[k] * b.sigma[k]
-                } else {
-                    0.0
-                };
-            }
-        }
-        BiasSet { biases, covariance }
-    }
-
-    /// The biases of radar `id`.
-    pub fn get(&self, id: DataSourceId) -> Option<&SensorBias> {
-        self.biases.iter().find(|b| b.sensor == id)
-    }
-
-    /// The variance of Σ g·b over the radars and terms of `g` (radars not in the set count
-    /// for nothing).
-    pub fn variance_of(&self, g: &[(DataSourceId, [f64; 6])]) -> f64 {
-        let m = self.biases.len() * 6;
-        if self.covariance.len() != m * m {
-            return 0.0;
-        }
-        let mut v = vec![0.0; m];
-        for (id, gr) in g {
-            if let Some(r) = self.biases.iter().position(|b| b.sensor == *id) {
-                for k in 0..6 {
-                    v[r * 6 + k] += gr[k];
-                }
-            }
-        }
-        let mut var = 0.0;
-        for i in 0..m {
-            if v[i] == 0.0 {
-                continue;
-            }
-            for j in 0..m {
-                var += v[i] * self.covariance[i * m + j] * v[j];
-            }
-        }
-        var.max(0.0)
-    }
-}
-
 /// Re-expresses the time offsets of `tb` with zero mean over its radars (estimate and
 /// covariance); returns estimate and covariance of the radar terms only.
 fn radar_part_zero_mean_time(tb: &TrajectoryBias) -> (Vec<f64>, DMatrix<f64>) {
@@ -647,13 +510,9 @@ fn radar_part_zero_mean_time(tb: &TrajectoryBias) -> (Vec<f64>, DMatrix<f64>) {
 #[derive(Debug, Clone, PartialEq)]
 pub struct BiasAccumulator {
     method: Combine,
-    /// Radars in the order they were first seen (internal indices).
-    sensors: Vec<DataSourceId>,
-    count: Vec<usize>,
     trajectories: usize,
-    // information form
-    info: DMatrix<f64>,
-    y: DVector<f64>,
+    /// The radars' information form (the radars in the order first seen).
+    info: RadarInformation,
     prior_set: Vec<bool>,
     // the thesis' per-term weighted mean
     num: Vec<f64>,
@@ -665,11 +524,8 @@ impl BiasAccumulator {
     pub fn new(method: Combine) -> Self {
         BiasAccumulator {
             method,
-            sensors: Vec::new(),
-            count: Vec::new(),
             trajectories: 0,
-            info: DMatrix::zeros(0, 0),
-            y: DVector::zeros(0),
+            info: RadarInformation::default(),
             prior_set: Vec::new(),
             num: Vec::new(),
             den: Vec::new(),
@@ -687,18 +543,12 @@ impl BiasAccumulator {
     }
 
     fn index(&mut self, id: DataSourceId) -> usize {
-        if let Some(i) = self.sensors.iter().position(|s| *s == id) {
-            return i;
-        }
-        self.sensors.push(id);
-        self.count.push(0);
-        let m = self.sensors.len() * 6;
-        self.info = self.info.clone().resize(m, m, 0.0);
-        self.y = self.y.clone().resize_vertically(m, 0.0);
+        let g = self.info.index(id);
+        let m = self.info.terms();
         self.prior_set.resize(m, false);
         self.num.resize(m, 0.0);
         self.den.resize(m, 0.0);
-        self.sensors.len() - 1
+        g
     }
 
     /// Adds one trajectory's estimate.
@@ -709,9 +559,7 @@ impl BiasAccumulator {
             return;
         }
         let map: Vec<usize> = t.radars.iter().map(|id| self.index(*id)).collect();
-        for g in &map {
-            self.count[*g] += 1;
-        }
+        self.info.count(&map);
         self.trajectories += 1;
         match self.method {
             Combine::Thesis => {
@@ -742,14 +590,14 @@ impl BiasAccumulator {
                 let gi = |i: usize| map[i / 6] * 6 + i % 6;
                 for i in 0..k {
                     let a = gi(i);
-                    self.y[a] += yi[i];
+                    self.info.rhs[a] += yi[i];
                     // one prior for the whole, as a single trajectory would have
                     if !self.prior_set[a] {
-                        self.info[(a, a)] += 1.0 / t.prior_sigma[i].powi(2);
+                        self.info.info[(a, a)] += 1.0 / t.prior_sigma[i].powi(2);
                         self.prior_set[a] = true;
                     }
                     for j in 0..k {
-                        self.info[(a, gi(j))] += ti[(i, j)];
+                        self.info.info[(a, gi(j))] += ti[(i, j)];
                     }
                 }
             }
@@ -763,86 +611,37 @@ impl BiasAccumulator {
     }
 
     /// The sensor biases with their joint covariance (the thesis' per-term mean has none:
-    /// its covariance is diagonal).
+    /// its covariance is diagonal), time offsets with zero mean over all radars.
     pub fn solve_set(&self) -> BiasSet {
-        let m = self.sensors.len() * 6;
-        let mut full: Option<DMatrix<f64>> = None;
-        let (est, sig): (Vec<f64>, Vec<f64>) = match self.method {
-            Combine::Thesis => (0..m)
-                .map(|i| {
-                    if self.den[i] > 0.0 {
-                        (self.num[i] / self.den[i], (1.0 / self.den[i]).sqrt())
-                    } else {
-                        (0.0, f64::INFINITY)
-                    }
-                })
-                .unzip(),
+        let m = self.info.terms();
+        match self.method {
+            Combine::Thesis => {
+                let (est, sig): (Vec<f64>, Vec<f64>) = (0..m)
+                    .map(|i| {
+                        if self.den[i] > 0.0 {
+                            (self.num[i] / self.den[i], (1.0 / self.den[i]).sqrt())
+                        } else {
+                            (0.0, f64::INFINITY)
+                        }
+                    })
+                    .unzip();
+                BiasSet::diagonal(self.info.biases(&est, &sig, &[1.0; 6], true))
+            }
             Combine::Information | Combine::Joint => {
                 // the common time offset is unobservable: constrain Σ δ = 0
-                let mut cvec = DVector::<f64>::zeros(m);
-                for g in 0..self.sensors.len() {
-                    cvec[g * 6 + TIME_TERM] = 1.0;
-                }
-                let info_c = &self.info + &cvec * cvec.transpose() * 1e6;
-                match info_c.try_inverse() {
+                match self.info.gauged(1e6).try_inverse() {
                     Some(cov) => {
-                        let x = &cov * &self.y;
-                        let r = (0..m).map(|i| (x[i], cov[(i, i)].max(0.0).sqrt())).unzip();
-                        full = Some(cov);
-                        r
+                        let x = &cov * &self.info.rhs;
+                        self.info.bias_set(&x, &cov, &[1.0; 6], true)
                     }
-                    None => (vec![0.0; m], vec![f64::INFINITY; m]),
+                    None => BiasSet::diagonal(self.info.biases(
+                        &vec![0.0; m],
+                        &vec![f64::INFINITY; m],
+                        &[1.0; 6],
+                        true,
+                    )),
                 }
             }
-        };
-        // zero mean time offsets over all radars
-        let n = self.sensors.len();
-        let mean_t = if n == 0 {
-            0.0
-        } else {
-            (0..n).map(|g| est[g * 6 + TIME_TERM]).sum::<f64>() / n as f64
-        };
-        let out: Vec<SensorBias> = self
-            .sensors
-            .iter()
-            .enumerate()
-            .map(|(g, id)| {
-                let mut e = [0.0; 6];
-                let mut s = [0.0; 6];
-                for k in 0..6 {
-                    e[k] = est[g * 6 + k] - if k == TIME_TERM { mean_t } else { 0.0 };
-                    s[k] = sig[g * 6 + k];
-                }
-                SensorBias {
-                    sensor: *id,
-                    estimate: e,
-                    sigma: s,
-                    trajectories: self.count[g],
-                }
-            })
-            .collect();
-        // sorted by radar, the covariance reordered alike
-        let mut order: Vec<usize> = (0..out.len()).collect();
-        order.sort_by_key(|&g| out[g].sensor);
-        let biases: Vec<SensorBias> = order.iter().map(|&g| out[g].clone()).collect();
-        match full {
-            Some(cov) => {
-                let mut c = vec![0.0; m * m];
-                for (a, &ga) in order.iter().enumerate() {
-                    for (b, &gb) in order.iter().enumerate() {
-                        for k in 0..6 {
-                            for l in 0..6 {
-                                c[(a * 6 + k) * m + b * 6 + l] = cov[(ga * 6 + k, gb * 6 + l)];
-                            }
-                        }
-                    }
-                }
-                BiasSet {
-                    biases,
-                    covariance: c,
-                }
-            }
-            None => BiasSet::diagonal(biases),
         }
     }
 }

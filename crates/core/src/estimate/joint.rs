@@ -40,8 +40,9 @@ use std::collections::BTreeMap;
 
 use nalgebra::{DMatrix, DVector};
 
-use super::bias::{self, BiasSet, RADAR_SCALE, SensorBias};
+use super::bias::{self, BiasSet, RADAR_SCALE};
 use super::cv::{self, Sample};
+use super::information::RadarInformation;
 use super::latency::{LatencyEstimate, PieceLatency};
 use super::noise::RadarNoise;
 use crate::associate::{Segment, TrackKey};
@@ -508,12 +509,9 @@ impl Aircraft {
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointAccumulator {
     params: JointParams,
-    /// Radars in the order first seen.
-    radars: Vec<DataSourceId>,
-    count: Vec<usize>,
-    /// Radar-term information and right-hand side (internal units).
-    info: DMatrix<f64>,
-    rhs: DVector<f64>,
+    /// Radar-term information and right-hand side (internal units), radars in the order
+    /// first seen.
+    info: RadarInformation,
     aircraft: BTreeMap<TrackKey, Aircraft>,
     sections: usize,
 }
@@ -523,10 +521,7 @@ impl JointAccumulator {
     pub fn new(params: JointParams) -> Self {
         JointAccumulator {
             params,
-            radars: Vec::new(),
-            count: Vec::new(),
-            info: DMatrix::zeros(0, 0),
-            rhs: DVector::zeros(0),
+            info: RadarInformation::default(),
             aircraft: BTreeMap::new(),
             sections: 0,
         }
@@ -540,18 +535,6 @@ impl JointAccumulator {
     /// Sections added.
     pub fn sections(&self) -> usize {
         self.sections
-    }
-
-    fn index(&mut self, id: DataSourceId) -> usize {
-        if let Some(i) = self.radars.iter().position(|r| *r == id) {
-            return i;
-        }
-        self.radars.push(id);
-        self.count.push(0);
-        let m = self.radars.len() * 6;
-        self.info = self.info.clone().resize(m, m, 0.0);
-        self.rhs = self.rhs.clone().resize_vertically(m, 0.0);
-        self.radars.len() - 1
     }
 
     /// Computes and adds a section's information; returns it, if the section gave one.
@@ -580,17 +563,15 @@ impl JointAccumulator {
 
     /// Adds a section's information.
     pub fn add(&mut self, si: &SectionInfo) {
-        let map: Vec<usize> = si.radars.iter().map(|id| self.index(*id)).collect();
-        for &g in &map {
-            self.count[g] += 1;
-        }
+        let map: Vec<usize> = si.radars.iter().map(|id| self.info.index(*id)).collect();
+        self.info.count(&map);
         self.sections += 1;
         let gi = |i: usize| map[i / 6] * 6 + i % 6;
         let m = si.radars.len() * 6;
         for i in 0..m {
-            self.rhs[gi(i)] += si.rhs[i];
+            self.info.rhs[gi(i)] += si.rhs[i];
             for j in 0..m {
-                self.info[(gi(i), gi(j))] += si.info[(i, j)];
+                self.info.info[(gi(i), gi(j))] += si.info[(i, j)];
             }
         }
         if si.has_ul && si.info[(m, m)] > 0.0 {
@@ -621,34 +602,29 @@ impl JointAccumulator {
     /// The radar terms' reduced information and right-hand side: every aircraft's UL
     /// eliminated, the priors and the time constraint added.
     fn reduced(&self) -> (DMatrix<f64>, DVector<f64>) {
-        let m = self.radars.len() * 6;
-        let mut a = self.info.clone();
-        let mut y = self.rhs.clone();
+        let mut reduced = self.info.clone();
         let ul_prior = (self.params.ul_prior_sigma_s / UL_SCALE).powi(-2);
         for ac in self.aircraft.values() {
-            let (lam, eta, c) = ac.totals(&self.radars);
+            let (lam, eta, c) = ac.totals(self.info.radars());
             let lam = lam + ul_prior;
             if lam > 0.0 {
-                a -= &c * c.transpose() / lam;
-                y -= &c * (eta / lam);
+                reduced.info -= &c * c.transpose() / lam;
+                reduced.rhs -= &c * (eta / lam);
             }
         }
-        let mut cvec = DVector::<f64>::zeros(m);
-        for g in 0..self.radars.len() {
+        for g in 0..reduced.radars().len() {
             for k in 0..6 {
-                a[(g * 6 + k, g * 6 + k)] += (self.params.prior_sigma[k] / RADAR_SCALE[k]).powi(-2);
+                reduced.info[(g * 6 + k, g * 6 + k)] +=
+                    (self.params.prior_sigma[k] / RADAR_SCALE[k]).powi(-2);
             }
-            cvec[g * 6 + bias::TIME_TERM] = 1.0;
         }
-        a += &cvec * cvec.transpose() * GAUGE_WEIGHT;
-        (a, y)
+        (reduced.gauged(GAUGE_WEIGHT), reduced.rhs)
     }
 
     /// The radar biases of every radar seen, sorted by radar, with their joint covariance;
     /// an empty set before the first section.
     pub fn solve_set(&self) -> BiasSet {
-        let m = self.radars.len() * 6;
-        if m == 0 {
+        if self.info.terms() == 0 {
             return BiasSet::default();
         }
         let (a, y) = self.reduced();
@@ -657,40 +633,7 @@ impl JointAccumulator {
             return BiasSet::default();
         };
         let x = &cov * y;
-        let mut order: Vec<usize> = (0..self.radars.len()).collect();
-        order.sort_by_key(|&g| self.radars[g]);
-        let biases = order
-            .iter()
-            .map(|&g| {
-                let mut e = [0.0; 6];
-                let mut s = [0.0; 6];
-                for k in 0..6 {
-                    e[k] = x[g * 6 + k] * RADAR_SCALE[k];
-                    s[k] = cov[(g * 6 + k, g * 6 + k)].max(0.0).sqrt() * RADAR_SCALE[k];
-                }
-                SensorBias {
-                    sensor: self.radars[g],
-                    estimate: e,
-                    sigma: s,
-                    trajectories: self.count[g],
-                }
-            })
-            .collect();
-        let mut c = vec![0.0; m * m];
-        for (a, &ga) in order.iter().enumerate() {
-            for (b, &gb) in order.iter().enumerate() {
-                for k in 0..6 {
-                    for l in 0..6 {
-                        c[(a * 6 + k) * m + b * 6 + l] =
-                            cov[(ga * 6 + k, gb * 6 + l)] * RADAR_SCALE[k] * RADAR_SCALE[l];
-                    }
-                }
-            }
-        }
-        BiasSet {
-            biases,
-            covariance: c,
-        }
+        self.info.bias_set(&x, &cov, &RADAR_SCALE, false)
     }
 
     /// The UL of `key` given the radar biases `biases` (with the accumulator's own
@@ -778,11 +721,11 @@ impl JointAccumulator {
         let Some(ac) = self.aircraft.remove(key) else {
             return;
         };
-        let (lam, eta, c) = ac.totals(&self.radars);
+        let (lam, eta, c) = ac.totals(self.info.radars());
         let lam = lam + (self.params.ul_prior_sigma_s / UL_SCALE).powi(-2);
         if lam > 0.0 && !ac.pieces.is_empty() {
-            self.info -= &c * c.transpose() / lam;
-            self.rhs -= &c * (eta / lam);
+            self.info.info -= &c * c.transpose() / lam;
+            self.info.rhs -= &c * (eta / lam);
         }
     }
 }

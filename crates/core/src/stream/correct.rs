@@ -5,66 +5,31 @@
 //! noise projected to the plane plus the bias estimate's own uncertainty; for ADS-B the
 //! latency model's R with σ_t = σ_UL once a UL is known, the NACp model's before.
 //!
-//! Until an aircraft's own UL is known (its first straight section has to close: minutes),
-//! its reports are moved by the **fleet's** UL instead once [`FLEET_MIN_AIRCRAFT`] aircraft
-//! have one: the mean of their ULs, with the latency model's covariance at the spread of
-//! the fleet (the predictive σ, s·√(1 + 1/n)). ADS-B installations mostly report late, so
-//! the mean takes out the common part of the lag, and the covariance says how far an
-//! aircraft of the fleet may be from it — the NACp model's says nothing of latency, and a
-//! tracker would take those reports as ten times better than they are. Such a report is
-//! still marked uncorrected (`corrected` false, [`UlSource::Fleet`]). On the `thesis` preset this
-//! took the system tracker from 35.9 to 33.4 m RMS; [`Corrections::set_fleet_prior`] turns
-//! it off (reports then pass through with the NACp covariance).
-//!
-//! Meanwhile each aircraft's **provisional** UL is learned from its own reports as they
-//! come, and used in place of the fleet's as soon as it exists: each bias-corrected radar
-//! plot of the aircraft (by Mode S address) is set against the aircraft's ADS-B track at
-//! the plot's time — the two raw ADS-B reports around it, interpolated — and the along-track
-//! part of the difference over the speed is a measurement of the UL (z − a(t) ≈ v·UL +
-//! noise; its variance the plot's noise and the ADS-B position's along track, over |v|²).
-//! The measurements are summed per radar so that the estimate is always taken at the
-//! radar's *current* biases — each one is linear in them, y(b) = y(0) + J·b — and the
-//! biases' uncertainty, common to a radar's plots, is added to the noise's (J̄ Σ_b J̄ᵀ)
-//! rather than averaged away; the fleet's UL is the prior (information form), and without
-//! a fleet the estimate stands alone once its σ is under [`PROVISIONAL_MAX_SIGMA_S`]. It is
-//! the section estimate's information without the wait for a section to close, cruder
-//! (interpolated ADS-B instead of a fitted trajectory, no joint estimation with the
-//! biases). Once the aircraft's own UL is known, whichever of the two has the smaller σ is
-//! applied — not both: they rest on the same plots. A plot waits for the ADS-B report after
-//! it (at most [`PROVISIONAL_GAP_S`] after the one before), so what is learned does not
-//! depend on how the two streams interleave. On the `thesis` preset the system tracker's
-//! ADS-B aircraft went from 23.4 to 12.4 m RMS; [`Corrections::set_provisional`] turns it
-//! off.
-//!
-//! A radar's plots are uncorrected until its first SensorBias (its first straight sections
-//! have to close: six minutes on the `thesis` preset). Meanwhile its **early biases** are
-//! learned the same way: each raw plot of an aircraft with ADS-B is set against the
-//! aircraft's ADS-B track at the plot's time, and the part of the difference across the
-//! track is a measurement of the radar's five spatial bias terms, n̂ᵀ(z − a(t)) = n̂ᵀH_b·b +
-//! noise (n̂ the normal to the velocity). Across track the ADS-B report's latency does not
-//! show, nor the radar's time offset, so neither needs to be known; plots where the ADS-B
-//! track turns between its two reports are left out (the chord leaves the arc). The normal
-//! equations are summed per radar with a wide prior ([`EARLY_PRIOR_SIGMA`]) that keeps a
-//! geometry of few aircraft well-posed, and the plots are corrected by the solution once
-//! [`EARLY_MIN_PLOTS`] plots of [`EARLY_MIN_AIRCRAFT`] aircraft are in — marked corrected
-//! with bias version 0, and with the estimate's full 5×5 uncertainty projected into the
-//! covariance (H_b Σ H_bᵀ), so a tracker weighs them by what they rest on. The radar's first
-//! SensorBias replaces them. On the `thesis` preset this took the system tracker from 26.1
-//! to 24.6 m RMS (aircraft without ADS-B 55.1 → 51.2 m); [`Corrections::set_early_biases`]
-//! turns it off.
+//! Before the chain's estimates exist, three early estimators of [`crate::estimate`] stand
+//! in: an aircraft's reports are moved by the **fleet's** UL ([`crate::estimate::fleet`];
+//! marked uncorrected, [`UlSource::Fleet`]; [`Corrections::set_fleet_prior`] turns it off),
+//! then by its **provisional** UL learned from its own plots
+//! ([`crate::estimate::provisional`]; [`Corrections::set_provisional`]); once its own UL is
+//! known, whichever of the two has the smaller σ is applied — not both: they rest on the
+//! same plots. A radar's plots are corrected by its **early biases**
+//! ([`crate::estimate::early`]; marked corrected with bias version 0;
+//! [`Corrections::set_early_biases`]) until its first SensorBias replaces them.
 //!
 //! [`Corrections`] is what `adsb_latency_corrector` publishes as the corrected streams and
 //! what `survfuse eval` feeds its system tracker with, so the two agree.
 //! [`Corrections::raw`] gives the same report uncorrected, with the covariance the same
 //! noise estimates give: the "corrections off" baseline.
 
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::BTreeMap;
 
 use crate::associate::TrackKey;
 use crate::estimate::adsb::{LatencyModel, NacpModel};
 use crate::estimate::bias::{BiasSet, SensorBias};
+use crate::estimate::early::{EarlyBias, EarlyBiases};
+use crate::estimate::fleet::FleetUl;
 use crate::estimate::latency::{correct_plot_with, radar_bias_jacobian};
 use crate::estimate::noise::RadarNoise;
+use crate::estimate::provisional::{Fix, Provisional, UlVariance, Waiting, with_fleet};
 use crate::geo::{Geodetic, PlanePoint, SystemPlane};
 use crate::report::{Observation, Report};
 use survfuse_asterix::item::DataSourceId;
@@ -121,434 +86,6 @@ impl UlSource {
             UlSource::Provisional => "provisional",
             UlSource::Own => "latency",
         }
-    }
-}
-
-/// Two raw ADS-B reports further apart than this do not bracket a plot, s.
-pub const PROVISIONAL_GAP_S: f64 = 3.0;
-/// Without the fleet's UL as a prior, a provisional UL is used once its σ is under this, s.
-pub const PROVISIONAL_MAX_SIGMA_S: f64 = 0.1;
-/// Below this speed a plot says little of the UL and is not used, m/s.
-const PROVISIONAL_MIN_SPEED_MPS: f64 = 30.0;
-/// A plot whose UL measurement lies further than this many σ from the prior is an outlier.
-const PROVISIONAL_GATE_SIGMA: f64 = 4.0;
-/// Plots an aircraft may have waiting for its next ADS-B report.
-const PROVISIONAL_MAX_WAITING: usize = 16;
-/// Raw ADS-B reports kept per aircraft (at 2 Hz, 4 s).
-const PROVISIONAL_FIXES: usize = 8;
-
-/// A raw ADS-B position with its plane velocity and the covariance of its position noise
-/// without the latency's part (the latency model's P_q + P_nav).
-#[derive(Debug, Clone, Copy)]
-struct Fix {
-    t_s: f64,
-    p: [f64; 2],
-    v: [f64; 2],
-    var_m2: [[f64; 2]; 2],
-}
-
-/// A bias-corrected plot waiting for the ADS-B report after it.
-#[derive(Debug, Clone, Copy)]
-struct Waiting {
-    sensor: DataSourceId,
-    t_s: f64,
-    /// Position, corrected with `bias`.
-    z: [f64; 2],
-    /// Covariance of the radar's noise alone (the biases' uncertainty is carried apart).
-    r: [[f64; 2]; 2],
-    /// ∂(x, y)/∂(the five spatial bias terms).
-    hb: [[f64; 5]; 2],
-    /// The bias terms the plot was corrected with.
-    bias: [f64; 6],
-    /// An uncorrected plot of a radar without biases yet, for its early biases (else a
-    /// corrected one, for the UL).
-    early: bool,
-}
-
-/// A plot's cross-track residual against the aircraft's ADS-B track, for its radar's early
-/// biases: y = n̂ᵀ(z − a(t)) = n̂ᵀH_b·b + noise, n̂ the unit normal to the velocity.
-#[derive(Debug, Clone, Copy)]
-struct CrossMeasurement {
-    sensor: DataSourceId,
-    address: u32,
-    y: f64,
-    var: f64,
-    h: [f64; 5],
-}
-
-/// Plots a radar's early biases need, and aircraft among them, before they are used: few,
-/// since the covariance they come with says how little they rest on; the count only keeps
-/// one aircraft's wrong address from setting them alone (on the `thesis` preset 20 and 2
-/// gave 24.6 m tracker RMS, 50 and 3 24.9 m, 100 and 5 25.5 m).
-pub const EARLY_MIN_PLOTS: u32 = 20;
-/// See [`EARLY_MIN_PLOTS`].
-pub const EARLY_MIN_AIRCRAFT: usize = 2;
-/// Prior σ of the five spatial terms of the early biases (range bias m, range gain, azimuth
-/// bias and the two eccentricity terms rad): wide, only to keep a geometry that does not
-/// yet separate the terms well-posed.
-const EARLY_PRIOR_SIGMA: [f64; 5] = [500.0, 2e-3, 0.0087, 0.0087, 0.0087];
-/// A cross-track residual this far from the estimate (from zero before it stands) is a wrong
-/// address or a jumped plot, m: more than a radar in service shows before (300 m of range
-/// bias and 0.2° of azimuth at 100 km, with 3σ of noise). Tight, as until the estimate
-/// stands there is nothing else to gate with: at 2 km the 1 NM and 1° plot jumps of the
-/// faulty `thesis` feed took its tracker from 27.9 to 32.0 m RMS, at 600 m to 26.5 m. A
-/// radar biased further loses its largest residuals only until the estimate stands, then
-/// they are taken against it: with 400 m and 0.3° on the thesis feed's first radar the
-/// tracker went from 38.3 m without early biases to 26.0 m.
-const EARLY_GROSS_M: f64 = 600.0;
-/// … and once an estimate stands, one this many σ off it.
-const EARLY_GATE_SIGMA: f64 = 5.0;
-/// The ADS-B track may turn by this much between the two reports around a plot, rad (in
-/// turns the interpolated chord leaves the arc).
-const EARLY_MAX_TURN_RAD: f64 = 0.01;
-
-/// A radar's early biases (time offset zero) and the covariance of their five spatial terms.
-pub type EarlyBiases = (SensorBias, [[f64; 5]; 5]);
-
-/// A radar's early biases: normal equations of its plots' cross-track residuals against
-/// ADS-B, until its first SensorBias comes.
-#[derive(Debug, Clone, Default)]
-struct EarlyBias {
-    info: [[f64; 5]; 5],
-    rhs: [f64; 5],
-    plots: u32,
-    aircraft: Vec<u32>,
-    /// The solution at (plots): the radar's biases (time offset zero) and the covariance
-    /// of the five spatial terms.
-    cached: Option<(u32, Option<EarlyBiases>)>,
-}
-
-impl EarlyBias {
-    fn learn(&mut self, m: &CrossMeasurement) {
-        let (pred, var) = match self.solve(m.sensor) {
-            Some((b, cov)) => {
-                let mut var = m.var;
-                for i in 0..5 {
-                    for j in 0..5 {
-                        var += m.h[i] * cov[i][j] * m.h[j];
-                    }
-                }
-                ((0..5).map(|k| m.h[k] * b.estimate[k]).sum(), var)
-            }
-            None => (0.0, f64::INFINITY),
-        };
-        let off = (m.y - pred).abs();
-        if off > EARLY_GROSS_M || off > EARLY_GATE_SIGMA * var.sqrt() {
-            return;
-        }
-        let w = 1.0 / m.var;
-        for i in 0..5 {
-            self.rhs[i] += w * m.h[i] * m.y;
-            for j in 0..5 {
-                self.info[i][j] += w * m.h[i] * m.h[j];
-            }
-        }
-        self.plots += 1;
-        if self.aircraft.len() < EARLY_MIN_AIRCRAFT && !self.aircraft.contains(&m.address) {
-            self.aircraft.push(m.address);
-        }
-    }
-
-    /// The estimate once there are enough plots of enough aircraft.
-    fn solve(&mut self, sensor: DataSourceId) -> Option<EarlyBiases> {
-        if let Some((n, e)) = &self.cached
-            && *n == self.plots
-        {
-            return e.clone();
-        }
-        let e = (self.plots >= EARLY_MIN_PLOTS && self.aircraft.len() >= EARLY_MIN_AIRCRAFT)
-            .then(|| {
-                let mut a = nalgebra::Matrix5::from_fn(|i, j| self.info[i][j]);
-                for k in 0..5 {
-                    a[(k, k)] += EARLY_PRIOR_SIGMA[k].powi(-2);
-                }
-                let cov = a.try_inverse()?;
-                let x = cov * nalgebra::Vector5::from_fn(|i, _| self.rhs[i]);
-                let mut estimate = [0.0; 6];
-                let mut sigma = [0.0; 6];
-                for k in 0..5 {
-                    estimate[k] = x[k];
-                    sigma[k] = cov[(k, k)].max(0.0).sqrt();
-                }
-                let c = std::array::from_fn(|i| std::array::from_fn(|j| cov[(i, j)]));
-                let ok = estimate.iter().chain(&sigma).all(|v| v.is_finite());
-                ok.then_some((
-                    SensorBias {
-                        sensor,
-                        estimate,
-                        sigma,
-                        trajectories: self.aircraft.len(),
-                    },
-                    c,
-                ))
-            })
-            .flatten();
-        self.cached = Some((self.plots, e.clone()));
-        e
-    }
-}
-
-/// A UL and its variance, s and s².
-type UlVariance = (f64, f64);
-
-/// A plot's UL measurement: `y` at the biases it was corrected with, the variance of the
-/// radar's and the ADS-B's noise in it, and ∂y/∂(bias terms).
-#[derive(Debug, Clone, Copy)]
-struct UlMeasurement {
-    sensor: DataSourceId,
-    y: f64,
-    var: f64,
-    dy_db: [f64; 6],
-    bias: [f64; 6],
-}
-
-/// The sums of one radar's UL measurements of an aircraft, kept so that the estimate can
-/// be taken at the radar's current biases: y(b) = y(0) + J·b for every plot, so
-/// Σ w·y(b) = Σ w·y(0) + (Σ w·J)·b.
-#[derive(Debug, Clone, Copy)]
-struct RadarSums {
-    sensor: DataSourceId,
-    /// Σ w, s⁻².
-    info: f64,
-    /// Σ w·y(0), s⁻¹.
-    w_y0: f64,
-    /// Σ w·J, s⁻².
-    w_j: [f64; 6],
-}
-
-/// What an aircraft's provisional UL is learned from, and the sums so far.
-#[derive(Debug, Clone, Default)]
-struct Provisional {
-    fixes: VecDeque<Fix>,
-    waiting: Vec<Waiting>,
-    radars: Vec<RadarSums>,
-    plots: u32,
-    /// The estimate from the plots alone at (bias set, plots).
-    cached: Option<(u64, u32, Option<UlVariance>)>,
-}
-
-fn quad(v: [f64; 2], r: &[[f64; 2]; 2]) -> f64 {
-    v[0] * (r[0][0] * v[0] + r[0][1] * v[1]) + v[1] * (r[1][0] * v[0] + r[1][1] * v[1])
-}
-
-impl Provisional {
-    /// The UL measurement of a plot from the fixes around it. With the ADS-B track a(t)
-    /// (interpolated) and the corrected plot z at the corrected time t,
-    /// y = vᵀ(z − a(t))/|v|²; the plot's position moves by −H_b·b with its spatial bias
-    /// terms and its time by −b₆, so ∂y/∂b = (−vᵀH_b/|v|², +1).
-    fn measure(&self, w: &Waiting) -> Option<UlMeasurement> {
-        let (d, near, _) = self.against_track(w)?;
-        let v = near.v;
-        let v2 = v[0] * v[0] + v[1] * v[1];
-        let y = (v[0] * d[0] + v[1] * d[1]) / v2;
-        let var = (quad(v, &w.r) + quad(v, &near.var_m2)) / (v2 * v2);
-        let mut dy_db = [0.0; 6];
-        for (k, g) in dy_db.iter_mut().take(5).enumerate() {
-            *g = -(v[0] * w.hb[0][k] + v[1] * w.hb[1][k]) / v2;
-        }
-        dy_db[5] = 1.0;
-        (y.is_finite() && var.is_finite() && var > 0.0).then_some(UlMeasurement {
-            sensor: w.sensor,
-            y,
-            var,
-            dy_db,
-            bias: w.bias,
-        })
-    }
-
-    /// The difference z − a(t) of a plot to the ADS-B track interpolated between the two
-    /// fixes around it, the fix nearer in time, and the track's turn between the two (rad).
-    fn against_track(&self, w: &Waiting) -> Option<([f64; 2], &Fix, f64)> {
-        let i = self.fixes.partition_point(|f| f.t_s < w.t_s);
-        let (a, b) = (self.fixes.get(i.checked_sub(1)?)?, self.fixes.get(i)?);
-        let dt = b.t_s - a.t_s;
-        // NaN too
-        if dt.is_nan() || dt > PROVISIONAL_GAP_S {
-            return None;
-        }
-        let u = if dt > 0.0 { (w.t_s - a.t_s) / dt } else { 0.0 };
-        let near = if u < 0.5 { a } else { b };
-        let v2 = near.v[0] * near.v[0] + near.v[1] * near.v[1];
-        if v2.is_nan() || v2 < PROVISIONAL_MIN_SPEED_MPS * PROVISIONAL_MIN_SPEED_MPS {
-            return None;
-        }
-        let d = [
-            w.z[0] - (a.p[0] + u * (b.p[0] - a.p[0])),
-            w.z[1] - (a.p[1] + u * (b.p[1] - a.p[1])),
-        ];
-        let turn = (a.v[0] * b.v[1] - a.v[1] * b.v[0]).atan2(a.v[0] * b.v[0] + a.v[1] * b.v[1]);
-        Some((d, near, turn.abs()))
-    }
-
-    /// A raw plot's cross-track residual, for its radar's early biases.
-    fn cross(&self, w: &Waiting, address: u32) -> Option<CrossMeasurement> {
-        let (d, near, turn) = self.against_track(w)?;
-        if turn.is_nan() || turn > EARLY_MAX_TURN_RAD {
-            return None;
-        }
-        let speed = near.v[0].hypot(near.v[1]);
-        let n = [near.v[1] / speed, -near.v[0] / speed];
-        let y = n[0] * d[0] + n[1] * d[1];
-        let var = quad(n, &w.r) + quad(n, &near.var_m2);
-        let h = std::array::from_fn(|k| n[0] * w.hb[0][k] + n[1] * w.hb[1][k]);
-        (y.is_finite() && var.is_finite() && var > 0.0).then_some(CrossMeasurement {
-            sensor: w.sensor,
-            address,
-            y,
-            var,
-            h,
-        })
-    }
-
-    /// Takes one measurement, unless it lies outside the gate around `prior` (an outlier:
-    /// a jumped plot, a wrong address).
-    fn learn(&mut self, m: &UlMeasurement, prior: Option<UlVariance>) {
-        let (mean, s2) = prior.unwrap_or((0.0, 1.0));
-        if (m.y - mean).abs() > PROVISIONAL_GATE_SIGMA * (m.var + s2).sqrt() {
-            return;
-        }
-        let w = 1.0 / m.var;
-        let jb: f64 = (0..6).map(|k| m.dy_db[k] * m.bias[k]).sum();
-        let i = match self.radars.iter().position(|r| r.sensor == m.sensor) {
-            Some(i) => i,
-            None => {
-                self.radars.push(RadarSums {
-                    sensor: m.sensor,
-                    info: 0.0,
-                    w_y0: 0.0,
-                    w_j: [0.0; 6],
-                });
-                self.radars.len() - 1
-            }
-        };
-        let r = &mut self.radars[i];
-        r.info += w;
-        r.w_y0 += w * (m.y - jb);
-        for k in 0..6 {
-            r.w_j[k] += w * m.dy_db[k];
-        }
-        self.plots += 1;
-    }
-
-    /// A new fix, kept time-sorted; the waiting plots it closes are returned.
-    fn add_fix(&mut self, f: Fix) -> Vec<Waiting> {
-        let i = self.fixes.partition_point(|g| g.t_s <= f.t_s);
-        self.fixes.insert(i, f);
-        while self.fixes.len() > PROVISIONAL_FIXES {
-            self.fixes.pop_front();
-        }
-        let newest = self.fixes.back().map_or(f.t_s, |g| g.t_s);
-        let mut out = Vec::new();
-        for w in std::mem::take(&mut self.waiting) {
-            if w.t_s > newest {
-                self.waiting.push(w);
-            } else {
-                out.push(w);
-            }
-        }
-        out
-    }
-
-    /// A plot: returned now if the fixes around it are in, else waiting for the next one
-    /// (unless it is older than every fix: then no fix will come).
-    fn add_plot(&mut self, w: Waiting) -> Option<Waiting> {
-        let newest = self.fixes.back()?.t_s;
-        if w.t_s <= newest {
-            return Some(w);
-        }
-        if self.waiting.len() >= PROVISIONAL_MAX_WAITING {
-            self.waiting.remove(0);
-        }
-        self.waiting.push(w);
-        None
-    }
-
-    /// The estimate from the plots alone at the current `biases` (set `epoch`):
-    /// (UL, variance), the variance the noise's (1/Σw) plus what the biases' uncertainty
-    /// makes of it (ḡ Σ_b ḡᵀ, ḡ = Σ w·J/Σw: the bias errors are common to a radar's plots
-    /// and do not average out). Kept until the plots or the biases change.
-    fn plots_estimate(&mut self, epoch: u64, biases: &BiasSet) -> Option<UlVariance> {
-        if let Some((v, n, e)) = self.cached
-            && v == epoch
-            && n == self.plots
-        {
-            return e;
-        }
-        let mut info = 0.0;
-        let mut sum = 0.0;
-        let mut g = Vec::with_capacity(self.radars.len());
-        for r in &self.radars {
-            let Some(b) = biases.get(r.sensor) else {
-                continue;
-            };
-            let jb: f64 = (0..6).map(|k| r.w_j[k] * b.estimate[k]).sum();
-            info += r.info;
-            sum += r.w_y0 + jb;
-            g.push((r.sensor, r.w_j));
-        }
-        let e = (info > 0.0).then(|| {
-            for (_, gr) in &mut g {
-                for x in gr.iter_mut() {
-                    *x /= info;
-                }
-            }
-            (sum / info, 1.0 / info + biases.variance_of(&g))
-        });
-        self.cached = Some((epoch, self.plots, e));
-        e
-    }
-}
-
-/// A provisional UL from the plots alone (UL, variance) with the fleet's UL as the prior,
-/// or alone once precise enough: (UL, σ).
-fn with_fleet((y, var): UlVariance, fleet: Option<(f64, f64)>) -> Option<(f64, f64)> {
-    let (ul, var) = match fleet {
-        Some((m, s)) if s > 0.0 => {
-            let (a, b) = (1.0 / var, 1.0 / (s * s));
-            ((y * a + m * b) / (a + b), 1.0 / (a + b))
-        }
-        _ if var.sqrt() <= PROVISIONAL_MAX_SIGMA_S => (y, var),
-        _ => return None,
-    };
-    let sigma = var.sqrt();
-    (ul.is_finite() && sigma.is_finite()).then_some((ul, sigma))
-}
-
-/// Aircraft with a UL the fleet's UL needs before it is used.
-pub const FLEET_MIN_AIRCRAFT: usize = 5;
-
-/// The ULs of the aircraft that have one: count, sum and sum of squares.
-#[derive(Debug, Clone, Copy, Default)]
-struct FleetUl {
-    n: usize,
-    sum: f64,
-    sum2: f64,
-}
-
-impl FleetUl {
-    /// An aircraft's UL, in place of its `old` one if it had one.
-    fn set(&mut self, old: Option<f64>, ul: f64) {
-        match old {
-            Some(o) => {
-                self.sum -= o;
-                self.sum2 -= o * o;
-            }
-            None => self.n += 1,
-        }
-        self.sum += ul;
-        self.sum2 += ul * ul;
-    }
-
-    /// Mean UL and the predictive σ of a new aircraft's, s.
-    fn estimate(&self) -> Option<(f64, f64)> {
-        if self.n < FLEET_MIN_AIRCRAFT {
-            return None;
-        }
-        let n = self.n as f64;
-        let mean = self.sum / n;
-        let var = ((self.sum2 - n * mean * mean) / (n - 1.0)).max(0.0);
-        let sigma = (var * (1.0 + 1.0 / n)).sqrt();
-        (mean.is_finite() && sigma.is_finite()).then_some((mean, sigma))
     }
 }
 
@@ -721,7 +258,7 @@ impl Corrections {
         let (_, biases) = self.biases.as_ref()?;
         let p = self.provisional.get_mut(&address)?;
         let e = p.plots_estimate(self.bias_epoch, biases)?;
-        with_fleet(e, fleet).map(|(ul, s)| (ul, s, p.plots))
+        with_fleet(e, fleet).map(|(ul, s)| (ul, s, p.plots()))
     }
 
     /// The prior a new UL measurement of `address` is gated against.
@@ -767,7 +304,7 @@ impl Corrections {
     }
 
     /// The fleet's UL: the mean over the aircraft with one and the predictive σ of another
-    /// aircraft's, s — once [`FLEET_MIN_AIRCRAFT`] have one.
+    /// aircraft's, s — once [`crate::estimate::fleet::FLEET_MIN_AIRCRAFT`] have one.
     pub fn fleet_latency(&self) -> Option<(f64, f64)> {
         self.fleet.estimate()
     }
@@ -999,7 +536,7 @@ impl Corrections {
     pub fn prune(&mut self, newest_s: f64) {
         self.velocity.retain(|_, v| v.0 >= newest_s - 300.0);
         self.provisional
-            .retain(|_, p| p.fixes.back().is_some_and(|f| f.t_s >= newest_s - 300.0));
+            .retain(|_, p| p.newest_fix_s().is_some_and(|t| t >= newest_s - 300.0));
     }
 }
 
