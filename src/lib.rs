@@ -15,7 +15,8 @@
 pub use survfuse_asterix as asterix;
 pub use survfuse_asterix::source;
 pub use survfuse_core::{
-    associate, estimate, eval, geo, pipeline, report, results, sensors, sim, stream, time, track,
+    associate, bench, estimate, eval, geo, pipeline, report, results, sensors, sim, stream, time,
+    track,
 };
 pub use survfuse_ros as ros;
 pub use survfuse_ros::{bag, launch, node_params, nodes, with_message_type};

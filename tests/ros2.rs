@@ -450,7 +450,7 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
     // one system track per confirmed track of eval's tracker
     assert_eq!(
         got["track_numbers"].as_array().unwrap().len() as u64,
-        u64::from(eval.tracks.as_ref().unwrap().corrected.stats.confirmed),
+        eval.tracks.as_ref().unwrap().corrected.stats.confirmed,
         "track numbers on /surveillance/tracks"
     );
     check_results_against_eval(&common::read_results(&results), &eval);

@@ -16,15 +16,13 @@ use anyhow::Context;
 use serde_yaml_ng::Value;
 
 use super::Outcome;
-use survfuse::asterix::Decoder;
-use survfuse::bag::{BagReader, BagTopic, BagWriter, WriterOptions};
+use survfuse::bench::{self, si};
 use survfuse::launch::NodeSpec;
 use survfuse::nodes::bus::{Bus, DdsSettings};
-use survfuse::pipeline::{self, AdsbParams, ChainParams};
+use survfuse::pipeline;
 use survfuse::report::ReportOptions;
-use survfuse::ros::cdr;
 use survfuse::ros::convert::{adsb_report, radar_plot};
-use survfuse::ros::msg::{AsterixPacket, Header, StreamStatus, Time};
+use survfuse::ros::msg::{AsterixPacket, StreamStatus, Time};
 use survfuse::ros::topics;
 use survfuse::sim::{Scenario, Simulation};
 
@@ -74,12 +72,7 @@ pub struct Args {
 }
 
 /// One line of the table.
-struct Row {
-    figure: String,
-    work: String,
-    seconds: f64,
-    rate: String,
-}
+type Row = survfuse::bench::Figure;
 
 pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let mut what = args.what.clone();
@@ -103,6 +96,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     }
     let scenario = Scenario::load(&args.scenario)?;
     let sim = Simulation::run(&scenario)?;
+    let datagrams: Vec<&[u8]> = sim.datagrams.iter().map(|d| d.bytes.as_slice()).collect();
     let mut rows = Vec::new();
     let mut lost = false;
     eprintln!(
@@ -110,12 +104,16 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         scenario.name,
         scenario.seed,
         sim.datagrams.len(),
-        machine()
+        bench::machine()
     );
     for w in what {
         match w {
-            What::Decode => rows.push(decode(&sim, args.min_seconds)),
-            What::Chain => rows.push(chain(&scenario, &sim, args.min_seconds)),
+            What::Decode => rows.push(bench::decode(&datagrams, args.min_seconds)),
+            What::Chain => rows.push(bench::chain(
+                &datagrams,
+                &report_options(&scenario, &sim),
+                args.min_seconds,
+            )),
             What::Dds => {
                 for arrays in [false, true] {
                     let (r, l) = dds(&scenario, &sim, args.domain_id, Mode::Direct { arrays })?;
@@ -165,94 +163,6 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         );
     }
     Ok(if lost { Outcome::LostData } else { Outcome::Ok })
-}
-
-fn machine() -> String {
-    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
-    let model = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split_once(':'))
-                .map(|(_, m)| m.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
-    format!("{cores} cores, {model}")
-}
-
-fn si(rate: f64, unit: &str) -> String {
-    if rate >= 1e6 {
-        format!("{:.2} M {unit}/s", rate / 1e6)
-    } else if rate >= 1e3 {
-        format!("{:.1} k {unit}/s", rate / 1e3)
-    } else {
-        format!("{rate:.0} {unit}/s")
-    }
-}
-
-/// Repeats `f` for at least `min_s` (at least once); returns runs and total time.
-fn repeat(min_s: f64, mut f: impl FnMut()) -> (u32, f64) {
-    let t0 = Instant::now();
-    let mut n = 0;
-    while n == 0 || t0.elapsed().as_secs_f64() < min_s {
-        f();
-        n += 1;
-    }
-    (n, t0.elapsed().as_secs_f64())
-}
-
-fn decode(sim: &Simulation, min_s: f64) -> Row {
-    let bytes: u64 = sim.datagrams.iter().map(|d| d.bytes.len() as u64).sum();
-    let mut records = 0u64;
-    let mut sum = 0u64;
-    let (n, secs) = repeat(min_s, || {
-        let mut d = Decoder::default();
-        for dg in &sim.datagrams {
-            d.decode(
-                &dg.bytes,
-                0,
-                |r| sum += u64::from(r.record.category()),
-                |_| {},
-            );
-        }
-        records = d.stats.records_total();
-    });
-    std::hint::black_box(sum);
-    let per = secs / f64::from(n);
-    Row {
-        figure: "decode (typed, in memory)".into(),
-        work: format!("{records} records, {:.1} MB, ×{n}", bytes as f64 / 1e6),
-        seconds: per,
-        rate: format!(
-            "{} ({:.0} MB/s)",
-            si(records as f64 / per, "records"),
-            bytes as f64 / per / 1e6
-        ),
-    }
-}
-
-fn chain(scenario: &Scenario, sim: &Simulation, min_s: f64) -> Row {
-    let o = report_options(scenario, sim);
-    let mut n_reports = 0usize;
-    let mut n_refs = 0usize;
-    let (n, secs) = repeat(min_s, || {
-        let reps = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o.clone());
-        let res = pipeline::full(
-            &reps.reports,
-            &ChainParams::default(),
-            &AdsbParams::default(),
-        );
-        n_reports = reps.reports.len();
-        n_refs = res.references.len();
-    });
-    let per = secs / f64::from(n);
-    Row {
-        figure: "offline chain (decode → references)".into(),
-        work: format!("{n_reports} reports, {n_refs} references, ×{n}"),
-        seconds: per,
-        rate: si(n_reports as f64 / per, "reports"),
-    }
 }
 
 /// How the bench reads the simulated feed: in the scenario's plane, with its sensors.
@@ -305,43 +215,9 @@ impl Drop for Scratch {
     }
 }
 
-/// The feed's datagrams as AsterixPacket messages, stamped with their emission times.
-fn packets(scenario: &Scenario, sim: &Simulation) -> Vec<AsterixPacket> {
-    let days = survfuse::time::parse_date(&scenario.date).unwrap_or(0);
-    sim.datagrams
-        .iter()
-        .enumerate()
-        .map(|(i, d)| AsterixPacket {
-            header: Header {
-                stamp: Time::from_unix_s(days as f64 * 86_400.0 + d.t_emit_s),
-                frame_id: String::new(),
-            },
-            source: "bench".into(),
-            sequence: i as u64,
-            data: d.bytes.clone(),
-        })
-        .collect()
-}
-
-fn write_packets_bag(dir: &Path, msgs: &[AsterixPacket]) -> anyhow::Result<()> {
-    let mut w = BagWriter::create(dir, &WriterOptions::default())?;
-    let t = w.add_topic(BagTopic::ours(
-        topics::PACKETS,
-        "AsterixPacket",
-        topics::qos_of(topics::PACKETS),
-    )?)?;
-    for m in msgs {
-        let ns = (m.header.stamp.unix_s() * 1e9) as u64;
-        w.write(t, ns, ns, &cdr::encode(m)?)?;
-    }
-    w.finish()?;
-    Ok(())
-}
-
 fn bag(scenario: &Scenario, sim: &Simulation) -> anyhow::Result<Vec<Row>> {
     let dir =
         Scratch(std::env::temp_dir().join(format!("survfuse-bench-bag-{}", std::process::id())));
-    let pk = packets(scenario, sim);
     let o = report_options(scenario, sim);
     let reps = pipeline::reports(sim.datagrams.iter().map(|d| d.bytes.as_slice()), o).reports;
     let days = survfuse::time::parse_date(&scenario.date).unwrap_or(0);
@@ -354,70 +230,18 @@ fn bag(scenario: &Scenario, sim: &Simulation) -> anyhow::Result<Vec<Row>> {
         .iter()
         .filter_map(|r| adsb_report(r, days, &plane, Default::default()))
         .collect();
-    let n = (pk.len() + plots.len() + adsb.len()) as u64;
-    // what the recorder does per message: serialize, stamp, write; then finish the bag
-    let t0 = Instant::now();
-    let mut w = BagWriter::create(&dir.0, &WriterOptions::default())?;
-    let tp = w.add_topic(BagTopic::ours(
-        topics::PACKETS,
-        "AsterixPacket",
-        topics::qos_of(topics::PACKETS),
-    )?)?;
-    let tr = w.add_topic(BagTopic::ours(
-        topics::PLOTS,
-        "RadarPlot",
-        topics::qos_of(topics::PLOTS),
-    )?)?;
-    let ta = w.add_topic(BagTopic::ours(
-        topics::ADSB,
-        "AdsbReport",
-        topics::qos_of(topics::ADSB),
-    )?)?;
-    fn put<T: serde::Serialize>(
-        w: &mut BagWriter,
-        t: usize,
-        m: &T,
-        stamp: Time,
-    ) -> anyhow::Result<()> {
-        let ns = (stamp.unix_s() * 1e9) as u64;
-        w.write(t, ns, ns, &cdr::encode(m)?)?;
-        Ok(())
-    }
-    for m in &pk {
-        put(&mut w, tp, m, m.header.stamp)?;
-    }
-    for m in &plots {
-        put(&mut w, tr, m, m.header.stamp)?;
-    }
-    for m in &adsb {
-        put(&mut w, ta, m, m.header.stamp)?;
-    }
-    let summary = w.finish()?;
-    let write_s = t0.elapsed().as_secs_f64();
-    let size = std::fs::metadata(&summary.file).map_or(0, |m| m.len());
-    let t1 = Instant::now();
-    let mut read = 0u64;
-    BagReader::open(&dir.0)?.read(false, |_, m| {
-        read += 1;
-        std::hint::black_box(m.data.len());
-        std::ops::ControlFlow::Continue(())
-    })?;
-    let read_s = t1.elapsed().as_secs_f64();
-    anyhow::ensure!(read == n, "read {read} of {n} messages back");
-    Ok(vec![
-        Row {
-            figure: "bag: record (serialize + zstd MCAP)".into(),
-            work: format!("{n} messages, {:.1} MB file", size as f64 / 1e6),
-            seconds: write_s,
-            rate: si(n as f64 / write_s, "messages"),
-        },
-        Row {
-            figure: "bag: read back".into(),
-            work: format!("{n} messages, CRCs checked"),
-            seconds: read_s,
-            rate: si(n as f64 / read_s, "messages"),
-        },
-    ])
+    survfuse::ros::bench::bag(&dir.0, &packets(scenario, sim), &plots, &adsb)
+}
+
+/// The feed's datagrams as AsterixPacket messages, stamped with their emission times.
+fn packets(scenario: &Scenario, sim: &Simulation) -> Vec<AsterixPacket> {
+    let days = survfuse::time::parse_date(&scenario.date).unwrap_or(0);
+    let d: Vec<(f64, &[u8])> = sim
+        .datagrams
+        .iter()
+        .map(|d| (d.t_emit_s, d.bytes.as_slice()))
+        .collect();
+    survfuse::ros::bench::packets(days, &d)
 }
 
 /// How the node set is fed.
@@ -671,7 +495,7 @@ fn dds(
     let data_start_s = pk.first().map_or(0.0, |p| p.header.stamp.unix_s());
     let data_span_s = pk.last().map_or(0.0, |p| p.header.stamp.unix_s()) - data_start_s;
     if replay {
-        write_packets_bag(&bag_dir, &pk)?;
+        survfuse::ros::bench::write_packets_bag(&bag_dir, &pk)?;
     }
     let common = node_params(scenario, domain);
     let mut ingest = common.to_vec();

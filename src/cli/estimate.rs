@@ -179,13 +179,13 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             counts: Some(Counts {
                 reports: read.reports,
                 radar_reports: Some(read.radar_reports),
-                tracks: stats.tracks as u64,
-                segments: stats.sections as u64,
+                tracks: stats.tracks,
+                segments: stats.sections,
                 association: Some(AssociationCounts {
-                    by_address: a.by_address as u64,
-                    by_mode_3a: a.by_mode_3a as u64,
-                    by_mode_3a_to_address: a.by_mode_3a_to_address as u64,
-                    unassociated: a.unassociated as u64,
+                    by_address: a.by_address,
+                    by_mode_3a: a.by_mode_3a,
+                    by_mode_3a_to_address: a.by_mode_3a_to_address,
+                    unassociated: a.unassociated,
                 }),
                 rejected: rejected
                     .iter()

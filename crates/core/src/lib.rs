@@ -11,6 +11,7 @@
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod associate;
+pub mod bench;
 pub mod estimate;
 pub mod eval;
 pub mod geo;

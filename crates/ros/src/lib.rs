@@ -8,6 +8,7 @@
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod bag;
+pub mod bench;
 pub mod builtin;
 pub mod cdr;
 pub mod convert;

@@ -462,11 +462,11 @@ impl<'a> Evaluator<'a> {
         let stats = self.chain.track.stats();
         let counts = Counts {
             reports: 0,
-            tracks: stats.tracks as u64,
-            segments: stats.sections as u64,
-            pieces: Some(stats.pieces as u64),
+            tracks: stats.tracks,
+            segments: stats.sections,
+            pieces: Some(stats.pieces),
             reference_trajectories: Some(references.trajectories()),
-            late_reports: Some(stats.late as u64),
+            late_reports: Some(stats.late),
             peak_reports_held: Some(stats.peak_held as u64),
             ..Default::default()
         };
