@@ -5,136 +5,59 @@
 //! `auto`, which keeps the reading under which every record has a data source and a time of
 //! day).
 
-use serde::Serialize;
-
 use super::cat021::{FlightLevel, GeometricHeight};
 use super::cat062::Wgs84Position;
-use super::error::EncodeError;
-use super::framing::{Format, ItemDef, Uap};
-use super::item::{
-    AircraftAddress, Callsign, DataSourceId, Item, NM_M, TURN_RAD, TimeOfDay, asterix_record, be,
-    field, fixed, put_be, q_angle, q_signed, signed,
-};
+use super::declare::{asterix_record, item};
+use super::framing::Uap;
+use super::item::{AircraftAddress, Callsign, DataSourceId, NM_M, TURN_RAD, TimeOfDay};
 
-const fn d(name: &'static str, format: Format) -> Option<ItemDef> {
-    Some(ItemDef { name, format })
+asterix_record! {
+    /// A CAT021 edition 0.26 record.
+    pub struct Cat021LegacyRecord: category 21 {
+        /// Data source identifier.
+        1 "I010" i010: DataSourceId,
+        /// Time of day.
+        3 "I030" i030: TimeOfDay,
+        /// Position in WGS-84.
+        4 "I130" i130: Wgs84Position,
+        /// Target address.
+        5 "I080" i080: AircraftAddress,
+        /// Geometric altitude.
+        6 "I140" i140: GeometricHeight,
+        /// Flight level.
+        10 "I145" i145: FlightLevel,
+        /// Ground vector.
+        16 "I160" i160: GroundVector,
+        /// Target identification.
+        18 "I170" i170: Callsign,
+    }
+    /// The CAT021 edition 0.26 UAP, FRN 1–35.
+    uap UAP: [Option<ItemDef>; 35] = "I021" [
+        010: 2, 040: 2, 030: 3, 130: 8, 080: 3, 140: 2, 090: 2,
+        210: 1, 230: 2, 145: 2, 150: 2, 151: 2, 152: 2, 155: 2,
+        157: 2, 160: 4, 165: fx, 170: 6, 095: 1, 032: 1, 200: 1,
+        020: 1, 220: (2 2 2 1), 146: 2, 148: 2, 110: (fx [15]), 070: 2, 131: 1,
+        -, -, -, -, -, RE: ex, SP: ex,
+    ];
 }
-
-/// The CAT021 edition 0.26 UAP, FRN 1–35.
-pub static UAP: [Option<ItemDef>; 35] = [
-    d("I021/010", Format::Fixed(2)),
-    d("I021/040", Format::Fixed(2)),
-    d("I021/030", Format::Fixed(3)),
-    d("I021/130", Format::Fixed(8)),
-    d("I021/080", Format::Fixed(3)),
-    d("I021/140", Format::Fixed(2)),
-    d("I021/090", Format::Fixed(2)),
-    d("I021/210", Format::Fixed(1)),
-    d("I021/230", Format::Fixed(2)),
-    d("I021/145", Format::Fixed(2)),
-    d("I021/150", Format::Fixed(2)),
-    d("I021/151", Format::Fixed(2)),
-    d("I021/152", Format::Fixed(2)),
-    d("I021/155", Format::Fixed(2)),
-    d("I021/157", Format::Fixed(2)),
-    d("I021/160", Format::Fixed(4)),
-    d("I021/165", Format::Extended),
-    d("I021/170", Format::Fixed(6)),
-    d("I021/095", Format::Fixed(1)),
-    d("I021/032", Format::Fixed(1)),
-    d("I021/200", Format::Fixed(1)),
-    d("I021/020", Format::Fixed(1)),
-    d(
-        "I021/220",
-        Format::Compound(&[
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(1)),
-        ]),
-    ),
-    d("I021/146", Format::Fixed(2)),
-    d("I021/148", Format::Fixed(2)),
-    d(
-        "I021/110",
-        Format::Compound(&[Some(Format::Extended), Some(Format::Repetitive(15))]),
-    ),
-    d("I021/070", Format::Fixed(2)),
-    d("I021/131", Format::Fixed(1)),
-    None,
-    None,
-    None,
-    None,
-    None,
-    d("I021/RE", Format::Explicit),
-    d("I021/SP", Format::Explicit),
-];
 
 /// The UAP as a slice.
 pub fn uap() -> &'static Uap {
     &UAP
 }
 
-asterix_record! {
-    /// A CAT021 edition 0.26 record.
-    pub struct Cat021LegacyRecord: category 21, uap UAP {
-        1 "I010" /// Data source identifier.
-        i010: DataSourceId,
-        3 "I030" /// Time of day.
-        i030: TimeOfDay,
-        4 "I130" /// Position in WGS-84.
-        i130: Wgs84Position,
-        5 "I080" /// Target address.
-        i080: AircraftAddress,
-        6 "I140" /// Geometric altitude.
-        i140: GeometricHeight,
-        11 "I145" /// Flight level.
-        i145: FlightLevel,
-        16 "I160" /// Ground vector.
-        i160: GroundVector,
-        18 "I170" /// Target identification.
-        i170: Callsign,
-    }
-}
+item! {
+    /// LSB of I021/160 (edition 0.26) ground speed: 2⁻¹⁴ NM/s.
+    const GS_LSB_MPS: f64 = NM_M / 16384.0;
+    /// LSB of I021/160 (edition 0.26) track angle: 360°/2¹⁶.
+    const TA_LSB_RAD: f64 = TURN_RAD / 65536.0;
 
-/// I021/160 (edition 0.26) ground vector.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct GroundVector {
-    /// Ground speed, LSB 2⁻¹⁴ NM/s (two's complement).
-    pub ground_speed_mps: f64,
-    /// Track angle from true north, clockwise, LSB 360°/2¹⁶.
-    pub track_angle_rad: f64,
-}
-
-const GS_LSB_MPS: f64 = NM_M / 16384.0;
-const TA_LSB_RAD: f64 = TURN_RAD / 65536.0;
-
-impl Item for GroundVector {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<4>(bytes)?);
-        Ok(GroundVector {
-            ground_speed_mps: signed(field(v, 16, 16), 16) as f64 * GS_LSB_MPS,
-            track_angle_rad: field(v, 0, 16) as f64 * TA_LSB_RAD,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let gs = q_signed(
-            "I021/160",
-            "ground_speed_mps",
-            self.ground_speed_mps,
-            GS_LSB_MPS,
-            16,
-        )?;
-        let ta = q_angle(
-            "I021/160",
-            "track_angle_rad",
-            self.track_angle_rad,
-            TA_LSB_RAD,
-            16,
-        )?;
-        put_be(out, gs << 16 | ta, 4);
-        Ok(())
+    /// I021/160 (edition 0.26) ground vector.
+    pub struct GroundVector: fixed 4, "I021/160" {
+        /// Ground speed, LSB 2⁻¹⁴ NM/s (two's complement).
+        ground_speed_mps: f64 = signed(32/17, GS_LSB_MPS),
+        /// Track angle from true north, clockwise, LSB 360°/2¹⁶.
+        track_angle_rad: f64 = angle(16/1, TA_LSB_RAD),
     }
 }
 

@@ -23,393 +23,259 @@
 
 use serde::Serialize;
 
+use super::declare::{asterix_record, item};
 use super::error::EncodeError;
-use super::framing::{Format, ItemDef, Uap};
+use super::framing::Uap;
 use super::item::{
-    AircraftAddress, Callsign, DataSourceId, Extents, FL_M, FT_M, Further, Item, Mode3ACode, NM_M,
-    TURN_RAD, TimeOfDay, TrackNumber, asterix_record, be, field, fixed, put_be, q_angle, q_signed,
-    q_unsigned, signed,
+    AircraftAddress, Callsign, DataSourceId, FL_M, FT_M, Item, Mode3ACode, NM_M, TURN_RAD,
+    TimeOfDay, TrackNumber, fixed,
 };
 
-const fn d(name: &'static str, format: Format) -> Option<ItemDef> {
-    Some(ItemDef { name, format })
+asterix_record! {
+    /// A CAT048 record.
+    pub struct Cat048Record: category 48 {
+        /// Data source identifier.
+        1 "I010" i010: DataSourceId,
+        /// Time of day (detection time, UTC).
+        2 "I140" i140: TimeOfDay,
+        /// Target report descriptor.
+        3 "I020" i020: TargetReportDescriptor,
+        /// Measured position in polar coordinates (slant range, azimuth).
+        4 "I040" i040: MeasuredPolar,
+        /// Mode 3/A code.
+        5 "I070" i070: Mode3A,
+        /// Flight level (Mode C), signed.
+        6 "I090" i090: FlightLevel,
+        /// Radar plot characteristics.
+        7 "I130" i130: PlotCharacteristics,
+        /// Mode S aircraft address.
+        8 "I220" i220: AircraftAddress,
+        /// Aircraft identification.
+        9 "I240" i240: Callsign,
+        /// Mode S MB data (BDS registers, raw).
+        10 "I250" i250: BdsRegisters,
+        /// Track number.
+        11 "I161" i161: TrackNumber,
+        /// Calculated position in Cartesian coordinates.
+        12 "I042" i042: CartesianPosition,
+        /// Calculated track velocity in polar coordinates.
+        13 "I200" i200: TrackVelocity,
+        /// Track status.
+        14 "I170" i170: TrackStatus,
+        /// Track quality.
+        15 "I210" i210: TrackQuality,
+        /// Height measured by a 3D radar.
+        19 "I110" i110: Height3d,
+        /// Communications/ACAS capability and flight status.
+        21 "I230" i230: CommsAcas,
+    }
+    /// The CAT048 UAP, FRN 1–28.
+    uap UAP: [Option<ItemDef>; 28] = "I048" [
+        010: 2, 140: 3, 020: fx, 040: 4, 070: 2, 090: 2, 130: (1 * 7),
+        220: 3, 240: 6, 250: [8], 161: 2, 042: 4, 200: 4, 170: fx,
+        210: 4, 030: rfx, 080: 2, 100: 4, 110: 2, 120: (2 [6]), 230: 2,
+        260: 7, 055: 1, 050: 2, 065: 1, 060: 2, SP: ex, RE: ex,
+    ];
 }
-
-static I130_SUBS: [Option<Format>; 7] = [Some(Format::Fixed(1)); 7];
-static I120_SUBS: [Option<Format>; 2] = [Some(Format::Fixed(2)), Some(Format::Repetitive(6))];
-
-/// The CAT048 UAP, FRN 1–28.
-pub static UAP: [Option<ItemDef>; 28] = [
-    d("I048/010", Format::Fixed(2)),
-    d("I048/140", Format::Fixed(3)),
-    d("I048/020", Format::Extended),
-    d("I048/040", Format::Fixed(4)),
-    d("I048/070", Format::Fixed(2)),
-    d("I048/090", Format::Fixed(2)),
-    d("I048/130", Format::Compound(&I130_SUBS)),
-    d("I048/220", Format::Fixed(3)),
-    d("I048/240", Format::Fixed(6)),
-    d("I048/250", Format::Repetitive(8)),
-    d("I048/161", Format::Fixed(2)),
-    d("I048/042", Format::Fixed(4)),
-    d("I048/200", Format::Fixed(4)),
-    d("I048/170", Format::Extended),
-    d("I048/210", Format::Fixed(4)),
-    d("I048/030", Format::RepetitiveFx),
-    d("I048/080", Format::Fixed(2)),
-    d("I048/100", Format::Fixed(4)),
-    d("I048/110", Format::Fixed(2)),
-    d("I048/120", Format::Compound(&I120_SUBS)),
-    d("I048/230", Format::Fixed(2)),
-    d("I048/260", Format::Fixed(7)),
-    d("I048/055", Format::Fixed(1)),
-    d("I048/050", Format::Fixed(2)),
-    d("I048/065", Format::Fixed(1)),
-    d("I048/060", Format::Fixed(2)),
-    d("I048/SP", Format::Explicit),
-    d("I048/RE", Format::Explicit),
-];
 
 /// The UAP as a slice.
 pub fn uap() -> &'static Uap {
     &UAP
 }
 
-asterix_record! {
-    /// A CAT048 record.
-    pub struct Cat048Record: category 48, uap UAP {
-        1 "I010" /// Data source identifier.
-        i010: DataSourceId,
-        2 "I140" /// Time of day (detection time, UTC).
-        i140: TimeOfDay,
-        3 "I020" /// Target report descriptor.
-        i020: TargetReportDescriptor,
-        4 "I040" /// Measured position in polar coordinates (slant range, azimuth).
-        i040: MeasuredPolar,
-        5 "I070" /// Mode 3/A code.
-        i070: Mode3A,
-        6 "I090" /// Flight level (Mode C), signed.
-        i090: FlightLevel,
-        7 "I130" /// Radar plot characteristics.
-        i130: PlotCharacteristics,
-        8 "I220" /// Mode S aircraft address.
-        i220: AircraftAddress,
-        9 "I240" /// Aircraft identification.
-        i240: Callsign,
-        10 "I250" /// Mode S MB data (BDS registers, raw).
-        i250: BdsRegisters,
-        11 "I161" /// Track number.
-        i161: TrackNumber,
-        12 "I042" /// Calculated position in Cartesian coordinates.
-        i042: CartesianPosition,
-        13 "I200" /// Calculated track velocity in polar coordinates.
-        i200: TrackVelocity,
-        14 "I170" /// Track status.
-        i170: TrackStatus,
-        15 "I210" /// Track quality.
-        i210: TrackQuality,
-        19 "I110" /// Height measured by a 3D radar.
-        i110: Height3d,
-        21 "I230" /// Communications/ACAS capability and flight status.
-        i230: CommsAcas,
+item! {
+    /// I048/020 target report descriptor (extended; up to 3 extents are typed).
+    pub struct TargetReportDescriptor: extended 3, "I048/020" {
+        /// TYP: 0 no detection, 1 PSR, 2 SSR, 3 SSR+PSR, 4 Mode S all-call, 5 Mode S roll-call,
+        /// 6 all-call+PSR, 7 roll-call+PSR.
+        typ: u8 = code(1: 8/6),
+        /// SIM: 1 simulated.
+        sim: u8 = code(1: 5),
+        /// RDP: RDP chain 1 (0) or 2 (1).
+        rdp: u8 = code(1: 4),
+        /// SPI: special position identification.
+        spi: u8 = code(1: 3),
+        /// RAB: 1 report from a field monitor.
+        rab: u8 = code(1: 2),
+        /// TST: 1 test target (extent 1).
+        tst: u8 = code(2: 8),
+        /// ERR: 1 extended range present.
+        err: u8 = code(2: 7),
+        /// XPP: 1 X-pulse present.
+        xpp: u8 = code(2: 6),
+        /// ME: military emergency.
+        me: u8 = code(2: 5),
+        /// MI: military identification.
+        mi: u8 = code(2: 4),
+        /// FOE/FRI: Mode 4 result.
+        foe_fri: u8 = code(2: 3/2),
+        /// ADSB EP and VAL bits (extent 2), as `EP<<1 | VAL`.
+        adsb: u8 = code(3: 8/7),
+        /// SCN EP and VAL bits.
+        scn: u8 = code(3: 6/5),
+        /// PAI EP and VAL bits.
+        pai: u8 = code(3: 4/3),
     }
-}
 
-/// I048/020 target report descriptor (extended; up to 3 extents are typed).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct TargetReportDescriptor {
-    /// Number of octets received (an encoder writes at least this many).
-    pub extents: u8,
-    /// TYP: 0 no detection, 1 PSR, 2 SSR, 3 SSR+PSR, 4 Mode S all-call, 5 Mode S roll-call,
-    /// 6 all-call+PSR, 7 roll-call+PSR.
-    pub typ: u8,
-    /// SIM: 1 simulated.
-    pub sim: u8,
-    /// RDP: RDP chain 1 (0) or 2 (1).
-    pub rdp: u8,
-    /// SPI: special position identification.
-    pub spi: u8,
-    /// RAB: 1 report from a field monitor.
-    pub rab: u8,
-    /// TST: 1 test target (extent 1).
-    pub tst: u8,
-    /// ERR: 1 extended range present.
-    pub err: u8,
-    /// XPP: 1 X-pulse present.
-    pub xpp: u8,
-    /// ME: military emergency.
-    pub me: u8,
-    /// MI: military identification.
-    pub mi: u8,
-    /// FOE/FRI: Mode 4 result.
-    pub foe_fri: u8,
-    /// ADSB EP and VAL bits (extent 2), as `EP<<1 | VAL`.
-    pub adsb: u8,
-    /// SCN EP and VAL bits.
-    pub scn: u8,
-    /// PAI EP and VAL bits.
-    pub pai: u8,
-    /// Further extents not defined by edition 1.31, kept raw (FX cleared).
-    #[serde(skip_serializing_if = "Further::is_empty")]
-    pub further: Further,
-}
+    /// LSB of I048/040 RHO: 1/256 NM.
+    pub const RHO_LSB_M: f64 = NM_M / 256.0;
+    /// LSB of I048/040 THETA: 360°/2¹⁶.
+    pub const THETA_LSB_RAD: f64 = TURN_RAD / 65536.0;
 
-impl Item for TargetReportDescriptor {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let e = Extents::read(bytes)?;
-        let (a, b, c) = (e.get(0), e.get(1), e.get(2));
-        Ok(TargetReportDescriptor {
-            extents: e.len as u8,
-            typ: field(a, 5, 3) as u8,
-            sim: field(a, 4, 1) as u8,
-            rdp: field(a, 3, 1) as u8,
-            spi: field(a, 2, 1) as u8,
-            rab: field(a, 1, 1) as u8,
-            tst: field(b, 7, 1) as u8,
-            err: field(b, 6, 1) as u8,
-            xpp: field(b, 5, 1) as u8,
-            me: field(b, 4, 1) as u8,
-            mi: field(b, 3, 1) as u8,
-            foe_fri: field(b, 1, 2) as u8,
-            adsb: field(c, 6, 2) as u8,
-            scn: field(c, 4, 2) as u8,
-            pai: field(c, 2, 2) as u8,
-            further: Further::of(&e, 3),
-        })
+    /// I048/040 measured position: slant range and azimuth from the radar.
+    pub struct MeasuredPolar: fixed 4, "I048/040" {
+        /// Slant range, LSB 1/256 NM (7.234 m), below 256 NM.
+        rho_m: f64 = unsigned(32/17, RHO_LSB_M),
+        /// Azimuth from north, clockwise, LSB 360°/2¹⁶, in `[0, 2π)`.
+        theta_rad: f64 = angle(16/1, THETA_LSB_RAD),
     }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let mut o = vec![
-            (self.typ & 7) << 5
-                | (self.sim & 1) << 4
-                | (self.rdp & 1) << 3
-                | (self.spi & 1) << 2
-                | (self.rab & 1) << 1,
-            (self.tst & 1) << 7
-                | (self.err & 1) << 6
-                | (self.xpp & 1) << 5
-                | (self.me & 1) << 4
-                | (self.mi & 1) << 3
-                | (self.foe_fri & 3) << 1,
-            (self.adsb & 3) << 6 | (self.scn & 3) << 4 | (self.pai & 3) << 2,
-        ];
-        o.extend_from_slice(self.further.as_slice());
-        Extents::write(&o, self.extents as usize, out);
-        Ok(())
+
+    /// I048/070 Mode 3/A code with its validity bits.
+    pub struct Mode3A: fixed 2, "I048/070" {
+        /// V: 1 code not validated.
+        v: u8 = code(16),
+        /// G: 1 garbled.
+        g: u8 = code(15),
+        /// L: 1 code not extracted during the last scan (smoothed).
+        l: u8 = code(14),
+        /// The code, four octal digits.
+        mode_3a: Mode3ACode = code(12/1),
     }
-}
 
-/// LSB of I048/040 RHO: 1/256 NM.
-pub const RHO_LSB_M: f64 = NM_M / 256.0;
-/// LSB of I048/040 THETA: 360°/2¹⁶.
-pub const THETA_LSB_RAD: f64 = TURN_RAD / 65536.0;
+    /// LSB of a CAT048/CAT021 flight level: 1/4 FL (25 ft).
+    pub const FL_LSB_M: f64 = FL_M / 4.0;
 
-/// I048/040 measured position: slant range and azimuth from the radar.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct MeasuredPolar {
-    /// Slant range, LSB 1/256 NM (7.234 m), below 256 NM.
-    pub rho_m: f64,
-    /// Azimuth from north, clockwise, LSB 360°/2¹⁶, in `[0, 2π)`.
-    pub theta_rad: f64,
-}
-
-impl Item for MeasuredPolar {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<4>(bytes)?);
-        Ok(MeasuredPolar {
-            rho_m: field(v, 16, 16) as f64 * RHO_LSB_M,
-            theta_rad: field(v, 0, 16) as f64 * THETA_LSB_RAD,
-        })
+    /// I048/090 flight level (Mode C), read as signed 14 bits (the edition text says unsigned;
+    /// fielded radars send two's complement, e.g. 0x3FFC for FL −1).
+    pub struct FlightLevel: fixed 2, "I048/090" {
+        /// V: 1 code not validated.
+        v: u8 = code(16),
+        /// G: 1 garbled.
+        g: u8 = code(15),
+        /// Pressure altitude (flight level × 100 ft in metres), LSB 1/4 FL = 7.62 m.
+        pressure_altitude_m: f64 = signed(14/1, FL_LSB_M),
     }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let rho = q_unsigned("I048/040", "rho_m", self.rho_m, RHO_LSB_M, 16)?;
-        let theta = q_angle("I048/040", "theta_rad", self.theta_rad, THETA_LSB_RAD, 16)?;
-        put_be(out, rho << 16 | theta, 4);
-        Ok(())
+
+    /// LSB of I048/130 SRL and PRL: 360°/2¹³.
+    pub const RUNLENGTH_LSB_RAD: f64 = TURN_RAD / 8192.0;
+
+    /// LSB of I048/130 APD: 360°/2¹⁴.
+    pub const APD_LSB_RAD: f64 = TURN_RAD / 16384.0;
+
+    /// I048/130 radar plot characteristics (compound; every subfield optional).
+    pub struct PlotCharacteristics: compound 7, "I048/130" {
+        /// SRL: SSR plot runlength, LSB 360°/2¹³.
+        srl_rad: Option<f64> = unsigned(1: 8/1, RUNLENGTH_LSB_RAD),
+        /// SRR: number of received SSR replies.
+        srr: Option<u8> = code(2: 8/1),
+        /// SAM: amplitude of the SSR reply, dBm.
+        sam_dbm: Option<i8> = code(3: 8/1),
+        /// PRL: primary plot runlength, LSB 360°/2¹³.
+        prl_rad: Option<f64> = unsigned(4: 8/1, RUNLENGTH_LSB_RAD),
+        /// PAM: amplitude of the primary plot, dBm.
+        pam_dbm: Option<i8> = code(5: 8/1),
+        /// RPD: range difference PSR − SSR, LSB 1/256 NM.
+        rpd_m: Option<f64> = signed(6: 8/1, RHO_LSB_M),
+        /// APD: azimuth difference PSR − SSR, LSB 360°/2¹⁴.
+        apd_rad: Option<f64> = signed(7: 8/1, APD_LSB_RAD),
     }
-}
 
-/// I048/070 Mode 3/A code with its validity bits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct Mode3A {
-    /// V: 1 code not validated.
-    pub v: u8,
-    /// G: 1 garbled.
-    pub g: u8,
-    /// L: 1 code not extracted during the last scan (smoothed).
-    pub l: u8,
-    /// The code, four octal digits.
-    pub mode_3a: Mode3ACode,
-}
+    /// LSB of I048/042 X and Y: 1/128 NM.
+    pub const CART_LSB_M: f64 = NM_M / 128.0;
 
-impl Item for Mode3A {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<2>(bytes)?);
-        Ok(Mode3A {
-            v: field(v, 15, 1) as u8,
-            g: field(v, 14, 1) as u8,
-            l: field(v, 13, 1) as u8,
-            mode_3a: Mode3ACode(field(v, 0, 12) as u16),
-        })
+    /// I048/042 calculated position, Cartesian, radar-centred (x east, y north).
+    pub struct CartesianPosition: fixed 4, "I048/042" {
+        /// X, LSB 1/128 NM, ±256 NM.
+        x_m: f64 = signed(32/17, CART_LSB_M),
+        /// Y, LSB 1/128 NM, ±256 NM.
+        y_m: f64 = signed(16/1, CART_LSB_M),
     }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let v = u64::from(self.v & 1) << 15
-            | u64::from(self.g & 1) << 14
-            | u64::from(self.l & 1) << 13
-            | u64::from(self.mode_3a.0 & 0xFFF);
-        put_be(out, v, 2);
-        Ok(())
+
+    /// LSB of ASTERIX ground speeds: 2⁻¹⁴ NM/s.
+    pub const SPEED_LSB_MPS: f64 = NM_M / 16384.0;
+
+    /// I048/200 calculated track velocity, polar.
+    pub struct TrackVelocity: fixed 4, "I048/200" {
+        /// Ground speed, LSB 2⁻¹⁴ NM/s (0.113 m/s).
+        ground_speed_mps: f64 = unsigned(32/17, SPEED_LSB_MPS),
+        /// Heading from north, clockwise, LSB 360°/2¹⁶.
+        heading_rad: f64 = angle(16/1, THETA_LSB_RAD),
     }
-}
 
-/// LSB of a CAT048/CAT021 flight level: 1/4 FL (25 ft).
-pub const FL_LSB_M: f64 = FL_M / 4.0;
+    /// I048/170 track status (extended; 2 extents typed).
+    pub struct TrackStatus: extended 2, "I048/170" {
+        /// CNF: 0 confirmed, 1 tentative.
+        cnf: u8 = code(1: 8),
+        /// RAD: 0 combined, 1 PSR, 2 SSR/Mode S, 3 invalid.
+        rad: u8 = code(1: 7/6),
+        /// DOU: 1 low confidence in plot-to-track association.
+        dou: u8 = code(1: 5),
+        /// MAH: 1 horizontal manoeuvre.
+        mah: u8 = code(1: 4),
+        /// CDM: 0 maintaining, 1 climbing, 2 descending, 3 unknown.
+        cdm: u8 = code(1: 3/2),
+        /// TRE: 1 last report of the track.
+        tre: u8 = code(2: 8),
+        /// GHO: 1 ghost track.
+        gho: u8 = code(2: 7),
+        /// SUP: 1 track maintained with neighbour information.
+        sup: u8 = code(2: 6),
+        /// TCC: plot coordinate transformation mechanism.
+        tcc: u8 = code(2: 5),
+    }
 
-/// I048/090 flight level (Mode C), read as signed 14 bits (the edition text says unsigned;
-/// fielded radars send two's complement, e.g. 0x3FFC for FL −1).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct FlightLevel {
-    /// V: 1 code not validated.
-    pub v: u8,
-    /// G: 1 garbled.
-    pub g: u8,
-    /// Pressure altitude (flight level × 100 ft in metres), LSB 1/4 FL = 7.62 m.
-    pub pressure_altitude_m: f64,
+    /// LSB of I048/210 σ heading: 360°/2¹².
+    pub const SIGMA_HEADING_LSB_RAD: f64 = TURN_RAD / 4096.0;
+
+    /// I048/210 track quality (standard deviations).
+    pub struct TrackQuality: fixed 4, "I048/210" {
+        /// σ x, LSB 1/128 NM.
+        sigma_x_m: f64 = unsigned(32/25, CART_LSB_M),
+        /// σ y, LSB 1/128 NM.
+        sigma_y_m: f64 = unsigned(24/17, CART_LSB_M),
+        /// σ ground speed, LSB 2⁻¹⁴ NM/s.
+        sigma_v_mps: f64 = unsigned(16/9, SPEED_LSB_MPS),
+        /// σ heading, LSB 360°/2¹².
+        sigma_h_rad: f64 = unsigned(8/1, SIGMA_HEADING_LSB_RAD),
+    }
+
+    /// LSB of I048/110: 25 ft.
+    pub const HEIGHT_3D_LSB_M: f64 = 25.0 * FT_M;
+
+    /// I048/110 height measured by a 3D radar.
+    pub struct Height3d: fixed 2, "I048/110" {
+        /// Height, LSB 25 ft (7.62 m), signed 14 bits.
+        height_m: f64 = signed(14/1, HEIGHT_3D_LSB_M),
+    }
+
+    /// I048/230 communications/ACAS capability and flight status.
+    pub struct CommsAcas: fixed 2, "I048/230" {
+        /// COM: communications capability.
+        com: u8 = code(16/14),
+        /// STAT: flight status.
+        stat: u8 = code(13/11),
+        /// SI: SI/II transponder capability.
+        si: u8 = code(10),
+        /// MSSC: Mode S specific service capability.
+        mssc: u8 = code(8),
+        /// ARC: altitude reporting capability (0: 100 ft, 1: 25 ft).
+        arc: u8 = code(7),
+        /// AIC: aircraft identification capability.
+        aic: u8 = code(6),
+        /// B1A: BDS 1,0 bit 16.
+        b1a: u8 = code(5),
+        /// B1B: BDS 1,0 bits 37–40.
+        b1b: u8 = code(4/1),
+        /// Spare bit as received.
+        #[serde(skip)]
+        spare: u8 = spare(9),
+    }
 }
 
 impl FlightLevel {
     /// The flight level in hundreds of feet.
     pub fn flight_level(&self) -> f64 {
         self.pressure_altitude_m / FL_M
-    }
-}
-
-impl Item for FlightLevel {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<2>(bytes)?);
-        Ok(FlightLevel {
-            v: field(v, 15, 1) as u8,
-            g: field(v, 14, 1) as u8,
-            pressure_altitude_m: signed(field(v, 0, 14), 14) as f64 * FL_LSB_M,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let fl = q_signed(
-            "I048/090",
-            "pressure_altitude_m",
-            self.pressure_altitude_m,
-            FL_LSB_M,
-            14,
-        )?;
-        put_be(
-            out,
-            u64::from(self.v & 1) << 15 | u64::from(self.g & 1) << 14 | fl,
-            2,
-        );
-        Ok(())
-    }
-}
-
-/// LSB of I048/130 SRL and PRL: 360°/2¹³.
-pub const RUNLENGTH_LSB_RAD: f64 = TURN_RAD / 8192.0;
-
-/// I048/130 radar plot characteristics (compound; every subfield optional).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct PlotCharacteristics {
-    /// SRL: SSR plot runlength, LSB 360°/2¹³.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub srl_rad: Option<f64>,
-    /// SRR: number of received SSR replies.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub srr: Option<u8>,
-    /// SAM: amplitude of the SSR reply, dBm.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub sam_dbm: Option<i8>,
-    /// PRL: primary plot runlength, LSB 360°/2¹³.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub prl_rad: Option<f64>,
-    /// PAM: amplitude of the primary plot, dBm.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub pam_dbm: Option<i8>,
-    /// RPD: range difference PSR − SSR, LSB 1/256 NM.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rpd_m: Option<f64>,
-    /// APD: azimuth difference PSR − SSR, LSB 360°/2¹⁴.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub apd_rad: Option<f64>,
-}
-
-impl Item for PlotCharacteristics {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let (&primary, rest) = bytes.split_first().ok_or("empty compound item")?;
-        if primary & 1 != 0 {
-            return Err("I048/130 primary subfield extends beyond 7 subfields");
-        }
-        let mut out = PlotCharacteristics::default();
-        let mut data = rest.iter();
-        let mut next = || data.next().copied().ok_or("subfield missing");
-        if primary & 0x80 != 0 {
-            out.srl_rad = Some(f64::from(next()?) * RUNLENGTH_LSB_RAD);
-        }
-        if primary & 0x40 != 0 {
-            out.srr = Some(next()?);
-        }
-        if primary & 0x20 != 0 {
-            out.sam_dbm = Some(next()? as i8);
-        }
-        if primary & 0x10 != 0 {
-            out.prl_rad = Some(f64::from(next()?) * RUNLENGTH_LSB_RAD);
-        }
-        if primary & 0x08 != 0 {
-            out.pam_dbm = Some(next()? as i8);
-        }
-        if primary & 0x04 != 0 {
-            out.rpd_m = Some(f64::from(next()? as i8) * RHO_LSB_M);
-        }
-        if primary & 0x02 != 0 {
-            out.apd_rad = Some(f64::from(next()? as i8) * TURN_RAD / 16384.0);
-        }
-        Ok(out)
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        const N: &str = "I048/130";
-        let mut primary = 0u8;
-        let mut sub = Vec::with_capacity(7);
-        if let Some(v) = self.srl_rad {
-            primary |= 0x80;
-            sub.push(q_unsigned(N, "srl_rad", v, RUNLENGTH_LSB_RAD, 8)? as u8);
-        }
-        if let Some(v) = self.srr {
-            primary |= 0x40;
-            sub.push(v);
-        }
-        if let Some(v) = self.sam_dbm {
-            primary |= 0x20;
-            sub.push(v as u8);
-        }
-        if let Some(v) = self.prl_rad {
-            primary |= 0x10;
-            sub.push(q_unsigned(N, "prl_rad", v, RUNLENGTH_LSB_RAD, 8)? as u8);
-        }
-        if let Some(v) = self.pam_dbm {
-            primary |= 0x08;
-            sub.push(v as u8);
-        }
-        if let Some(v) = self.rpd_m {
-            primary |= 0x04;
-            sub.push(q_signed(N, "rpd_m", v, RHO_LSB_M, 8)? as u8);
-        }
-        if let Some(v) = self.apd_rad {
-            primary |= 0x02;
-            sub.push(q_signed(N, "apd_rad", v, TURN_RAD / 16384.0, 8)? as u8);
-        }
-        out.push(primary);
-        out.extend_from_slice(&sub);
-        Ok(())
     }
 }
 
@@ -457,287 +323,24 @@ impl BdsRegister {
     }
 }
 
-/// I048/250 Mode S MB data: the BDS registers of the reply.
-#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize)]
-#[serde(transparent)]
-pub struct BdsRegisters(pub Vec<BdsRegister>);
-
-impl Item for BdsRegisters {
+impl Item for BdsRegister {
     #[inline]
     fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let (&rep, rest) = bytes.split_first().ok_or("empty repetitive item")?;
-        if rest.len() != rep as usize * 8 {
-            return Err("repetition count disagrees with the item length");
-        }
-        Ok(BdsRegisters(
-            rest.chunks_exact(8)
-                .map(|c| BdsRegister {
-                    mb_data: [c[0], c[1], c[2], c[3], c[4], c[5], c[6]],
-                    bds1: c[7] >> 4,
-                    bds2: c[7] & 0xF,
-                })
-                .collect(),
-        ))
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let rep = u8::try_from(self.0.len()).map_err(|_| EncodeError::BadRawItem {
-            item: "I048/250",
-            reason: "more than 255 registers",
-        })?;
-        out.push(rep);
-        for r in &self.0 {
-            out.extend_from_slice(&r.mb_data);
-            out.push((r.bds1 & 0xF) << 4 | (r.bds2 & 0xF));
-        }
-        Ok(())
-    }
-}
-
-/// LSB of I048/042 X and Y: 1/128 NM.
-pub const CART_LSB_M: f64 = NM_M / 128.0;
-
-/// I048/042 calculated position, Cartesian, radar-centred (x east, y north).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct CartesianPosition {
-    /// X, LSB 1/128 NM, ±256 NM.
-    pub x_m: f64,
-    /// Y, LSB 1/128 NM, ±256 NM.
-    pub y_m: f64,
-}
-
-impl Item for CartesianPosition {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<4>(bytes)?);
-        Ok(CartesianPosition {
-            x_m: signed(field(v, 16, 16), 16) as f64 * CART_LSB_M,
-            y_m: signed(field(v, 0, 16), 16) as f64 * CART_LSB_M,
+        let [m0, m1, m2, m3, m4, m5, m6, bds] = fixed::<8>(bytes)?;
+        Ok(BdsRegister {
+            mb_data: [m0, m1, m2, m3, m4, m5, m6],
+            bds1: bds >> 4,
+            bds2: bds & 0xF,
         })
     }
     fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let x = q_signed("I048/042", "x_m", self.x_m, CART_LSB_M, 16)?;
-        let y = q_signed("I048/042", "y_m", self.y_m, CART_LSB_M, 16)?;
-        put_be(out, x << 16 | y, 4);
+        out.extend_from_slice(&self.mb_data);
+        out.push((self.bds1 & 0xF) << 4 | (self.bds2 & 0xF));
         Ok(())
     }
 }
 
-/// LSB of ASTERIX ground speeds: 2⁻¹⁴ NM/s.
-pub const SPEED_LSB_MPS: f64 = NM_M / 16384.0;
-
-/// I048/200 calculated track velocity, polar.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct TrackVelocity {
-    /// Ground speed, LSB 2⁻¹⁴ NM/s (0.113 m/s).
-    pub ground_speed_mps: f64,
-    /// Heading from north, clockwise, LSB 360°/2¹⁶.
-    pub heading_rad: f64,
-}
-
-impl Item for TrackVelocity {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<4>(bytes)?);
-        Ok(TrackVelocity {
-            ground_speed_mps: field(v, 16, 16) as f64 * SPEED_LSB_MPS,
-            heading_rad: field(v, 0, 16) as f64 * THETA_LSB_RAD,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let gs = q_unsigned(
-            "I048/200",
-            "ground_speed_mps",
-            self.ground_speed_mps,
-            SPEED_LSB_MPS,
-            16,
-        )?;
-        let hdg = q_angle(
-            "I048/200",
-            "heading_rad",
-            self.heading_rad,
-            THETA_LSB_RAD,
-            16,
-        )?;
-        put_be(out, gs << 16 | hdg, 4);
-        Ok(())
-    }
-}
-
-/// I048/170 track status (extended; 2 extents typed).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct TrackStatus {
-    /// Number of octets received.
-    pub extents: u8,
-    /// CNF: 0 confirmed, 1 tentative.
-    pub cnf: u8,
-    /// RAD: 0 combined, 1 PSR, 2 SSR/Mode S, 3 invalid.
-    pub rad: u8,
-    /// DOU: 1 low confidence in plot-to-track association.
-    pub dou: u8,
-    /// MAH: 1 horizontal manoeuvre.
-    pub mah: u8,
-    /// CDM: 0 maintaining, 1 climbing, 2 descending, 3 unknown.
-    pub cdm: u8,
-    /// TRE: 1 last report of the track.
-    pub tre: u8,
-    /// GHO: 1 ghost track.
-    pub gho: u8,
-    /// SUP: 1 track maintained with neighbour information.
-    pub sup: u8,
-    /// TCC: plot coordinate transformation mechanism.
-    pub tcc: u8,
-    /// Further extents, raw.
-    #[serde(skip_serializing_if = "Further::is_empty")]
-    pub further: Further,
-}
-
-impl Item for TrackStatus {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let e = Extents::read(bytes)?;
-        let (a, b) = (e.get(0), e.get(1));
-        Ok(TrackStatus {
-            extents: e.len as u8,
-            cnf: field(a, 7, 1) as u8,
-            rad: field(a, 5, 2) as u8,
-            dou: field(a, 4, 1) as u8,
-            mah: field(a, 3, 1) as u8,
-            cdm: field(a, 1, 2) as u8,
-            tre: field(b, 7, 1) as u8,
-            gho: field(b, 6, 1) as u8,
-            sup: field(b, 5, 1) as u8,
-            tcc: field(b, 4, 1) as u8,
-            further: Further::of(&e, 2),
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let mut o = vec![
-            (self.cnf & 1) << 7
-                | (self.rad & 3) << 5
-                | (self.dou & 1) << 4
-                | (self.mah & 1) << 3
-                | (self.cdm & 3) << 1,
-            (self.tre & 1) << 7 | (self.gho & 1) << 6 | (self.sup & 1) << 5 | (self.tcc & 1) << 4,
-        ];
-        o.extend_from_slice(self.further.as_slice());
-        Extents::write(&o, self.extents as usize, out);
-        Ok(())
-    }
-}
-
-/// I048/210 track quality (standard deviations).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct TrackQuality {
-    /// σ x, LSB 1/128 NM.
-    pub sigma_x_m: f64,
-    /// σ y, LSB 1/128 NM.
-    pub sigma_y_m: f64,
-    /// σ ground speed, LSB 2⁻¹⁴ NM/s.
-    pub sigma_v_mps: f64,
-    /// σ heading, LSB 360°/2¹².
-    pub sigma_h_rad: f64,
-}
-
-impl Item for TrackQuality {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let [a, b, c, e] = fixed::<4>(bytes)?;
-        Ok(TrackQuality {
-            sigma_x_m: f64::from(a) * CART_LSB_M,
-            sigma_y_m: f64::from(b) * CART_LSB_M,
-            sigma_v_mps: f64::from(c) * SPEED_LSB_MPS,
-            sigma_h_rad: f64::from(e) * TURN_RAD / 4096.0,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        const N: &str = "I048/210";
-        out.push(q_unsigned(N, "sigma_x_m", self.sigma_x_m, CART_LSB_M, 8)? as u8);
-        out.push(q_unsigned(N, "sigma_y_m", self.sigma_y_m, CART_LSB_M, 8)? as u8);
-        out.push(q_unsigned(N, "sigma_v_mps", self.sigma_v_mps, SPEED_LSB_MPS, 8)? as u8);
-        out.push(q_unsigned(N, "sigma_h_rad", self.sigma_h_rad, TURN_RAD / 4096.0, 8)? as u8);
-        Ok(())
-    }
-}
-
-/// LSB of I048/110: 25 ft.
-pub const HEIGHT_3D_LSB_M: f64 = 25.0 * FT_M;
-
-/// I048/110 height measured by a 3D radar.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct Height3d {
-    /// Height, LSB 25 ft (7.62 m), signed 14 bits.
-    pub height_m: f64,
-}
-
-impl Item for Height3d {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<2>(bytes)?);
-        Ok(Height3d {
-            height_m: signed(field(v, 0, 14), 14) as f64 * HEIGHT_3D_LSB_M,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        put_be(
-            out,
-            q_signed("I048/110", "height_m", self.height_m, HEIGHT_3D_LSB_M, 14)?,
-            2,
-        );
-        Ok(())
-    }
-}
-
-/// I048/230 communications/ACAS capability and flight status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct CommsAcas {
-    /// COM: communications capability.
-    pub com: u8,
-    /// STAT: flight status.
-    pub stat: u8,
-    /// SI: SI/II transponder capability.
-    pub si: u8,
-    /// MSSC: Mode S specific service capability.
-    pub mssc: u8,
-    /// ARC: altitude reporting capability (0: 100 ft, 1: 25 ft).
-    pub arc: u8,
-    /// AIC: aircraft identification capability.
-    pub aic: u8,
-    /// B1A: BDS 1,0 bit 16.
-    pub b1a: u8,
-    /// B1B: BDS 1,0 bits 37–40.
-    pub b1b: u8,
-    /// Spare bit as received.
-    #[serde(skip)]
-    pub spare: u8,
-}
-
-impl Item for CommsAcas {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<2>(bytes)?);
-        Ok(CommsAcas {
-            com: field(v, 13, 3) as u8,
-            stat: field(v, 10, 3) as u8,
-            si: field(v, 9, 1) as u8,
-            spare: field(v, 8, 1) as u8,
-            mssc: field(v, 7, 1) as u8,
-            arc: field(v, 6, 1) as u8,
-            aic: field(v, 5, 1) as u8,
-            b1a: field(v, 4, 1) as u8,
-            b1b: field(v, 0, 4) as u8,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let v = u64::from(self.com & 7) << 13
-            | u64::from(self.stat & 7) << 10
-            | u64::from(self.si & 1) << 9
-            | u64::from(self.spare & 1) << 8
-            | u64::from(self.mssc & 1) << 7
-            | u64::from(self.arc & 1) << 6
-            | u64::from(self.aic & 1) << 5
-            | u64::from(self.b1a & 1) << 4
-            | u64::from(self.b1b & 0xF);
-        put_be(out, v, 2);
-        Ok(())
-    }
+item! {
+    /// I048/250 Mode S MB data: the BDS registers of the reply.
+    pub struct BdsRegisters(pub Vec<BdsRegister>): repetitive 8, "I048/250", "more than 255 registers";
 }

@@ -6,403 +6,113 @@
 
 use serde::Serialize;
 
+use super::cat048::FL_LSB_M;
+use super::declare::{asterix_record, item};
 use super::error::EncodeError;
-use super::framing::{Format, ItemDef, Uap, item_len};
-use super::item::{
-    AircraftAddress, Callsign, DataSourceId, FL_M, Item, Mode3ACode, TimeOfDay, asterix_record, be,
-    field, fixed, hex, put_be, q_signed, signed,
-};
+use super::framing::{Uap, item_len};
+use super::item::{AircraftAddress, Callsign, DataSourceId, Item, Mode3ACode, TimeOfDay, hex};
 
-const fn d(name: &'static str, format: Format) -> Option<ItemDef> {
-    Some(ItemDef { name, format })
+pub use super::cat021::ServiceId;
+
+asterix_record! {
+    /// A CAT062 record (one system track).
+    pub struct Cat062Record: category 62 {
+        /// Data source identifier (the SDPS).
+        1 "I010" i010: DataSourceId,
+        /// Service identification.
+        3 "I015" i015: ServiceId,
+        /// Time of track information.
+        4 "I070" i070: TimeOfDay,
+        /// Calculated position, WGS-84.
+        5 "I105" i105: Wgs84Position,
+        /// Calculated position, Cartesian (system plane).
+        6 "I100" i100: CartesianPosition,
+        /// Calculated velocity, Cartesian.
+        7 "I185" i185: CartesianVelocity,
+        /// Track Mode 3/A code.
+        9 "I060" i060: TrackMode3A,
+        /// Aircraft derived data (address and identification typed).
+        11 "I380" i380: AircraftDerived,
+        /// Track number.
+        12 "I040" i040: SystemTrackNumber,
+        /// Measured flight level.
+        17 "I136" i136: MeasuredFlightLevel,
+    }
+    /// The CAT062 UAP, FRN 1–35.
+    uap UAP: [Option<ItemDef>; 35] = "I062" [
+        010: 2, -, 015: 1, 070: 3, 105: 8, 100: 6, 185: 4,
+        210: 2, 060: 2, 245: 7,
+        380: (3 6 2 2 2 2 2 fx [15] 2 2 7 2 2 2 2 2 2 1 8 1 6 2 1 [8] 2 2 2),
+        040: 2, 080: fx, 290: (1 1 1 1 2 1 1 1 1 1),
+        200: 1, 295: (1 * 31), 136: 2, 130: 2, 135: 2, 220: 2,
+        390: (2 7 4 1 4 1 4 4 3 2 2 [4] 6 1 7 7 2 7),
+        270: fx, 300: 1, 110: (1 4 6 2 2 1 1), 120: 2, 510: [3 fx],
+        500: (4 2 4 1 1 2 2 1), 340: (2 4 2 2 2 1),
+        -, -, -, -, -, RE: ex, SP: ex,
+    ];
 }
-
-/// The CAT062 UAP, FRN 1–35.
-pub static UAP: [Option<ItemDef>; 35] = [
-    d("I062/010", Format::Fixed(2)),
-    None,
-    d("I062/015", Format::Fixed(1)),
-    d("I062/070", Format::Fixed(3)),
-    d("I062/105", Format::Fixed(8)),
-    d("I062/100", Format::Fixed(6)),
-    d("I062/185", Format::Fixed(4)),
-    d("I062/210", Format::Fixed(2)),
-    d("I062/060", Format::Fixed(2)),
-    d("I062/245", Format::Fixed(7)),
-    d(
-        "I062/380",
-        Format::Compound(&[
-            Some(Format::Fixed(3)),
-            Some(Format::Fixed(6)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Extended),
-            Some(Format::Repetitive(15)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(7)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(8)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(6)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(1)),
-            Some(Format::Repetitive(8)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-        ]),
-    ),
-    d("I062/040", Format::Fixed(2)),
-    d("I062/080", Format::Extended),
-    d(
-        "I062/290",
-        Format::Compound(&[
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-        ]),
-    ),
-    d("I062/200", Format::Fixed(1)),
-    d(
-        "I062/295",
-        Format::Compound(&[
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-        ]),
-    ),
-    d("I062/136", Format::Fixed(2)),
-    d("I062/130", Format::Fixed(2)),
-    d("I062/135", Format::Fixed(2)),
-    d("I062/220", Format::Fixed(2)),
-    d(
-        "I062/390",
-        Format::Compound(&[
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(7)),
-            Some(Format::Fixed(4)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(4)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(4)),
-            Some(Format::Fixed(4)),
-            Some(Format::Fixed(3)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Repetitive(4)),
-            Some(Format::Fixed(6)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(7)),
-            Some(Format::Fixed(7)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(7)),
-        ]),
-    ),
-    d("I062/270", Format::Extended),
-    d("I062/300", Format::Fixed(1)),
-    d(
-        "I062/110",
-        Format::Compound(&[
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(4)),
-            Some(Format::Fixed(6)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-        ]),
-    ),
-    d("I062/120", Format::Fixed(2)),
-    d("I062/510", Format::RepetitiveFxN(3)),
-    d(
-        "I062/500",
-        Format::Compound(&[
-            Some(Format::Fixed(4)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(4)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(1)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(1)),
-        ]),
-    ),
-    d(
-        "I062/340",
-        Format::Compound(&[
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(4)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(2)),
-            Some(Format::Fixed(1)),
-        ]),
-    ),
-    None,
-    None,
-    None,
-    None,
-    None,
-    d("I062/RE", Format::Explicit),
-    d("I062/SP", Format::Explicit),
-];
 
 /// The UAP as a slice.
 pub fn uap() -> &'static Uap {
     &UAP
 }
 
-asterix_record! {
-    /// A CAT062 record (one system track).
-    pub struct Cat062Record: category 62, uap UAP {
-        1 "I010" /// Data source identifier (the SDPS).
-        i010: DataSourceId,
-        3 "I015" /// Service identification.
-        i015: ServiceId,
-        4 "I070" /// Time of track information.
-        i070: TimeOfDay,
-        5 "I105" /// Calculated position, WGS-84.
-        i105: Wgs84Position,
-        6 "I100" /// Calculated position, Cartesian (system plane).
-        i100: CartesianPosition,
-        7 "I185" /// Calculated velocity, Cartesian.
-        i185: CartesianVelocity,
-        9 "I060" /// Track Mode 3/A code.
-        i060: TrackMode3A,
-        11 "I380" /// Aircraft derived data (address and identification typed).
-        i380: AircraftDerived,
-        12 "I040" /// Track number.
-        i040: SystemTrackNumber,
-        17 "I136" /// Measured flight level.
-        i136: MeasuredFlightLevel,
+item! {
+    /// LSB of I062/105: 180°/2²⁵.
+    pub const WGS84_LSB_DEG: f64 = 180.0 / 33_554_432.0;
+
+    /// I062/105 calculated position in WGS-84.
+    pub struct Wgs84Position: fixed 8, "I062/105" {
+        /// Latitude, LSB 180°/2²⁵.
+        lat_deg: f64 = signed(64/33, WGS84_LSB_DEG),
+        /// Longitude, LSB 180°/2²⁵.
+        lon_deg: f64 = signed(32/1, WGS84_LSB_DEG),
     }
-}
 
-/// I062/015 (and I063/015, I065/015) service identification.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct ServiceId {
-    /// The service.
-    pub service_id: u8,
-}
+    /// LSB of I062/100: 0.5 m.
+    pub const CARTESIAN_LSB_M: f64 = 0.5;
 
-impl Item for ServiceId {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        Ok(ServiceId {
-            service_id: fixed::<1>(bytes)?[0],
-        })
+    /// I062/100 calculated position in the SDPS's Cartesian system plane, LSB 0.5 m.
+    pub struct CartesianPosition: fixed 6, "I062/100" {
+        /// X (east), m.
+        x_m: f64 = signed(48/25, CARTESIAN_LSB_M),
+        /// Y (north), m.
+        y_m: f64 = signed(24/1, CARTESIAN_LSB_M),
     }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        out.push(self.service_id);
-        Ok(())
+
+    /// LSB of I062/185: 0.25 m/s.
+    pub const VELOCITY_LSB_MPS: f64 = 0.25;
+
+    /// I062/185 calculated velocity in the Cartesian system plane, LSB 0.25 m/s.
+    pub struct CartesianVelocity: fixed 4, "I062/185" {
+        /// Vx (east), m/s.
+        vx_mps: f64 = signed(32/17, VELOCITY_LSB_MPS),
+        /// Vy (north), m/s.
+        vy_mps: f64 = signed(16/1, VELOCITY_LSB_MPS),
     }
-}
 
-/// LSB of I062/105: 180°/2²⁵.
-pub const WGS84_LSB_DEG: f64 = 180.0 / 33_554_432.0;
-
-/// I062/105 calculated position in WGS-84.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct Wgs84Position {
-    /// Latitude, LSB 180°/2²⁵.
-    pub lat_deg: f64,
-    /// Longitude, LSB 180°/2²⁵.
-    pub lon_deg: f64,
-}
-
-impl Item for Wgs84Position {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<8>(bytes)?);
-        Ok(Wgs84Position {
-            lat_deg: signed(field(v, 32, 32), 32) as f64 * WGS84_LSB_DEG,
-            lon_deg: signed(field(v, 0, 32), 32) as f64 * WGS84_LSB_DEG,
-        })
+    /// I062/060 track Mode 3/A code.
+    pub struct TrackMode3A: fixed 2, "I062/060" {
+        /// V: 1 code not validated.
+        v: u8 = code(16),
+        /// G: 1 garbled.
+        g: u8 = code(15),
+        /// CH: 1 Mode 3/A has changed.
+        ch: u8 = code(14),
+        /// The code, four octal digits.
+        mode_3a: Mode3ACode = code(12/1),
     }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let lat = q_signed("I062/105", "lat_deg", self.lat_deg, WGS84_LSB_DEG, 32)?;
-        let lon = q_signed("I062/105", "lon_deg", self.lon_deg, WGS84_LSB_DEG, 32)?;
-        put_be(out, lat << 32 | lon, 8);
-        Ok(())
-    }
-}
 
-/// I062/100 calculated position in the SDPS's Cartesian system plane, LSB 0.5 m.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct CartesianPosition {
-    /// X (east), m.
-    pub x_m: f64,
-    /// Y (north), m.
-    pub y_m: f64,
-}
-
-impl Item for CartesianPosition {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<6>(bytes)?);
-        Ok(CartesianPosition {
-            x_m: signed(field(v, 24, 24), 24) as f64 * 0.5,
-            y_m: signed(field(v, 0, 24), 24) as f64 * 0.5,
-        })
+    /// I062/040 track number.
+    pub struct SystemTrackNumber: fixed 2, "I062/040" {
+        /// The number, 0–65535.
+        track_number: u16 = code(16/1),
     }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let x = q_signed("I062/100", "x_m", self.x_m, 0.5, 24)?;
-        let y = q_signed("I062/100", "y_m", self.y_m, 0.5, 24)?;
-        put_be(out, x << 24 | y, 6);
-        Ok(())
-    }
-}
 
-/// I062/185 calculated velocity in the Cartesian system plane, LSB 0.25 m/s.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct CartesianVelocity {
-    /// Vx (east), m/s.
-    pub vx_mps: f64,
-    /// Vy (north), m/s.
-    pub vy_mps: f64,
-}
-
-impl Item for CartesianVelocity {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<4>(bytes)?);
-        Ok(CartesianVelocity {
-            vx_mps: signed(field(v, 16, 16), 16) as f64 * 0.25,
-            vy_mps: signed(field(v, 0, 16), 16) as f64 * 0.25,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let x = q_signed("I062/185", "vx_mps", self.vx_mps, 0.25, 16)?;
-        let y = q_signed("I062/185", "vy_mps", self.vy_mps, 0.25, 16)?;
-        put_be(out, x << 16 | y, 4);
-        Ok(())
-    }
-}
-
-/// I062/060 track Mode 3/A code.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct TrackMode3A {
-    /// V: 1 code not validated.
-    pub v: u8,
-    /// G: 1 garbled.
-    pub g: u8,
-    /// CH: 1 Mode 3/A has changed.
-    pub ch: u8,
-    /// The code, four octal digits.
-    pub mode_3a: Mode3ACode,
-}
-
-impl Item for TrackMode3A {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<2>(bytes)?);
-        Ok(TrackMode3A {
-            v: field(v, 15, 1) as u8,
-            g: field(v, 14, 1) as u8,
-            ch: field(v, 13, 1) as u8,
-            mode_3a: Mode3ACode(field(v, 0, 12) as u16),
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let v = u64::from(self.v & 1) << 15
-            | u64::from(self.g & 1) << 14
-            | u64::from(self.ch & 1) << 13
-            | u64::from(self.mode_3a.0 & 0xFFF);
-        put_be(out, v, 2);
-        Ok(())
-    }
-}
-
-/// I062/040 track number.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct SystemTrackNumber {
-    /// The number, 0–65535.
-    pub track_number: u16,
-}
-
-impl Item for SystemTrackNumber {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        Ok(SystemTrackNumber {
-            track_number: be(&fixed::<2>(bytes)?) as u16,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        put_be(out, u64::from(self.track_number), 2);
-        Ok(())
-    }
-}
-
-/// I062/136 measured flight level, LSB 1/4 FL.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct MeasuredFlightLevel {
-    /// Pressure altitude (flight level × 100 ft in metres).
-    pub pressure_altitude_m: f64,
-}
-
-impl Item for MeasuredFlightLevel {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<2>(bytes)?);
-        Ok(MeasuredFlightLevel {
-            pressure_altitude_m: signed(v, 16) as f64 * FL_M / 4.0,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let fl = q_signed(
-            "I062/136",
-            "pressure_altitude_m",
-            self.pressure_altitude_m,
-            FL_M / 4.0,
-            16,
-        )?;
-        put_be(out, fl, 2);
-        Ok(())
+    /// I062/136 measured flight level, LSB 1/4 FL.
+    pub struct MeasuredFlightLevel: fixed 2, "I062/136" {
+        /// Pressure altitude (flight level × 100 ft in metres).
+        pressure_altitude_m: f64 = signed(16/1, FL_LSB_M),
     }
 }
 

@@ -69,6 +69,42 @@ pub(crate) enum LenError {
     UndefinedSubfield(usize),
 }
 
+impl LenError {
+    /// The decoding error of item `frn` (`item`) at `offset`, `available` bytes left.
+    fn at(
+        self,
+        offset: usize,
+        category: u8,
+        frn: usize,
+        item: &'static str,
+        available: usize,
+    ) -> DecodeError {
+        match self {
+            LenError::Short(needed) => DecodeError::ItemOverrun {
+                offset,
+                category,
+                frn,
+                item,
+                needed,
+                available,
+            },
+            LenError::ZeroExplicit => DecodeError::ZeroExplicitLength {
+                offset,
+                category,
+                frn,
+                item,
+            },
+            LenError::UndefinedSubfield(subfield) => DecodeError::UndefinedSubfield {
+                offset,
+                category,
+                frn,
+                item,
+                subfield,
+            },
+        }
+    }
+}
+
 /// Length in octets of an item of `format` at the start of `data`.
 #[inline]
 pub(crate) fn item_len(format: Format, data: &[u8]) -> Result<usize, LenError> {
@@ -164,10 +200,46 @@ fn fx_chain_len(data: &[u8]) -> Result<usize, LenError> {
 /// Stops after the first framing error, since LEN can no longer be trusted.
 #[derive(Debug, Clone)]
 pub struct Blocks<'a> {
+    at: Cursor<'a>,
+}
+
+/// A place in a byte slice being walked by an iterator that stops after its first error.
+#[derive(Debug, Clone)]
+struct Cursor<'a> {
     data: &'a [u8],
     pos: usize,
     base: usize,
     done: bool,
+}
+
+impl<'a> Cursor<'a> {
+    fn new(data: &'a [u8], base: usize) -> Self {
+        Cursor {
+            data,
+            pos: 0,
+            base,
+            done: false,
+        }
+    }
+
+    /// The bytes from the position on, and their offset, unless done or at the end.
+    #[inline]
+    fn rest(&self) -> Option<(&'a [u8], usize)> {
+        let rest = self
+            .data
+            .get(self.pos..)
+            .filter(|r| !self.done && !r.is_empty())?;
+        Some((rest, self.base + self.pos))
+    }
+
+    /// Steps over `len` bytes, or stops for good.
+    #[inline]
+    fn step(&mut self, len: Option<usize>) {
+        match len {
+            Some(len) => self.pos += len,
+            None => self.done = true,
+        }
+    }
 }
 
 impl<'a> Blocks<'a> {
@@ -179,16 +251,13 @@ impl<'a> Blocks<'a> {
     /// Blocks of `data`, reporting offsets as `base + position in data`.
     pub fn with_base(data: &'a [u8], base: usize) -> Self {
         Blocks {
-            data,
-            pos: 0,
-            base,
-            done: false,
+            at: Cursor::new(data, base),
         }
     }
 
     /// Position (relative to `data`) of the next block to be read.
     pub fn position(&self) -> usize {
-        self.pos
+        self.at.pos
     }
 }
 
@@ -196,45 +265,44 @@ impl<'a> Iterator for Blocks<'a> {
     type Item = Result<Block<'a>, DecodeError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if self.done || self.pos >= self.data.len() {
-            return None;
-        }
-        let rest = &self.data[self.pos..];
-        let offset = self.base + self.pos;
-        let (category, len) = match rest {
-            [cat, hi, lo, ..] => (*cat, u16::from_be_bytes([*hi, *lo]) as usize),
-            _ => {
-                self.done = true;
-                return Some(Err(DecodeError::TruncatedBlockHeader {
-                    offset,
-                    available: rest.len(),
-                }));
-            }
-        };
-        if len < 3 {
-            self.done = true;
-            return Some(Err(DecodeError::BlockLengthTooShort {
-                offset,
-                category,
-                len,
-            }));
-        }
-        if len > rest.len() {
-            self.done = true;
-            return Some(Err(DecodeError::BlockLengthExceedsData {
-                offset,
-                category,
-                len,
-                available: rest.len(),
-            }));
-        }
-        self.pos += len;
-        Some(Ok(Block {
-            category,
-            offset,
-            bytes: &rest[..len],
-        }))
+        let (rest, offset) = self.at.rest()?;
+        let block = block_at(rest, offset);
+        self.at.step(block.as_ref().ok().map(|b| b.bytes.len()));
+        Some(block)
     }
+}
+
+/// The data block at the start of `rest` (at `offset`), and its length.
+fn block_at(rest: &[u8], offset: usize) -> Result<Block<'_>, DecodeError> {
+    let (category, len) = match rest {
+        [cat, hi, lo, ..] => (*cat, u16::from_be_bytes([*hi, *lo]) as usize),
+        _ => {
+            return Err(DecodeError::TruncatedBlockHeader {
+                offset,
+                available: rest.len(),
+            });
+        }
+    };
+    if len < 3 {
+        return Err(DecodeError::BlockLengthTooShort {
+            offset,
+            category,
+            len,
+        });
+    }
+    let Some(bytes) = rest.get(..len) else {
+        return Err(DecodeError::BlockLengthExceedsData {
+            offset,
+            category,
+            len,
+            available: rest.len(),
+        });
+    };
+    Ok(Block {
+        category,
+        offset,
+        bytes,
+    })
 }
 
 /// One data block.
@@ -272,10 +340,7 @@ impl<'a> Block<'a> {
 pub struct Records<'a> {
     category: u8,
     uap: &'static Uap,
-    data: &'a [u8],
-    pos: usize,
-    base: usize,
-    done: bool,
+    at: Cursor<'a>,
 }
 
 impl<'a> Records<'a> {
@@ -284,16 +349,13 @@ impl<'a> Records<'a> {
         Records {
             category,
             uap,
-            data,
-            pos: 0,
-            base,
-            done: false,
+            at: Cursor::new(data, base),
         }
     }
 
     /// Bytes of the block not consumed by records yet.
     pub fn remaining(&self) -> usize {
-        self.data.len() - self.pos
+        self.at.data.len() - self.at.pos
     }
 }
 
@@ -301,22 +363,11 @@ impl<'a> Iterator for Records<'a> {
     type Item = Result<RawRecord<'a>, DecodeError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if self.done || self.pos >= self.data.len() {
-            return None;
-        }
-        let rest = &self.data[self.pos..];
-        let offset = self.base + self.pos;
+        let (rest, offset) = self.at.rest()?;
         let uap = super::uap_for_record(self.category, rest).unwrap_or(self.uap);
-        match RawRecord::parse(self.category, uap, rest, offset) {
-            Ok(record) => {
-                self.pos += record.bytes.len();
-                Some(Ok(record))
-            }
-            Err(e) => {
-                self.done = true;
-                Some(Err(e))
-            }
-        }
+        let record = RawRecord::parse(self.category, uap, rest, offset);
+        self.at.step(record.as_ref().ok().map(|r| r.bytes.len()));
+        Some(record)
     }
 }
 
@@ -402,36 +453,8 @@ pub fn walk_record<'a>(
             let rest = &data[pos..];
             let n = match def.format {
                 Format::Fixed(n) if rest.len() >= n => n,
-                format => match item_len(format, rest) {
-                    Ok(n) => n,
-                    Err(LenError::Short(needed)) => {
-                        return Err(DecodeError::ItemOverrun {
-                            offset: offset + pos,
-                            category,
-                            frn,
-                            item: def.name,
-                            needed,
-                            available: rest.len(),
-                        });
-                    }
-                    Err(LenError::ZeroExplicit) => {
-                        return Err(DecodeError::ZeroExplicitLength {
-                            offset: offset + pos,
-                            category,
-                            frn,
-                            item: def.name,
-                        });
-                    }
-                    Err(LenError::UndefinedSubfield(subfield)) => {
-                        return Err(DecodeError::UndefinedSubfield {
-                            offset: offset + pos,
-                            category,
-                            frn,
-                            item: def.name,
-                            subfield,
-                        });
-                    }
-                },
+                format => item_len(format, rest)
+                    .map_err(|e| e.at(offset + pos, category, frn, def.name, rest.len()))?,
             };
             item(frn, def, offset + pos, &rest[..n])?;
             pos += n;

@@ -10,6 +10,7 @@
 
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
+use super::declare::item;
 use super::error::EncodeError;
 
 /// Metres per nautical mile (exact).
@@ -70,67 +71,69 @@ pub(crate) fn field(v: u64, shift: u32, bits: u32) -> u64 {
     (v >> shift) & ((1u64 << bits) - 1)
 }
 
-/// Raw integer for `value` in units of `lsb`, checked against `[min_raw, max_raw]`.
-pub(crate) fn quantize(
-    item: &'static str,
-    field: &'static str,
-    value: f64,
-    lsb: f64,
-    min_raw: i64,
-    max_raw: i64,
-) -> Result<i64, EncodeError> {
-    if !value.is_finite() {
-        return Err(EncodeError::NotFinite { item, field });
-    }
-    let raw = (value / lsb).round();
-    if raw < min_raw as f64 || raw > max_raw as f64 {
-        return Err(EncodeError::OutOfRange {
-            item,
-            field,
-            value,
-            min: min_raw as f64 * lsb,
-            max: max_raw as f64 * lsb,
-        });
-    }
-    Ok(raw as i64)
+/// A field being encoded, named for the errors: its item and its own name. Its methods give
+/// the raw bits of a value in units of an LSB, checked against the field's range.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Quantity {
+    /// The item, as errors name it (`"I048/040"`).
+    pub item: &'static str,
+    /// The field (`"rho_m"`).
+    pub field: &'static str,
 }
 
-/// Raw unsigned field of `bits` bits for `value`.
-pub(crate) fn q_unsigned(
-    item: &'static str,
-    field: &'static str,
-    value: f64,
-    lsb: f64,
-    bits: u32,
-) -> Result<u64, EncodeError> {
-    quantize(item, field, value, lsb, 0, (1i64 << bits) - 1).map(|r| r as u64)
-}
-
-/// Raw two's-complement field of `bits` bits for `value` (returned masked to `bits`).
-pub(crate) fn q_signed(
-    item: &'static str,
-    field: &'static str,
-    value: f64,
-    lsb: f64,
-    bits: u32,
-) -> Result<u64, EncodeError> {
-    let half = 1i64 << (bits - 1);
-    quantize(item, field, value, lsb, -half, half - 1).map(|r| (r as u64) & ((1u64 << bits) - 1))
-}
-
-/// Raw field of `bits` bits for an angle that wraps modulo a full turn.
-pub(crate) fn q_angle(
-    item: &'static str,
-    field: &'static str,
-    value_rad: f64,
-    lsb_rad: f64,
-    bits: u32,
-) -> Result<u64, EncodeError> {
-    if !value_rad.is_finite() {
-        return Err(EncodeError::NotFinite { item, field });
+impl Quantity {
+    /// Raw integer for `value` in units of `lsb`, checked against `[min_raw, max_raw]`.
+    fn quantize(
+        self,
+        value: f64,
+        lsb: f64,
+        min_raw: i64,
+        max_raw: i64,
+    ) -> Result<i64, EncodeError> {
+        let Quantity { item, field } = self;
+        if !value.is_finite() {
+            return Err(EncodeError::NotFinite { item, field });
+        }
+        let raw = (value / lsb).round();
+        if raw < min_raw as f64 || raw > max_raw as f64 {
+            return Err(EncodeError::OutOfRange {
+                item,
+                field,
+                value,
+                min: min_raw as f64 * lsb,
+                max: max_raw as f64 * lsb,
+            });
+        }
+        Ok(raw as i64)
     }
-    let raw = (value_rad / lsb_rad).round() as i64;
-    Ok(raw.rem_euclid(1i64 << bits) as u64)
+
+    /// Raw unsigned field of `bits` bits for `value`.
+    pub fn unsigned(self, value: f64, lsb: f64, bits: u32) -> Result<u64, EncodeError> {
+        self.quantize(value, lsb, 0, (1i64 << bits) - 1)
+            .map(|r| r as u64)
+    }
+
+    /// Raw two's-complement field of `bits` bits for `value` (returned masked to `bits`).
+    pub fn signed(self, value: f64, lsb: f64, bits: u32) -> Result<u64, EncodeError> {
+        let half = 1i64 << (bits - 1);
+        self.quantize(value, lsb, -half, half - 1)
+            .map(|r| (r as u64) & ((1u64 << bits) - 1))
+    }
+
+    /// Raw field of `bits` bits for an angle that wraps modulo a full turn.
+    pub fn angle(self, value_rad: f64, lsb_rad: f64, bits: u32) -> Result<u64, EncodeError> {
+        if !value_rad.is_finite() {
+            let Quantity { item, field } = self;
+            return Err(EncodeError::NotFinite { item, field });
+        }
+        let raw = (value_rad / lsb_rad).round() as i64;
+        Ok(raw.rem_euclid(1i64 << bits) as u64)
+    }
+}
+
+/// The field `field` of item `item`, to quantize a value of.
+pub(crate) const fn q(item: &'static str, field: &'static str) -> Quantity {
+    Quantity { item, field }
 }
 
 /// Most extents an extended item may have here.
@@ -165,16 +168,20 @@ impl<'a> Extents<'a> {
 }
 
 impl Extents<'_> {
-    /// Writes `octets[..n]` with FX set on all but the last, where `n` is the larger of
-    /// `min_len` and one past the last non-zero octet (at least 1).
-    pub fn write(octets: &[u8], min_len: usize, out: &mut Vec<u8>) {
-        let last_nonzero = octets
-            .iter()
-            .rposition(|o| o & 0xFE != 0)
-            .map_or(1, |i| i + 1);
-        let n = last_nonzero.max(min_len).clamp(1, octets.len().max(1));
-        for (i, o) in octets.iter().take(n).enumerate() {
-            out.push(if i + 1 < n { (o & 0xFE) | 1 } else { o & 0xFE });
+    /// Writes the octets `typed` then `further`, FX set on all but the last written, up to
+    /// the larger of `min_len` and one past the last non-zero octet (at least 1).
+    pub fn write(typed: &[u8], further: &[u8], min_len: usize, out: &mut Vec<u8>) {
+        let octets = || typed.iter().chain(further).map(|o| o & 0xFE);
+        let last_nonzero = octets()
+            .enumerate()
+            .filter(|&(_, o)| o != 0)
+            .last()
+            .map_or(1, |(i, _)| i + 1);
+        let n = last_nonzero
+            .max(min_len)
+            .clamp(1, (typed.len() + further.len()).max(1));
+        for (i, o) in octets().take(n).enumerate() {
+            out.push(if i + 1 < n { o | 1 } else { o });
         }
     }
 }
@@ -216,6 +223,35 @@ impl Serialize for Further {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.collect_str(&hex(self.as_slice()))
     }
+}
+
+/// The elements of a repetitive item: a REP octet, then REP elements of `size` octets.
+#[inline]
+pub(crate) fn repetitions(
+    bytes: &[u8],
+    size: usize,
+) -> Result<std::slice::ChunksExact<'_, u8>, &'static str> {
+    let (&rep, rest) = bytes.split_first().ok_or("empty repetitive item")?;
+    if rest.len() != rep as usize * size {
+        return Err("repetition count disagrees with the item length");
+    }
+    Ok(rest.chunks_exact(size))
+}
+
+/// Appends the REP octet of a repetitive item of `n` elements; more than 255 is a
+/// [`EncodeError::BadRawItem`] of `item` saying `too_many`.
+pub(crate) fn put_rep(
+    out: &mut Vec<u8>,
+    n: usize,
+    item: &'static str,
+    too_many: &'static str,
+) -> Result<(), EncodeError> {
+    let rep = u8::try_from(n).map_err(|_| EncodeError::BadRawItem {
+        item,
+        reason: too_many,
+    })?;
+    out.push(rep);
+    Ok(())
 }
 
 /// A map key known when compiling (`"I040"`): serialized as its string, always inlined, so
@@ -269,13 +305,16 @@ impl Serialize for RawItem {
     }
 }
 
-/// Data source identifier (I021/010, I034/010, I048/010): SAC and SIC.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, serde::Serialize)]
-pub struct DataSourceId {
-    /// System area code.
-    pub sac: u8,
-    /// System identification code.
-    pub sic: u8,
+item! {
+    /// Data source identifier (I001/010, I002/010, I021/010, I034/010, I048/010, I062/010,
+    /// I063/010 and I063/050, I065/010): SAC and SIC.
+    #[derive(Hash, PartialOrd, Ord)]
+    pub struct DataSourceId: fixed 2, "data source" {
+        /// System area code.
+        sac: u8 = code(16/9),
+        /// System identification code.
+        sic: u8 = code(8/1),
+    }
 }
 
 impl std::fmt::Display for DataSourceId {
@@ -284,52 +323,21 @@ impl std::fmt::Display for DataSourceId {
     }
 }
 
-impl Item for DataSourceId {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let [sac, sic] = fixed::<2>(bytes)?;
-        Ok(DataSourceId { sac, sic })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        out.extend_from_slice(&[self.sac, self.sic]);
-        Ok(())
-    }
-}
-
 /// LSB of the 3-octet times of day: 1/128 s.
 pub const TOD_LSB_S: f64 = 1.0 / 128.0;
 
-/// A 3-octet time of day, seconds since midnight UTC, LSB 1/128 s (I048/140, I034/030,
-/// I021/071, 072, 073, 075, 077).
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
-pub struct TimeOfDay {
-    /// Seconds since midnight UTC, in `[0, 131072)` (values ≥ 86400 are sent by some
-    /// systems around midnight; they are kept as received).
-    pub time_of_day_s: f64,
-}
-
-impl Item for TimeOfDay {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let b = fixed::<3>(bytes)?;
-        Ok(TimeOfDay {
-            time_of_day_s: be(&b) as f64 * TOD_LSB_S,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        let raw = q_unsigned(
-            "time of day",
-            "time_of_day_s",
-            self.time_of_day_s,
-            TOD_LSB_S,
-            24,
-        )?;
-        put_be(out, raw, 3);
-        Ok(())
+item! {
+    /// A 3-octet time of day, seconds since midnight UTC, LSB 1/128 s (I048/140, I034/030,
+    /// I002/030, I021/071, 072, 073, 075, 077 and 0.26's I021/030, I062/070, I063/030,
+    /// I065/030).
+    pub struct TimeOfDay: fixed 3, "time of day" {
+        /// Seconds since midnight UTC, in `[0, 131072)` (values ≥ 86400 are sent by some
+        /// systems around midnight; they are kept as received).
+        time_of_day_s: f64 = unsigned(24/1, TOD_LSB_S),
     }
 }
 
-/// 24-bit ICAO aircraft address (I021/080, I048/220); serialized as 6 hex digits.
+/// 24-bit ICAO aircraft address (I021/080, I048/220, I062/380 ADR); serialized as 6 hex digits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 pub struct AircraftAddress(pub u32);
 
@@ -372,7 +380,7 @@ impl Item for AircraftAddress {
     }
 }
 
-/// An 8-character identification in the ICAO 6-bit alphabet (I021/170, I048/240),
+/// An 8-character identification in the ICAO 6-bit alphabet (I021/170, I048/240, I062/380 ID),
 /// kept as its raw 48 bits so that round trips are exact.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct Callsign(pub [u8; 6]);
@@ -483,43 +491,19 @@ impl Serialize for Mode3ACode {
     }
 }
 
-/// Track number with 4 spare bits (I021/161, I048/161).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-pub struct TrackNumber {
-    /// Track number, 0–4095.
-    pub track_number: u16,
-    /// The 4 spare bits as received (zero per the specification), kept for exact round trips.
-    #[serde(skip_serializing_if = "is_zero_u8")]
-    pub spare: u8,
+item! {
+    /// Track number with 4 spare bits (I021/161, I048/161).
+    pub struct TrackNumber: fixed 2, "track number" {
+        /// Track number, 0–4095.
+        track_number: u16 = number(12/1),
+        /// The 4 spare bits as received (zero per the specification), kept for exact round trips.
+        #[serde(skip_serializing_if = "is_zero_u8")]
+        spare: u8 = spare(16/13),
+    }
 }
 
 pub(crate) fn is_zero_u8(v: &u8) -> bool {
     *v == 0
-}
-
-impl Item for TrackNumber {
-    #[inline]
-    fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-        let v = be(&fixed::<2>(bytes)?);
-        Ok(TrackNumber {
-            track_number: field(v, 0, 12) as u16,
-            spare: field(v, 12, 4) as u8,
-        })
-    }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
-        if self.track_number > 0xFFF {
-            return Err(EncodeError::OutOfRange {
-                item: "track number",
-                field: "track_number",
-                value: f64::from(self.track_number),
-                min: 0.0,
-                max: 4095.0,
-            });
-        }
-        let v = (u64::from(self.spare & 0xF) << 12) | u64::from(self.track_number);
-        put_be(out, v, 2);
-        Ok(())
-    }
 }
 
 /// JSON key of an item: `I048/030` → `I030`, `I048/SP` → `SP`.
@@ -530,172 +514,6 @@ pub fn json_key(name: &str) -> String {
         None => name.to_string(),
     }
 }
-
-/// Defines a record struct of one category: one `Option` per typed item, FSPEC-gated, plus
-/// the items kept raw; `decode` from a checked [`super::framing::RawRecord`], `encode` with
-/// the shortest FSPEC, and a JSON form keyed by item (`"I040"`).
-macro_rules! asterix_record {
-    (
-        $(#[$meta:meta])*
-        pub struct $name:ident : category $cat:literal, uap $uap:path {
-            $( $frn:literal $key:literal $(#[$fmeta:meta])* $field:ident : $ty:ty ),* $(,)?
-        }
-    ) => {
-        $(#[$meta])*
-        #[derive(Debug, Clone, PartialEq, Default)]
-        pub struct $name {
-            $( $(#[$fmeta])* pub $field: Option<$ty>, )*
-            /// Items present in the record that are kept as raw bytes, in FRN order.
-            pub raw_items: Vec<$crate::item::RawItem>,
-        }
-
-        impl $name {
-            /// The category number.
-            pub const CATEGORY: u8 = $cat;
-
-            /// Decodes the typed items of a checked record; other items are kept raw.
-            pub fn decode(
-                record: &$crate::framing::RawRecord<'_>,
-            ) -> Result<Self, $crate::DecodeError> {
-                Self::decode_bytes(record.bytes, record.offset).map(|(r, _)| r)
-            }
-
-            /// Checks and decodes the record at the start of `data` (the rest of a block) in
-            /// one pass; returns it and its length. `offset` is the place of `data[0]`.
-            pub fn decode_bytes(
-                data: &[u8],
-                offset: usize,
-            ) -> Result<(Self, usize), $crate::DecodeError> {
-                let mut out = Self::default();
-                let len = out.decode_into(data, offset)?;
-                Ok((out, len))
-            }
-
-            /// As [`Self::decode_bytes`], into `self` (cleared first; its buffers are reused).
-            /// On error `self` holds the items before the failing one.
-            #[inline]
-            pub fn decode_into(
-                &mut self,
-                data: &[u8],
-                offset: usize,
-            ) -> Result<usize, $crate::DecodeError> {
-                $( self.$field = None; )*
-                // Raw items reuse the buffers of the previous record's (a decoder decodes
-                // every record into the same one): no allocation per item once warm.
-                let mut raw = 0usize;
-                let out = self;
-                let walked = $crate::framing::walk_record($cat, &$uap, data, offset, |frn, def, item_offset, bytes| {
-                    match frn {
-                        $( $frn => {
-                            out.$field = Some(
-                                <$ty as $crate::item::Item>::decode(bytes).map_err(
-                                    |reason| $crate::DecodeError::InvalidItem {
-                                        offset: item_offset,
-                                        category: $cat,
-                                        frn,
-                                        item: def.name,
-                                        reason,
-                                    },
-                                )?,
-                            );
-                        } )*
-                        _ => {
-                            if let Some(r) = out.raw_items.get_mut(raw) {
-                                r.frn = frn as u8;
-                                r.bytes.clear();
-                                r.bytes.extend_from_slice(bytes);
-                            } else {
-                                out.raw_items.push($crate::item::RawItem {
-                                    frn: frn as u8,
-                                    bytes: bytes.to_vec(),
-                                });
-                            }
-                            raw += 1;
-                        }
-                    }
-                    Ok(())
-                });
-                out.raw_items.truncate(raw);
-                let (len, _) = walked?;
-                Ok(len)
-            }
-
-            /// Appends the record (FSPEC and items, no block header).
-            pub fn encode(&self, out: &mut Vec<u8>) -> Result<(), $crate::EncodeError> {
-                let typed = [$( ($frn as usize, self.$field.is_some()) ),*];
-                for raw in &self.raw_items {
-                    let frn = raw.frn as usize;
-                    let def = match $uap.get(frn.wrapping_sub(1)) {
-                        Some(Some(def)) => def,
-                        _ => return Err($crate::EncodeError::BadRawItem {
-                            item: stringify!($name),
-                            reason: "raw item FRN is not in the UAP",
-                        }),
-                    };
-                    if typed.iter().any(|&(f, present)| f == frn && present) {
-                        return Err($crate::EncodeError::BadRawItem {
-                            item: def.name,
-                            reason: "present both typed and raw",
-                        });
-                    }
-                    if $crate::framing::item_len(def.format, &raw.bytes) != Ok(raw.bytes.len()) {
-                        return Err($crate::EncodeError::BadRawItem {
-                            item: def.name,
-                            reason: "raw bytes do not match the item structure",
-                        });
-                    }
-                }
-                let frns = typed
-                    .iter()
-                    .filter(|&&(_, present)| present)
-                    .map(|&(f, _)| f)
-                    .chain(self.raw_items.iter().map(|r| r.frn as usize));
-                $crate::framing::build_fspec(frns, out);
-                let mut raw = self.raw_items.iter().peekable();
-                let max_frn = $uap.len();
-                for frn in 1..=max_frn {
-                    match frn {
-                        $( $frn => if let Some(v) = &self.$field {
-                            $crate::item::Item::encode(v, out)?;
-                        } )*
-                        _ => {}
-                    }
-                    while let Some(r) = raw.next_if(|r| r.frn as usize <= frn) {
-                        out.extend_from_slice(&r.bytes);
-                    }
-                }
-                Ok(())
-            }
-        }
-
-        impl $name {
-            /// Writes the present items as entries of a JSON-like map (key `"I040"`, …), so a
-            /// caller can put its own entries (place, time) in the same object.
-            pub fn serialize_entries<M: serde::ser::SerializeMap>(&self, m: &mut M) -> Result<(), M::Error> {
-                $( if let Some(v) = &self.$field { m.serialize_entry(&$crate::item::Key($key), v)?; } )*
-                for r in &self.raw_items {
-                    let name = $uap
-                        .get((r.frn as usize).wrapping_sub(1))
-                        .and_then(|d| d.as_ref())
-                        .map_or("I???/???", |d| d.name);
-                    m.serialize_entry(&$crate::item::json_key(name), r)?;
-                }
-                Ok(())
-            }
-        }
-
-        impl serde::Serialize for $name {
-            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                use serde::ser::SerializeMap;
-                let mut m = s.serialize_map(None)?;
-                self.serialize_entries(&mut m)?;
-                m.end()
-            }
-        }
-    };
-}
-
-pub(crate) use asterix_record;
 
 #[cfg(test)]
 mod tests {
@@ -712,27 +530,28 @@ mod tests {
 
     #[test]
     fn quantization_rounds_and_checks_range() {
-        assert_eq!(q_unsigned("t", "f", 1.0 / 256.0, 1.0 / 128.0, 8), Ok(1));
-        assert_eq!(q_signed("t", "f", -1.0, 0.25, 8), Ok(0xFC));
-        assert!(q_signed("t", "f", 40.0, 0.25, 8).is_err());
-        assert!(q_unsigned("t", "f", f64::NAN, 1.0, 8).is_err());
-        assert_eq!(
-            q_angle("t", "f", -TURN_RAD / 4.0, TURN_RAD / 65536.0, 16),
-            Ok(49152)
-        );
+        let f = q("t", "f");
+        assert_eq!(f.unsigned(1.0 / 256.0, 1.0 / 128.0, 8), Ok(1));
+        assert_eq!(f.signed(-1.0, 0.25, 8), Ok(0xFC));
+        assert!(f.signed(40.0, 0.25, 8).is_err());
+        assert!(f.unsigned(f64::NAN, 1.0, 8).is_err());
+        assert_eq!(f.angle(-TURN_RAD / 4.0, TURN_RAD / 65536.0, 16), Ok(49152));
         assert_eq!(signed(0x3FFC, 14), -4);
     }
 
     #[test]
     fn extents_write_shortest_but_keep_min() {
         let mut out = Vec::new();
-        Extents::write(&[0xA0, 0, 0], 1, &mut out);
+        Extents::write(&[0xA0, 0, 0], &[], 1, &mut out);
         assert_eq!(out, vec![0xA0]);
         out.clear();
-        Extents::write(&[0xA0, 0, 0], 2, &mut out);
+        Extents::write(&[0xA0, 0, 0], &[], 2, &mut out);
         assert_eq!(out, vec![0xA1, 0x00]);
         out.clear();
-        Extents::write(&[0, 0, 0x40], 1, &mut out);
+        Extents::write(&[0, 0, 0x40], &[], 1, &mut out);
         assert_eq!(out, vec![0x01, 0x01, 0x40]);
+        out.clear();
+        Extents::write(&[0x80], &[0, 0x10, 0], 1, &mut out);
+        assert_eq!(out, vec![0x81, 0x01, 0x10]);
     }
 }

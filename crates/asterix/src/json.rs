@@ -7,10 +7,8 @@
 //! the tests check it on random and real records), written by a serde serializer of our own
 //! into a `Vec<u8>`. Why not serde_json itself: a decoded record is mostly keys (about 70 per
 //! record), and serde_json scans every key byte by byte through its escape table and hands
-//! each fragment and quote to an `io::Write` — 60 % of `survfuse decode`'s instructions on
-//! the thesis feed went there. Here a string that needs no escaping (every key, nearly every
-//! value) is checked in one pass and copied once. sonic-rs, tried in its place, was no
-//! faster on records this shape (measured with callgrind, 2026-12-21).
+//! each fragment and quote to an `io::Write`. Here a string that needs no escaping (every
+//! key, nearly every value) is checked in one pass and copied once.
 //!
 //! ```
 //! use survfuse_asterix::json::{Place, write_line};
@@ -124,6 +122,84 @@ macro_rules! integers {
             fn $method(self, $v: $ty) -> Result<(), Error> {
                 let $ser = self;
                 $body
+            }
+        )*
+    };
+}
+
+/// A serializer's states for sequences and maps: all the one type.
+macro_rules! states {
+    ($state:ty) => {
+        type SerializeSeq = $state;
+        type SerializeTuple = $state;
+        type SerializeTupleStruct = $state;
+        type SerializeTupleVariant = $state;
+        type SerializeMap = $state;
+        type SerializeStruct = $state;
+        type SerializeStructVariant = $state;
+    };
+}
+
+/// The methods both serializers share, writing into `self.out`: a char and a unit variant
+/// as strings, a newtype struct as what it wraps.
+macro_rules! as_text {
+    () => {
+        fn serialize_char(self, v: char) -> Result<(), Error> {
+            write_str(self.out, v.encode_utf8(&mut [0; 4]));
+            Ok(())
+        }
+        fn serialize_unit_variant(
+            self,
+            _name: &'static str,
+            _index: u32,
+            variant: &'static str,
+        ) -> Result<(), Error> {
+            write_str(self.out, variant);
+            Ok(())
+        }
+        fn serialize_newtype_struct<T: serde::Serialize + ?Sized>(
+            self,
+            _name: &'static str,
+            value: &T,
+        ) -> Result<(), Error> {
+            value.serialize(self)
+        }
+    };
+}
+
+/// The serializer's methods that open a sequence or a map, one per line: `name(argument
+/// types) -> state = open, close;`, or for a variant, wrapped in an object named after it,
+/// `variant name -> state = open, close;`.
+macro_rules! opens {
+    ($( $method:ident ( $($arg:ty),* ) -> $state:ident = $open:literal, $close:literal; )*) => {
+        $(
+            fn $method(self, $(_: $arg),*) -> Result<Self::$state, Error> {
+                Ok(self.open($open, $close))
+            }
+        )*
+    };
+    ($( variant $method:ident -> $state:ident = $open:literal, $close:literal; )*) => {
+        $(
+            fn $method(
+                self,
+                _name: &'static str,
+                _index: u32,
+                variant: &'static str,
+                _len: usize,
+            ) -> Result<Self::$state, Error> {
+                Ok(self.open_variant(variant, $open, $close))
+            }
+        )*
+    };
+}
+
+/// The methods of the key serializer that reject their value (a key must be a string), one
+/// per line: `name(argument types) -> output;`.
+macro_rules! not_a_key {
+    ($( $method:ident $(<$t:ident>)? ( $($arg:ty),* ) -> $out:ty; )*) => {
+        $(
+            fn $method $(<$t: serde::Serialize + ?Sized>)? (self, $(_: $arg),*) -> Result<$out, Error> {
+                Err(key_must_be_a_string())
             }
         )*
     };
@@ -317,13 +393,7 @@ impl<'s, 'v> JsonOut<'v> {
 impl<'s, 'v> Serializer for &'s mut JsonOut<'v> {
     type Ok = ();
     type Error = Error;
-    type SerializeSeq = Compound<'s, 'v>;
-    type SerializeTuple = Compound<'s, 'v>;
-    type SerializeTupleStruct = Compound<'s, 'v>;
-    type SerializeTupleVariant = Compound<'s, 'v>;
-    type SerializeMap = Compound<'s, 'v>;
-    type SerializeStruct = Compound<'s, 'v>;
-    type SerializeStructVariant = Compound<'s, 'v>;
+    states!(Compound<'s, 'v>);
 
     fn serialize_bool(self, v: bool) -> Result<(), Error> {
         self.out
@@ -356,10 +426,7 @@ impl<'s, 'v> Serializer for &'s mut JsonOut<'v> {
         write_f64(self.out, v);
         Ok(())
     }
-    fn serialize_char(self, v: char) -> Result<(), Error> {
-        write_str(self.out, v.encode_utf8(&mut [0; 4]));
-        Ok(())
-    }
+    as_text!();
     fn serialize_str(self, v: &str) -> Result<(), Error> {
         write_str(self.out, v);
         Ok(())
@@ -385,22 +452,6 @@ impl<'s, 'v> Serializer for &'s mut JsonOut<'v> {
     fn serialize_unit_struct(self, _name: &'static str) -> Result<(), Error> {
         self.serialize_unit()
     }
-    fn serialize_unit_variant(
-        self,
-        _name: &'static str,
-        _index: u32,
-        variant: &'static str,
-    ) -> Result<(), Error> {
-        write_str(self.out, variant);
-        Ok(())
-    }
-    fn serialize_newtype_struct<T: serde::Serialize + ?Sized>(
-        self,
-        _name: &'static str,
-        value: &T,
-    ) -> Result<(), Error> {
-        value.serialize(self)
-    }
     fn serialize_newtype_variant<T: serde::Serialize + ?Sized>(
         self,
         _name: &'static str,
@@ -415,46 +466,16 @@ impl<'s, 'v> Serializer for &'s mut JsonOut<'v> {
         self.out.push(b'}');
         Ok(())
     }
-    fn serialize_seq(self, _len: Option<usize>) -> Result<Self::SerializeSeq, Error> {
-        Ok(self.open(b'[', b"]"))
+    opens! {
+        serialize_seq(Option<usize>) -> SerializeSeq = b'[', b"]";
+        serialize_tuple(usize) -> SerializeTuple = b'[', b"]";
+        serialize_tuple_struct(&'static str, usize) -> SerializeTupleStruct = b'[', b"]";
+        serialize_map(Option<usize>) -> SerializeMap = b'{', b"}";
+        serialize_struct(&'static str, usize) -> SerializeStruct = b'{', b"}";
     }
-    fn serialize_tuple(self, _len: usize) -> Result<Self::SerializeTuple, Error> {
-        Ok(self.open(b'[', b"]"))
-    }
-    fn serialize_tuple_struct(
-        self,
-        _name: &'static str,
-        _len: usize,
-    ) -> Result<Self::SerializeTupleStruct, Error> {
-        Ok(self.open(b'[', b"]"))
-    }
-    fn serialize_tuple_variant(
-        self,
-        _name: &'static str,
-        _index: u32,
-        variant: &'static str,
-        _len: usize,
-    ) -> Result<Self::SerializeTupleVariant, Error> {
-        Ok(self.open_variant(variant, b'[', b"]}"))
-    }
-    fn serialize_map(self, _len: Option<usize>) -> Result<Self::SerializeMap, Error> {
-        Ok(self.open(b'{', b"}"))
-    }
-    fn serialize_struct(
-        self,
-        _name: &'static str,
-        _len: usize,
-    ) -> Result<Self::SerializeStruct, Error> {
-        Ok(self.open(b'{', b"}"))
-    }
-    fn serialize_struct_variant(
-        self,
-        _name: &'static str,
-        _index: u32,
-        variant: &'static str,
-        _len: usize,
-    ) -> Result<Self::SerializeStructVariant, Error> {
-        Ok(self.open_variant(variant, b'{', b"}}"))
+    opens! {
+        variant serialize_tuple_variant -> SerializeTupleVariant = b'[', b"]}";
+        variant serialize_struct_variant -> SerializeStructVariant = b'{', b"}}";
     }
     fn collect_str<T: std::fmt::Display + ?Sized>(self, value: &T) -> Result<(), Error> {
         use std::fmt::Write as _;
@@ -582,41 +603,34 @@ impl SerializeMap for Compound<'_, '_> {
     }
 }
 
-impl SerializeStruct for Compound<'_, '_> {
-    type Ok = ();
-    type Error = Error;
-    // inlined into every derived `serialize`, where the key is a constant: its check folds
-    // away and its copy becomes a few moves
-    #[inline(always)]
-    fn serialize_field<T: serde::Serialize + ?Sized>(
-        &mut self,
-        key: &'static str,
-        value: &T,
-    ) -> Result<(), Error> {
-        write_key(self, key);
-        value.serialize(&mut *self.ser)
-    }
-    #[inline(always)]
-    fn end(self) -> Result<(), Error> {
-        SerializeSeq::end(self)
-    }
+/// The struct forms write a key and a value.
+macro_rules! as_struct {
+    ($($trait:ident),*) => {
+        $(
+            impl $trait for Compound<'_, '_> {
+                type Ok = ();
+                type Error = Error;
+                // inlined into every derived `serialize`, where the key is a constant: its
+                // check folds away and its copy becomes a few moves
+                #[inline(always)]
+                fn serialize_field<T: serde::Serialize + ?Sized>(
+                    &mut self,
+                    key: &'static str,
+                    value: &T,
+                ) -> Result<(), Error> {
+                    write_key(self, key);
+                    value.serialize(&mut *self.ser)
+                }
+                #[inline(always)]
+                fn end(self) -> Result<(), Error> {
+                    SerializeSeq::end(self)
+                }
+            }
+        )*
+    };
 }
 
-impl SerializeStructVariant for Compound<'_, '_> {
-    type Ok = ();
-    type Error = Error;
-    fn serialize_field<T: serde::Serialize + ?Sized>(
-        &mut self,
-        key: &'static str,
-        value: &T,
-    ) -> Result<(), Error> {
-        SerializeStruct::serialize_field(self, key, value)
-    }
-    #[inline(always)]
-    fn end(self) -> Result<(), Error> {
-        SerializeSeq::end(self)
-    }
-}
+as_struct!(SerializeStruct, SerializeStructVariant);
 
 /// A map key: strings as they are; integers, booleans and chars quoted (as serde_json does);
 /// anything else is an error.
@@ -640,119 +654,38 @@ impl MapKey<'_> {
 impl Serializer for MapKey<'_> {
     type Ok = ();
     type Error = Error;
-    type SerializeSeq = serde::ser::Impossible<(), Error>;
-    type SerializeTuple = serde::ser::Impossible<(), Error>;
-    type SerializeTupleStruct = serde::ser::Impossible<(), Error>;
-    type SerializeTupleVariant = serde::ser::Impossible<(), Error>;
-    type SerializeMap = serde::ser::Impossible<(), Error>;
-    type SerializeStruct = serde::ser::Impossible<(), Error>;
-    type SerializeStructVariant = serde::ser::Impossible<(), Error>;
+    states!(serde::ser::Impossible<(), Error>);
 
     #[inline(always)]
     fn serialize_str(self, v: &str) -> Result<(), Error> {
         write_str(self.out, v);
         Ok(())
     }
-    fn serialize_char(self, v: char) -> Result<(), Error> {
-        write_str(self.out, v.encode_utf8(&mut [0; 4]));
-        Ok(())
-    }
+    as_text!();
     fn serialize_bool(self, v: bool) -> Result<(), Error> {
-        self.out
-            .extend_from_slice(if v { b"\"true\"" } else { b"\"false\"" });
-        Ok(())
+        self.serialize_str(if v { "true" } else { "false" })
     }
     integers!(
         serialize_i8: i8, serialize_i16: i16, serialize_i32: i32, serialize_i64: i64,
         serialize_i128: i128, serialize_u8: u8, serialize_u16: u16, serialize_u32: u32,
         serialize_u64: u64, serialize_u128: u128 => |key, v| key.quoted_int(v)
     );
-    fn serialize_f32(self, _v: f32) -> Result<(), Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_f64(self, _v: f64) -> Result<(), Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_bytes(self, _v: &[u8]) -> Result<(), Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_none(self) -> Result<(), Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_some<T: serde::Serialize + ?Sized>(self, _value: &T) -> Result<(), Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_unit(self) -> Result<(), Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_unit_struct(self, _name: &'static str) -> Result<(), Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_unit_variant(
-        self,
-        _name: &'static str,
-        _index: u32,
-        variant: &'static str,
-    ) -> Result<(), Error> {
-        write_str(self.out, variant);
-        Ok(())
-    }
-    fn serialize_newtype_struct<T: serde::Serialize + ?Sized>(
-        self,
-        _name: &'static str,
-        value: &T,
-    ) -> Result<(), Error> {
-        value.serialize(self)
-    }
-    fn serialize_newtype_variant<T: serde::Serialize + ?Sized>(
-        self,
-        _name: &'static str,
-        _index: u32,
-        _variant: &'static str,
-        _value: &T,
-    ) -> Result<(), Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_seq(self, _len: Option<usize>) -> Result<Self::SerializeSeq, Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_tuple(self, _len: usize) -> Result<Self::SerializeTuple, Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_tuple_struct(
-        self,
-        _name: &'static str,
-        _len: usize,
-    ) -> Result<Self::SerializeTupleStruct, Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_tuple_variant(
-        self,
-        _name: &'static str,
-        _index: u32,
-        _variant: &'static str,
-        _len: usize,
-    ) -> Result<Self::SerializeTupleVariant, Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_map(self, _len: Option<usize>) -> Result<Self::SerializeMap, Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_struct(
-        self,
-        _name: &'static str,
-        _len: usize,
-    ) -> Result<Self::SerializeStruct, Error> {
-        Err(key_must_be_a_string())
-    }
-    fn serialize_struct_variant(
-        self,
-        _name: &'static str,
-        _index: u32,
-        _variant: &'static str,
-        _len: usize,
-    ) -> Result<Self::SerializeStructVariant, Error> {
-        Err(key_must_be_a_string())
+    not_a_key! {
+        serialize_f32(f32) -> ();
+        serialize_f64(f64) -> ();
+        serialize_bytes(&[u8]) -> ();
+        serialize_none() -> ();
+        serialize_some<T>(&T) -> ();
+        serialize_unit() -> ();
+        serialize_unit_struct(&'static str) -> ();
+        serialize_newtype_variant<T>(&'static str, u32, &'static str, &T) -> ();
+        serialize_seq(Option<usize>) -> Self::SerializeSeq;
+        serialize_tuple(usize) -> Self::SerializeTuple;
+        serialize_tuple_struct(&'static str, usize) -> Self::SerializeTupleStruct;
+        serialize_tuple_variant(&'static str, u32, &'static str, usize) -> Self::SerializeTupleVariant;
+        serialize_map(Option<usize>) -> Self::SerializeMap;
+        serialize_struct(&'static str, usize) -> Self::SerializeStruct;
+        serialize_struct_variant(&'static str, u32, &'static str, usize) -> Self::SerializeStructVariant;
     }
     fn collect_str<T: std::fmt::Display + ?Sized>(self, value: &T) -> Result<(), Error> {
         write_str(self.out, &value.to_string());

@@ -1,19 +1,9 @@
-//! The ASTERIX codec: CAT021 (ADS-B), CAT048 (monoradar target reports) and CAT034
-//! (monoradar service messages), decode and encode.
+#![doc = include_str!("../README.md")]
 //!
-//! Hand-written because no maintained Rust crate covers these three categories with typed
-//! items in SI units, byte-exact encoding and structured errors: `asterix-rs` covers CAT034
-//! and CAT048 with unitless fields and no CAT021; the C++ and Python decoders are not
-//! embeddable here. Definitions follow the asterix-specs texts (CAT021 2.6, CAT048 1.31,
-//! CAT034 1.29).
+//! ## Encoding
 //!
-//! Layers, all working on byte slices (sans-io):
-//! - [`framing`]: data blocks, records, FSPEC, the structure of every item of each UAP, so
-//!   any item is skipped correctly even when not decoded;
-//! - [`item`] and the category modules ([`cat021`], [`cat034`], [`cat048`]): one struct per
-//!   typed item, fields in SI units named with their unit;
-//! - [`Decoder`]: walks a datagram (or a whole file of concatenated blocks), hands out typed
-//!   records, counts records, skipped blocks and errors by kind.
+//! A record encodes to its bytes with the shortest FSPEC; [`write_block`] wraps records in a
+//! data block, which decodes back to the same record:
 //!
 //! ```
 //! use survfuse_asterix::{Decoder, Record, write_block};
@@ -50,6 +40,7 @@ pub mod cat048;
 pub mod cat062;
 pub mod cat063;
 pub mod cat065;
+mod declare;
 pub mod error;
 pub mod framing;
 pub mod item;
@@ -65,6 +56,7 @@ use framing::{Blocks, RawRecord, Uap};
 
 /// The UAP of a category this codec knows, or `None`.
 /// (For CAT001 this is the plot UAP; [`cat001::uap_of`] picks a record's.)
+#[inline]
 pub fn uap_for(category: u8) -> Option<&'static Uap> {
     match category {
         1 => Some(cat001::uap()),
@@ -277,23 +269,7 @@ macro_rules! each_record {
 impl Record {
     /// Decodes a checked raw record.
     pub fn decode(raw: &RawRecord<'_>) -> Result<Self, DecodeError> {
-        match raw.category {
-            1 => Record::decode_bytes(1, raw.bytes, raw.offset).map(|(r, _)| r),
-            2 => cat002::Cat002Record::decode(raw).map(Record::Cat002),
-            62 => cat062::Cat062Record::decode(raw).map(Record::Cat062),
-            63 => cat063::Cat063Record::decode(raw).map(Record::Cat063),
-            65 => cat065::Cat065Record::decode(raw).map(Record::Cat065),
-            21 => cat021::Cat021Record::decode(raw).map(Record::Cat021),
-            34 => cat034::Cat034Record::decode(raw).map(Record::Cat034),
-            48 => cat048::Cat048Record::decode(raw).map(Record::Cat048),
-            category => Err(DecodeError::InvalidItem {
-                offset: raw.offset,
-                category,
-                frn: 0,
-                item: "record",
-                reason: "category not supported",
-            }),
-        }
+        Record::decode_bytes(raw.category, raw.bytes, raw.offset).map(|(r, _)| r)
     }
 
     /// Checks and decodes the record of `category` at the start of `data` in one pass;
@@ -304,27 +280,24 @@ impl Record {
         data: &[u8],
         offset: usize,
     ) -> Result<(Self, usize), DecodeError> {
+        // the record of type `$ty` at the start of `data` as `Record::$variant`, and its length
+        macro_rules! as_record {
+            ($ty:ty, $variant:ident) => {
+                <$ty>::decode_bytes(data, offset).map(|(r, n)| (Record::$variant(r), n))
+            };
+        }
         match category {
             1 if cat001::is_track(data) == Some(true) => {
-                cat001::Cat001TrackRecord::decode_bytes(data, offset)
-                    .map(|(r, n)| (Record::Cat001Track(r), n))
+                as_record!(cat001::Cat001TrackRecord, Cat001Track)
             }
-            1 => cat001::Cat001PlotRecord::decode_bytes(data, offset)
-                .map(|(r, n)| (Record::Cat001Plot(r), n)),
-            2 => cat002::Cat002Record::decode_bytes(data, offset)
-                .map(|(r, n)| (Record::Cat002(r), n)),
-            62 => cat062::Cat062Record::decode_bytes(data, offset)
-                .map(|(r, n)| (Record::Cat062(r), n)),
-            63 => cat063::Cat063Record::decode_bytes(data, offset)
-                .map(|(r, n)| (Record::Cat063(r), n)),
-            65 => cat065::Cat065Record::decode_bytes(data, offset)
-                .map(|(r, n)| (Record::Cat065(r), n)),
-            21 => cat021::Cat021Record::decode_bytes(data, offset)
-                .map(|(r, n)| (Record::Cat021(r), n)),
-            34 => cat034::Cat034Record::decode_bytes(data, offset)
-                .map(|(r, n)| (Record::Cat034(r), n)),
-            48 => cat048::Cat048Record::decode_bytes(data, offset)
-                .map(|(r, n)| (Record::Cat048(r), n)),
+            1 => as_record!(cat001::Cat001PlotRecord, Cat001Plot),
+            2 => as_record!(cat002::Cat002Record, Cat002),
+            62 => as_record!(cat062::Cat062Record, Cat062),
+            63 => as_record!(cat063::Cat063Record, Cat063),
+            65 => as_record!(cat065::Cat065Record, Cat065),
+            21 => as_record!(cat021::Cat021Record, Cat021),
+            34 => as_record!(cat034::Cat034Record, Cat034),
+            48 => as_record!(cat048::Cat048Record, Cat048),
             _ => Err(DecodeError::InvalidItem {
                 offset,
                 category,

@@ -176,24 +176,6 @@ fn be24(d: &[u8], i: usize) -> u32 {
 /// The frame at the start of `data` under `framing`.
 pub(crate) fn frame_at(framing: FileFraming, data: &[u8]) -> FrameAt {
     match framing {
-        FileFraming::Raw => {
-            if data.len() < 3 {
-                return FrameAt::NeedMore(3);
-            }
-            let len = be16(data, 1);
-            if len < 3 {
-                return FrameAt::Invalid("block LEN shorter than its header");
-            }
-            if data.len() < len {
-                return FrameAt::NeedMore(len);
-            }
-            FrameAt::Frame(Frame {
-                header: 0,
-                payload: len,
-                trailer: 0,
-                time_of_day_s: None,
-            })
-        }
         FileFraming::Final => {
             if data.len() < FINAL_HEADER {
                 return FrameAt::NeedMore(FINAL_HEADER);
@@ -222,7 +204,8 @@ pub(crate) fn frame_at(framing: FileFraming, data: &[u8]) -> FrameAt {
                 time_of_day_s: Some(f64::from(be24(data, 5)) * 0.01),
             })
         }
-        FileFraming::Gps => {
+        // a data block, followed in a GPS recording by 10 octets ending with its time of day
+        FileFraming::Raw | FileFraming::Gps => {
             if data.len() < 3 {
                 return FrameAt::NeedMore(3);
             }
@@ -230,14 +213,16 @@ pub(crate) fn frame_at(framing: FileFraming, data: &[u8]) -> FrameAt {
             if len < 3 {
                 return FrameAt::Invalid("block LEN shorter than its header");
             }
-            if data.len() < len + GPS_TRAILER {
-                return FrameAt::NeedMore(len + GPS_TRAILER);
+            let gps = framing == FileFraming::Gps;
+            let trailer = if gps { GPS_TRAILER } else { 0 };
+            if data.len() < len + trailer {
+                return FrameAt::NeedMore(len + trailer);
             }
             FrameAt::Frame(Frame {
                 header: 0,
                 payload: len,
-                trailer: GPS_TRAILER,
-                time_of_day_s: Some(f64::from(be24(data, len + 6)) / 128.0),
+                trailer,
+                time_of_day_s: gps.then(|| f64::from(be24(data, len + 6)) / 128.0),
             })
         }
         FileFraming::Oradis => {

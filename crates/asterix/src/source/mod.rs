@@ -284,26 +284,16 @@ pub fn open_file(
             });
         }
         (Framing::Auto | Framing::Pcap | Framing::Oradis, true) => (None, String::new(), true),
-        (Framing::Raw, _) => (
-            Some(FileFraming::Raw),
-            format!("{} (--framing raw)", FileFraming::Raw.describe()),
-            true,
-        ),
-        (Framing::Final, false) => (
-            Some(FileFraming::Final),
-            format!("{} (--framing final)", FileFraming::Final.describe()),
-            true,
-        ),
-        (Framing::Gps, false) => (
-            Some(FileFraming::Gps),
-            format!("{} (--framing gps)", FileFraming::Gps.describe()),
-            true,
-        ),
-        (Framing::Oradis, false) => (
-            Some(FileFraming::Oradis),
-            format!("{} (--framing oradis)", FileFraming::Oradis.describe()),
-            true,
-        ),
+        (Framing::Raw | Framing::Final | Framing::Gps | Framing::Oradis, _) => {
+            let ff = match options.framing {
+                Framing::Final => FileFraming::Final,
+                Framing::Gps => FileFraming::Gps,
+                Framing::Oradis => FileFraming::Oradis,
+                _ => FileFraming::Raw,
+            };
+            let note = format!("{} (--framing {})", ff.describe(), options.framing);
+            (Some(ff), note, true)
+        }
         (Framing::Auto, false) => {
             let d = framed::detect(&head, eof);
             (

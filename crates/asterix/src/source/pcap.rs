@@ -356,11 +356,8 @@ impl Sink<'_, '_> {
         let done = match self.defrag.process_sliced_packet(sliced, time_s, ()) {
             Ok(done) => done,
             Err(e) => {
-                let kind = Skip::BadFragment.kind();
-                stats.issue(
-                    kind,
-                    format!("{}: packet {index} (byte {offset}): {e}", self.name),
-                );
+                let place = format!("{}: packet {index} (byte {offset})", self.name);
+                stats.issue(Skip::BadFragment.kind(), format!("{place}: {e}"));
                 return ControlFlow::Continue(());
             }
         };
@@ -377,37 +374,27 @@ impl Sink<'_, '_> {
             return ControlFlow::Continue(());
         };
         self.pending = self.pending.saturating_sub(1);
-        let flow = if whole.ip_number != IpNumber::UDP {
-            stats.issue(
-                Skip::NotUdp.kind(),
-                format!(
-                    "{}: packet {index} (byte {offset}): reassembled, not UDP",
-                    self.name
-                ),
-            );
-            ControlFlow::Continue(())
-        } else {
-            match (etherparse::UdpSlice::from_slice(&whole.payload), addrs) {
-                (Ok(udp), Some((src, dst))) => {
-                    *stats.payload_framings.entry("reassembled").or_default() += 1;
-                    let c = Carried {
-                        src: Some(SocketAddr::new(src, udp.source_port())),
-                        dst: Some(SocketAddr::new(dst, udp.destination_port())),
-                        payload: udp.payload(),
-                        offset: 0,
-                    };
-                    self.deliver(stats, index, offset, time_s, &c)
-                }
-                _ => {
-                    stats.issue(
-                        Skip::BadFragment.kind(),
-                        format!(
-                            "{}: packet {index} (byte {offset}): reassembled UDP datagram is truncated",
-                            self.name
-                        ),
-                    );
-                    ControlFlow::Continue(())
-                }
+        let udp = etherparse::UdpSlice::from_slice(&whole.payload);
+        let flow = match (whole.ip_number == IpNumber::UDP, udp, addrs) {
+            (true, Ok(udp), Some((src, dst))) => {
+                *stats.payload_framings.entry("reassembled").or_default() += 1;
+                let c = Carried {
+                    src: Some(SocketAddr::new(src, udp.source_port())),
+                    dst: Some(SocketAddr::new(dst, udp.destination_port())),
+                    payload: udp.payload(),
+                    offset: 0,
+                };
+                self.deliver(stats, index, offset, time_s, &c)
+            }
+            (udp, ..) => {
+                let (kind, what) = if udp {
+                    (Skip::BadFragment, "reassembled UDP datagram is truncated")
+                } else {
+                    (Skip::NotUdp, "reassembled, not UDP")
+                };
+                let place = format!("{}: packet {index} (byte {offset})", self.name);
+                stats.issue(kind.kind(), format!("{place}: {what}"));
+                ControlFlow::Continue(())
             }
         };
         self.defrag.return_buf(whole);
@@ -509,6 +496,36 @@ enum Step {
     Corrupt,
 }
 
+/// Walks the records of a capture in the window: `record(data, pos)` reads the one at the
+/// start of `data` (at file offset `pos`), hands its packet on, and says how many bytes it
+/// took and whether to go on. Returns the offset and error of the corrupt record that ended
+/// the walk, if one did.
+fn walk(
+    w: &mut Window,
+    mut record: impl FnMut(&[u8], u64) -> Result<(usize, ControlFlow<()>), PcapError>,
+) -> std::io::Result<Option<(u64, PcapError)>> {
+    loop {
+        w.fill(LOOKAHEAD)?;
+        let data = w.data();
+        if data.is_empty() {
+            return Ok(None);
+        }
+        let pos = w.offset();
+        match record(data, pos) {
+            Ok((used, flow)) => {
+                w.consume(used);
+                if flow.is_break() {
+                    return Ok(None);
+                }
+            }
+            Err(e) => match on_error(&e, w) {
+                Step::More(want) => w.fill(want)?,
+                Step::Corrupt => return Ok(Some((pos, e))),
+            },
+        }
+    }
+}
+
 fn on_error(e: &PcapError, w: &Window) -> Step {
     let have = w.data().len();
     if matches!(e, PcapError::IncompleteBuffer) && !w.eof() && have < MAX_RECORD {
@@ -589,39 +606,23 @@ impl DatagramSource for PcapSource {
                 let header = w.data().len() - rest.len();
                 w.consume(header);
                 let mut index = 0u64;
-                loop {
-                    w.fill(LOOKAHEAD).map_err(io)?;
-                    let data = w.data();
-                    if data.is_empty() {
-                        break;
-                    }
-                    let pos = w.offset();
-                    match parser.next_packet(data) {
-                        Ok((rem, packet)) => {
-                            let used = data.len() - rem.len();
-                            let frame = Frame {
-                                index,
-                                link,
-                                data: &packet.data,
-                                offset: pos + offset_in(data, &packet.data),
-                                time_s: packet.timestamp.as_secs_f64(),
-                            };
-                            let flow = sink.emit(&mut stats, frame);
-                            w.consume(used);
-                            if flow.is_break() {
-                                break;
-                            }
-                            index += 1;
-                        }
-                        Err(e) => match on_error(&e, w) {
-                            Step::More(want) => w.fill(want).map_err(io)?,
-                            Step::Corrupt => {
-                                let place = format!("{name}: packet {index} (byte {pos}): {e}");
-                                skip_rest(w, &mut stats, "bad_packet_record", place).map_err(io)?;
-                                break;
-                            }
-                        },
-                    }
+                let corrupt = walk(w, |data, pos| {
+                    let (rem, packet) = parser.next_packet(data)?;
+                    let frame = Frame {
+                        index,
+                        link,
+                        data: &packet.data,
+                        offset: pos + offset_in(data, &packet.data),
+                        time_s: packet.timestamp.as_secs_f64(),
+                    };
+                    let flow = sink.emit(&mut stats, frame);
+                    index += u64::from(flow.is_continue());
+                    Ok((data.len() - rem.len(), flow))
+                })
+                .map_err(io)?;
+                if let Some((pos, e)) = corrupt {
+                    let place = format!("{name}: packet {index} (byte {pos}): {e}");
+                    skip_rest(w, &mut stats, "bad_packet_record", place).map_err(io)?;
                 }
             }
             FileKind::PcapNg => {
@@ -630,65 +631,46 @@ impl DatagramSource for PcapSource {
                 let header = w.data().len() - rest.len();
                 w.consume(header);
                 let mut index = 0u64;
-                loop {
-                    w.fill(LOOKAHEAD).map_err(io)?;
-                    let data = w.data();
-                    if data.is_empty() {
-                        break;
-                    }
-                    let pos = w.offset();
-                    match parser.next_block(data) {
-                        Ok((rem, block)) => {
-                            let used = data.len() - rem.len();
-                            let packet = match &block {
-                                Block::EnhancedPacket(p) => Some((
-                                    p.interface_id as usize,
-                                    p.timestamp.as_secs_f64(),
-                                    &p.data,
-                                )),
-                                Block::SimplePacket(p) => Some((0, 0.0, &p.data)),
-                                Block::Packet(p) => Some((
-                                    p.interface_id as usize,
-                                    p.timestamp as f64 * 1e-6,
-                                    &p.data,
-                                )),
-                                _ => None,
-                            };
-                            let mut flow = ControlFlow::Continue(());
-                            if let Some((iface, time, frame)) = packet {
-                                match parser.interfaces().get(iface).map(|i| i.linktype) {
-                                    Some(link) => {
-                                        let frame = Frame {
-                                            index,
-                                            link,
-                                            data: frame,
-                                            offset: pos + offset_in(data, frame),
-                                            time_s: time,
-                                        };
-                                        flow = sink.emit(&mut stats, frame);
-                                    }
-                                    None => stats.issue(
-                                        "unknown_interface",
-                                        format!("{name}: packet {index} (byte {pos}): no interface {iface}"),
-                                    ),
-                                }
-                                index += 1;
-                            }
-                            drop(block);
-                            w.consume(used);
-                            if flow.is_break() {
-                                break;
-                            }
+                let corrupt = walk(w, |data, pos| {
+                    let (rem, block) = parser.next_block(data)?;
+                    let packet = match &block {
+                        Block::EnhancedPacket(p) => {
+                            Some((p.interface_id as usize, p.timestamp.as_secs_f64(), &p.data))
                         }
-                        Err(e) => match on_error(&e, w) {
-                            Step::More(want) => w.fill(want).map_err(io)?,
-                            Step::Corrupt => {
-                                let place = format!("{name}: block at byte {pos}: {e}");
-                                skip_rest(w, &mut stats, "bad_block", place).map_err(io)?;
-                                break;
+                        Block::SimplePacket(p) => Some((0, 0.0, &p.data)),
+                        Block::Packet(p) => {
+                            Some((p.interface_id as usize, p.timestamp as f64 * 1e-6, &p.data))
+                        }
+                        _ => None,
+                    };
+                    let mut flow = ControlFlow::Continue(());
+                    if let Some((iface, time, frame)) = packet {
+                        match parser.interfaces().get(iface).map(|i| i.linktype) {
+                            Some(link) => {
+                                let frame = Frame {
+                                    index,
+                                    link,
+                                    data: frame,
+                                    offset: pos + offset_in(data, frame),
+                                    time_s: time,
+                                };
+                                flow = sink.emit(&mut stats, frame);
                             }
-                        },
+                            None => stats.issue(
+                                "unknown_interface",
+                                format!(
+                                    "{name}: packet {index} (byte {pos}): no interface {iface}"
+                                ),
+                            ),
+                        }
+                        index += 1;
                     }
+                    Ok((data.len() - rem.len(), flow))
+                })
+                .map_err(io)?;
+                if let Some((pos, e)) = corrupt {
+                    let place = format!("{name}: block at byte {pos}: {e}");
+                    skip_rest(w, &mut stats, "bad_block", place).map_err(io)?;
                 }
             }
             FileKind::Raw => return Err(bad("no pcap or pcapng magic number".into())),
