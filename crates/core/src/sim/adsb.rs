@@ -10,7 +10,8 @@
 use rand::RngExt;
 
 use super::noise::{GaussMarkov, gaussian, stream};
-use super::scenario::{AdsbStationConfig, Aircraft, PositionItem, Scenario};
+use super::scenario::{AdsbStationConfig, PositionItem, Scenario};
+use super::traffic::Aircraft;
 use crate::geo::{Geodetic, LocalFrame, PlanePoint, RadarSite, SystemPlane, wrap_two_pi};
 use survfuse_asterix::cat021::{self, Cat021Record};
 use survfuse_asterix::item::{

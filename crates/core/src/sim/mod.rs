@@ -32,12 +32,14 @@ pub mod noise;
 pub mod output;
 pub mod radar;
 pub mod scenario;
+pub mod traffic;
 pub mod trajectory;
 pub mod truth;
 
 use std::path::Path;
 
-pub use scenario::{Aircraft, Scenario, ScenarioError};
+pub use scenario::{Scenario, ScenarioError};
+pub use traffic::Aircraft;
 
 use crate::sensors::{SensorInfo, SensorKind, Sensors};
 use survfuse_asterix::{EncodeError, write_block};

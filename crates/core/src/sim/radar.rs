@@ -11,7 +11,8 @@
 use rand::RngExt;
 
 use super::noise::{gaussian, stream};
-use super::scenario::{Aircraft, RadarConfig, Scenario};
+use super::scenario::{RadarConfig, Scenario};
+use super::traffic::Aircraft;
 use crate::geo::{RadarPolar, RadarSite, SystemPlane, wrap_pi, wrap_two_pi};
 use std::f64::consts::TAU;
 use survfuse_asterix::bds::TrackAndTurn;

@@ -19,7 +19,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::radar::RadarBias;
-use super::scenario::{Aircraft, PositionItem, Scenario};
+use super::scenario::{PositionItem, Scenario};
+use super::traffic::Aircraft;
 use super::trajectory::{FlightPlan, Trajectory};
 use crate::geo::{Geodetic, SystemPlane};
 use survfuse_asterix::item::DataSourceId;

@@ -20,11 +20,17 @@
 //! assert_eq!(n, sim.radar_reports.len() + sim.adsb_reports.len());
 //! ```
 
+mod atmosphere;
+mod plane_finder;
+
+pub use plane_finder::PlaneFinder;
+
 use std::collections::BTreeMap;
 
 use crate::geo::{Geodetic, PlanePoint, RadarSite, SystemPlane, flight_level_to_height_m};
 use crate::sensors::{SensorInfo, SensorKind, Sensors};
 use crate::time::TodUnwrapper;
+use atmosphere::AtmosphereFit;
 use survfuse_asterix::item::{Callsign, DataSourceId};
 use survfuse_asterix::{
     Decoder, Record,
@@ -326,63 +332,6 @@ pub struct ReportBuilder {
     pub geometric_height_plots: (u64, u64),
     /// Each sensor's latest reports, for [`Reject::Duplicate`].
     recent: BTreeMap<DataSourceId, std::collections::VecDeque<[u64; 4]>>,
-}
-
-/// The geometric-minus-pressure height difference as a straight line in pressure height,
-/// d = a + b·h (a QNH-like offset and a temperature deviation, [`crate::sim::scenario::Atmosphere`]),
-/// fitted by least squares with exponentially fading weights (time constant
-/// [`AtmosphereFit::TAU_S`]) over every ADS-B report with both heights.
-#[derive(Debug, Clone, Copy, Default)]
-struct AtmosphereFit {
-    t_s: f64,
-    w: f64,
-    h: f64,
-    hh: f64,
-    d: f64,
-    hd: f64,
-}
-
-impl AtmosphereFit {
-    /// Fading time constant, s.
-    const TAU_S: f64 = 900.0;
-    /// Weight (reports) a fit needs.
-    const MIN_WEIGHT: f64 = 50.0;
-
-    fn add(&mut self, t_s: f64, h: f64, d: f64) {
-        if self.w > 0.0 {
-            let f = (-(t_s - self.t_s).max(0.0) / Self::TAU_S).exp();
-            self.w *= f;
-            self.h *= f;
-            self.hh *= f;
-            self.d *= f;
-            self.hd *= f;
-        }
-        self.t_s = self.t_s.max(t_s);
-        // heights in km for conditioning
-        let h = h / 1000.0;
-        self.w += 1.0;
-        self.h += h;
-        self.hh += h * h;
-        self.d += d;
-        self.hd += h * d;
-    }
-
-    /// The difference at pressure height `h` (m), if enough reports were fitted.
-    fn at(&self, h: f64) -> Option<f64> {
-        if self.w < Self::MIN_WEIGHT {
-            return None;
-        }
-        let (mh, md) = (self.h / self.w, self.d / self.w);
-        let var = self.hh / self.w - mh * mh;
-        // levels within 300 m of each other: the offset alone
-        let b = if var > 0.09 {
-            (self.hd / self.w - mh * md) / var
-        } else {
-            0.0
-        };
-        let d = md + b * (h / 1000.0 - mh);
-        d.is_finite().then_some(d)
-    }
 }
 
 impl ReportBuilder {
@@ -761,141 +710,6 @@ impl ReportBuilder {
         } else {
             Err(Reject::NotFinite)
         }
-    }
-}
-
-/// Finds a system reference point in the data when none is configured: the centroid of the
-/// radars' positions their CAT034 I120 announce, else of the first ADS-B positions. It looks at
-/// the first minute of data (or 20 000 datagrams) so that every radar has sent a north marker
-/// with its position; the caller holds those datagrams back and replays them once the plane
-/// is fixed.
-#[derive(Debug)]
-pub struct PlaneFinder {
-    decoder: Decoder,
-    radars: BTreeMap<DataSourceId, (f64, f64)>,
-    adsb: (f64, f64, u64),
-    times: (f64, f64),
-    /// Datagrams looked at.
-    pub datagrams: u64,
-}
-
-impl Default for PlaneFinder {
-    fn default() -> Self {
-        PlaneFinder {
-            decoder: Decoder::default(),
-            radars: BTreeMap::new(),
-            adsb: (0.0, 0.0, 0),
-            times: (f64::MAX, f64::MIN),
-            datagrams: 0,
-        }
-    }
-}
-
-impl PlaneFinder {
-    /// Data time a finder looks at before it decides, s.
-    pub const SPAN_S: f64 = 60.0;
-    /// Datagrams it looks at, at most.
-    pub const MAX_DATAGRAMS: u64 = 20_000;
-
-    /// Looks at one datagram.
-    pub fn push(&mut self, data: &[u8]) {
-        self.datagrams += 1;
-        let (radars, adsb, times) = (&mut self.radars, &mut self.adsb, &mut self.times);
-        let mut time = |t: f64| {
-            times.0 = times.0.min(t);
-            times.1 = times.1.max(t);
-        };
-        self.decoder.decode(
-            data,
-            0,
-            |r| match r.record {
-                Record::Cat034(c) => {
-                    if let (Some(id), Some(p)) = (c.i010, c.i120)
-                        && p.latitude_deg.is_finite()
-                        && p.longitude_deg.is_finite()
-                    {
-                        radars.insert(id, (p.latitude_deg, p.longitude_deg));
-                    }
-                    if let Some(t) = c.i030 {
-                        time(t.time_of_day_s);
-                    }
-                }
-                Record::Cat048(c) => {
-                    if let Some(t) = c.i140 {
-                        time(t.time_of_day_s);
-                    }
-                }
-                Record::Cat021(c) => {
-                    let pos = c
-                        .i131
-                        .map(|p| (p.latitude_deg, p.longitude_deg))
-                        .or(c.i130.map(|p| (p.latitude_deg, p.longitude_deg)));
-                    if let Some((lat, lon)) = pos
-                        && lat.abs() <= 90.0
-                        && lon.abs() <= 180.0
-                        && adsb.2 < 10_000
-                    {
-                        adsb.0 += lat;
-                        adsb.1 += lon;
-                        adsb.2 += 1;
-                    }
-                    if let Some(t) = c.i071.or(c.i073) {
-                        time(t.time_of_day_s);
-                    }
-                }
-                _ => {}
-            },
-            |_| {},
-        );
-    }
-
-    /// Whether it has seen enough to decide.
-    pub fn enough(&self) -> bool {
-        self.datagrams >= Self::MAX_DATAGRAMS
-            || (self.times.1 > self.times.0 && self.times.1 - self.times.0 >= Self::SPAN_S)
-    }
-
-    /// The reference point and how it was found: the sensor table's positions if it has any,
-    /// else the radars' CAT034 I120, else the ADS-B positions seen; `None` if nothing places it.
-    pub fn decide(&self, sensors: &Sensors) -> Option<(Geodetic, String)> {
-        let mean = |v: &[(f64, f64)]| {
-            let n = v.len() as f64;
-            Geodetic::from_degrees(
-                v.iter().map(|p| p.0).sum::<f64>() / n,
-                v.iter().map(|p| p.1).sum::<f64>() / n,
-                0.0,
-            )
-        };
-        if !sensors.is_empty() {
-            let v: Vec<(f64, f64)> = sensors.iter().map(|s| (s.lat_deg, s.lon_deg)).collect();
-            return Some((
-                mean(&v),
-                format!("centroid of the {} sensors of the sensor table", v.len()),
-            ));
-        }
-        if !self.radars.is_empty() {
-            let v: Vec<(f64, f64)> = self.radars.values().copied().collect();
-            return Some((
-                mean(&v),
-                format!(
-                    "centroid of {} radar(s) placed by their CAT034 I120 ({})",
-                    v.len(),
-                    self.radars
-                        .keys()
-                        .map(|k| k.to_string())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            ));
-        }
-        if self.adsb.2 > 0 {
-            let n = self.adsb.2 as f64;
-            return Some((
-                Geodetic::from_degrees(self.adsb.0 / n, self.adsb.1 / n, 0.0),
-                format!("centroid of the first {} ADS-B positions", self.adsb.2),
-            ));
-        }
-        None
     }
 }
 
