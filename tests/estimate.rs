@@ -314,26 +314,20 @@ fn weighted_mean_by_hand() {
 #[test]
 fn estimate_cli_writes_json_with_truth() {
     let dir = common::scratch("estimate-cli");
-    let sim = std::process::Command::new(common::bin())
-        .args(["simulate", "--scenario", "smoke", "--out"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(sim.status.success());
+    common::run_ok(
+        std::process::Command::new(common::bin())
+            .args(["simulate", "--scenario", "smoke", "--out"])
+            .arg(&dir),
+    );
     let json = dir.join("est.json");
-    let out = std::process::Command::new(common::bin())
-        .args(["estimate", "--input"])
-        .arg(dir.join("asterix.pcap"))
-        .arg("--truth")
-        .arg(dir.join("truth.jsonl"))
-        .arg("--json")
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = common::run_ok(
+        &mut std::process::Command::new(common::bin())
+            .args(["estimate", "--input"])
+            .arg(dir.join("asterix.pcap"))
+            .arg("--truth")
+            .arg(dir.join("truth.jsonl"))
+            .arg("--json")
+            .arg(&json),
     );
     let v = common::read_results(&json);
     let info = v.radar_bias.as_ref().unwrap();

@@ -193,23 +193,17 @@ fn thesis_preset_latency_and_references_against_truth() {
 #[test]
 fn eval_cli_tables_json_and_plots() {
     let dir = common::scratch("eval-cli");
-    let ok = std::process::Command::new(common::bin())
-        .args(["simulate", "--scenario", "turn", "--out"])
-        .arg(&dir)
-        .status()
-        .unwrap();
-    assert!(ok.success());
-    let out = common::eval_cmd(&dir, "asterix.ast")
-        .arg("--json")
-        .arg(dir.join("eval.json"))
-        .arg("--plots")
-        .arg(dir.join("plots"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    common::run_ok(
+        std::process::Command::new(common::bin())
+            .args(["simulate", "--scenario", "turn", "--out"])
+            .arg(&dir),
+    );
+    let out = common::run_ok(
+        &mut common::eval_cmd(&dir, "asterix.ast")
+            .arg("--json")
+            .arg(dir.join("eval.json"))
+            .arg("--plots")
+            .arg(dir.join("plots")),
     );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("Verdict:"), "{text}");

@@ -469,15 +469,10 @@ fn same_seed_same_bytes() {
 #[test]
 fn cli_writes_the_files_and_rejects_bad_scenarios() {
     let dir = common::scratch("sim-cli");
-    let out = std::process::Command::new(common::bin())
-        .args(["simulate", "--scenario", "turn", "--out"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = common::run_ok(
+        &mut std::process::Command::new(common::bin())
+            .args(["simulate", "--scenario", "turn", "--out"])
+            .arg(&dir),
     );
     for f in [
         "asterix.ast",
