@@ -25,7 +25,7 @@ fn main() -> ExitCode {
         Ok(cli::Outcome::Ok) => ExitCode::SUCCESS,
         Ok(cli::Outcome::LostData) => ExitCode::from(3),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", survfuse::ros::error::said_once(&e));
             ExitCode::from(1)
         }
     }

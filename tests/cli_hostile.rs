@@ -175,3 +175,22 @@ proptest! {
         run(verb, args, flag, &value)?;
     }
 }
+
+/// A missing input is one clear error: exit 1, the path named, the system's reason said
+/// once (not once by the error and again by its cause).
+#[test]
+fn a_missing_input_is_named_and_its_cause_said_once() {
+    let missing = "/nonexistent/survfuse-no-such-input.ast";
+    for args in [
+        vec!["decode", missing],
+        vec!["estimate", "--input", missing],
+        vec!["eval", "--input", missing],
+    ] {
+        let o = Command::new(common::bin()).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(missing), "{args:?}: {err}");
+        let reason = "No such file or directory";
+        assert_eq!(err.matches(reason).count(), 1, "{args:?}: {err}");
+    }
+}

@@ -157,7 +157,7 @@ pub async fn in_process(
     for (name, h) in handles {
         let r = match h.await {
             Ok(Ok(r)) => Ok(r),
-            Ok(Err(e)) => Err(format!("{e:#}")),
+            Ok(Err(e)) => Err(survfuse::ros::error::said_once(&e)),
             Err(e) => Err(format!("task failed: {e}")),
         };
         if let Err(e) = &r {

@@ -13,6 +13,7 @@ pub mod builtin;
 pub mod cdr;
 pub mod convert;
 pub mod corrected;
+pub mod error;
 pub mod launch;
 pub mod msg;
 pub mod msgdef;

@@ -318,7 +318,7 @@ impl Node for Replay {
                     undecodable += bad;
                     self.writers.push(w);
                 }
-                Ok(Err(e)) => failure = Some(format!("{e:#}")),
+                Ok(Err(e)) => failure = Some(crate::error::said_once(&e)),
                 Err(e) => failure = Some(format!("publisher task: {e}")),
             }
         }
