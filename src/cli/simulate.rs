@@ -77,11 +77,12 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         scenario.duration_s
     );
     eprintln!(
-        "  {} radar reports, {} north markers, {} ADS-B reports, {} datagrams",
+        "  {} radar reports, {} north markers, {} ADS-B reports, {} datagrams; {} beam crossings in a radar's cone of silence, no plot",
         sim.radar_reports.len(),
         sim.north_markers.len(),
         sim.adsb_reports.len(),
-        sim.datagrams.len()
+        sim.datagrams.len(),
+        sim.cone_of_silence
     );
     eprintln!(
         "  simulated in {:.2} s, written in {:.2} s",

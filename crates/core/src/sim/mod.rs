@@ -100,6 +100,8 @@ pub struct Simulation {
     pub adsb_reports: Vec<adsb::AdsbReport>,
     /// The encoded feed, in emission order.
     pub datagrams: Vec<Datagram>,
+    /// Beam crossings in range but in a radar's cone of silence, where it made no plot.
+    pub cone_of_silence: u64,
 }
 
 /// Largest block the simulator writes (fits an Ethernet MTU with headers).
@@ -164,12 +166,18 @@ impl Simulation {
         let aircraft = scenario.aircraft()?;
         let mut radar_reports = Vec::new();
         let mut north_markers = Vec::new();
+        let mut cone_of_silence = 0;
         let mut datagrams = Vec::new();
         let enc = |what: String| move |source| SimError::Encode { what, source };
         let faults = scenario.faults;
         let mut fault_rng = noise::stream(scenario.seed, "faults");
         for (i, cfg) in scenario.radars.iter().enumerate() {
-            let (reports, markers) = radar::simulate_radar(scenario, i, &aircraft, &plane);
+            let radar::RadarRun {
+                reports,
+                markers,
+                cone_of_silence: silent,
+            } = radar::simulate_radar(scenario, i, &aircraft, &plane);
+            cone_of_silence += silent;
             let ports = (40_000 + i as u16, cfg.udp_port);
             let sector_s = cfg.rotation_period_s / 16.0;
             let mut recs = Vec::with_capacity(reports.len());
@@ -308,6 +316,7 @@ impl Simulation {
             north_markers,
             adsb_reports,
             datagrams,
+            cone_of_silence,
         })
     }
 

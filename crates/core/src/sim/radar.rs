@@ -119,13 +119,25 @@ impl RadarBias {
     }
 }
 
+/// What one radar made over the scenario.
+#[derive(Debug, Clone, Default)]
+pub struct RadarRun {
+    /// Its detections, in time order.
+    pub reports: Vec<RadarReport>,
+    /// Its north markers.
+    pub markers: Vec<NorthMarker>,
+    /// Beam crossings of targets in range but above its cone of silence
+    /// ([`super::scenario::RadarConfig::max_elevation_deg`]): no plot.
+    pub cone_of_silence: u64,
+}
+
 /// Simulates one radar over the scenario: detections and north markers, in time order.
 pub fn simulate_radar(
     scenario: &Scenario,
     index: usize,
     aircraft: &[Aircraft],
     plane: &SystemPlane,
-) -> (Vec<RadarReport>, Vec<NorthMarker>) {
+) -> RadarRun {
     let cfg = &scenario.radars[index];
     let site = RadarSite::new(cfg.position());
     let bias = RadarBias::of(cfg);
@@ -141,6 +153,8 @@ pub fn simulate_radar(
     let first_north = t0 + wrap_two_pi(TAU - az0) / omega;
     let mut reports = Vec::new();
     let mut markers = Vec::new();
+    let mut cone_of_silence = 0;
+    let max_elevation = cfg.max_elevation_deg.to_radians();
     let sigma_az = cfg.sigma_azimuth_deg.to_radians();
     // scans that start before t0 still sweep the part after t0
     let mut scan_start = first_north - period;
@@ -197,6 +211,10 @@ pub fn simulate_radar(
             if !site.can_see(&g, cfg.max_range_m) {
                 continue;
             }
+            if truth.elevation_rad > max_elevation {
+                cone_of_silence += 1;
+                continue;
+            }
             if !rng.random_bool(cfg.detection_probability) {
                 continue;
             }
@@ -228,7 +246,11 @@ pub fn simulate_radar(
         scan_start += period;
         scan += 1;
     }
-    (reports, markers)
+    RadarRun {
+        reports,
+        markers,
+        cone_of_silence,
+    }
 }
 
 /// BDS 5,0 as a radar reads it at `t`: the aircraft's state when it last refreshed the

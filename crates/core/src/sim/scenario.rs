@@ -25,6 +25,9 @@ pub struct LatLon {
 fn default_max_range_m() -> f64 {
     463_000.0
 }
+fn default_max_elevation_deg() -> f64 {
+    45.0
+}
 fn default_pd() -> f64 {
     0.98
 }
@@ -53,6 +56,12 @@ pub struct RadarConfig {
     /// Instrumented range, m (at most 256 NM, the I048/040 limit).
     #[serde(default = "default_max_range_m")]
     pub max_range_m: f64,
+    /// Highest elevation the antenna sees, degrees: above it is the radar's cone of silence,
+    /// where it makes no plots (an en-route antenna's vertical coverage ends at about
+    /// 40–45°). It also keeps every simulated plot placeable: at most 45° the slant range is
+    /// at least √2 × the height above the radar, far beyond any range noise.
+    #[serde(default = "default_max_elevation_deg")]
+    pub max_elevation_deg: f64,
     /// Probability of detection per scan.
     #[serde(default = "default_pd")]
     pub detection_probability: f64,
@@ -562,6 +571,9 @@ impl Scenario {
             }
             if !(r.max_range_m > 0.0 && r.max_range_m <= 256.0 * 1852.0) {
                 return Err(bad(w, "max_range_m must be in (0, 256 NM]"));
+            }
+            if !(r.max_elevation_deg > 0.0 && r.max_elevation_deg <= 90.0) {
+                return Err(bad(w, "max_elevation_deg must be in (0, 90]"));
             }
             if !(0.0..=1.0).contains(&r.detection_probability) {
                 return Err(bad(w, "detection_probability must be in [0, 1]"));
