@@ -526,3 +526,46 @@ fn a_recorder_on_a_full_disk_says_so_and_leaves_a_recoverable_bag() {
         assert_eq!(v["message"]["sequence"].as_u64(), Some(i as u64));
     }
 }
+
+/// A capture whose radars the node set cannot place (no sensor table; only one of its seven
+/// radars sends its position in CAT034 I120), recorded with no parameters: the bag holds
+/// every raw packet, the plots that could not be placed are counted as rejected with their
+/// reason, the missing sensor table is said once, and nothing was lost: exit 0.
+#[test]
+fn recording_a_capture_without_its_sensor_table_loses_nothing_and_says_what_is_missing() {
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let pcap = shared.join("asterix-samples/cat_034_048.pcap");
+    let dir = common::scratch("bag-record-unplaced");
+    let bag = dir.join("x.bag");
+    let out = survfuse(&["record", s(&pcap), "--out", s(&bag)]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let said: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("not in the sensor table"))
+        .collect();
+    assert_eq!(said.len(), 1, "{err}");
+    for radar in ["25/11", "25/13", "25/14", "25/201", "25/204", "25/205"] {
+        assert!(said[0].contains(radar), "{radar}: {}", said[0]);
+    }
+    assert!(said[0].contains("sensors:="), "{}", said[0]);
+    // what could not be placed is counted by its reason
+    let summary = err
+        .lines()
+        .find(|l| l.starts_with("/asterix_ingest:"))
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(
+        summary.contains("162 records, 19 plots")
+            && summary.contains("90 records not placed (unknown_radar_position 90)"),
+        "{summary}"
+    );
+    let info = survfuse(&["bag", "info", s(&bag)]);
+    let text = String::from_utf8_lossy(&info.stdout);
+    let packets = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("/asterix/packets "))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(packets.trim_end().ends_with(" 100"), "{packets}");
+}

@@ -437,6 +437,62 @@ fn ehs_registers_are_the_aircraft_state_a_little_earlier() {
     eprintln!("{straight} registers on straight legs, {turning} in the turn, ages {ages:.2?} s");
 }
 
+/// An aircraft flying straight over R1 at FL390: the radar makes no plot in its cone of
+/// silence, counts the beam crossings it skipped there, and every plot it does make can be
+/// placed (none rejected for a slant range shorter than the height above the radar).
+#[test]
+fn no_plot_in_a_radars_cone_of_silence_and_every_plot_placeable() {
+    let mut s = Scenario::load("smoke").unwrap();
+    s.traffic.random = None;
+    let over = s.plane().project(&s.radars[0].position());
+    let mut a = far_aircraft(0.0);
+    a.plan.start = PlanePoint {
+        x_m: over.x_m,
+        y_m: over.y_m - 60_000.0,
+    };
+    a.plan.heading_deg = 0.0;
+    a.plan.legs = vec![Leg::Straight { duration_s: 400.0 }];
+    s.traffic.aircraft = vec![a];
+    let sim = Simulation::run(&s).unwrap();
+    // 11.9 km above the antenna at 240 m/s: above 45° for 2 × 11.3 km, about 94 s, some 19
+    // scans of R1
+    assert!(
+        (15..=22).contains(&sim.cone_of_silence),
+        "{}",
+        sim.cone_of_silence
+    );
+    let max = s.radars[0].max_elevation_deg.to_radians();
+    assert!(
+        sim.radar_reports
+            .iter()
+            .all(|r| r.truth.elevation_rad <= max)
+    );
+    assert!(
+        sim.radar_reports.iter().any(|r| r.radar == 0),
+        "R1 still sees the aircraft outside the cone"
+    );
+    let mut b =
+        survfuse::report::ReportBuilder::new(survfuse::report::ReportOptions::for_plane(s.plane()));
+    let mut n = 0;
+    for d in &sim.datagrams {
+        b.push_datagram(&d.bytes, |_| n += 1);
+    }
+    b.finish(|_| n += 1);
+    assert_eq!(n, sim.radar_reports.len() + sim.adsb_reports.len());
+    let rejected: Vec<_> = b
+        .rejected
+        .iter()
+        .filter(|(k, _)| !k.is_not_a_report())
+        .collect();
+    assert!(rejected.is_empty(), "{rejected:?}");
+
+    // without the cone the same flight makes plots no geometry can place
+    s.radars[0].max_elevation_deg = 90.0;
+    let all = Simulation::run(&s).unwrap();
+    assert_eq!(all.cone_of_silence, 0);
+    assert!(all.radar_reports.len() > sim.radar_reports.len());
+}
+
 #[test]
 fn same_seed_same_bytes() {
     let s = Scenario::load("smoke").unwrap();
@@ -469,7 +525,7 @@ fn same_seed_same_bytes() {
 #[test]
 fn cli_writes_the_files_and_rejects_bad_scenarios() {
     let dir = common::scratch("sim-cli");
-    let out = common::run_ok(
+    common::run_ok(
         &mut std::process::Command::new(common::bin())
             .args(["simulate", "--scenario", "turn", "--out"])
             .arg(&dir),

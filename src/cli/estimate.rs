@@ -84,7 +84,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let rejected = &read.builder.rejected;
     let lost: Vec<String> = rejected
         .iter()
-        .filter(|(k, _)| !k.is_not_a_loss())
+        .filter(|(k, _)| !k.is_not_a_report())
         .map(|(k, n)| format!("{} {n}", k.name()))
         .collect();
     let a = &stats.association;
@@ -100,10 +100,8 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             lost.join(", ")
         }
     );
-    for id in &read.radars_without_position {
-        println!(
-            "radar {id}: no position known (no --sensors entry, no CAT034 I120): its plots were not used"
-        );
+    if let Some(line) = super::input::unplaced_radars(&read.radars_without_position) {
+        println!("{line}");
     }
     let (own, regional) = read.builder.geometric_height_plots;
     if own + regional > 0 {
@@ -198,9 +196,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         std::fs::write(path, serde_json::to_string_pretty(&doc)? + "\n")
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    let lost_data = read.builder.decoder().stats.errors_total() > 0
-        || read.source.lost_data()
-        || !read.radars_without_position.is_empty();
+    let lost_data = read.builder.decoder().stats.errors_total() > 0 || read.source.lost_data();
     Ok(if lost_data {
         Outcome::LostData
     } else {

@@ -234,11 +234,8 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         counts.pieces.unwrap_or(0),
         input.plane_from
     );
-    for id in &read.radars_without_position {
-        let _ = writeln!(
-            text,
-            "radar {id}: no position known (no --sensors entry, no CAT034 I120): its plots were not used"
-        );
+    if let Some(line) = super::input::unplaced_radars(&read.radars_without_position) {
+        let _ = writeln!(text, "{line}");
     }
     let (own, regional) = read.builder.geometric_height_plots;
     if own + regional > 0 {
@@ -256,9 +253,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         plots =
             survfuse::eval::plots::write_all(dir, t, &input.plane, refs, adsb, &results.latency)?;
     }
-    let lost_data = read.builder.decoder().stats.errors_total() > 0
-        || read.source.lost_data()
-        || !read.radars_without_position.is_empty();
+    let lost_data = read.builder.decoder().stats.errors_total() > 0 || read.source.lost_data();
     Ok(Evaluation {
         text,
         results,

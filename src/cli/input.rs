@@ -223,3 +223,17 @@ pub fn framing_parser() -> impl clap::builder::TypedValueParser<Value = Framing>
     clap::builder::PossibleValuesParser::new(["auto", "raw", "pcap", "final", "gps", "oradis"])
         .map(|s| s.parse::<Framing>().unwrap_or_default())
 }
+
+/// One line for the radars whose plots could not be placed for want of their position, or
+/// None when every radar was placed. Their plots are counted as rejected
+/// (`unknown_radar_position`), not lost: the sensor table gives what is missing.
+pub fn unplaced_radars(ids: &[survfuse::asterix::item::DataSourceId]) -> Option<String> {
+    if ids.is_empty() {
+        return None;
+    }
+    let ids: Vec<String> = ids.iter().map(|id| id.to_string()).collect();
+    Some(format!(
+        "no position for radar(s) {}: not in a sensor table (--sensors FILE) and no CAT034 I120 in their data; their plots were not placed",
+        ids.join(", ")
+    ))
+}

@@ -235,9 +235,12 @@ pub enum Reject {
 }
 
 impl Reject {
-    /// Whether the record was not lost but is simply not a sensor report (service
-    /// messages, system tracks, status) or a copy of one already taken.
-    pub fn is_not_a_loss(&self) -> bool {
+    /// Whether the record is simply not a sensor report (service messages, system tracks,
+    /// status) or a copy of one already taken; the others are reports rejected for a reason
+    /// (input no geometry or sensor table can place, or that lacks what a report needs).
+    /// Neither is data lost: a rejection is counted by its reason, and the raw record is
+    /// still what a recorder keeps.
+    pub fn is_not_a_report(&self) -> bool {
         matches!(
             self,
             Reject::ServiceMessage | Reject::NotASensorReport | Reject::Duplicate

@@ -61,7 +61,7 @@ mod params;
 
 use std::collections::{BTreeMap, HashMap, VecDeque};
 
-use imm::{Imm, VelocityObs};
+use imm::Imm;
 pub use measurement::{Measurement, ehs_velocity};
 use measurement::{initial_velocity, major_axis2};
 pub use params::TrackerParams;
@@ -691,6 +691,7 @@ impl Tracker {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::track::imm::VelocityObs;
 
     fn m(t: f64, x: f64, y: f64, address: Option<u32>, code: Option<u16>) -> Measurement {
         Measurement {

@@ -459,14 +459,30 @@ impl Node for Ingest {
                 errors: 0,
             });
         };
+        let unplaced = builder.radars_without_position();
         builder.finish(|_| {});
         let d = builder.decoder().stats.clone();
-        let rejected: u64 = builder
+        let reasons: Vec<(&str, u64)> = builder
             .rejected
             .iter()
-            .filter(|(k, _)| !k.is_not_a_loss())
-            .map(|(_, n)| *n)
-            .sum();
+            .filter(|(k, _)| !k.is_not_a_report())
+            .map(|(k, n)| (k.name(), *n))
+            .collect();
+        let rejected: u64 = reasons.iter().map(|(_, n)| n).sum();
+        if !unplaced.is_empty() {
+            let ids: Vec<String> = unplaced.iter().map(|id| id.to_string()).collect();
+            tracing::warn!(
+                "{}: no position for radar(s) {}: not in the sensor table (the `sensors` parameter, sensors:=FILE or --params) and no CAT034 I120 in their data; their plots were not placed",
+                self.name,
+                ids.join(", ")
+            );
+        }
+        let reasons = if reasons.is_empty() {
+            String::new()
+        } else {
+            let r: Vec<String> = reasons.iter().map(|(k, n)| format!("{k} {n}")).collect();
+            format!(" ({})", r.join(", "))
+        };
         let held = self
             .downstream
             .as_ref()
@@ -484,7 +500,7 @@ impl Node for Ingest {
             .unwrap_or_default();
         Ok(Ending {
             summary: format!(
-                "{} datagrams, {} records, {} plots, {} ADS-B reports{in_arrays}, {} decode errors, {} records not placed{held}",
+                "{} datagrams, {} records, {} plots, {} ADS-B reports{in_arrays}, {} decode errors, {} records not placed{reasons}{held}",
                 d.datagrams,
                 d.records_total(),
                 // the reports published on each topic, one by one or in arrays
@@ -493,7 +509,9 @@ impl Node for Ingest {
                 d.errors_total(),
                 rejected
             ),
-            lost_data: d.errors_total() > 0 || rejected > 0,
+            // records rejected with a reason are counted, not lost: the data the node set
+            // lost are the records it could not decode
+            lost_data: d.errors_total() > 0,
             dropped: rejected,
             errors: d.errors_total(),
         })
