@@ -18,6 +18,9 @@ radars:
     rotation_period_s: 4.8
     initial_azimuth_deg: 0.0
     max_range_m: 463000.0
+    # the thesis' radars see up to the zenith (no cone of silence); no trajectory here
+    # passes steeper than 70 degrees over them, so every plot is placeable
+    max_elevation_deg: 90.0
     detection_probability: 0.98
     sigma_range_m: 40.0
     sigma_azimuth_deg: 0.04
@@ -37,6 +40,7 @@ radars:
     rotation_period_s: 8.0
     initial_azimuth_deg: 137.0
     max_range_m: 463000.0
+    max_elevation_deg: 90.0
     detection_probability: 0.97
     sigma_range_m: 60.0
     sigma_azimuth_deg: 0.06
