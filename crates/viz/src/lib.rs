@@ -1293,3 +1293,8 @@ fn tracks_table<'a>(tracks: impl Iterator<Item = &'a TrackRow>) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod testing;
+#[cfg(test)]
+mod tests;
