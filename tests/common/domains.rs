@@ -87,6 +87,10 @@ pub const DOMAINS: &[(&str, u16)] = &[
         "dds::a_writer_without_readers_keeps_its_depth_and_no_more",
         44,
     ),
+    (
+        "examples::the_subscriber_example_gets_the_corrected_reports_of_a_launched_node_set",
+        45,
+    ),
 ];
 
 /// A DDS domain from [`DOMAINS`]: the helpers that start node sets and peers take this, not a
