@@ -9,9 +9,12 @@
 //!
 //! ```sh
 //! survfuse simulate --scenario smoke --out out/sim
-//! ROS_DOMAIN_ID=7 cargo run --release -p survfuse-ros --example subscribe_corrected -- --idle-s 10 &
-//! survfuse launch launch_cfg/pipeline.yaml    # its nodes on domain 7, input out/sim/asterix.pcap
+//! cargo run --release -p survfuse-ros --example subscribe_corrected &
+//! survfuse launch launch_cfg/pipeline.yaml input:=out/sim/asterix.pcap
 //! ```
+//!
+//! (`launch_cfg/params/smoke.yaml`, pipeline.yaml's default, puts the nodes on domain 0,
+//! this example's default; elsewhere give both the same `domain_id` / `--domain`.)
 //!
 //! Flags: `--domain N` (default `$ROS_DOMAIN_ID`, else 0), `--count N` (stop after N
 //! reports), `--idle-s S` (stop S seconds after the last report; default 10), `--wait-s S`
