@@ -321,7 +321,7 @@ fn estimate_cli_writes_json_with_truth() {
     );
     let json = dir.join("est.json");
     let out = common::run_ok(
-        &mut std::process::Command::new(common::bin())
+        std::process::Command::new(common::bin())
             .args(["estimate", "--input"])
             .arg(dir.join("asterix.pcap"))
             .arg("--truth")

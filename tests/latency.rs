@@ -199,7 +199,7 @@ fn eval_cli_tables_json_and_plots() {
             .arg(&dir),
     );
     let out = common::run_ok(
-        &mut common::eval_cmd(&dir, "asterix.ast")
+        common::eval_cmd(&dir, "asterix.ast")
             .arg("--json")
             .arg(dir.join("eval.json"))
             .arg("--plots")

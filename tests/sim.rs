@@ -526,7 +526,7 @@ fn same_seed_same_bytes() {
 fn cli_writes_the_files_and_rejects_bad_scenarios() {
     let dir = common::scratch("sim-cli");
     common::run_ok(
-        &mut std::process::Command::new(common::bin())
+        std::process::Command::new(common::bin())
             .args(["simulate", "--scenario", "turn", "--out"])
             .arg(&dir),
     );
