@@ -18,7 +18,7 @@ use survfuse::results::{BiasMethod, Results};
 /// set, not two cores shared with three other node sets. With all four at once, one CI run
 /// (2026-12-18) published at 2.3 k reports/s instead of 30–50 k and its readers lost 3 041
 /// and 9 591 of the ADS-B reports — an open defect of the node set under starvation (the
-/// README's Streaming section gives the figures at scale), not what this test measures.
+/// book's streaming and performance pages give the figures at scale), not what this test measures.
 static ALONE: std::sync::RwLock<()> = std::sync::RwLock::new(());
 
 fn shared_run() -> std::sync::RwLockReadGuard<'static, ()> {

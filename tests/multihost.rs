@@ -1,8 +1,8 @@
 //! The node set on two "hosts": `asterix_ingest` in one network namespace, the other three
 //! processing nodes in a second, joined only by a veth pair with private addresses — each
 //! with its own loopback, no other interface, no route anywhere else. Each node names its
-//! interface in its parameters (`interfaces: [<address>]`), as the README's multi-machine
-//! section says; the results equal those of the same nodes in one process.
+//! interface in its parameters (`interfaces: [<address>]`), as the book's node-set page says
+//! (`docs/src/nodes.md`, Networks); the results equal those of the same nodes in one process.
 //!
 //! Needs root (network namespaces and veth). Without it the test says it skipped, unless
 //! `SURVFUSE_REQUIRE_ROOT=1` (which `.ci/run` sets): then it fails.

@@ -1,7 +1,8 @@
 //! Arbitrary bytes as an MCAP file through the bag reader, strict and tolerant: must never
 //! panic, loop or allocate beyond its record limit; a tolerant read never delivers fewer
 //! messages than a strict one.
-//! `cargo +nightly fuzz run bag_read fuzz/corpus/bag_read fuzz/seeds/bag_read` (README, Fuzzing).
+//! `cargo +nightly fuzz run bag_read fuzz/corpus/bag_read fuzz/seeds/bag_read` (the book's
+//! testing page, `docs/src/testing.md`, Fuzzing).
 #![no_main]
 
 use std::ops::ControlFlow;

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- survfuse's ROS 2 interfaces as an ament_cmake package. The .msg files live in the
-     repository's top-level msg/ (the Rust structs in src/ros/msg.rs mirror them);
+     repository's top-level msg/ (the Rust structs in crates/ros/src/msg.rs mirror them);
      CMakeLists.txt hands them to rosidl from there. -->
 <package format="3">
   <name>survfuse_msgs</name>

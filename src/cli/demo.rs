@@ -1,10 +1,13 @@
 //! `survfuse demo`: the main job in one command. Simulates a scenario (default `thesis`),
-//! runs the four processing nodes plus the recorder and the Rerun visualization from
-//! `launch_cfg/demo.yaml` — each its own process over DDS on loopback, or all in one process
-//! with `--in-process` — waits for the end of stream, and prints the evaluation against
-//! truth: radar biases, UL per aircraft, reference-trajectory errors with both ADS-B error
-//! models in straights and turns. The tables are those of `survfuse eval` on the same feed,
-//! and the demo checks that the nodes' own results (their `results_json`) equal them.
+//! runs the eight nodes of `launch_cfg/demo.yaml` — the five processing nodes
+//! (`asterix_ingest`, `track_association`, `radar_bias_estimator`, `adsb_latency_corrector`,
+//! `fusion_tracker`), `standard_outputs`, the recorder and the Rerun `viz` node — each its own
+//! process over DDS on loopback, or all in one process with `--in-process`, waits for the end
+//! of stream, then runs `survfuse eval` on the same feed and prints its tables against truth:
+//! radar biases, UL per aircraft, reference-trajectory errors with both ADS-B error models in
+//! straights and turns, and the system tracks. It checks that the nodes' own results
+//! (`adsb_latency_corrector`'s `results_json`, `results.json`) equal `eval`'s
+//! ([`survfuse::results::Results::differences`]).
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};

@@ -57,7 +57,7 @@ pub enum Command {
     Record(record::Args),
     /// Replay a bag over DDS (its recorded topics, timing scaled or as fast as possible).
     Replay(replay::Args),
-    /// Bags: info, recover.
+    /// Bags: info, dump, recover.
     Bag(bag::Args),
     /// Measure throughput: decode, the offline chain, the node set over DDS, replay.
     Bench(bench::Args),

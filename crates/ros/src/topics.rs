@@ -1,7 +1,8 @@
 //! Topic names, message types and QoS of the node set.
 //!
 //! [`TOPICS`] lists every topic with its message type and QoS (history depth, latched or
-//! not, what flow control lets be in flight); the README's topic table shows the same.
+//! not, what flow control lets be in flight); the topic table of the book's node-set page
+//! (`docs/src/nodes.md`) shows the same.
 //! SensorBias keeps its last 1 000 versions and is latched: a subscriber that takes the
 //! segment events itself (the corrector) needs every version, a late one gets the latest.
 //!

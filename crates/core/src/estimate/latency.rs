@@ -1,5 +1,5 @@
-//! ADS-B uncompensated latency (UL) per aircraft (thesis 3.4.2.3; step 9 of the method in the
-//! README).
+//! ADS-B uncompensated latency (UL) per aircraft (thesis 3.4.2.3; step 10 of the book's
+//! method page, `docs/src/method.md`).
 //!
 //! The aircraft's radar plots and ADS-B reports of a straight section are fused in the
 //! augmented filter [x y vx vy | bx by]: radar plots corrected with their radar's biases,

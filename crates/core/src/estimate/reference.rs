@@ -1,6 +1,6 @@
-//! Reference trajectories (thesis 4.2, §4 step 10 of the design): the bias-corrected radar
-//! plots and the ADS-B reports of one aircraft fused in the 4-state CV filter, once per ADS-B
-//! error model:
+//! Reference trajectories (thesis §4.2; step 11 of the book's method page,
+//! `docs/src/method.md`): the bias-corrected radar plots and the ADS-B reports of one aircraft
+//! fused in the 4-state CV filter, once per ADS-B error model:
 //!
 //! - [`ErrorModel::Nacp`], the current model: ADS-B as reported, R = σ(NACp)²·I;
 //! - [`ErrorModel::Latency`], the new model: ADS-B moved forward by v·UL (the aircraft's

@@ -12,17 +12,16 @@
 //! offset free, so it carries less information than the data do: an estimator that knows
 //! the offset is along track (the joint estimate) can beat it.
 //!
-//! The filter's model (thesis 3.4.2.3, step 9 of the method in the
-//! README) with the radar biases known: over each straight piece [t₀, t₁] the aircraft flies
-//! at constant velocity (exact in the simulator's straight legs), x(t) = x_m + (t − t_m)·v,
-//! t_m the piece's middle; a radar plot measures x(t) with the covariance of its range and
-//! azimuth noise, σ_r² u uᵀ + (ρ σ_θ)² w wᵀ (u the unit vector from the radar, w across it,
-//! ρ the ground range); an ADS-B report measures x(t) + b with the GNSS noise and the
-//! quantization of its position item, σ² I + diag(Δ_N², Δ_E²)/12. The unknowns of a piece are
-//! θ = [x_m, v, b] (six); its Fisher information is J = Σ Hᵀ R⁻¹ H over the piece's reports,
-//! and the bound on the along-track bias is aᵀ (J⁻¹)_bb a (a the unit velocity); UL =
-//! −b_LT/|v|, so its bound is that σ over |v|. Pieces share only the UL, so their
-//! informations add: 1/σ² = Σ 1/σ_piece².
+//! The filter's model (thesis 3.4.2.3, step 10 of the book's method page, `docs/src/method.md`)
+//! with the radar biases known: over each straight piece [t₀, t₁] the aircraft flies at
+//! constant velocity (exact in the simulator's straight legs), x(t) = x_m + (t − t_m)·v, t_m
+//! the piece's middle; a radar plot measures x(t) with the covariance of its range and azimuth
+//! noise, σ_r² u uᵀ + (ρ σ_θ)² w wᵀ (u the unit vector from the radar, w across it, ρ the
+//! ground range); an ADS-B report measures x(t) + b with the GNSS noise and the quantization of
+//! its position item, σ² I + diag(Δ_N², Δ_E²)/12. The unknowns of a piece are θ = [x_m, v, b]
+//! (six); its Fisher information is J = Σ Hᵀ R⁻¹ H over the piece's reports, and the bound on
+//! the along-track bias is aᵀ (J⁻¹)_bb a (a the unit velocity); UL = −b_LT/|v|, so its bound is
+//! that σ over |v|. Pieces share only the UL, so their informations add: 1/σ² = Σ 1/σ_piece².
 //!
 //! It is a bound with the radar biases known: unknown biases can only raise it. A station's
 //! copy of a broadcast another station also received carries the same GNSS error, so each

@@ -1,6 +1,7 @@
 //! Scenario simulator with ground truth: what lets every estimate be checked in numbers.
 //!
-//! A scenario (YAML, or a preset: `thesis`, `smoke`, `turn`) gives radars (site, rotation,
+//! A scenario (YAML, or a preset of [`scenario::PRESETS`]: `thesis`, `smoke`, `turn`,
+//! `three_radar`, `fir`) gives radars (site, rotation,
 //! noise, the six biases), ADS-B stations, the ADS-B model and the traffic. The simulator
 //! flies every aircraft along its analytic trajectory ([`trajectory`]), lets each radar's
 //! beam detect it ([`radar`]), lets each equipped aircraft broadcast with its uncompensated

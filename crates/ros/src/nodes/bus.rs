@@ -148,11 +148,11 @@ const RUSTDDS_MAX_SAMPLES: usize = 8_192;
 /// take from it (ros2-client's profile has no resource limits, so the topic is made on the
 /// participant, under the name ros2-client gives it). RustDDS keeps a writer's samples until
 /// every matched reader has acknowledged them and, with no reader matched at all, up to its
-/// limit whatever the depth: a topic that nobody in a launch subscribes to (trajectory
-/// biases, 29 KB each; reference trajectories) grew with the recording until 8 192 of them.
-/// The limit is also the writer's window of unacknowledged samples, so the per-report
-/// topics (depth 50 000) keep RustDDS's 8 192: a window of 50 000 halved the node set's
-/// throughput.
+/// limit whatever the depth: without one, a topic that nobody in a launch subscribes to
+/// (trajectory biases, 29 KB each; reference trajectories) grows with the recording up to
+/// 8 192 samples. The limit is also the writer's window of unacknowledged samples, so the
+/// per-report topics (depth 50 000) keep RustDDS's 8 192: a window of 50 000 halves the node
+/// set's throughput.
 fn dds_topic<T: RosMessage>(
     d: &DdsNode,
     name: &str,

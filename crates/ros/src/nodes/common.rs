@@ -47,8 +47,8 @@ crate::node_params! {
         /// Flow control: hold a publication while a node that subscribes to the topic has
         /// taken this many fewer of its messages than were published (from its statuses),
         /// so that no reader falls further behind than its history. 0: each topic's own
-        /// (25 000 reports, 150 segments and at most 8 MiB of them; the README's topic
-        /// table).
+        /// (25 000 reports, 150 segments and at most 8 MiB of them; the topic table of the
+        /// book's node-set page, `docs/src/nodes.md`).
         max_in_flight: u64 = 0,
         /// Without peers: readers of a source's first topic to wait for before it sends.
         wait_for_subscribers: usize = 1,
