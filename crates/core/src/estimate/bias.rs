@@ -4,8 +4,8 @@
 //!
 //! The radar bias model (3.5): a plot computed from the measured range, azimuth and Mode C
 //! height sits at z = p(t) + H_b·b + noise, with six terms per radar
-//! b = (range bias [m], range gain, azimuth bias, eccentricity a₁ (× sin θ), a₂ (× cos θ)
-//! [rad], time-stamp offset [s]) and the columns of H_b the derivatives of the plane
+//! b = (range bias \[m\], range gain, azimuth bias, eccentricity a₁ (× sin θ), a₂ (× cos θ)
+//! \[rad\], time-stamp offset \[s\]) and the columns of H_b the derivatives of the plane
 //! position: ∂p/∂ρ, ρ·∂p/∂ρ, ∂p/∂θ, sin θ·∂p/∂θ, cos θ·∂p/∂θ and −v (the reported time is
 //! the true one plus the offset, so the plot shows where the aircraft was δ earlier). ∂p/∂ρ
 //! and ∂p/∂θ come from the exact radar-to-plane conversion, so earth curvature and the

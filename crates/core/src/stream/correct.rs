@@ -345,7 +345,7 @@ impl Corrections {
         }
     }
 
-    /// The report corrected with the estimates as they stand. Every [`PRUNE_EVERY_S`] of
+    /// The report corrected with the estimates as they stand. Every `PRUNE_EVERY_S` of
     /// data time it first forgets the aircraft not heard for five minutes.
     pub fn correct(&mut self, r: &Report) -> Corrected {
         if r.t_s >= self.next_prune_s && r.t_s.is_finite() {

@@ -199,8 +199,8 @@ impl Channels {
     }
 }
 
-/// Reads one MCAP file held in memory, as [`BagReader::read`] reads each file of a bag (the
-/// fuzz target's entry point, and the tests').
+/// Reads one MCAP file held in memory, as [`BagReader::read`](super::BagReader::read) reads
+/// each file of a bag (the fuzz target's entry point, and the tests').
 pub fn read_mcap(
     bytes: &[u8],
     tolerant: bool,
