@@ -376,9 +376,9 @@ fn rclpy_reads_every_topic_of_a_smoke_run_and_feeds_our_ingest() {
         );
         match run_launch(&file, Duration::from_secs(90)) {
             Ok(()) => break wait_peer(listener, "listener"),
-            // A stall was a defect of this run until 2026-12-21 (statuses held back behind
-            // a lost one; see "In a ROS 2 workspace" in the README). Should one come
-            // back it is said here, kept, and run once more; a second stall fails.
+            // A stall (statuses held back behind a lost one, a fixed defect whose story is
+            // in git) should not come back; if it does it is said here, kept, and run once
+            // more, and a second stall fails.
             Err(log) if attempt < 2 => {
                 listener.kill();
                 let _ = listener.wait();
