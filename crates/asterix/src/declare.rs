@@ -13,7 +13,7 @@
 //!
 //! | kind | field type | decodes to | encodes |
 //! |---|---|---|---|
-//! | `code(bits)` | `u8`, `u16`, `i8`, [`Mode3ACode`] | the raw bits | the low bits of the value |
+//! | `code(bits)` | `u8`, `u16`, `i8`, [`Mode3ACode`](crate::item::Mode3ACode) | the raw bits | the low bits of the value |
 //! | `spare(bits)` | `u8` | the raw bits, kept for exact round trips | the same; random values leave them 0 |
 //! | `number(bits)` | `u8`, `u16` | the raw bits | the value, or [`EncodeError::OutOfRange`](crate::EncodeError::OutOfRange) past the field |
 //! | `unsigned(bits, LSB)` | `f64` | raw × LSB | value / LSB rounded, range-checked |
@@ -43,7 +43,6 @@
 //! derived, and Eq when every subfield is an integer.
 
 use super::framing::Uap;
-use super::item::Mode3ACode;
 
 /// A subfield's raw bits as a value of its field type, and back.
 pub(crate) trait Raw: Copy {
@@ -72,17 +71,6 @@ macro_rules! raw_integers {
 }
 
 raw_integers!(u8 => u8, u16 => u16, i8 => u8);
-
-impl Raw for Mode3ACode {
-    #[inline(always)]
-    fn from_raw(raw: u64) -> Self {
-        Mode3ACode(raw as u16)
-    }
-    #[inline(always)]
-    fn to_raw(self) -> u64 {
-        u64::from(self.0)
-    }
-}
 
 /// The mask of a `width`-bit field.
 #[inline(always)]
@@ -225,7 +213,7 @@ macro_rules! decode_field {
         $raw as f64 * $lsb
     };
     (signed, $ty:ty, $raw:expr, $width:expr, $lsb:expr) => {
-        $crate::item::signed($raw, $width) as f64 * $lsb
+        $crate::field::signed($raw, $width) as f64 * $lsb
     };
 }
 
@@ -253,13 +241,13 @@ macro_rules! encode_field {
         raw
     }};
     (unsigned, $item:literal, $field:ident, $value:expr, $width:expr, $lsb:expr) => {
-        $crate::item::q($item, stringify!($field)).unsigned($value, $lsb, $width)?
+        $crate::field::q($item, stringify!($field)).unsigned($value, $lsb, $width)?
     };
     (signed, $item:literal, $field:ident, $value:expr, $width:expr, $lsb:expr) => {
-        $crate::item::q($item, stringify!($field)).signed($value, $lsb, $width)?
+        $crate::field::q($item, stringify!($field)).signed($value, $lsb, $width)?
     };
     (angle, $item:literal, $field:ident, $value:expr, $width:expr, $lsb:expr) => {
-        $crate::item::q($item, stringify!($field)).angle($value, $lsb, $width)?
+        $crate::field::q($item, stringify!($field)).angle($value, $lsb, $width)?
     };
 }
 
@@ -319,17 +307,17 @@ macro_rules! item {
         #[serde(transparent)]
         pub struct $name(pub Vec<$element>);
 
-        impl $crate::item::Item for $name {
+        impl $crate::field::Item for $name {
             #[inline]
             fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-                $crate::item::repetitions(bytes, $size)?
-                    .map(<$element as $crate::item::Item>::decode)
+                $crate::field::repetitions(bytes, $size)?
+                    .map(<$element as $crate::field::Item>::decode)
                     .collect::<Result<_, _>>()
                     .map($name)
             }
             fn encode(&self, out: &mut Vec<u8>) -> Result<(), $crate::EncodeError> {
-                $crate::item::put_rep(out, self.0.len(), $item, $too_many)?;
-                self.0.iter().try_for_each(|e| $crate::item::Item::encode(e, out))
+                $crate::field::put_rep(out, self.0.len(), $item, $too_many)?;
+                self.0.iter().try_for_each(|e| $crate::field::Item::encode(e, out))
             }
         }
 
@@ -383,14 +371,14 @@ macro_rules! item_of {
             concat!(stringify!($name), ": bit fields overlap or overrun the item"),
         );
 
-        impl $crate::item::Item for $name {
+        impl $crate::field::Item for $name {
             #[inline]
             fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-                let v = $crate::item::be(&$crate::item::fixed::<$len>(bytes)?);
+                let v = $crate::field::be(&$crate::field::fixed::<$len>(bytes)?);
                 Ok($name {
                     $( $field: {
                         let (shift, width) = $crate::declare::at!($hi $($lo)?);
-                        let raw = $crate::item::field(v, shift, width);
+                        let raw = $crate::field::field(v, shift, width);
                         $crate::declare::decode_field!($kind, $ty, raw, width $(, $lsb)?)
                     }, )*
                 })
@@ -405,7 +393,7 @@ macro_rules! item_of {
                         $kind, $item, $field, value, width $(, $lsb)?
                     ) << shift;
                 )*
-                $crate::item::put_be(out, v, $len);
+                $crate::field::put_be(out, v, $len);
                 Ok(())
             }
         }
@@ -444,7 +432,7 @@ macro_rules! item_of {
             $( $(#[$fmeta])* pub $field: $ty, )*
             /// Octets beyond the ones typed here, kept as received (FX cleared).
             #[serde(skip_serializing_if = "crate::item::Further::is_empty")]
-            pub further: $crate::item::Further,
+            pub further: $crate::field::Further,
         }
 
         $crate::declare::eq_if_integers!($name; $($kind)*);
@@ -452,7 +440,7 @@ macro_rules! item_of {
         // the octets as one number of 8 N bits, the first octet the most significant
         const _: () = assert!(
             $n >= 1
-                && $n <= $crate::item::MAX_EXTENTS
+                && $n <= $crate::field::MAX_EXTENTS
                 && $crate::declare::fields_fit(
                     &[$({
                         let (shift, width) = $crate::declare::at!($hi $($lo)?);
@@ -470,18 +458,18 @@ macro_rules! item_of {
             ),
         ); )*
 
-        impl $crate::item::Item for $name {
+        impl $crate::field::Item for $name {
             #[inline]
             fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
-                let e = $crate::item::Extents::read(bytes)?;
+                let e = $crate::field::Extents::read(bytes)?;
                 Ok($name {
                     extents: e.len as u8,
                     $( $field: {
                         let (shift, width) = $crate::declare::at!($hi $($lo)?);
-                        let raw = $crate::item::field(e.get($oct - 1), shift, width);
+                        let raw = $crate::field::field(e.get($oct - 1), shift, width);
                         $crate::declare::decode_field!($kind, $ty, raw, width)
                     }, )*
-                    further: $crate::item::Further::of(&e, $n),
+                    further: $crate::field::Further::of(&e, $n),
                 })
             }
 
@@ -495,7 +483,7 @@ macro_rules! item_of {
                             as u8;
                 )*
                 let further = self.further.as_slice();
-                $crate::item::Extents::write(&o, further, self.extents as usize, out);
+                $crate::field::Extents::write(&o, further, self.extents as usize, out);
                 Ok(())
             }
         }
@@ -564,7 +552,7 @@ macro_rules! item_of {
             ),
         ); )*
 
-        impl $crate::item::Item for $name {
+        impl $crate::field::Item for $name {
             #[inline]
             fn decode(bytes: &[u8]) -> Result<Self, &'static str> {
                 let (&primary, rest) = bytes.split_first().ok_or("empty compound item")?;
@@ -585,7 +573,7 @@ macro_rules! item_of {
                 Ok($name {
                     $( $field: if primary & (0x80 >> ($sub - 1)) != 0 {
                         let (shift, width) = $crate::declare::at!($hi $($lo)?);
-                        let raw = $crate::item::field(next()?, shift, width);
+                        let raw = $crate::field::field(next()?, shift, width);
                         Some($crate::declare::decode_field!($kind, $ty, raw, width $(, $lsb)?))
                     } else {
                         None
@@ -661,7 +649,7 @@ macro_rules! asterix_record {
         pub struct $name {
             $( $(#[$fmeta])* pub $field: Option<$ty>, )*
             /// Items present in the record that are kept as raw bytes, in FRN order.
-            pub raw_items: Vec<$crate::item::RawItem>,
+            pub raw_items: Vec<$crate::field::RawItem>,
         }
 
         $( const _: () = assert!(
@@ -708,7 +696,7 @@ macro_rules! asterix_record {
                     match frn {
                         $( $frn => {
                             out.$field = Some(
-                                <$ty as $crate::item::Item>::decode(bytes).map_err(
+                                <$ty as $crate::field::Item>::decode(bytes).map_err(
                                     |reason| $crate::DecodeError::InvalidItem {
                                         offset: item_offset,
                                         category: $cat,
@@ -725,7 +713,7 @@ macro_rules! asterix_record {
                                 r.bytes.clear();
                                 r.bytes.extend_from_slice(bytes);
                             } else {
-                                out.raw_items.push($crate::item::RawItem {
+                                out.raw_items.push($crate::field::RawItem {
                                     frn: frn as u8,
                                     bytes: bytes.to_vec(),
                                 });
@@ -776,7 +764,7 @@ macro_rules! asterix_record {
                 for frn in 1..=max_frn {
                     match frn {
                         $( $frn => if let Some(v) = &self.$field {
-                            $crate::item::Item::encode(v, out)?;
+                            $crate::field::Item::encode(v, out)?;
                         } )*
                         _ => {}
                     }
@@ -792,13 +780,13 @@ macro_rules! asterix_record {
             /// Writes the present items as entries of a JSON-like map (key `"I040"`, …), so a
             /// caller can put its own entries (place, time) in the same object.
             pub fn serialize_entries<M: serde::ser::SerializeMap>(&self, m: &mut M) -> Result<(), M::Error> {
-                $( if let Some(v) = &self.$field { m.serialize_entry(&$crate::item::Key($key), v)?; } )*
+                $( if let Some(v) = &self.$field { m.serialize_entry(&$crate::field::Key($key), v)?; } )*
                 for r in &self.raw_items {
                     let name = $uap
                         .get((r.frn as usize).wrapping_sub(1))
                         .and_then(|d| d.as_ref())
                         .map_or("I???/???", |d| d.name);
-                    m.serialize_entry(&$crate::item::json_key(name), r)?;
+                    m.serialize_entry(&$crate::field::json_key(name), r)?;
                 }
                 Ok(())
             }

@@ -42,6 +42,7 @@ pub mod cat063;
 pub mod cat065;
 mod declare;
 pub mod error;
+mod field;
 pub mod framing;
 pub mod item;
 pub mod json;
