@@ -26,8 +26,6 @@ use serde::{Deserialize, Serialize};
 use crate::associate::TrackKey;
 use crate::estimate::bias::{BiasTerm, Combine};
 use crate::estimate::reference::{ErrorModel, ReferenceTrajectory};
-use crate::eval::ReferenceErrors;
-use crate::eval::tracks::TrackScore;
 use crate::track::TrackerStats;
 use survfuse_asterix::item::DataSourceId;
 
@@ -550,6 +548,87 @@ mod track_key {
         let s = String::deserialize(d)?;
         s.parse().map_err(serde::de::Error::custom)
     }
+}
+
+// The error statistics the evaluation computes, as they are written.
+
+/// Along, cross and horizontal error statistics.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ErrorStats {
+    /// Points.
+    pub n: usize,
+    /// RMS along-track error, m.
+    pub rms_along_m: f64,
+    /// RMS cross-track error, m.
+    pub rms_cross_m: f64,
+    /// RMS horizontal error, m.
+    pub rms_horizontal_m: f64,
+    /// Mean along-track error, m (negative: behind the aircraft, i.e. lag).
+    pub mean_along_m: f64,
+}
+
+/// Errors of one kind of reference, split into straight and turning parts.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ReferenceErrors {
+    /// Where the truth turns slower than the threshold.
+    pub straight: ErrorStats,
+    /// Where it turns faster.
+    pub turn: ErrorStats,
+    /// Everywhere.
+    pub all: ErrorStats,
+}
+
+/// Horizontal error statistics of one part.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PositionStats {
+    /// Samples (track × output instant).
+    pub n: u64,
+    /// RMS horizontal error, m.
+    pub rms_horizontal_m: f64,
+    /// 95th percentile of the horizontal error, m (1 m bins).
+    pub p95_horizontal_m: f64,
+    /// RMS along track, m.
+    pub rms_along_m: f64,
+    /// RMS cross track, m.
+    pub rms_cross_m: f64,
+    /// Mean along track, m (negative: lag).
+    pub mean_along_m: f64,
+    /// RMS velocity error (vector), m/s.
+    pub rms_velocity_mps: f64,
+}
+
+/// The score of one tracker run.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TrackScore {
+    /// Straight flight (truth turn rate below the threshold).
+    pub straight: PositionStats,
+    /// Turns.
+    pub turn: PositionStats,
+    /// Everywhere.
+    pub all: PositionStats,
+    /// Everywhere, aircraft with ADS-B.
+    pub with_adsb: PositionStats,
+    /// Everywhere, aircraft seen by radar only.
+    pub radar_only: PositionStats,
+    /// Aircraft with ADS-B, from the first of its ADS-B reports that came corrected (its
+    /// UL known) on.
+    pub adsb_corrected: PositionStats,
+    /// Aircraft with reports.
+    pub aircraft: u64,
+    /// Output instants in the aircraft's time in coverage.
+    pub truth_instants: u64,
+    /// Of those, held by a confirmed track.
+    pub covered_instants: u64,
+    /// covered / truth.
+    pub coverage: f64,
+    /// Distinct tracks on an aircraft, averaged over the aircraft.
+    pub tracks_per_aircraft: f64,
+    /// Times a track went from one aircraft to another.
+    pub swaps: u64,
+    /// Confirmed tracks never on any aircraft.
+    pub false_tracks: u64,
+    /// Output instants at which two or more confirmed tracks were on one aircraft.
+    pub duplicate_instants: u64,
 }
 
 #[cfg(test)]

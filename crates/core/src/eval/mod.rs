@@ -8,10 +8,9 @@ pub mod run;
 pub mod tables;
 pub mod tracks;
 
-use serde::Serialize;
-
 use crate::estimate::bias::{BiasTerm, SensorBias, TIME_TERM};
 use crate::results::{AircraftLatency, BiasMethod, RadarBias, RadarBiases, TermEstimate};
+pub use crate::results::{ErrorStats, ReferenceErrors};
 use crate::sim::truth::Truth;
 
 pub use crate::results::TIME_CONVENTION;
@@ -142,21 +141,6 @@ use crate::estimate::reference::{ErrorModel, ReferenceTrajectory};
 use crate::geo::{PlanePoint, SystemPlane};
 use crate::sim::truth::TruthTarget;
 
-/// Along, cross and horizontal error statistics.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
-pub struct ErrorStats {
-    /// Points.
-    pub n: usize,
-    /// RMS along-track error, m.
-    pub rms_along_m: f64,
-    /// RMS cross-track error, m.
-    pub rms_cross_m: f64,
-    /// RMS horizontal error, m.
-    pub rms_horizontal_m: f64,
-    /// Mean along-track error, m (negative: behind the aircraft, i.e. lag).
-    pub mean_along_m: f64,
-}
-
 #[derive(Debug, Clone, Copy, Default)]
 struct Acc {
     n: usize,
@@ -187,17 +171,6 @@ impl Acc {
             mean_along_m: self.ma / n,
         }
     }
-}
-
-/// Errors of one kind of reference, split into straight and turning parts.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
-pub struct ReferenceErrors {
-    /// Where the truth turns slower than the threshold.
-    pub straight: ErrorStats,
-    /// Where it turns faster.
-    pub turn: ErrorStats,
-    /// Everywhere.
-    pub all: ErrorStats,
 }
 
 /// Evaluation settings.

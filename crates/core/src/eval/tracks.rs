@@ -13,10 +13,9 @@
 
 use std::collections::{BTreeSet, HashMap};
 
-use serde::{Deserialize, Serialize};
-
 use super::{EvalParams, to_plane};
 use crate::geo::SystemPlane;
+pub use crate::results::{PositionStats, TrackScore};
 use crate::sim::truth::Truth;
 use crate::track::{Measurement, TrackState};
 
@@ -39,59 +38,6 @@ impl Default for TrackScoreParams {
             period_s: 1.0,
         }
     }
-}
-
-/// Horizontal error statistics of one part.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct PositionStats {
-    /// Samples (track × output instant).
-    pub n: u64,
-    /// RMS horizontal error, m.
-    pub rms_horizontal_m: f64,
-    /// 95th percentile of the horizontal error, m (1 m bins).
-    pub p95_horizontal_m: f64,
-    /// RMS along track, m.
-    pub rms_along_m: f64,
-    /// RMS cross track, m.
-    pub rms_cross_m: f64,
-    /// Mean along track, m (negative: lag).
-    pub mean_along_m: f64,
-    /// RMS velocity error (vector), m/s.
-    pub rms_velocity_mps: f64,
-}
-
-/// The score of one tracker run.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-pub struct TrackScore {
-    /// Straight flight (truth turn rate below the threshold).
-    pub straight: PositionStats,
-    /// Turns.
-    pub turn: PositionStats,
-    /// Everywhere.
-    pub all: PositionStats,
-    /// Everywhere, aircraft with ADS-B.
-    pub with_adsb: PositionStats,
-    /// Everywhere, aircraft seen by radar only.
-    pub radar_only: PositionStats,
-    /// Aircraft with ADS-B, from the first of its ADS-B reports that came corrected (its
-    /// UL known) on.
-    pub adsb_corrected: PositionStats,
-    /// Aircraft with reports.
-    pub aircraft: u64,
-    /// Output instants in the aircraft's time in coverage.
-    pub truth_instants: u64,
-    /// Of those, held by a confirmed track.
-    pub covered_instants: u64,
-    /// covered / truth.
-    pub coverage: f64,
-    /// Distinct tracks on an aircraft, averaged over the aircraft.
-    pub tracks_per_aircraft: f64,
-    /// Times a track went from one aircraft to another.
-    pub swaps: u64,
-    /// Confirmed tracks never on any aircraft.
-    pub false_tracks: u64,
-    /// Output instants at which two or more confirmed tracks were on one aircraft.
-    pub duplicate_instants: u64,
 }
 
 #[derive(Debug, Clone, Default)]
