@@ -1163,11 +1163,21 @@ fn a_writer_without_readers_keeps_its_depth_and_no_more() {
     let rt = tokio::runtime::Runtime::new().unwrap();
     let bus = rt.block_on(async { test_bus(domain, "keeper") });
     let writer = bus.publisher::<Numbered>("/surveillance/segments").unwrap();
-    rt.block_on(async {
-        for n in 0..400 {
-            writer.publish(Numbered { n }).await.unwrap();
-        }
+    // bounded: this loop has been seen not to end, the writer parked for good on its send
+    // buffer with no reader matched; a hang is said here as a failure
+    let published = rt.block_on(async {
+        tokio::time::timeout(Duration::from_secs(60), async {
+            for n in 0..400 {
+                writer.publish(Numbered { n }).await.unwrap();
+            }
+        })
+        .await
     });
+    assert!(
+        published.is_ok(),
+        "400 samples to a latched writer nobody reads did not go out in 60 s: RustDDS's send \
+         buffer parked the writer (unsent backlog at its depth-300 limit?)"
+    );
     // RustDDS trims a writer's history every 6 s
     std::thread::sleep(Duration::from_secs(8));
     // a late reader of its own (another participant, loopback only) with room for all
