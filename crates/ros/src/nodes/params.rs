@@ -466,9 +466,10 @@ impl ParamValue for Vec<String> {
 pub struct Seconds(pub f64);
 
 impl Seconds {
-    /// As a `Duration` (the value is checked, so this cannot fail; capped at a year).
+    /// As a `Duration`, capped at a year; zero for a value that is not a non-negative number
+    /// (parsing refuses those, but the field is public).
     pub fn duration(&self) -> std::time::Duration {
-        std::time::Duration::from_secs_f64(self.0.clamp(0.0, 365.0 * 86_400.0))
+        std::time::Duration::try_from_secs_f64(self.0.min(365.0 * 86_400.0)).unwrap_or_default()
     }
 }
 

@@ -286,9 +286,10 @@ impl Node for Replay {
                         .pace
                         .get_or_insert((self.high_ns, tokio::time::Instant::now()));
                     let due = w0
-                        + Duration::from_secs_f64(
+                        + Duration::try_from_secs_f64(
                             ((self.high_ns - t0) as f64 / 1e9 / rate).min(1e9),
-                        );
+                        )
+                        .unwrap_or_default();
                     tokio::time::sleep_until(due).await;
                 }
                 if route.send(m.data).await.is_err() {
