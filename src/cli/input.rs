@@ -117,15 +117,10 @@ impl InputArgs {
         } else {
             let mut finder = PlaneFinder::default();
             if sensors.is_empty() {
-                let mut src = source::open_file(&self.input, &self.source_options())?;
-                src.run(&mut |d| {
-                    finder.push(d.payload);
-                    if finder.enough() {
-                        ControlFlow::Break(())
-                    } else {
-                        ControlFlow::Continue(())
-                    }
-                })?;
+                finder.look_at(&mut *source::open_file(
+                    &self.input,
+                    &self.source_options(),
+                )?)?;
             }
             finder.decide(&sensors).with_context(|| {
                 format!(

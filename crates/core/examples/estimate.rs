@@ -61,14 +61,7 @@ fn main() -> anyhow::Result<()> {
         Some(t) => t.reference,
         None => {
             let mut finder = PlaneFinder::default();
-            source::open_file(&input, &options)?.run(&mut |d| {
-                finder.push(d.payload);
-                if finder.enough() {
-                    ControlFlow::Break(())
-                } else {
-                    ControlFlow::Continue(())
-                }
-            })?;
+            finder.look_at(&mut *source::open_file(&input, &options)?)?;
             finder
                 .decide(&sensors)
                 .context("nothing places the system plane")?

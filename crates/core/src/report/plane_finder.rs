@@ -41,6 +41,22 @@ impl PlaneFinder {
     /// Datagrams it looks at, at most.
     pub const MAX_DATAGRAMS: u64 = 20_000;
 
+    /// Looks at the start of `source`: its datagrams until [`PlaneFinder::enough`].
+    pub fn look_at(
+        &mut self,
+        source: &mut dyn survfuse_asterix::source::DatagramSource,
+    ) -> Result<(), survfuse_asterix::source::SourceError> {
+        source.run(&mut |d| {
+            self.push(d.payload);
+            if self.enough() {
+                std::ops::ControlFlow::Break(())
+            } else {
+                std::ops::ControlFlow::Continue(())
+            }
+        })?;
+        Ok(())
+    }
+
     /// Looks at one datagram.
     pub fn push(&mut self, data: &[u8]) {
         self.datagrams += 1;
