@@ -82,11 +82,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         input.plane_from
     );
     let rejected = &read.builder.rejected;
-    let lost: Vec<String> = rejected
-        .iter()
-        .filter(|(k, _)| !k.is_not_a_report())
-        .map(|(k, n)| format!("{} {n}", k.name()))
-        .collect();
+    let lost = read.builder.rejections();
     let a = &stats.association;
     println!(
         "association: {} by address, {} by Mode 3/A ({} of them joined to a Mode S target), {} unassociated; rejected reports: {}",

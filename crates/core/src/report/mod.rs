@@ -509,6 +509,16 @@ impl ReportBuilder {
         }
     }
 
+    /// The reports rejected for a reason, `name count` each (`unknown_radar_position 90`);
+    /// the records that are simply not reports ([`Reject::is_not_a_report`]) are left out.
+    pub fn rejections(&self) -> Vec<String> {
+        self.rejected
+            .iter()
+            .filter(|(k, _)| !k.is_not_a_report())
+            .map(|(k, n)| format!("{} {n}", k.name()))
+            .collect()
+    }
+
     /// Radars whose reports are still held for lack of a position.
     pub fn radars_without_position(&self) -> Vec<DataSourceId> {
         self.pending.keys().copied().collect()

@@ -462,13 +462,13 @@ impl Node for Ingest {
         let unplaced = builder.radars_without_position();
         builder.finish(|_| {});
         let d = builder.decoder().stats.clone();
-        let reasons: Vec<(&str, u64)> = builder
+        let rejected: u64 = builder
             .rejected
             .iter()
             .filter(|(k, _)| !k.is_not_a_report())
-            .map(|(k, n)| (k.name(), *n))
-            .collect();
-        let rejected: u64 = reasons.iter().map(|(_, n)| n).sum();
+            .map(|(_, n)| *n)
+            .sum();
+        let reasons = builder.rejections();
         if !unplaced.is_empty() {
             let ids: Vec<String> = unplaced.iter().map(|id| id.to_string()).collect();
             tracing::warn!(
@@ -480,8 +480,7 @@ impl Node for Ingest {
         let reasons = if reasons.is_empty() {
             String::new()
         } else {
-            let r: Vec<String> = reasons.iter().map(|(k, n)| format!("{k} {n}")).collect();
-            format!(" ({})", r.join(", "))
+            format!(" ({})", reasons.join(", "))
         };
         let held = self
             .downstream
