@@ -232,7 +232,8 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let plots = out.join("plots");
     let eval_args = super::eval::Args {
         input: super::input::InputArgs {
-            input: sim.join("asterix.ast"),
+            input: vec![sim.join("asterix.ast")],
+            duplicate_window: survfuse::asterix::redundancy::DEFAULT_WINDOW_S,
             sensors: Some(sim.join("sensors.json")),
             truth: Some(sim.join("truth.jsonl")),
             reference: None,

@@ -72,7 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     let noise = track.noise();
     println!(
         "{}: {} reports ({} radar, {} ADS-B), {} tracks, {} straight sections, {} trajectory estimates (system plane: {})",
-        args.input.input.display(),
+        args.input.name(),
         read.reports,
         read.radar_reports,
         read.reports - read.radar_reports,
@@ -96,6 +96,9 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             lost.join(", ")
         }
     );
+    for line in read.line_summary() {
+        println!("{line}");
+    }
     if let Some(line) = super::input::unplaced_radars(&read.radars_without_position) {
         println!("{line}");
     }
@@ -166,7 +169,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
 
     if let Some(path) = &args.json {
         let doc = Results {
-            input: Some(args.input.input.display().to_string()),
+            input: Some(args.input.name()),
             convention: TIME_CONVENTION.into(),
             radar_bias: Some(rows),
             radar_bias_other_methods: vec![rows_thesis, rows_ref, rows_joint],

@@ -217,7 +217,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     };
     let out = ev.finish(other)?;
     let mut results = out.results;
-    results.input = Some(args.input.input.display().to_string());
+    results.input = Some(args.input.name());
     let counts = results.counts.get_or_insert_with(Default::default);
     counts.reports = read.reports;
 
@@ -225,7 +225,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     let _ = writeln!(
         text,
         "{}: {} reports ({} radar, {} ADS-B), {} tracks, {} straight sections, {} track pieces (system plane: {})",
-        args.input.input.display(),
+        args.input.name(),
         read.reports,
         read.radar_reports,
         read.reports - read.radar_reports,
@@ -234,6 +234,9 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
         counts.pieces.unwrap_or(0),
         input.plane_from
     );
+    for line in read.line_summary() {
+        let _ = writeln!(text, "{line}");
+    }
     if let Some(line) = super::input::unplaced_radars(&read.radars_without_position) {
         let _ = writeln!(text, "{line}");
     }

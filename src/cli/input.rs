@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
+use survfuse::asterix::redundancy::LineCounts;
 use survfuse::geo::{Geodetic, SystemPlane};
 use survfuse::report::{PlaneFinder, Report, ReportBuilder, ReportOptions};
 use survfuse::sensors::Sensors;
@@ -19,9 +20,14 @@ use survfuse::source::{self, Framing, SourceOptions, SourceStats};
 /// Flags shared by the offline commands.
 #[derive(Debug, Clone, clap::Args)]
 pub struct InputArgs {
-    /// ASTERIX input: raw file, pcap or pcapng.
-    #[arg(long)]
-    pub input: PathBuf,
+    /// ASTERIX input: raw file, pcap or pcapng. Give it more than once for redundant lines
+    /// (line A, line B, …): they are merged in time order and each record is passed once.
+    #[arg(long, required = true)]
+    pub input: Vec<PathBuf>,
+    /// With several `--input` lines: a record equal byte for byte to one passed within this
+    /// many seconds (its time of day) is a copy, dropped and counted against its line.
+    #[arg(long, default_value_t = survfuse::asterix::redundancy::DEFAULT_WINDOW_S, value_parser = parse_window)]
+    pub duplicate_window: f64,
     /// Sensor table (sensors.json); radars missing from it are learned from CAT034 I120.
     #[arg(long)]
     pub sensors: Option<PathBuf>,
@@ -53,6 +59,13 @@ fn parse_edition(s: &str) -> Result<String, String> {
     Ok(s.to_string())
 }
 
+fn parse_window(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(w) if w.is_finite() && w >= 0.0 => Ok(w),
+        _ => Err("a number of seconds, 0 or more".into()),
+    }
+}
+
 fn parse_lat_lon(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s.split_once(',').ok_or("expected LAT,LON")?;
     let (lat, lon): (f64, f64) = (
@@ -75,7 +88,8 @@ pub struct Input {
     pub sensors: Sensors,
     /// The truth, if given.
     pub truth: Option<Truth>,
-    path: PathBuf,
+    paths: Vec<PathBuf>,
+    duplicate_window_s: f64,
     options: SourceOptions,
     editions: survfuse::asterix::Editions,
     geometric_height: bool,
@@ -93,9 +107,40 @@ pub struct Read {
     pub reports: u64,
     /// Of them, radar plots.
     pub radar_reports: u64,
+    /// With several lines: each line's name and counts.
+    pub lines: Vec<(String, LineCounts)>,
+}
+
+impl Read {
+    /// One summary line per redundant line (none for a single input): what it delivered,
+    /// the copies dropped, and what only it had.
+    pub fn line_summary(&self) -> Vec<String> {
+        self.lines
+            .iter()
+            .enumerate()
+            .map(|(i, (name, c))| {
+                format!(
+                    "line {} {name}: {} records, {} duplicates dropped, {} only on this line",
+                    source::line_name(i),
+                    c.records,
+                    c.duplicates,
+                    c.only_here
+                )
+            })
+            .collect()
+    }
 }
 
 impl InputArgs {
+    /// The input's name for summaries: its path, or the lines' joined by ` + `.
+    pub fn name(&self) -> String {
+        self.input
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" + ")
+    }
+
     /// Opens the input: sensor table, truth, system plane (looking at the start of the file
     /// if nothing else gives it).
     pub fn open(&self) -> anyhow::Result<Input> {
@@ -118,14 +163,14 @@ impl InputArgs {
             let mut finder = PlaneFinder::default();
             if sensors.is_empty() {
                 finder.look_at(&mut *source::open_file(
-                    &self.input,
+                    &self.input[0],
                     &self.source_options(),
                 )?)?;
             }
             finder.decide(&sensors).with_context(|| {
                 format!(
                     "{}: nothing places the system plane: give --reference LAT,LON or --sensors (no radar position from CAT034 I120 and no ADS-B position in the first {} datagrams)",
-                    self.input.display(),
+                    self.input[0].display(),
                     finder.datagrams
                 )
             })?
@@ -135,7 +180,8 @@ impl InputArgs {
             plane_from,
             sensors,
             truth,
-            path: self.input.clone(),
+            paths: self.input.clone(),
+            duplicate_window_s: self.duplicate_window,
             options: self.source_options(),
             geometric_height: !self.no_geometric_height,
             editions: survfuse::asterix::Editions::parse(self.editions.iter().map(|s| s.as_str()))
@@ -175,8 +221,21 @@ impl Input {
         options.sensors = self.sensors.clone();
         options.editions = self.editions.clone();
         options.geometric_height = self.geometric_height;
+        let several = self.paths.len() > 1;
+        if several {
+            options.redundancy_window_s = Some(self.duplicate_window_s);
+        }
         let mut b = ReportBuilder::new(options);
-        let mut src = source::open_file(&self.path, &self.options)?;
+        let mut src: Box<dyn source::DatagramSource> = if several {
+            let lines = self
+                .paths
+                .iter()
+                .map(|p| source::open_file(p, &self.options))
+                .collect::<Result<Vec<_>, _>>()?;
+            Box::new(source::Lines::new(lines))
+        } else {
+            source::open_file(&self.paths[0], &self.options)?
+        };
         let pb = progress_bar(src.size_hint().unwrap_or(0));
         let (mut n, mut radar) = (0u64, 0u64);
         let mut count = |r: Report| {
@@ -188,7 +247,7 @@ impl Input {
         };
         let mut last_shown = 0u64;
         let source = src.run(&mut |d| {
-            b.push_datagram(d.payload, &mut count);
+            b.push_line_datagram(d.line, d.payload, &mut count, |_| {});
             if let (Some(pb), Some(o)) = (&pb, d.file_offset)
                 && o >= last_shown + (1 << 20)
             {
@@ -202,12 +261,27 @@ impl Input {
         if let Some(pb) = pb {
             pb.finish_and_clear();
         }
+        let lines = match b.lines() {
+            Some(counts) if several => self
+                .paths
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    (
+                        p.display().to_string(),
+                        counts.get(i).copied().unwrap_or_default(),
+                    )
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
         Ok(Read {
             source,
             builder: b,
             radars_without_position,
             reports: n,
             radar_reports: radar,
+            lines,
         })
     }
 }

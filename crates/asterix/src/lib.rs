@@ -46,6 +46,7 @@ mod field;
 pub mod framing;
 pub mod item;
 pub mod json;
+pub mod redundancy;
 pub mod source;
 #[cfg(feature = "synth")]
 pub mod synth;
@@ -352,6 +353,25 @@ impl Record {
         each_record!(self, r => r.i010)
     }
 
+    /// The record's time of day, s, when it carries a full one: CAT048 I140, CAT021 its
+    /// time of applicability for position (I071), else of message reception (I073), else of
+    /// report transmission (I077); CAT034, CAT002, CAT063, CAT065 and CAT021 0.26 I030;
+    /// CAT062 I070. CAT001 gives only a truncated time (None).
+    pub fn time_of_day_s(&self) -> Option<f64> {
+        let t = match self {
+            Record::Cat048(r) => r.i140,
+            Record::Cat021(r) => r.i071.or(r.i073).or(r.i077),
+            Record::Cat021Legacy(r) => r.i030,
+            Record::Cat034(r) => r.i030,
+            Record::Cat002(r) => r.i030,
+            Record::Cat062(r) => r.i070,
+            Record::Cat063(r) => r.i030,
+            Record::Cat065(r) => r.i030,
+            Record::Cat001Plot(_) | Record::Cat001Track(_) => None,
+        };
+        t.map(|t| t.time_of_day_s).filter(|t| t.is_finite())
+    }
+
     /// Gives a CAT001 record without I010 the data source carried over from an earlier
     /// record of its block ([`DecodedRecord::source`]); other records are left as they are.
     pub fn set_carried_data_source(&mut self, id: item::DataSourceId) {
@@ -634,6 +654,38 @@ impl Decoder {
         self.stats.damaged_blocks += 1;
         *self.stats.errors.entry(e.kind()).or_default() += 1;
     }
+}
+
+/// Seconds in a day.
+pub const DAY_S: f64 = 86_400.0;
+
+/// The time of day of the first record of `data` that has one ([`Record::time_of_day_s`]),
+/// decoding no further than that record; None if no record before the first error has one.
+pub fn first_time_of_day(data: &[u8]) -> Option<f64> {
+    for block in Blocks::with_base(data, 0) {
+        let Ok(block) = block else { return None };
+        if uap_for(block.category).is_none() {
+            continue;
+        }
+        let payload = block.payload();
+        let mut pos = 0;
+        while pos < payload.len() {
+            let rest = &payload[pos..];
+            let decoded =
+                if block.category == 21 && !cat021_block_reads_as(payload, Cat021Edition::V2) {
+                    cat021v0::Cat021LegacyRecord::decode_bytes(rest, 0)
+                        .map(|(r, n)| (Record::Cat021Legacy(r), n))
+                } else {
+                    Record::decode_bytes(block.category, rest, 0)
+                };
+            let Ok((record, len)) = decoded else { break };
+            if let Some(t) = record.time_of_day_s() {
+                return Some(t);
+            }
+            pos += len;
+        }
+    }
+    None
 }
 
 /// Decodes a datagram with a fresh decoder: records and errors to the two callbacks.

@@ -17,6 +17,7 @@
 //! ```
 
 pub mod framed;
+pub mod lines;
 mod pcap;
 mod raw;
 mod udp;
@@ -28,6 +29,7 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 pub use framed::{Detection, FileFraming, Framing, PayloadFraming};
+pub use lines::{Lines, line_name};
 pub use pcap::{PcapSource, ethernet_udp as pcap_udp_of_ethernet};
 pub use raw::RawFileSource;
 pub use udp::{Ipv4Net, UdpSource, UdpSpec, interface_ipv4, set_multicast_if};
@@ -35,6 +37,8 @@ pub use udp::{Ipv4Net, UdpSource, UdpSpec, interface_ipv4, set_multicast_if};
 /// One datagram handed out by a source.
 #[derive(Debug, Clone, Copy)]
 pub struct DatagramRef<'a> {
+    /// The line it came in on, when several inputs are read as one ([`Lines`]); 0 otherwise.
+    pub line: usize,
     /// 0-based index of the datagram (pcap packet, raw block, UDP datagram).
     pub index: u64,
     /// Offset in the file of the payload's first byte, for file sources.
@@ -178,6 +182,11 @@ pub trait DatagramSource: Send {
     /// Total size in bytes when known (files), for progress bars.
     fn size_hint(&self) -> Option<u64> {
         None
+    }
+    /// Whether the source is live (a socket): its datagrams come in real time, and several
+    /// lines of it are taken as they arrive rather than merged by time.
+    fn is_live(&self) -> bool {
+        false
     }
     /// Hands every datagram to `f` until the input ends or `f` breaks.
     /// `progress` (if any) gets the bytes consumed so far.

@@ -328,6 +328,7 @@ impl Sink<'_, '_> {
             self.name,
             self.payload_framing,
             DatagramRef {
+                line: 0,
                 index,
                 file_offset: Some(payload_offset),
                 receive_time_s: Some(time_s),

@@ -119,6 +119,7 @@ impl DatagramSource for RawFileSource {
             let reason = match frame_at(framing, rest) {
                 FrameAt::Frame(fr) => {
                     let d = DatagramRef {
+                        line: 0,
                         index,
                         file_offset: Some(pos + fr.header as u64),
                         receive_time_s: None,

@@ -265,6 +265,10 @@ impl DatagramSource for UdpSource {
         &self.name
     }
 
+    fn is_live(&self) -> bool {
+        true
+    }
+
     fn run(
         &mut self,
         f: &mut dyn FnMut(DatagramRef<'_>) -> ControlFlow<()>,
@@ -275,6 +279,7 @@ impl DatagramSource for UdpSource {
         let mut last_call = last;
         let local = self.socket.local_addr().ok();
         let empty = |destination| DatagramRef {
+            line: 0,
             index: 0,
             file_offset: None,
             receive_time_s: None,
@@ -318,6 +323,7 @@ impl DatagramSource for UdpSource {
                         .map(|d| d.as_secs_f64())
                         .ok();
                     let d = DatagramRef {
+                        line: 0,
                         index: stats.datagrams,
                         file_offset: None,
                         receive_time_s: t,

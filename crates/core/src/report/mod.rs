@@ -32,6 +32,7 @@ use crate::sensors::{SensorInfo, SensorKind, Sensors};
 use crate::time::TodUnwrapper;
 use atmosphere::AtmosphereFit;
 use survfuse_asterix::item::{Callsign, DataSourceId};
+use survfuse_asterix::redundancy::{LineCounts, Redundancy};
 use survfuse_asterix::{
     Decoder, Record,
     cat021::{HIGH_RES_POSITION_LSB_DEG, POSITION_LSB_DEG},
@@ -287,6 +288,9 @@ pub struct ReportOptions {
     pub max_pending: usize,
     /// Category editions to decode with (default: auto).
     pub editions: survfuse_asterix::Editions,
+    /// Several redundant lines: pass each record once, dropping the copies of one passed
+    /// within this window, s ([`survfuse_asterix::redundancy`]). None: one line.
+    pub redundancy_window_s: Option<f64>,
 }
 
 impl ReportOptions {
@@ -300,6 +304,7 @@ impl ReportOptions {
             geometric_height_max_age_s: 60.0,
             max_pending: 100_000,
             editions: survfuse_asterix::Editions::default(),
+            redundancy_window_s: None,
         }
     }
 }
@@ -335,6 +340,8 @@ pub struct ReportBuilder {
     pub geometric_height_plots: (u64, u64),
     /// Each sensor's latest reports, for [`Reject::Duplicate`].
     recent: BTreeMap<DataSourceId, std::collections::VecDeque<[u64; 4]>>,
+    /// With several lines: the records passed so far, for dropping their copies.
+    redundancy: Option<Redundancy>,
 }
 
 impl ReportBuilder {
@@ -348,7 +355,9 @@ impl ReportBuilder {
             .collect();
         let mut decoder = Decoder::default();
         decoder.editions = options.editions.clone();
+        let redundancy = options.redundancy_window_s.map(Redundancy::new);
         ReportBuilder {
+            redundancy,
             options,
             decoder,
             sites,
@@ -395,14 +404,33 @@ impl ReportBuilder {
     pub fn push_datagram_with_errors(
         &mut self,
         data: &[u8],
+        on_report: impl FnMut(Report),
+        on_error: impl FnMut(survfuse_asterix::DecodeError),
+    ) {
+        self.push_line_datagram(0, data, on_report, on_error);
+    }
+
+    /// As [`ReportBuilder::push_datagram_with_errors`], for a datagram that came on `line`
+    /// of several redundant ones: with [`ReportOptions::redundancy_window_s`], the copies of
+    /// records already passed are dropped and counted ([`ReportBuilder::lines`]).
+    pub fn push_line_datagram(
+        &mut self,
+        line: usize,
+        data: &[u8],
         mut on_report: impl FnMut(Report),
         mut on_error: impl FnMut(survfuse_asterix::DecodeError),
     ) {
         let mut records = Vec::new();
+        let redundancy = &mut self.redundancy;
         self.decoder.decode(
             data,
             0,
             |r| {
+                if let Some(red) = redundancy.as_mut()
+                    && !red.pass(line, &r)
+                {
+                    return;
+                }
                 let mut rec = r.record.clone();
                 // a CAT001 record without I010 is from the radar named before it in its block
                 if let (None, Some(id)) = (rec.data_source(), r.source) {
@@ -499,6 +527,9 @@ impl ReportBuilder {
 
     /// Ends the input: radar reports still waiting for a position are rejected.
     pub fn finish(&mut self, _on_report: impl FnMut(Report)) {
+        if let Some(red) = self.redundancy.as_mut() {
+            red.finish();
+        }
         let held: u64 = self.pending.values().map(|v| v.len() as u64).sum();
         self.pending.clear();
         if held > 0 {
@@ -517,6 +548,12 @@ impl ReportBuilder {
             .filter(|(k, _)| !k.is_not_a_report())
             .map(|(k, n)| format!("{} {n}", k.name()))
             .collect()
+    }
+
+    /// With several lines ([`ReportOptions::redundancy_window_s`]): each line's records,
+    /// copies dropped, and records only it had (complete after [`ReportBuilder::finish`]).
+    pub fn lines(&self) -> Option<&[LineCounts]> {
+        self.redundancy.as_ref().map(|r| r.lines())
     }
 
     /// Radars whose reports are still held for lack of a position.
