@@ -1138,6 +1138,122 @@ fn a_restarted_ingest_on_a_live_feed_and_the_results_stay_close() {
     );
 }
 
+/// The reports the association took, from its summary line in `log`: by address, by
+/// Mode 3/A and unassociated.
+fn association_reports(log: &str) -> u64 {
+    let line = log
+        .lines()
+        .find(|l| l.contains("track_association: ") && l.contains("reports by address"))
+        .unwrap_or_else(|| panic!("no association summary in:\n{log}"));
+    let after = line.split("track_association: ").nth(1).unwrap();
+    let num = |key: &str| -> u64 {
+        let before = after.split(key).next().unwrap();
+        before
+            .rsplit(|c: char| !c.is_ascii_digit())
+            .find(|w| !w.is_empty())
+            .and_then(|w| w.parse().ok())
+            .unwrap_or_else(|| panic!("no count before '{key}' in {line}"))
+    };
+    num(" reports by address") + num(" by Mode 3/A") + num(" unassociated")
+}
+
+/// Hot standby: two ingest processes (two hosts, a line each) publish into one domain; line
+/// A misses one datagram in twenty and its ingest is killed halfway. The association
+/// recognises each report the other had given by its content, takes every report of the
+/// feed once, and the results are the undisturbed run's.
+#[test]
+fn two_ingests_on_one_domain_give_each_report_once_and_killing_one_loses_nothing() {
+    use survfuse::sim::{Scenario, Simulation};
+    let _run = shared_run();
+    let domain = common::domain(
+        "dds::two_ingests_on_one_domain_give_each_report_once_and_killing_one_loses_nothing",
+    );
+    let (base, reference, input) = thesis_reference();
+    let dir = base.join("standby");
+    std::fs::create_dir_all(&dir).unwrap();
+    // the thesis feed again (the simulation is deterministic), less one datagram in twenty
+    let sim = Simulation::run(&Scenario::load("thesis").unwrap()).unwrap();
+    let line_a: Vec<_> = sim
+        .datagrams
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| k % 20 != 3)
+        .map(|(_, d)| d.clone())
+        .collect();
+    let a = dir.join("line_a.ast");
+    survfuse::sim::output::write_raw(&a, &line_a).unwrap();
+    let results = dir.join("results.json");
+    let ingest = |input: String| vec![("input", input), ("rate", "200".to_string())];
+    let mut first = Some(node(
+        "asterix_ingest",
+        domain,
+        &ingest(a.display().to_string()),
+        &dir.join("ingest_a.log"),
+    ));
+    let mut nodes = vec![
+        (
+            "ingest_b",
+            node(
+                "asterix_ingest",
+                domain,
+                &ingest(input.clone()),
+                &dir.join("ingest_b.log"),
+            ),
+        ),
+        (
+            "assoc",
+            node(
+                "track_association",
+                domain,
+                &[("track_timeout_s", "60".into())],
+                &dir.join("assoc.log"),
+            ),
+        ),
+        (
+            "bias",
+            node("radar_bias_estimator", domain, &[], &dir.join("bias.log")),
+        ),
+        (
+            "corrector",
+            node(
+                "adsb_latency_corrector",
+                domain,
+                &[("results_json", results.display().to_string())],
+                &dir.join("corrector.log"),
+            ),
+        ),
+    ];
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let bus = rt.block_on(async { test_bus(domain, "standby_watch") });
+    rt.block_on(ingest_reaches(&bus, 0.5));
+    // line A's host goes down
+    drop(first.take());
+    let codes: Vec<(&str, Option<i32>)> = nodes
+        .iter_mut()
+        .map(|(n, c)| (*n, c.exit_code(Duration::from_secs(150), n)))
+        .collect();
+    drop(bus);
+    let assoc = std::fs::read_to_string(dir.join("assoc.log")).unwrap();
+    for (n, c) in &codes {
+        let log = std::fs::read_to_string(dir.join(format!("{n}.log"))).unwrap();
+        assert_eq!(*c, Some(0), "{n} exited {c:?}:\n{log}");
+    }
+    let undisturbed = std::fs::read_to_string(base.join("reference.log")).unwrap();
+    assert_eq!(
+        association_reports(&assoc),
+        association_reports(&undisturbed),
+        "each report once, none lost:\n{assoc}"
+    );
+    assert!(
+        assoc.contains("2 ingest publishers"),
+        "the association told the two ingests apart:\n{assoc}"
+    );
+    let run = common::read_results(&results);
+    let (bias, ul) = deviation_in_sigma(&run, &common::read_results(reference));
+    eprintln!("hot standby: biases within {bias:.2} σ, UL within {ul:.2} σ of the undisturbed run");
+    assert!(bias < 1.0 && ul < 1.0, "biases {bias:.2} σ, UL {ul:.2} σ");
+}
+
 /// A latched writer that nobody reads keeps its topic's depth, as keep-last means, not
 /// everything up to RustDDS's fallback of 8 192 samples: a late subscriber to the segments
 /// topic (depth 300) gets the last 300 of 400 published 8 s before it came (RustDDS trims

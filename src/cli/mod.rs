@@ -168,3 +168,16 @@ mod tests {
         Cli::command().debug_assert();
     }
 }
+
+/// The ingest node's `input` for the command's inputs: one path, or the list of lines.
+pub fn inputs_value(paths: &[std::path::PathBuf]) -> serde_yaml_ng::Value {
+    use serde_yaml_ng::Value;
+    match paths {
+        [one] => Value::from(one.display().to_string()),
+        many => Value::Sequence(
+            many.iter()
+                .map(|p| Value::from(p.display().to_string()))
+                .collect(),
+        ),
+    }
+}

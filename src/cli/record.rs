@@ -1,4 +1,4 @@
-//! `survfuse record INPUT --out BAG`: runs the four processing nodes and standard_outputs
+//! `survfuse record INPUT… --out BAG`: runs the four processing nodes and standard_outputs
 //! (markers, NavSatFix, traffic) in this process on an
 //! ASTERIX input and writes their topics (and the raw datagrams on `/asterix/packets`)
 //! straight into a rosbag2 MCAP bag, with the messages' own stamps as log times so that a
@@ -14,8 +14,10 @@ use survfuse::launch::NodeSpec;
 /// Arguments of `survfuse record`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// ASTERIX input: raw file, pcap or pcapng.
-    pub input: PathBuf,
+    /// ASTERIX input: raw file, pcap or pcapng. Several are redundant lines: merged in time
+    /// order and each record passed once; the bag keeps every line's datagrams.
+    #[arg(required = true, num_args = 1..)]
+    pub inputs: Vec<PathBuf>,
     /// The bag folder to create.
     #[arg(long)]
     pub out: PathBuf,
@@ -70,7 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
             "asterix_ingest",
             &args.params,
             vec![
-                ("input", Value::from(args.input.display().to_string())),
+                ("input", super::inputs_value(&args.inputs)),
                 ("publish_packets", Value::from(true)),
             ],
         ),

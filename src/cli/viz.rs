@@ -15,8 +15,10 @@ use survfuse::ros::topics;
 /// Arguments of `survfuse viz`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// ASTERIX input (raw file, pcap, pcapng) or a bag (folder or .mcap).
-    pub input: PathBuf,
+    /// ASTERIX input (raw file, pcap, pcapng) or a bag (folder or .mcap). Several ASTERIX
+    /// inputs are redundant lines: merged in time order, each record passed once.
+    #[arg(required = true, num_args = 1..)]
+    pub inputs: Vec<PathBuf>,
     /// The .rrd file to write.
     #[arg(long)]
     pub rrd: Option<PathBuf>,
@@ -74,9 +76,18 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     ];
     let mut specs = Vec::new();
     let mut from_bag: Vec<(String, Value)> = Vec::new();
-    let upstream: Vec<&str> = if is_bag(&args.input) {
-        let reader = survfuse::bag::BagReader::open(&args.input)
-            .with_context(|| format!("opening {}", args.input.display()))?;
+    let input = &args.inputs[0];
+    if args.inputs.len() > 1
+        && let Some(bag) = args.inputs.iter().find(|p| is_bag(p))
+    {
+        anyhow::bail!(
+            "{}: a bag is shown alone; several inputs are redundant ASTERIX lines",
+            bag.display()
+        );
+    }
+    let upstream: Vec<&str> = if is_bag(input) {
+        let reader = survfuse::bag::BagReader::open(input)
+            .with_context(|| format!("opening {}", input.display()))?;
         if args.params.is_empty() {
             from_bag = super::replay::recorded_params(&reader.custom_data);
             if !from_bag.is_empty() {
@@ -95,7 +106,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                 "replay",
                 &args.params,
                 vec![
-                    ("bag", Value::from(args.input.display().to_string())),
+                    ("bag", Value::from(input.display().to_string())),
                     ("rate", Value::from("max")),
                     ("wait_for_subscribers", Value::from(1)),
                 ],
@@ -106,7 +117,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
                 "replay",
                 &args.params,
                 vec![
-                    ("bag", Value::from(args.input.display().to_string())),
+                    ("bag", Value::from(input.display().to_string())),
                     ("rate", Value::from("max")),
                     ("topics", list(&[topics::PACKETS])),
                 ],
@@ -120,7 +131,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         } else {
             anyhow::bail!(
                 "{}: no survfuse topic to show (neither {} nor processed topics)",
-                args.input.display(),
+                input.display(),
                 topics::PACKETS
             );
         }
@@ -128,7 +139,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         specs.push(NodeSpec::new(
             "asterix_ingest",
             &args.params,
-            vec![("input", Value::from(args.input.display().to_string()))],
+            vec![("input", super::inputs_value(&args.inputs))],
         ));
         processing.to_vec()
     };
@@ -145,14 +156,11 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     } else if args.results.is_some() {
         anyhow::bail!("--results: the bag holds processed topics; nothing is computed from it");
     }
-    let truth = args
-        .truth
-        .clone()
-        .or_else(|| beside(&args.input, "truth.jsonl"));
+    let truth = args.truth.clone().or_else(|| beside(input, "truth.jsonl"));
     let sensors = args
         .sensors
         .clone()
-        .or_else(|| beside(&args.input, "sensors.json"));
+        .or_else(|| beside(input, "sensors.json"));
     let mut viz = vec![
         ("end_after", list(&upstream)),
         ("trail_s", Value::from(args.trail_secs)),

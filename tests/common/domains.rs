@@ -91,6 +91,10 @@ pub const DOMAINS: &[(&str, u16)] = &[
         "examples::the_subscriber_example_gets_the_corrected_reports_of_a_launched_node_set",
         45,
     ),
+    (
+        "dds::two_ingests_on_one_domain_give_each_report_once_and_killing_one_loses_nothing",
+        46,
+    ),
 ];
 
 /// A DDS domain from [`DOMAINS`]: the helpers that start node sets and peers take this, not a

@@ -110,6 +110,23 @@ impl Report {
         matches!(self.obs, Observation::Radar(_))
     }
 
+    /// What tells this report from any other, whoever converted it: its time, sensor and
+    /// identity, and what the sensor measured (a radar's range and azimuth, an ADS-B
+    /// position), not what depends on the converter's state (a plot's height and so its
+    /// place in the plane). Two ingest processes on two lines give one report the same
+    /// fingerprint.
+    pub fn fingerprint(&self) -> [u64; 4] {
+        let (a, b) = match &self.obs {
+            Observation::Radar(r) => (r.range_m.to_bits(), r.azimuth_rad.to_bits()),
+            Observation::Adsb(_) => (self.position.x_m.to_bits(), self.position.y_m.to_bits()),
+        };
+        let id = u64::from(self.sensor.sac) << 56
+            | u64::from(self.sensor.sic) << 48
+            | u64::from(self.mode_3a.map_or(0, |m| m | 0x8000)) << 32
+            | u64::from(self.address.unwrap_or(0));
+        [self.t_s.to_bits(), id, a, b]
+    }
+
     /// Whether every number in it is finite.
     pub fn is_finite(&self) -> bool {
         let base = self.t_s.is_finite()

@@ -11,6 +11,7 @@
 
 use std::collections::VecDeque;
 
+use super::bus::Source;
 use super::params::{Positive, Seconds};
 use super::runner::{Ending, Node, Pub, Setup};
 use crate::convert::{self, from_adsb_report, from_radar_plot};
@@ -163,10 +164,129 @@ impl<T> SeqMerge<T> {
     }
 }
 
+/// Reports from one ingest process or several (hot standby: two hosts, each with its own
+/// line, publishing into one domain): each publisher's messages are put back into its own
+/// order ([`SeqMerge`]), and a report another publisher has already given is recognised by
+/// its content ([`Report::fingerprint`]), not by who sent it, and dropped. So the node takes
+/// each report once, and a publisher that dies takes nothing with it that the other had.
+#[derive(Debug)]
+pub struct Standby<T> {
+    merges: Vec<(Option<Source>, SeqMerge<T>)>,
+    seen: SeenReports,
+    /// Reports dropped as copies of one another publisher gave.
+    pub copies: u64,
+}
+
+/// The reports of the last few seconds (data time), by [`Report::fingerprint`]: whether a
+/// report is the first of its kind or a copy of one taken already (from another ingest).
+#[derive(Debug)]
+pub struct SeenReports {
+    seen: std::collections::HashSet<[u64; 4]>,
+    order: VecDeque<([u64; 4], f64)>,
+    newest_s: f64,
+    window_s: f64,
+}
+
+impl SeenReports {
+    /// Remembers the reports of the last `window_s` seconds.
+    pub fn new(window_s: f64) -> Self {
+        SeenReports {
+            seen: Default::default(),
+            order: VecDeque::new(),
+            newest_s: f64::NEG_INFINITY,
+            window_s,
+        }
+    }
+
+    /// True for a report not seen within the window (and remembers it), false for a copy.
+    pub fn first(&mut self, r: &Report) -> bool {
+        let fp = r.fingerprint();
+        if !self.seen.insert(fp) {
+            return false;
+        }
+        self.order.push_back((fp, r.t_s));
+        if r.t_s > self.newest_s {
+            self.newest_s = r.t_s;
+        }
+        while let Some((f, t)) = self.order.front() {
+            if self.newest_s - t <= self.window_s {
+                break;
+            }
+            self.seen.remove(f);
+            self.order.pop_front();
+        }
+        true
+    }
+}
+
+impl<T> Standby<T> {
+    /// Copies are looked for among the reports of the last `window_s` seconds (data time).
+    pub fn new(window_s: f64) -> Self {
+        Standby {
+            merges: Vec::new(),
+            seen: SeenReports::new(window_s),
+            copies: 0,
+        }
+    }
+
+    /// Queues a message of topic `k` from `from`.
+    pub fn push(&mut self, from: Option<Source>, k: usize, seq: u64, topic_seq: u64, item: T) {
+        let i = match self.merges.iter().position(|(s, _)| *s == from) {
+            Some(i) => i,
+            None => {
+                self.merges.push((from, SeqMerge::default()));
+                self.merges.len() - 1
+            }
+        };
+        self.merges[i].1.push(k, seq, topic_seq, item);
+    }
+
+    /// Takes what is due from every publisher, in its order, without the copies; `report`
+    /// gives an item's report. `force` takes everything queued (the end).
+    pub fn pop(&mut self, force: bool, report: impl Fn(&T) -> &Report, out: &mut impl FnMut(T)) {
+        let mut due = Vec::new();
+        for (_, m) in &mut self.merges {
+            m.pop(force, &mut |t| due.push(t));
+        }
+        // remembered from the first publisher on: a second may start at any time
+        for t in due {
+            if self.seen.first(report(&t)) {
+                out(t);
+            } else {
+                self.copies += 1;
+            }
+        }
+    }
+
+    /// Messages given up on, over every publisher.
+    pub fn skipped(&self) -> u64 {
+        self.merges.iter().map(|(_, m)| m.skipped).sum()
+    }
+
+    /// Messages that came after they had been given up on, over every publisher.
+    pub fn late(&self) -> u64 {
+        self.merges.iter().map(|(_, m)| m.late).sum()
+    }
+
+    /// Publishers heard from.
+    pub fn publishers(&self) -> usize {
+        self.merges.len()
+    }
+
+    /// Whether nothing is queued.
+    pub fn is_empty(&self) -> bool {
+        self.merges.iter().all(|(_, m)| m.is_empty())
+    }
+}
+
+/// How far back (data time) a report is compared with those another ingest gave, s: well
+/// past how far two ingest processes drift apart.
+pub const STANDBY_WINDOW_S: f64 = 60.0;
+
 /// The node.
 pub struct Association {
     stage: TrackStage,
-    merge: SeqMerge,
+    merge: Standby<(Report, String)>,
     out: Pub<Segment>,
     plane: Option<SystemPlane>,
     date_days: i64,
@@ -221,9 +341,15 @@ impl Association {
         Ok(())
     }
 
+    fn push_adsb(&mut self, from: Option<Source>, m: AdsbReport) {
+        let f = frame(&m.header);
+        let (g, i) = (m.sequence, m.topic_sequence);
+        self.merge.push(from, 1, g, i, (from_adsb_report(&m), f))
+    }
+
     async fn drain(&mut self, force: bool) -> anyhow::Result<()> {
         let mut taken = Vec::new();
-        self.merge.pop(force, &mut |rf| taken.push(rf));
+        self.merge.pop(force, |(r, _)| r, &mut |rf| taken.push(rf));
         let mut evs = Vec::new();
         for (r, f) in taken {
             evs.extend(self.take(r, &f));
@@ -310,7 +436,7 @@ impl Node for Association {
         }
         Ok(Association {
             stage,
-            merge: SeqMerge::default(),
+            merge: Standby::new(STANDBY_WINDOW_S),
             out,
             plane: s.common.plane,
             date_days: s.common.date_days,
@@ -321,29 +447,22 @@ impl Node for Association {
     }
 
     async fn on_input(&mut self, i: Input) -> anyhow::Result<()> {
+        self.on_input_from(None, i).await
+    }
+
+    async fn on_input_from(&mut self, from: Option<Source>, i: Input) -> anyhow::Result<()> {
+        let mut plot = |m: RadarPlot| {
+            let f = frame(&m.header);
+            let (g, i) = (m.sequence, m.topic_sequence);
+            self.merge.push(from, 0, g, i, (from_radar_plot(&m), f))
+        };
         match i {
-            Input::Plot(m) => {
-                let f = frame(&m.header);
-                self.merge
-                    .push(0, m.sequence, m.topic_sequence, (from_radar_plot(&m), f))
-            }
-            Input::Adsb(m) => {
-                let f = frame(&m.header);
-                self.merge
-                    .push(1, m.sequence, m.topic_sequence, (from_adsb_report(&m), f))
-            }
-            Input::PlotArray(b) => {
-                for m in b.plots {
-                    let f = frame(&m.header);
-                    self.merge
-                        .push(0, m.sequence, m.topic_sequence, (from_radar_plot(&m), f))
-                }
-            }
+            Input::Plot(m) => plot(m),
+            Input::PlotArray(b) => b.plots.into_iter().for_each(plot),
+            Input::Adsb(m) => self.push_adsb(from, m),
             Input::AdsbArray(b) => {
                 for m in b.reports {
-                    let f = frame(&m.header);
-                    self.merge
-                        .push(1, m.sequence, m.topic_sequence, (from_adsb_report(&m), f))
+                    self.push_adsb(from, m)
                 }
             }
         }
@@ -364,10 +483,27 @@ impl Node for Association {
         self.publish(evs).await?;
         let st = self.stage.stats();
         let a = &st.association;
-        let lost = a.not_finite + st.dropped_late + self.merge.skipped + self.other_plane;
+        let skipped = self.merge.skipped();
+        // with several publishers, what one that stopped still owed is not lost if the other
+        // gave it: the association's report count says whether anything is missing
+        let owed = if self.merge.publishers() > 1 {
+            0
+        } else {
+            skipped
+        };
+        let lost = a.not_finite + st.dropped_late + owed + self.other_plane;
+        let standby = if self.merge.publishers() > 1 || self.merge.copies > 0 {
+            format!(
+                "; {} ingest publishers, {} copies of a report another had given dropped",
+                self.merge.publishers(),
+                self.merge.copies
+            )
+        } else {
+            String::new()
+        };
         Ok(Ending {
             summary: format!(
-                "{} reports by address, {} by Mode 3/A, {} unassociated; {} tracks, {} straight sections, {} track pieces; {} late ({} not usable), {} never came{}, {} in another plane; at most {} reports held",
+                "{} reports by address, {} by Mode 3/A, {} unassociated; {} tracks, {} straight sections, {} track pieces; {} late ({} not usable), {} never came{}, {} in another plane; at most {} reports held{standby}",
                 a.by_address,
                 a.by_mode_3a,
                 a.unassociated,
@@ -376,11 +512,11 @@ impl Node for Association {
                 st.pieces,
                 st.late,
                 st.dropped_late,
-                self.merge.skipped,
-                if self.merge.late > 0 {
+                skipped,
+                if self.merge.late() > 0 {
                     format!(
                         " ({} more came after the merge had given up on them: taken out of order)",
-                        self.merge.late
+                        self.merge.late()
                     )
                 } else {
                     String::new()
@@ -468,5 +604,56 @@ mod tests {
         assert_eq!((m.skipped, m.late), (1, 1));
         assert!(got.contains(&4), "taken when it came");
         assert_eq!(got.len(), 59);
+    }
+
+    /// A report of the feed's `n`th report: one sensor, one second apart.
+    fn report(n: u64) -> survfuse_core::report::Report {
+        use survfuse_core::report::{AdsbObs, Observation, Report};
+        Report {
+            t_s: n as f64,
+            sensor: survfuse_asterix::item::DataSourceId { sac: 1, sic: 2 },
+            address: Some(0xABC),
+            mode_3a: None,
+            callsign: None,
+            position: survfuse_core::geo::PlanePoint {
+                x_m: n as f64 * 200.0,
+                y_m: 0.0,
+            },
+            height_m: 10_000.0,
+            obs: Observation::Adsb(AdsbObs {
+                nacp: Some(9),
+                position_lsb_deg: 180.0 / 8_388_608.0,
+                lat_rad: 0.8,
+                ground_speed_mps: None,
+                track_rad: None,
+            }),
+        }
+    }
+
+    #[test]
+    fn two_publishers_give_each_report_once_and_one_dying_loses_nothing_the_other_had() {
+        use super::{Source, Standby};
+        // the same 100 ADS-B reports from two ingests: the first misses 10..20 and dies
+        // after 60; the second misses 40..45
+        let mut st = Standby::new(60.0);
+        let (a, b) = (Some(Source([1; 12])), Some(Source([2; 12])));
+        let mut got = Vec::new();
+        let (mut ia, mut ib) = (0u64, 0u64);
+        for n in 0..100u64 {
+            if !(10..20).contains(&n) && n < 60 {
+                st.push(a, 1, ia, ia, report(n));
+                ia += 1;
+            }
+            if !(40..45).contains(&n) {
+                st.push(b, 1, ib, ib, report(n));
+                ib += 1;
+            }
+            st.pop(false, |r| r, &mut |r| got.push(r.t_s as u64));
+        }
+        st.pop(true, |r| r, &mut |r| got.push(r.t_s as u64));
+        assert_eq!(got, (0..100).collect::<Vec<_>>());
+        assert_eq!(st.copies, ia + ib - 100);
+        assert_eq!(st.publishers(), 2);
+        assert_eq!(st.skipped(), 0);
     }
 }

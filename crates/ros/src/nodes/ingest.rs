@@ -14,7 +14,7 @@ use std::time::Duration;
 
 use anyhow::Context;
 
-use super::params::Positive;
+use super::params::{Positive, Seconds};
 use super::runner::{Ending, Feed, FeedEnd, Node, Pub, Setup};
 use crate::convert::{Ingested, adsb_report, radar_plot};
 use crate::msg::{
@@ -30,8 +30,15 @@ crate::node_params! {
     pub struct IngestParams {
         /// What to read: a file (raw ASTERIX, pcap, pcapng, FINAL, GPS, ORADIS),
         /// `udp://ADDR:PORT[?iface=NAME][&allow=NETS][&source=SENDER]` (see `survfuse decode --help`),
-        /// or `topic` for the `/asterix/packets` topic (a replayed bag).
-        input: String = String::new(),
+        /// or `topic` for the `/asterix/packets` topic (a replayed bag). A list names
+        /// redundant lines (`[udp://239.1.1.1:8600, udp://239.1.2.1:8600]`, or two
+        /// recordings): files are merged in time order, live lines taken as they come, and
+        /// each record is passed once.
+        input: Inputs = Inputs::default(),
+        /// With several lines (or packets from several): a record equal byte for byte to one
+        /// passed within this many seconds (its time of day) is a copy, dropped and counted
+        /// against its line.
+        duplicate_window_s: Seconds = Seconds(survfuse_asterix::redundancy::DEFAULT_WINDOW_S),
         /// pcap: only UDP datagrams to this destination port.
         port: Option<u16> = None,
         /// How the input is framed: `auto` (detected from the content: plain blocks, pcap,
@@ -64,10 +71,58 @@ crate::node_params! {
     }
 }
 
+/// The `input` parameter: one input, or a list of redundant lines.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Inputs(pub Vec<String>);
+
+impl Inputs {
+    /// Whether the input is the `/asterix/packets` topic.
+    pub fn is_topic(&self) -> bool {
+        self.0.iter().any(|i| i == "topic")
+    }
+}
+
+impl super::params::ParamValue for Inputs {
+    const KIND: &'static str = "input or list of inputs";
+    fn from_value(v: &serde_yaml_ng::Value) -> Result<Self, String> {
+        use serde_yaml_ng::Value;
+        let one = |v: &Value| match v {
+            Value::String(s) if !s.trim().is_empty() => Ok(s.trim().to_string()),
+            Value::String(_) => Err("an empty input".to_string()),
+            other => Err(format!(
+                "{other:?} is not an input (a file, udp://… or topic)"
+            )),
+        };
+        let list = match v {
+            // one input as text: a UDP address's allow list has commas, so no splitting
+            Value::String(s) if s.trim().is_empty() => Vec::new(),
+            Value::String(_) => vec![one(v)?],
+            Value::Sequence(items) => items.iter().map(one).collect::<Result<_, _>>()?,
+            Value::Null => Vec::new(),
+            other => return Err(format!("{other:?} is not an input or a list of inputs")),
+        };
+        if list.len() > 1 && list.iter().any(|i| i == "topic") {
+            return Err(
+                "`topic` is the only input when given (the packets of a bag say their own lines)"
+                    .into(),
+            );
+        }
+        Ok(Inputs(list))
+    }
+    fn show(&self) -> String {
+        match self.0.as_slice() {
+            [one] => format!("\"{one}\""),
+            list => format!("[{}]", list.join(", ")),
+        }
+    }
+}
+
 /// A datagram with where and when it came from.
 pub struct Datagram {
     data: Vec<u8>,
     source: String,
+    /// Its line among the redundant inputs (0 with one).
+    line: usize,
     index: u64,
     progress: f64,
     /// Receive time, Unix seconds, when the source knows it.
@@ -111,11 +166,24 @@ pub struct Ingest {
     last_time_s: f64,
     progress: f64,
     no_plane: bool,
+    /// The lines' names (the inputs, or the packets' sources), by line.
+    lines: Vec<String>,
     name: String,
     _reader: Option<tokio::task::JoinHandle<()>>,
 }
 
 impl Ingest {
+    /// The line of a packet from the topic, by the input its ingest read (first seen first).
+    fn line_of(&mut self, source: &str) -> usize {
+        match self.lines.iter().position(|l| l == source) {
+            Some(i) => i,
+            None => {
+                self.lines.push(source.to_string());
+                self.lines.len() - 1
+            }
+        }
+    }
+
     fn start(&mut self, plane: SystemPlane) {
         let mut o = self.options.clone();
         o.plane = plane;
@@ -155,7 +223,7 @@ impl Ingest {
             return Ok(());
         };
         let mut reps = Vec::new();
-        builder.push_datagram(&d.data, |r| reps.push(r));
+        builder.push_line_datagram(d.line, &d.data, |r| reps.push(r), |_| {});
         let latest = builder.latest_time_s;
         // the receive time; a raw file has none: the latest record time so far
         let stamp = match d.time_s {
@@ -265,14 +333,22 @@ impl Ingest {
 }
 
 fn spawn_reader(
-    input: String,
+    inputs: &[String],
     options: SourceOptions,
     feed: Feed<Input>,
     stop: tokio_util::sync::CancellationToken,
 ) -> anyhow::Result<tokio::task::JoinHandle<()>> {
-    let mut src = source::open(&input, &options).with_context(|| format!("opening {input}"))?;
+    let mut sources = inputs
+        .iter()
+        .map(|i| source::open(i, &options).with_context(|| format!("opening {i}")))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let names: Vec<String> = sources.iter().map(|s| s.name().to_string()).collect();
+    let mut src = if sources.len() == 1 {
+        sources.remove(0)
+    } else {
+        Box::new(source::Lines::new(sources))
+    };
     Ok(tokio::task::spawn_blocking(move || {
-        let name = src.name().to_string();
         let size = src.size_hint().unwrap_or(0) as f64;
         let r = src.run(&mut |d| {
             if stop.is_cancelled() {
@@ -288,7 +364,8 @@ fn spawn_reader(
             };
             let item = Input::Datagram(Datagram {
                 data: d.payload.to_vec(),
-                source: name.clone(),
+                source: names.get(d.line).cloned().unwrap_or_default(),
+                line: d.line,
                 index: d.index,
                 progress,
                 time_s: d.receive_time_s,
@@ -323,7 +400,7 @@ impl Node for Ingest {
     const ABOUT: &'static str = "reads ASTERIX (file, pcap, live UDP, or /asterix/packets) and publishes radar plots and ADS-B reports";
 
     fn upstream(p: &IngestParams) -> Vec<String> {
-        if p.input == "topic" {
+        if p.input.is_topic() {
             vec!["replay".into()]
         } else {
             Vec::new()
@@ -331,7 +408,7 @@ impl Node for Ingest {
     }
 
     async fn create(p: IngestParams, s: &mut Setup<Input>) -> anyhow::Result<Self> {
-        if p.input.is_empty() {
+        if p.input.0.is_empty() {
             return Err(super::params::ParamError::Value {
                 name: "input".into(),
                 reason: "required: a file, udp://ADDR:PORT, or 'topic'".into(),
@@ -344,6 +421,15 @@ impl Node for Ingest {
         }));
         options.sensors = s.common.sensors.clone();
         options.mode_c_offset_m = p.mode_c_offset_m;
+        // packets from the topic may come from several lines (a recording of two)
+        if p.input.0.len() > 1 || p.input.is_topic() {
+            options.redundancy_window_s = Some(p.duplicate_window_s.0);
+        }
+        let lines = if p.input.is_topic() {
+            Vec::new()
+        } else {
+            p.input.0.clone()
+        };
         options.geometric_height = p.geometric_height;
         options.editions = survfuse_asterix::Editions::parse(p.editions.iter().map(|s| s.as_str()))
             .map_err(|reason| super::params::ParamError::Value {
@@ -365,7 +451,7 @@ impl Node for Ingest {
         } else {
             None
         };
-        let reader = if p.input == "topic" {
+        let reader = if p.input.is_topic() {
             s.subscribe::<AsterixPacket>(topics::PACKETS, packet_input)?;
             None
         } else {
@@ -377,7 +463,7 @@ impl Node for Ingest {
                 .map_err(|e| anyhow::anyhow!("allow_from: {e}"))?;
             let feed = s.feed();
             Some(spawn_reader(
-                p.input.clone(),
+                &p.input.0,
                 SourceOptions {
                     port: p.port,
                     idle_timeout_s: None,
@@ -407,6 +493,7 @@ impl Node for Ingest {
             last_time_s: 0.0,
             progress: -1.0,
             no_plane: false,
+            lines,
             name: s.name.clone(),
             _reader: reader,
             p,
@@ -421,6 +508,7 @@ impl Node for Ingest {
         let d = match i {
             Input::Datagram(d) => d,
             Input::Packet(p) => Datagram {
+                line: self.line_of(&p.source),
                 time_s: Some(p.header.stamp.unix_s()),
                 frame: (!p.header.frame_id.is_empty()).then_some(p.header.frame_id),
                 data: p.data,
@@ -482,6 +570,23 @@ impl Node for Ingest {
         } else {
             format!(" ({})", reasons.join(", "))
         };
+        let lines = match builder.lines() {
+            Some(counts) if counts.len() > 1 || self.lines.len() > 1 => counts
+                .iter()
+                .enumerate()
+                .map(|(i, c)| {
+                    format!(
+                        "; line {} {}: {} records, {} duplicates dropped, {} only on this line",
+                        survfuse_asterix::source::line_name(i),
+                        self.lines.get(i).map_or("?", |s| s.as_str()),
+                        c.records,
+                        c.duplicates,
+                        c.only_here
+                    )
+                })
+                .collect::<String>(),
+            _ => String::new(),
+        };
         let held = self
             .downstream
             .as_ref()
@@ -499,7 +604,7 @@ impl Node for Ingest {
             .unwrap_or_default();
         Ok(Ending {
             summary: format!(
-                "{} datagrams, {} records, {} plots, {} ADS-B reports{in_arrays}, {} decode errors, {} records not placed{reasons}{held}",
+                "{} datagrams, {} records, {} plots, {} ADS-B reports{in_arrays}, {} decode errors, {} records not placed{reasons}{lines}{held}",
                 d.datagrams,
                 d.records_total(),
                 // the reports published on each topic, one by one or in arrays

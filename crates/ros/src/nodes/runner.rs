@@ -74,6 +74,18 @@ pub trait Node: Sized + Send + 'static {
     /// Handles one input.
     fn on_input(&mut self, input: Self::Input) -> impl Future<Output = anyhow::Result<()>> + Send;
 
+    /// Handles one input from `from`, the DDS participant that published it (None on the
+    /// local bus and for a node's own feed). By default, [`Node::on_input`]: a node that
+    /// tells publishers apart (several ingest processes, hot standby) overrides this.
+    fn on_input_from(
+        &mut self,
+        from: Option<Source>,
+        input: Self::Input,
+    ) -> impl Future<Output = anyhow::Result<()>> + Send {
+        let _ = from;
+        self.on_input(input)
+    }
+
     /// Called every 200 ms.
     fn on_tick(&mut self) -> impl Future<Output = anyhow::Result<()>> + Send {
         async { Ok(()) }
@@ -633,7 +645,7 @@ pub async fn run<N: Node>(ctx: NodeContext) -> anyhow::Result<NodeReport> {
                             *by_source.entry((idx, src)).or_default() += 1;
                         }
                     }
-                    node.on_input(i).await?;
+                    node.on_input_from(from, i).await?;
                 }
                 Some(Msg::End(e)) => { feed_end = Some(e); break; }
                 None => break,
