@@ -175,19 +175,7 @@ pub fn section_velocity(
     if ms.len() < 4 {
         return None;
     }
-    let run = cv::run(
-        &ms,
-        &cv::CvOptions {
-            sigma_accel_mps2: 0.05,
-            ..Default::default()
-        },
-        None,
-    );
-    // the smoothed velocity averaged over the section is the best single velocity
-    let sm = cv::smooth(&run);
-    let n = sm.len() as f64;
-    let vx = sm.iter().map(|s| s.0[2]).sum::<f64>() / n;
-    let vy = sm.iter().map(|s| s.0[3]).sum::<f64>() / n;
+    let [vx, vy] = cv::mean_smoothed_velocity(&ms, 0.05);
     (vx.is_finite() && vy.is_finite()).then_some([vx, vy])
 }
 
@@ -279,21 +267,27 @@ pub fn screen_outliers(
     keep
 }
 
-/// Runs the augmented filter over one section.
-pub fn estimate_trajectory(
+/// The radars of `seg` that have a noise model, in the segment's order; `None` if none has.
+pub(crate) fn radars_with_noise(
     seg: &Segment,
     noise: &BTreeMap<DataSourceId, RadarNoise>,
-    p: &BiasParams,
-) -> Option<TrajectoryBias> {
+) -> Option<Vec<DataSourceId>> {
     let radars: Vec<DataSourceId> = seg
         .radars
         .iter()
         .copied()
         .filter(|r| noise.contains_key(r))
         .collect();
-    if radars.is_empty() {
-        return None;
-    }
+    (!radars.is_empty()).then_some(radars)
+}
+
+/// Runs the augmented filter over one section.
+pub fn estimate_trajectory(
+    seg: &Segment,
+    noise: &BTreeMap<DataSourceId, RadarNoise>,
+    p: &BiasParams,
+) -> Option<TrajectoryBias> {
+    let radars = radars_with_noise(seg, noise)?;
     let adsb: Vec<DataSourceId> = if p.use_adsb {
         let mut v: Vec<DataSourceId> = seg
             .reports

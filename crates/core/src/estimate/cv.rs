@@ -264,6 +264,26 @@ pub fn smooth(steps: &[Step]) -> Vec<(Vector4<f64>, Matrix4<f64>)> {
     out
 }
 
+/// The smoothed velocity averaged over time-ordered measurements, m/s (east, north): the CV
+/// filter with process noise `sigma_accel_mps2` run over them from a zero velocity, then
+/// smoothed. The best single velocity of a section flown straight; NaN without measurements.
+pub fn mean_smoothed_velocity(ms: &[Measurement], sigma_accel_mps2: f64) -> [f64; 2] {
+    let run = run(
+        ms,
+        &CvOptions {
+            sigma_accel_mps2,
+            ..Default::default()
+        },
+        None,
+    );
+    let sm = smooth(&run);
+    let n = sm.len() as f64;
+    [
+        sm.iter().map(|s| s.0[2]).sum::<f64>() / n,
+        sm.iter().map(|s| s.0[3]).sum::<f64>() / n,
+    ]
+}
+
 /// Track angle and speed of a straight section from a filter run (thesis A.10–A.11): the
 /// mean of the track angles whose step from the previous one is below `converged_rad`
 /// (1e-4 in the thesis), and the mean speed over the same steps. `None` if none converged.

@@ -43,7 +43,7 @@ use nalgebra::{DMatrix, DVector};
 use super::bias::{self, BiasSet, RADAR_SCALE};
 use super::cv::{self, Sample};
 use super::information::RadarInformation;
-use super::latency::{LatencyEstimate, PieceLatency};
+use super::latency::{Aircraft, LatencyEstimate, PieceLatency, add_sensitivity};
 use super::noise::RadarNoise;
 use crate::associate::{Segment, TrackKey};
 use crate::report::Observation;
@@ -239,15 +239,7 @@ fn section(
     p: &JointParams,
     known: Option<&KnownModel>,
 ) -> Option<SectionInfo> {
-    let radars: Vec<DataSourceId> = seg
-        .radars
-        .iter()
-        .copied()
-        .filter(|r| noise.contains_key(r))
-        .collect();
-    if radars.is_empty() {
-        return None;
-    }
+    let radars = bias::radars_with_noise(seg, noise)?;
     let keep = match known {
         Some(_) => vec![true; seg.reports.len()],
         None => bias::screen_outliers(seg, noise, p.gate_chi2),
@@ -476,16 +468,7 @@ impl Piece {
     }
 }
 
-/// What is known of one aircraft's UL.
-#[derive(Debug, Clone, Default, PartialEq)]
-struct Aircraft {
-    pieces: Vec<Piece>,
-    address: Option<u32>,
-    callsign: Option<String>,
-    adsb_sensors: Vec<DataSourceId>,
-}
-
-impl Aircraft {
+impl Aircraft<Piece> {
     /// λ, η and the coupling c over the radars of `order` (internal units).
     fn totals(&self, order: &[DataSourceId]) -> (f64, f64, DVector<f64>) {
         let mut c = DVector::<f64>::zeros(order.len() * 6);
@@ -512,7 +495,7 @@ pub struct JointAccumulator {
     /// Radar-term information and right-hand side (internal units), radars in the order
     /// first seen.
     info: RadarInformation,
-    aircraft: BTreeMap<TrackKey, Aircraft>,
+    aircraft: BTreeMap<TrackKey, Aircraft<Piece>>,
     sections: usize,
 }
 
@@ -545,19 +528,10 @@ impl JointAccumulator {
     ) -> Option<SectionInfo> {
         let si = section_information(seg, noise, &self.params)?;
         self.add(&si);
-        let a = self.aircraft.entry(seg.key).or_default();
-        for r in &seg.reports {
-            if a.address.is_none() {
-                a.address = r.address;
-            }
-            if a.callsign.is_none() {
-                a.callsign = r.callsign.map(|c| c.trimmed());
-            }
-            if !r.is_radar() && !a.adsb_sensors.contains(&r.sensor) {
-                a.adsb_sensors.push(r.sensor);
-                a.adsb_sensors.sort();
-            }
-        }
+        self.aircraft
+            .entry(seg.key)
+            .or_default()
+            .identify(&seg.reports);
         Some(si)
     }
 
@@ -652,12 +626,7 @@ impl JointAccumulator {
             let (ulp, sens) = p.at(biases);
             let w = p.lam / lam;
             ul += w * ulp;
-            for (id, gp, _) in &sens {
-                let e = g.entry(*id).or_insert([0.0; 6]);
-                for k in 0..6 {
-                    e[k] += w * gp[k];
-                }
-            }
+            add_sensitivity(&mut g, w, &sens);
             pieces.push(PieceLatency {
                 t_start_s: p.t_start_s,
                 t_end_s: p.t_end_s,
@@ -668,19 +637,8 @@ impl JointAccumulator {
                 sensitivity: sens,
             });
         }
-        let g: Vec<(DataSourceId, [f64; 6])> = g.into_iter().collect();
-        let bias_var = biases.variance_of(&g);
         let own = UL_SCALE * UL_SCALE / lam;
-        (ul.is_finite() && own.is_finite()).then(|| LatencyEstimate {
-            key: *key,
-            address: a.address,
-            callsign: a.callsign.clone(),
-            latency_s: ul,
-            sigma_s: (own + bias_var).sqrt(),
-            bias_sigma_s: bias_var.sqrt(),
-            pieces,
-            adsb_sensors: a.adsb_sensors.clone(),
-        })
+        (ul.is_finite() && own.is_finite()).then(|| a.estimate(*key, ul, own, g, biases, pieces))
     }
 
     /// The σ of `key`'s UL were the radar biases known exactly (its own information only),

@@ -245,20 +245,7 @@ fn piece_latency(
             r: nalgebra::Matrix2::identity() * p.model.nav_sigma_m.powi(2),
         })
         .collect();
-    let run = cv::run(
-        &ms,
-        &cv::CvOptions {
-            sigma_accel_mps2: 0.05,
-            ..Default::default()
-        },
-        None,
-    );
-    let sm = cv::smooth(&run);
-    let n = sm.len() as f64;
-    let v = [
-        sm.iter().map(|s| s.0[2]).sum::<f64>() / n,
-        sm.iter().map(|s| s.0[3]).sum::<f64>() / n,
-    ];
+    let v = cv::mean_smoothed_velocity(&ms, 0.05);
     let speed = v[0].hypot(v[1]);
     if speed.is_nan() || speed <= 10.0 {
         return None;
@@ -379,13 +366,84 @@ fn piece_latency(
     })
 }
 
-/// What is known of one aircraft while accumulating.
-#[derive(Debug, Clone, Default, PartialEq)]
-struct Aircraft {
-    pieces: Vec<PieceLatency>,
+/// What is known of one aircraft while accumulating: its identity and its pieces `P` (the
+/// [`PieceLatency`]s here, the joint estimate's information pieces in [`super::joint`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Aircraft<P> {
+    pub(crate) pieces: Vec<P>,
     address: Option<u32>,
     callsign: Option<String>,
     adsb_sensors: Vec<DataSourceId>,
+}
+
+impl<P> Default for Aircraft<P> {
+    fn default() -> Self {
+        Aircraft {
+            pieces: Vec::new(),
+            address: None,
+            callsign: None,
+            adsb_sensors: Vec::new(),
+        }
+    }
+}
+
+impl<P> Aircraft<P> {
+    /// Takes the first address and callsign `reports` give and the ADS-B sensors they
+    /// come from (sorted).
+    pub(crate) fn identify(&mut self, reports: &[Report]) {
+        for r in reports {
+            if self.address.is_none() {
+                self.address = r.address;
+            }
+            if self.callsign.is_none() {
+                self.callsign = r.callsign.map(|c| c.trimmed());
+            }
+            if !r.is_radar() && !self.adsb_sensors.contains(&r.sensor) {
+                self.adsb_sensors.push(r.sensor);
+                self.adsb_sensors.sort();
+            }
+        }
+    }
+
+    /// Its estimate as `key`: UL `latency_s` with its own variance `own_var_s2` (s²), and
+    /// `g`, the UL's sensitivity to each radar's six terms, giving the part of σ that
+    /// comes from the uncertainty of `biases`.
+    pub(crate) fn estimate(
+        &self,
+        key: TrackKey,
+        latency_s: f64,
+        own_var_s2: f64,
+        g: BTreeMap<DataSourceId, [f64; 6]>,
+        biases: &BiasSet,
+        pieces: Vec<PieceLatency>,
+    ) -> LatencyEstimate {
+        let g: Vec<(DataSourceId, [f64; 6])> = g.into_iter().collect();
+        let bias_var = biases.variance_of(&g);
+        LatencyEstimate {
+            key,
+            address: self.address,
+            callsign: self.callsign.clone(),
+            latency_s,
+            sigma_s: (own_var_s2 + bias_var).sqrt(),
+            bias_sigma_s: bias_var.sqrt(),
+            pieces,
+            adsb_sensors: self.adsb_sensors.clone(),
+        }
+    }
+}
+
+/// Adds `w` × a piece's ∂UL/∂b (`sens`) to the combination's sensitivity `g`.
+pub(crate) fn add_sensitivity(
+    g: &mut BTreeMap<DataSourceId, [f64; 6]>,
+    w: f64,
+    sens: &[(DataSourceId, [f64; 6], [f64; 6])],
+) {
+    for (id, gp, _) in sens {
+        let e = g.entry(*id).or_insert([0.0; 6]);
+        for k in 0..6 {
+            e[k] += w * gp[k];
+        }
+    }
 }
 
 /// Every aircraft's UL, accumulated section by section: each section adds its pieces, and
@@ -394,7 +452,7 @@ struct Aircraft {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LatencyAccumulator {
     params: LatencyParams,
-    aircraft: BTreeMap<TrackKey, Aircraft>,
+    aircraft: BTreeMap<TrackKey, Aircraft<PieceLatency>>,
 }
 
 impl LatencyAccumulator {
@@ -427,18 +485,7 @@ impl LatencyAccumulator {
         let n_pieces = ((dur / p.piece_s).round() as usize).max(1);
         let len = dur / n_pieces as f64;
         let entry = self.aircraft.entry(seg.key).or_default();
-        for r in &seg.reports {
-            if entry.address.is_none() {
-                entry.address = r.address;
-            }
-            if entry.callsign.is_none() {
-                entry.callsign = r.callsign.map(|c| c.trimmed());
-            }
-            if !r.is_radar() && !entry.adsb_sensors.contains(&r.sensor) {
-                entry.adsb_sensors.push(r.sensor);
-                entry.adsb_sensors.sort();
-            }
-        }
+        entry.identify(&seg.reports);
         let mut added = 0;
         for k in 0..n_pieces {
             let (a, b) = (
@@ -476,26 +523,9 @@ impl LatencyAccumulator {
         // the combination's sensitivity to the biases: the weighted mean of the pieces'
         let mut g: BTreeMap<DataSourceId, [f64; 6]> = BTreeMap::new();
         for p in &pieces {
-            let w = 1.0 / p.sigma_s.powi(2) / den;
-            for (id, gp, _) in &p.sensitivity {
-                let e = g.entry(*id).or_insert([0.0; 6]);
-                for k in 0..6 {
-                    e[k] += w * gp[k];
-                }
-            }
+            add_sensitivity(&mut g, 1.0 / p.sigma_s.powi(2) / den, &p.sensitivity);
         }
-        let g: Vec<(DataSourceId, [f64; 6])> = g.into_iter().collect();
-        let bias_var = biases.variance_of(&g);
-        Some(LatencyEstimate {
-            key: *key,
-            address: a.address,
-            callsign: a.callsign.clone(),
-            latency_s: ul,
-            sigma_s: (1.0 / den + bias_var).sqrt(),
-            bias_sigma_s: bias_var.sqrt(),
-            pieces: a.pieces.clone(),
-            adsb_sensors: a.adsb_sensors.clone(),
-        })
+        Some(a.estimate(*key, ul, 1.0 / den, g, biases, a.pieces.clone()))
     }
 
     /// Every aircraft's UL with `biases`, by key.
