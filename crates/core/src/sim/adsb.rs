@@ -14,9 +14,7 @@ use super::scenario::{AdsbStationConfig, PositionItem, Scenario};
 use super::traffic::Aircraft;
 use crate::geo::{Geodetic, LocalFrame, PlanePoint, RadarSite, SystemPlane, wrap_two_pi};
 use survfuse_asterix::cat021::{self, Cat021Record};
-use survfuse_asterix::item::{
-    AircraftAddress, Callsign, DataSourceId, Mode3ACode, TimeOfDay, TrackNumber,
-};
+use survfuse_asterix::item::{AircraftAddress, Callsign, Mode3ACode, TimeOfDay, TrackNumber};
 
 /// One simulated ADS-B report, before encoding (exact values).
 #[derive(Debug, Clone, PartialEq)]
@@ -183,10 +181,7 @@ pub fn encode_report(
         ),
     };
     Cat021Record {
-        i010: Some(DataSourceId {
-            sac: station.sac,
-            sic: station.sic,
-        }),
+        i010: Some(station.source_id()),
         i040: Some(cat021::TargetReportDescriptor {
             extents: 1,
             ..Default::default()

@@ -18,9 +18,7 @@ use std::f64::consts::TAU;
 use survfuse_asterix::bds::TrackAndTurn;
 use survfuse_asterix::cat034::{AntennaRotationPeriod, Cat034Record, MessageType, Position3d};
 use survfuse_asterix::cat048::{self, Cat048Record};
-use survfuse_asterix::item::{
-    AircraftAddress, Callsign, DataSourceId, Mode3ACode, TimeOfDay, TrackNumber,
-};
+use survfuse_asterix::item::{AircraftAddress, Callsign, Mode3ACode, TimeOfDay, TrackNumber};
 
 /// One simulated radar detection, before encoding (exact values).
 #[derive(Debug, Clone, PartialEq)]
@@ -283,17 +281,37 @@ fn read_track_and_turn(
     })
 }
 
+/// The time of day (I048/140, I034/030, I002/030) of `t_s`, seconds since the scenario's
+/// midnight.
+fn time_of_day(t_s: f64) -> TimeOfDay {
+    TimeOfDay {
+        time_of_day_s: t_s.rem_euclid(crate::time::DAY_S),
+    }
+}
+
+/// The Mode 3/A code (I048/070, I001/070) of `a`, validated, not garbled.
+fn mode_3a(a: &Aircraft) -> cat048::Mode3A {
+    cat048::Mode3A {
+        mode_3a: Mode3ACode(a.mode_3a),
+        ..Default::default()
+    }
+}
+
+/// The Mode C flight level (I048/090, I001/090) of a detection, validated, not garbled.
+fn flight_level(r: &RadarReport) -> cat048::FlightLevel {
+    cat048::FlightLevel {
+        v: 0,
+        g: 0,
+        pressure_altitude_m: r.height_m,
+    }
+}
+
 /// The CAT048 record of a detection.
 pub fn encode_report(cfg: &RadarConfig, r: &RadarReport, a: &Aircraft) -> Cat048Record {
     let mode_s = a.address.is_some();
     Cat048Record {
-        i010: Some(DataSourceId {
-            sac: cfg.sac,
-            sic: cfg.sic,
-        }),
-        i140: Some(TimeOfDay {
-            time_of_day_s: r.t_report_s.rem_euclid(crate::time::DAY_S),
-        }),
+        i010: Some(cfg.source_id()),
+        i140: Some(time_of_day(r.t_report_s)),
         i020: Some(cat048::TargetReportDescriptor {
             extents: 1,
             typ: if mode_s { 5 } else { 2 },
@@ -303,15 +321,8 @@ pub fn encode_report(cfg: &RadarConfig, r: &RadarReport, a: &Aircraft) -> Cat048
             rho_m: r.range_m,
             theta_rad: r.azimuth_rad,
         }),
-        i070: Some(cat048::Mode3A {
-            mode_3a: Mode3ACode(a.mode_3a),
-            ..Default::default()
-        }),
-        i090: Some(cat048::FlightLevel {
-            v: 0,
-            g: 0,
-            pressure_altitude_m: r.height_m,
-        }),
+        i070: Some(mode_3a(a)),
+        i090: Some(flight_level(r)),
         i220: a.address.map(AircraftAddress),
         i240: a.callsign.as_deref().and_then(Callsign::from_text),
         i161: Some(TrackNumber {
@@ -339,10 +350,7 @@ pub fn encode_legacy_report(
 ) -> survfuse_asterix::cat001::Cat001PlotRecord {
     use survfuse_asterix::cat001;
     cat001::Cat001PlotRecord {
-        i010: Some(DataSourceId {
-            sac: cfg.sac,
-            sic: cfg.sic,
-        }),
+        i010: Some(cfg.source_id()),
         i020: Some(cat001::TargetReportDescriptor {
             extents: 1,
             typ: 0,
@@ -353,15 +361,8 @@ pub fn encode_legacy_report(
             rho_m: r.range_m,
             theta_rad: r.azimuth_rad,
         }),
-        i070: Some(cat048::Mode3A {
-            mode_3a: Mode3ACode(a.mode_3a),
-            ..Default::default()
-        }),
-        i090: Some(cat048::FlightLevel {
-            v: 0,
-            g: 0,
-            pressure_altitude_m: r.height_m,
-        }),
+        i070: Some(mode_3a(a)),
+        i090: Some(flight_level(r)),
         i141: Some(cat001::TruncatedTime {
             truncated_s: r.t_report_s.rem_euclid(cat001::TRUNCATED_TIME_PERIOD_S),
         }),
@@ -377,16 +378,11 @@ pub fn encode_legacy_north_marker(
 ) -> survfuse_asterix::cat002::Cat002Record {
     use survfuse_asterix::cat002;
     cat002::Cat002Record {
-        i010: Some(DataSourceId {
-            sac: cfg.sac,
-            sic: cfg.sic,
-        }),
+        i010: Some(cfg.source_id()),
         i000: Some(cat002::MessageType {
             message_type: cat002::MessageType::NORTH_MARKER,
         }),
-        i030: Some(TimeOfDay {
-            time_of_day_s: m.t_report_s.rem_euclid(crate::time::DAY_S),
-        }),
+        i030: Some(time_of_day(m.t_report_s)),
         i041: Some(AntennaRotationPeriod {
             period_s: cfg.rotation_period_s,
         }),
@@ -397,16 +393,11 @@ pub fn encode_legacy_north_marker(
 /// The CAT034 north marker of a radar, with its position.
 pub fn encode_north_marker(cfg: &RadarConfig, m: &NorthMarker) -> Cat034Record {
     Cat034Record {
-        i010: Some(DataSourceId {
-            sac: cfg.sac,
-            sic: cfg.sic,
-        }),
+        i010: Some(cfg.source_id()),
         i000: Some(MessageType {
             message_type: MessageType::NORTH_MARKER,
         }),
-        i030: Some(TimeOfDay {
-            time_of_day_s: m.t_report_s.rem_euclid(crate::time::DAY_S),
-        }),
+        i030: Some(time_of_day(m.t_report_s)),
         i041: Some(AntennaRotationPeriod {
             period_s: cfg.rotation_period_s,
         }),

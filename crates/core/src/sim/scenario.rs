@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::trajectory::{FlightPlan, PlanError, Trajectory};
 use crate::geo::{Geodetic, PlanePoint, SystemPlane};
-use survfuse_asterix::item::{Callsign, Mode3ACode};
+use survfuse_asterix::item::{Callsign, DataSourceId, Mode3ACode};
 
 /// A latitude/longitude pair in degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -122,6 +122,14 @@ impl RadarConfig {
     pub fn position(&self) -> Geodetic {
         Geodetic::from_degrees(self.lat_deg, self.lon_deg, self.height_m)
     }
+
+    /// Its data source identifier (I010), from its SAC and SIC.
+    pub fn source_id(&self) -> DataSourceId {
+        DataSourceId {
+            sac: self.sac,
+            sic: self.sic,
+        }
+    }
 }
 
 /// A simulated ADS-B ground station.
@@ -154,6 +162,14 @@ impl AdsbStationConfig {
     /// The site.
     pub fn position(&self) -> Geodetic {
         Geodetic::from_degrees(self.lat_deg, self.lon_deg, self.height_m)
+    }
+
+    /// Its data source identifier (I010), from its SAC and SIC.
+    pub fn source_id(&self) -> DataSourceId {
+        DataSourceId {
+            sac: self.sac,
+            sic: self.sic,
+        }
     }
 }
 
