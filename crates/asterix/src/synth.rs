@@ -47,6 +47,19 @@ fn extended<T>(
     }
 }
 
+/// With probability 0.3, pushes the untyped item of FRN `frn` with the bytes `bytes` draws.
+fn maybe_raw<R: Rng>(
+    rng: &mut R,
+    items: &mut Vec<RawItem>,
+    frn: u8,
+    bytes: impl FnOnce(&mut R) -> Vec<u8>,
+) {
+    if rng.random_bool(0.3) {
+        let bytes = bytes(rng);
+        items.push(RawItem { frn, bytes });
+    }
+}
+
 fn bits(v: u64, n: u32) -> u64 {
     v & ((1u64 << n) - 1)
 }
@@ -111,20 +124,17 @@ pub fn cat048(rng: &mut impl Rng, raw_items: bool) -> Cat048Record {
     r.i110 = some(rng, cat048::Height3d::synth);
     r.i230 = some(rng, cat048::CommsAcas::synth);
     if raw_items {
-        if rng.random_bool(0.3) {
-            // I048/080 Mode 3/A confidence (FRN 17)
-            r.raw_items.push(RawItem {
-                frn: 17,
-                bytes: vec![rng.random::<u8>() & 0x0F, rng.random()],
-            });
-        }
-        if rng.random_bool(0.3) {
-            // SP (FRN 27): explicit length octet, then data
+        // I048/080 Mode 3/A confidence
+        maybe_raw(rng, &mut r.raw_items, 17, |rng| {
+            vec![rng.random::<u8>() & 0x0F, rng.random()]
+        });
+        // SP: explicit length octet, then data
+        maybe_raw(rng, &mut r.raw_items, 27, |rng| {
             let n = rng.random_range(1..6u8);
             let mut bytes = vec![n];
             bytes.extend((1..n).map(|_| rng.random::<u8>()));
-            r.raw_items.push(RawItem { frn: 27, bytes });
-        }
+            bytes
+        });
     }
     r
 }
@@ -184,20 +194,14 @@ pub fn cat021(rng: &mut impl Rng, raw_items: bool) -> Cat021Record {
     r.i016 = some(rng, cat021::ServiceManagement::synth);
     r.i008 = some(rng, cat021::OperationalStatus::synth);
     if raw_items {
-        if rng.random_bool(0.3) {
-            // I021/152 magnetic heading (FRN 22)
-            r.raw_items.push(RawItem {
-                frn: 22,
-                bytes: vec![rng.random(), rng.random()],
-            });
-        }
-        if rng.random_bool(0.3) {
-            // I021/295 data ages (FRN 42): compound, first two subfields
-            r.raw_items.push(RawItem {
-                frn: 42,
-                bytes: vec![0xC0, rng.random(), rng.random()],
-            });
-        }
+        // I021/152 magnetic heading
+        maybe_raw(rng, &mut r.raw_items, 22, |rng| {
+            vec![rng.random(), rng.random()]
+        });
+        // I021/295 data ages: compound, first two subfields
+        maybe_raw(rng, &mut r.raw_items, 42, |rng| {
+            vec![0xC0, rng.random(), rng.random()]
+        });
     }
     r
 }
@@ -225,12 +229,9 @@ pub fn cat034(rng: &mut impl Rng, raw_items: bool) -> Cat034Record {
         p
     });
     r.i090 = some(rng, cat034::CollimationError::synth);
-    if raw_items && rng.random_bool(0.3) {
-        // I034/110 data filter (FRN 10)
-        r.raw_items.push(RawItem {
-            frn: 10,
-            bytes: vec![rng.random()],
-        });
+    if raw_items {
+        // I034/110 data filter
+        maybe_raw(rng, &mut r.raw_items, 10, |rng| vec![rng.random()]);
     }
     r
 }
