@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use super::ReferenceErrors;
 use super::display_unit;
-use super::tracks::TrackScore;
+use super::tracks::{PositionStats, TrackScore};
 use crate::estimate::reference::ErrorModel;
 use crate::results::{
     AircraftLatency, LatencyErrors, RadarBias, RadarBiases, ReferenceKind, TermEstimate,
@@ -267,34 +267,12 @@ pub fn tracks_table(
                 if p.n == 0 {
                     continue;
                 }
-                let _ = writeln!(
-                    t,
-                    "  {:<10} {:<9} {:>8} {:>9.1} {:>8.0} {:>9.1} {:>9.1} {:>10.1} {:>9.2}",
-                    v.name(),
-                    part,
-                    p.n,
-                    p.rms_horizontal_m,
-                    p.p95_horizontal_m,
-                    p.rms_along_m,
-                    p.rms_cross_m,
-                    p.mean_along_m,
-                    p.rms_velocity_mps
-                );
+                position_row(&mut t, v.name(), part, p);
             }
         }
         for (v, sc) in [(Variant::Corrected, &s[0]), (Variant::Raw, &s[1])] {
-            let _ = writeln!(
-                t,
-                "  {:<10} coverage {:.2} % of {} aircraft-seconds, {:.2} tracks per aircraft ({} aircraft), {} swaps, {} false tracks, {} instants with duplicates",
-                v.name(),
-                100.0 * sc.coverage,
-                sc.truth_instants as f64 * period_s,
-                sc.tracks_per_aircraft,
-                sc.aircraft,
-                sc.swaps,
-                sc.false_tracks,
-                sc.duplicate_instants
-            );
+            continuity(&mut t, v.name(), sc, period_s);
+            let _ = writeln!(t, ", {} instants with duplicates", sc.duplicate_instants);
         }
     }
     for (name, st) in [("corrected", Some(corrected)), ("raw", raw)] {
@@ -334,24 +312,37 @@ pub fn other_table(path: &str, records: u64, s: &TrackScore, period_s: f64) -> S
         ("turn", &s.turn),
         ("all", &s.all),
     ] {
-        let _ = writeln!(
-            t,
-            "  {:<10} {:<9} {:>8} {:>9.1} {:>8.0} {:>9.1} {:>9.1} {:>10.1} {:>9.2}",
-            "file",
-            part,
-            p.n,
-            p.rms_horizontal_m,
-            p.p95_horizontal_m,
-            p.rms_along_m,
-            p.rms_cross_m,
-            p.mean_along_m,
-            p.rms_velocity_mps
-        );
+        position_row(&mut t, "file", part, p);
     }
+    continuity(&mut t, "file", s, period_s);
+    t.push('\n');
+    t
+}
+
+/// One row of a track score: whose tracks, which part of the flights, its accuracy.
+fn position_row(t: &mut String, who: &str, part: &str, p: &PositionStats) {
     let _ = writeln!(
         t,
+        "  {:<10} {:<9} {:>8} {:>9.1} {:>8.0} {:>9.1} {:>9.1} {:>10.1} {:>9.2}",
+        who,
+        part,
+        p.n,
+        p.rms_horizontal_m,
+        p.p95_horizontal_m,
+        p.rms_along_m,
+        p.rms_cross_m,
+        p.mean_along_m,
+        p.rms_velocity_mps
+    );
+}
+
+/// The continuity of `who`'s tracks (coverage, tracks per aircraft, swaps, false tracks),
+/// without the line's end.
+fn continuity(t: &mut String, who: &str, s: &TrackScore, period_s: f64) {
+    let _ = write!(
+        t,
         "  {:<10} coverage {:.2} % of {} aircraft-seconds, {:.2} tracks per aircraft ({} aircraft), {} swaps, {} false tracks",
-        "file",
+        who,
         100.0 * s.coverage,
         s.truth_instants as f64 * period_s,
         s.tracks_per_aircraft,
@@ -359,5 +350,4 @@ pub fn other_table(path: &str, records: u64, s: &TrackScore, period_s: f64) -> S
         s.swaps,
         s.false_tracks
     );
-    t
 }
