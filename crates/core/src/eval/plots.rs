@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::truth_target;
@@ -53,6 +54,23 @@ fn write_png(path: &Path, rgb: &[u8], size: (u32, u32)) -> Result<(), PlotError>
     let mut w = enc.write_header().map_err(|x| e(x.to_string()))?;
     w.write_image_data(rgb).map_err(|x| e(x.to_string()))?;
     w.finish().map_err(|x| e(x.to_string()))
+}
+
+/// Draws a `size` picture with `draw` on a white canvas and writes it as a PNG to `path`.
+fn render(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    let e = err(path);
+    let mut buf = canvas(size);
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+        draw(&root)?;
+        root.present().map_err(|x| e(x.to_string()))?;
+    }
+    write_png(path, &buf, size)
 }
 
 fn err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
@@ -255,10 +273,7 @@ pub fn turn_closeup(
         .find(|r| r.key == key && r.model == ErrorModel::Latency)
         .map_or(0.0, |r| r.latency_s * 1e3);
     let size = (1800, 900);
-    let mut buf = canvas(size);
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    render(path, size, |root| {
         let root = root
         .titled(&format!("Turn of {key}: reference trajectories with the NACp (red) and latency (blue) ADS-B models — UL {ul_ms:.0} ms"), ("sans-serif", 26))
         .map_err(|x| e(x.to_string()))?;
@@ -397,10 +412,8 @@ pub fn turn_closeup(
                 .draw()
                 .map_err(|x| e(x.to_string()))?;
         }
-        root.present().map_err(|x| e(x.to_string()))?;
-    }
-    write_png(path, &buf, size)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// Draws UL estimates against truth, with ±σ bars.
@@ -428,11 +441,8 @@ pub fn latency_vs_truth(path: &Path, rows: &[AircraftLatency]) -> Result<(), Plo
         + 20.0;
     let rms = (pts.iter().map(|p| (p.1 - p.0).powi(2)).sum::<f64>() / pts.len() as f64).sqrt();
     let size = (900, 850);
-    let mut buf = canvas(size);
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-        let mut chart = ChartBuilder::on(&root)
+    render(path, size, |root| {
+        let mut chart = ChartBuilder::on(root)
         .caption(format!("Uncompensated latency per aircraft: estimate vs truth (RMS error {rms:.1} ms, {} aircraft)", pts.len()), ("sans-serif", 20))
         .margin(15)
         .x_label_area_size(45)
@@ -453,10 +463,8 @@ pub fn latency_vs_truth(path: &Path, rows: &[AircraftLatency]) -> Result<(), Plo
                 ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, LATENCY_COLOUR.filled(), 6)
             }))
             .map_err(|x| e(x.to_string()))?;
-        root.present().map_err(|x| e(x.to_string()))?;
-    }
-    write_png(path, &buf, size)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// Draws the along-track error of both references of one aircraft against time.
@@ -506,11 +514,8 @@ pub fn error_vs_time(
         .clamp(10.0, 400.0)
         * 1.1;
     let size = (1200, 600);
-    let mut buf = canvas(size);
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-        let mut chart = ChartBuilder::on(&root)
+    render(path, size, |root| {
+        let mut chart = ChartBuilder::on(root)
         .caption(format!("Along-track error of the references of {key} (negative: behind the aircraft; shaded: turns)"), ("sans-serif", 20))
         .margin(15)
         .x_label_area_size(45)
@@ -531,36 +536,29 @@ pub fn error_vs_time(
                 )))
                 .map_err(|x| e(x.to_string()))?;
         }
-        chart
-            .draw_series(LineSeries::new(
-                n.iter().copied(),
-                NACP_COLOUR.stroke_width(2),
-            ))
-            .map_err(|x| e(x.to_string()))?
-            .label("NACp model")
-            .legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], NACP_COLOUR.stroke_width(2))
-            });
-        chart
-            .draw_series(LineSeries::new(
-                l.iter().copied(),
-                LATENCY_COLOUR.stroke_width(2),
-            ))
-            .map_err(|x| e(x.to_string()))?
-            .label("latency model")
-            .legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], LATENCY_COLOUR.stroke_width(2))
-            });
+        for (points, colour, label) in [
+            (&n, NACP_COLOUR, "NACp model"),
+            (&l, LATENCY_COLOUR, "latency model"),
+        ] {
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    colour.stroke_width(2),
+                ))
+                .map_err(|x| e(x.to_string()))?
+                .label(label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+        }
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .draw()
             .map_err(|x| e(x.to_string()))?;
-        root.present().map_err(|x| e(x.to_string()))?;
-    }
-    write_png(path, &buf, size)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// Writes the three plots into `dir`; returns the files written.
