@@ -459,11 +459,7 @@ impl Combine {
     }
 }
 
-impl std::fmt::Display for Combine {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+display_by_name!(Combine);
 
 impl std::str::FromStr for Combine {
     type Err = String;

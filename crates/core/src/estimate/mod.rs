@@ -5,6 +5,19 @@
 //! model for performance assessment of automatic dependent surveillance systems (ADS)*,
 //! bachelor's thesis, Universitat Politècnica de València, 2021; equation numbers (3.26, A.4 …)
 //! are its chapter 3 and appendix A.
+
+/// `Display` for enums that have a `name()`: the name, as parameters, messages and
+/// results write it (its `FromStr` beside it reads it back).
+macro_rules! display_by_name {
+    ($($t:ty),+ $(,)?) => {$(
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    )+};
+}
+
 pub mod adsb;
 pub mod alphabeta;
 pub mod bias;

@@ -46,11 +46,7 @@ impl ErrorModel {
     }
 }
 
-impl std::fmt::Display for ErrorModel {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+display_by_name!(ErrorModel);
 
 impl std::str::FromStr for ErrorModel {
     type Err = String;

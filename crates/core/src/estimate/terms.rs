@@ -57,11 +57,7 @@ impl BiasTerm {
     }
 }
 
-impl std::fmt::Display for BiasTerm {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+display_by_name!(BiasTerm);
 
 /// SI value = internal value × SCALE.
 pub const RADAR_SCALE: [f64; 6] = [1.0, 1e-6, 1e-3, 1e-3, 1e-3, 1e-3];
