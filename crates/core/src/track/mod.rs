@@ -708,6 +708,17 @@ mod tests {
         }
     }
 
+    /// A tracker that has seen one aircraft fly east at 200 m/s along y = 0, a plot every
+    /// 4 s for 36 s, with `address` and `code`.
+    fn flying_east(address: Option<u32>, code: Option<u16>) -> Tracker {
+        let mut t = Tracker::new(TrackerParams::default());
+        for k in 0..10 {
+            let s = k as f64 * 4.0;
+            t.push(&m(s, 200.0 * s, 0.0, address, code));
+        }
+        t
+    }
+
     #[test]
     fn an_ehs_ground_vector_becomes_a_plane_velocity_with_its_age_and_errors() {
         use crate::geo::{Geodetic, PlanePoint, SystemPlane};
@@ -824,12 +835,8 @@ mod tests {
 
     #[test]
     fn an_isolated_jump_is_not_used_and_a_lasting_one_is() {
-        let mut t = Tracker::new(TrackerParams::default());
         // a Mode S aircraft flying east at 200 m/s, a plot every 4 s
-        for k in 0..10 {
-            let s = k as f64 * 4.0;
-            t.push(&m(s, 200.0 * s, 0.0, Some(0xABCDEF), None));
-        }
+        let mut t = flying_east(Some(0xABCDEF), None);
         let before = t.track(1).unwrap();
         // one plot 1 NM off in range: an outlier, the track keeps its estimate
         let o = t.push(&m(40.0, 8_000.0, 1_852.0, Some(0xABCDEF), None));
@@ -859,12 +866,8 @@ mod tests {
 
     #[test]
     fn a_jumped_mode_3a_plot_is_an_outlier_not_a_new_track() {
-        let mut t = Tracker::new(TrackerParams::default());
         // a radar-only aircraft (Mode 3/A, no address)
-        for k in 0..10 {
-            let s = k as f64 * 4.0;
-            t.push(&m(s, 200.0 * s, 0.0, None, Some(0o1541)));
-        }
+        let mut t = flying_east(None, Some(0o1541));
         // 1 NM off: outside the gate, inside the restart distance of its code's track
         let o = t.push(&m(40.0, 8_000.0, 1_852.0, None, Some(0o1541)));
         assert_eq!(o, Outcome::Outlier(1));
@@ -876,11 +879,7 @@ mod tests {
 
     #[test]
     fn a_garbled_address_joins_the_track_of_its_code_and_position() {
-        let mut t = Tracker::new(TrackerParams::default());
-        for k in 0..10 {
-            let s = k as f64 * 4.0;
-            t.push(&m(s, 200.0 * s, 0.0, Some(0xABCDEF), Some(0o1234)));
-        }
+        let mut t = flying_east(Some(0xABCDEF), Some(0o1234));
         // an address no aircraft has, with the aircraft's code and position
         let o = t.push(&m(40.0, 8_000.0, 20.0, Some(0x123456), Some(0o1234)));
         assert_eq!(o, Outcome::Updated(1));
