@@ -872,6 +872,17 @@ mod tests {
         (out, truth_at_plot)
     }
 
+    /// Asserts that term `k` of `b` is within 3.5 σ of `truth[k]`.
+    fn assert_term_near(b: &SensorBias, truth: &[f64; 5], k: usize) {
+        assert!(
+            (b.estimate[k] - truth[k]).abs() < 3.5 * b.sigma[k],
+            "term {k}: {} ± {} vs {}",
+            b.estimate[k],
+            b.sigma[k],
+            truth[k]
+        );
+    }
+
     #[test]
     fn a_radar_without_biases_gets_early_ones_from_its_plots_against_adsb() {
         let radar = DataSourceId { sac: 20, sic: 1 };
@@ -897,13 +908,7 @@ mod tests {
         let (b, cov) = c.early_biases(radar).expect("early biases");
         assert_eq!(b.estimate[5], 0.0, "no time offset across track");
         for k in 0..5 {
-            assert!(
-                (b.estimate[k] - truth[k]).abs() < 3.5 * b.sigma[k],
-                "term {k}: {} ± {} vs {}",
-                b.estimate[k],
-                b.sigma[k],
-                truth[k]
-            );
+            assert_term_near(&b, &truth, k);
             assert!((cov[k][k].sqrt() - b.sigma[k]).abs() < 1e-12 * b.sigma[k]);
         }
         // what the prior leaves aside, 900 plots of six aircraft pin the range bias and
@@ -970,13 +975,7 @@ mod tests {
             .early_biases(radar)
             .expect("early biases of a badly biased radar");
         for k in [0, 2] {
-            assert!(
-                (b.estimate[k] - big[k]).abs() < 3.5 * b.sigma[k],
-                "term {k}: {} ± {} vs {}",
-                b.estimate[k],
-                b.sigma[k],
-                big[k]
-            );
+            assert_term_near(&b, &big, k);
         }
 
         // off: the plots pass through until then
