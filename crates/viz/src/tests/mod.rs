@@ -4,7 +4,7 @@
 //! whatever the modules behind it look like.
 
 use survfuse_core::geo::{Geodetic, SystemPlane};
-use survfuse_ros::msg::{Header, Time};
+use survfuse_ros::msg::{Header, SystemTrack, Time};
 
 use crate::testing::{Recorded, Store, TempRrd, read_rrd};
 use crate::{Logger, Sink, VizCounts, VizError, VizOptions};
@@ -33,6 +33,18 @@ fn header(time_of_day_s: f64) -> Header {
     Header {
         stamp: Time::from_unix_s(unix_s(time_of_day_s)),
         frame_id: String::new(),
+    }
+}
+
+/// A system track message stamped `t`: track `number`, with its Mode S address when it
+/// has one; the rest as each test sets it.
+fn system_track(t: f64, number: u16, address: Option<u32>) -> SystemTrack {
+    SystemTrack {
+        header: header(t),
+        track_number: number,
+        target_address: address.unwrap_or(0),
+        has_target_address: address.is_some(),
+        ..Default::default()
     }
 }
 
@@ -127,6 +139,24 @@ fn names(store: &Store, entity: &str, component: &str) -> Vec<String> {
 
 fn colors(store: &Store, entity: &str, component: &str) -> Vec<re_sdk_types::components::Color> {
     store.values(entity, component)
+}
+
+/// Asserts each (entity, colour): the entity's style has that one colour in `component`.
+fn assert_colors(
+    store: &Store,
+    component: &str,
+    expected: &[(&str, re_sdk_types::components::Color)],
+) {
+    for (entity, color) in expected {
+        assert_eq!(colors(store, entity, component), [*color], "{entity}");
+    }
+}
+
+/// Asserts each (entity, name): the series `entity` has that one name in `component`.
+fn assert_names(store: &Store, component: &str, expected: &[(&str, &str)]) {
+    for (entity, name) in expected {
+        assert_eq!(names(store, entity, component), [*name], "{entity}");
+    }
 }
 
 fn assert_close(a: f64, b: f64, tol: f64) {

@@ -154,15 +154,11 @@ fn adsb_reports_are_points_per_aircraft_by_address_or_mode_3a() {
 
 fn track(t: f64, number: u16, address: Option<u32>) -> SystemTrack {
     SystemTrack {
-        header: header(t),
-        track_number: number,
-        target_address: address.unwrap_or(0),
-        has_target_address: address.is_some(),
         x_m: 3e3,
         y_m: 4e3,
         latitude_deg: 44.53,
         longitude_deg: 5.04,
-        ..Default::default()
+        ..system_track(t, number, address)
     }
 }
 

@@ -80,33 +80,28 @@ fn sensor_biases_are_series_per_term_and_radar_with_sigma_bounds() {
         rec.times("bias/eccentricity_cos_rad/20_1", "time"),
         [ns(28_800.0), ns(28_810.0)]
     );
-    assert_eq!(
-        names(rec, "bias/range_gain/20_1", "SeriesLines:names"),
-        ["range gain 20_1 [ppm]"]
+    assert_names(
+        rec,
+        "SeriesLines:names",
+        &[
+            ("bias/range_gain/20_1", "range gain 20_1 [ppm]"),
+            (
+                "bias/eccentricity_sin_rad/20_2/minus_sigma",
+                "20_2 minus_sigma",
+            ),
+        ],
     );
-    assert_eq!(
-        names(
-            rec,
-            "bias/eccentricity_sin_rad/20_2/minus_sigma",
-            "SeriesLines:names"
-        ),
-        ["20_2 minus_sigma"]
-    );
-    assert_eq!(
-        colors(rec, "bias/range_bias_m/20_2", "SeriesLines:colors"),
-        [Color::from_rgb(255, 150, 20)]
-    );
-    assert_eq!(
-        colors(rec, "bias/range_bias_m/20_1", "SeriesLines:colors"),
-        [Color::from_rgb(40, 170, 70)]
-    );
-    assert_eq!(
-        colors(
-            rec,
-            "bias/range_bias_m/20_1/plus_sigma",
-            "SeriesLines:colors"
-        ),
-        [Color::from_unmultiplied_rgba(40, 170, 70, 110)]
+    assert_colors(
+        rec,
+        "SeriesLines:colors",
+        &[
+            ("bias/range_bias_m/20_2", Color::from_rgb(255, 150, 20)),
+            ("bias/range_bias_m/20_1", Color::from_rgb(40, 170, 70)),
+            (
+                "bias/range_bias_m/20_1/plus_sigma",
+                Color::from_unmultiplied_rgba(40, 170, 70, 110),
+            ),
+        ],
     );
     assert_eq!(
         rec.values::<StrokeWidth>("bias/range_bias_m/20_1", "SeriesLines:widths"),
@@ -217,21 +212,21 @@ fn latency_estimates_are_series_in_ms_per_aircraft() {
         rec.times("latency/3c65a1", "time"),
         [ns(28_800.0), ns(28_860.0)]
     );
-    assert_eq!(
-        names(rec, "latency/3c65a1", "SeriesLines:names"),
-        ["3C65A1 AFR123"]
-    );
-    assert_eq!(
-        names(rec, "latency/a1234_0", "SeriesLines:names"),
-        ["A1234#0"]
+    assert_names(
+        rec,
+        "SeriesLines:names",
+        &[
+            ("latency/3c65a1", "3C65A1 AFR123"),
+            ("latency/a1234_0", "A1234#0"),
+        ],
     );
     // a hue per aircraft from its id
-    assert_eq!(
-        colors(rec, "latency/3c65a1", "SeriesLines:colors"),
-        [Color::from_rgb(100, 217, 54)]
-    );
-    assert_eq!(
-        colors(rec, "latency/a1234_0", "SeriesLines:colors"),
-        [Color::from_rgb(217, 54, 130)]
+    assert_colors(
+        rec,
+        "SeriesLines:colors",
+        &[
+            ("latency/3c65a1", Color::from_rgb(100, 217, 54)),
+            ("latency/a1234_0", Color::from_rgb(217, 54, 130)),
+        ],
     );
 }

@@ -61,10 +61,6 @@ fn the_aircraft_table_has_address_callsign_and_ul() {
 
 fn track(t: f64, number: u16, address: Option<u32>) -> SystemTrack {
     SystemTrack {
-        header: header(t),
-        track_number: number,
-        target_address: address.unwrap_or(0),
-        has_target_address: address.is_some(),
         mode_3a: 0o1234,
         has_mode_3a: number == 7,
         callsign: "AFR123  ".into(),
@@ -77,7 +73,7 @@ fn track(t: f64, number: u16, address: Option<u32>) -> SystemTrack {
         sensors: vec!["20/1".into(), "20/101".into()],
         sensor_ages_s: vec![1.25, 0.5],
         updates: u64::from(number) * 10,
-        ..Default::default()
+        ..system_track(t, number, address)
     }
 }
 
