@@ -30,22 +30,12 @@ pub(crate) fn layer_style(l: Layer) -> (Color, f32) {
         Layer::Plots(i) => (c(RADAR_COLORS[i % RADAR_COLORS.len()]), 1.5),
         Layer::Adsb => (c((120, 120, 120)), 1.5),
         Layer::Tracks => (c((30, 90, 230)), 2.5),
-        Layer::Reference {
-            latency: false,
-            rts: false,
-        } => (c((220, 30, 30)), 2.0),
-        Layer::Reference {
-            latency: false,
-            rts: true,
-        } => (c((240, 130, 130)), 1.5),
-        Layer::Reference {
-            latency: true,
-            rts: false,
-        } => (c((30, 80, 230)), 2.0),
-        Layer::Reference {
-            latency: true,
-            rts: true,
-        } => (c((130, 160, 245)), 1.5),
+        Layer::Reference { latency, rts } => match (latency, rts) {
+            (false, false) => (c((220, 30, 30)), 2.0),
+            (false, true) => (c((240, 130, 130)), 1.5),
+            (true, false) => (c((30, 80, 230)), 2.0),
+            (true, true) => (c((130, 160, 245)), 1.5),
+        },
         Layer::Truth => (c((20, 20, 20)), 1.0),
     }
 }
