@@ -27,17 +27,24 @@ pub fn packets(date_days: i64, datagrams: &[(f64, &[u8])]) -> Vec<AsterixPacket>
         .collect()
 }
 
+/// Adds our `topic` of message type `type_name`, with the topic's QoS, to the bag `w`.
+fn add_our_topic(w: &mut BagWriter, topic: &str, type_name: &str) -> anyhow::Result<usize> {
+    Ok(w.add_topic(BagTopic::ours(topic, type_name, topics::qos_of(topic))?)?)
+}
+
+/// Writes `m` on topic `t` of the bag `w`, logged and published at `stamp`.
+fn put<T: serde::Serialize>(w: &mut BagWriter, t: usize, m: &T, stamp: Time) -> anyhow::Result<()> {
+    let ns = (stamp.unix_s() * 1e9) as u64;
+    w.write(t, ns, ns, &cdr::encode(m)?)?;
+    Ok(())
+}
+
 /// A bag of `msgs` on `/asterix/packets`, each logged at its stamp.
 pub fn write_packets_bag(dir: &Path, msgs: &[AsterixPacket]) -> anyhow::Result<()> {
     let mut w = BagWriter::create(dir, &WriterOptions::default())?;
-    let t = w.add_topic(BagTopic::ours(
-        topics::PACKETS,
-        "AsterixPacket",
-        topics::qos_of(topics::PACKETS),
-    )?)?;
+    let t = add_our_topic(&mut w, topics::PACKETS, "AsterixPacket")?;
     for m in msgs {
-        let ns = (m.header.stamp.unix_s() * 1e9) as u64;
-        w.write(t, ns, ns, &cdr::encode(m)?)?;
+        put(&mut w, t, m, m.header.stamp)?;
     }
     w.finish()?;
     Ok(())
@@ -56,31 +63,9 @@ pub fn bag(
     // what the recorder does per message: serialize, stamp, write; then finish the bag
     let t0 = Instant::now();
     let mut w = BagWriter::create(dir, &WriterOptions::default())?;
-    let tp = w.add_topic(BagTopic::ours(
-        topics::PACKETS,
-        "AsterixPacket",
-        topics::qos_of(topics::PACKETS),
-    )?)?;
-    let tr = w.add_topic(BagTopic::ours(
-        topics::PLOTS,
-        "RadarPlot",
-        topics::qos_of(topics::PLOTS),
-    )?)?;
-    let ta = w.add_topic(BagTopic::ours(
-        topics::ADSB,
-        "AdsbReport",
-        topics::qos_of(topics::ADSB),
-    )?)?;
-    fn put<T: serde::Serialize>(
-        w: &mut BagWriter,
-        t: usize,
-        m: &T,
-        stamp: Time,
-    ) -> anyhow::Result<()> {
-        let ns = (stamp.unix_s() * 1e9) as u64;
-        w.write(t, ns, ns, &cdr::encode(m)?)?;
-        Ok(())
-    }
+    let tp = add_our_topic(&mut w, topics::PACKETS, "AsterixPacket")?;
+    let tr = add_our_topic(&mut w, topics::PLOTS, "RadarPlot")?;
+    let ta = add_our_topic(&mut w, topics::ADSB, "AdsbReport")?;
     for m in pk {
         put(&mut w, tp, m, m.header.stamp)?;
     }
