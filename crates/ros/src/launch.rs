@@ -352,22 +352,37 @@ pub fn parse(
 mod tests {
     use super::*;
 
-    #[test]
-    fn parses_args_substitutions_and_errors() {
-        let dir = std::env::temp_dir().join(format!("survfuse-launch-{}", std::process::id()));
+    /// Writes `yaml` as `l.yaml` into a fresh directory named after `tag`; returns the
+    /// directory and the file.
+    fn launch_file(tag: &str, yaml: &str) -> (PathBuf, PathBuf) {
+        let dir = std::env::temp_dir().join(format!("survfuse-{tag}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let f = dir.join("l.yaml");
-        std::fs::write(
-            &f,
+        std::fs::write(&f, yaml).unwrap();
+        (dir, f)
+    }
+
+    /// Parses `f` with `overrides` and the built-in nodes.
+    fn parse_builtin(
+        f: &Path,
+        overrides: &[(String, String)],
+    ) -> Result<Vec<NodeSpec>, LaunchError> {
+        parse(f, overrides, &crate::nodes::Registry::builtin())
+    }
+
+    /// The message of the error parsing `yaml`, written over `f`, gives.
+    fn error_of(f: &Path, yaml: &str) -> String {
+        std::fs::write(f, yaml).unwrap();
+        parse_builtin(f, &[]).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn parses_args_substitutions_and_errors() {
+        let (dir, f) = launch_file(
+            "launch",
             "launch:\n  - arg: {name: input, default: a.ast}\n  - arg: {name: rate, default: 2.5}\n  - node:\n      pkg: survfuse\n      exec: asterix_ingest\n      param:\n        - {name: input, value: \"$(var input)\"}\n        - {name: rate, value: \"$(var rate)\"}\n        - {from: \"$(dirname)/p.yaml\"}\n      remap:\n        - {from: /a, to: /b}\n  - node: {pkg: survfuse, exec: track_association, name: assoc, namespace: /x}\n",
-        )
-        .unwrap();
-        let nodes = parse(
-            &f,
-            &[("input".into(), "b.ast".into())],
-            &crate::nodes::Registry::builtin(),
-        )
-        .unwrap();
+        );
+        let nodes = parse_builtin(&f, &[("input".into(), "b.ast".into())]).unwrap();
         assert_eq!(nodes.len(), 2);
         assert_eq!(
             nodes[0].params[0],
@@ -378,35 +393,25 @@ mod tests {
         assert_eq!(nodes[1].args.fqn(), "/x/assoc");
         let ra = nodes[0].ros_args();
         assert!(ra.contains(&"input:=b.ast".to_string()) && ra.contains(&"/a:=/b".to_string()));
-        std::fs::write(&f, "launch:\n  - node: {pkg: other, exec: x}\n").unwrap();
         assert!(
-            parse(&f, &[], &crate::nodes::Registry::builtin())
-                .unwrap_err()
-                .to_string()
+            error_of(&f, "launch:\n  - node: {pkg: other, exec: x}\n")
                 .contains("launch[0].node.pkg")
         );
-        std::fs::write(&f, "launch:\n  - node: {pkg: survfuse, exec: asterix_ingest, param: [{name: x, value: \"$(var nope)\"}]}\n").unwrap();
         assert!(
-            parse(&f, &[], &crate::nodes::Registry::builtin())
-                .unwrap_err()
-                .to_string()
+            error_of(&f, "launch:\n  - node: {pkg: survfuse, exec: asterix_ingest, param: [{name: x, value: \"$(var nope)\"}]}\n")
                 .contains("nope")
         );
         std::fs::write(&f, "nonsense: 1\n").unwrap();
-        assert!(parse(&f, &[], &crate::nodes::Registry::builtin()).is_err());
+        assert!(parse_builtin(&f, &[]).is_err());
     }
 
     #[test]
     fn list_parameters_survive_the_command_line() {
-        let dir = std::env::temp_dir().join(format!("survfuse-launch-l-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let f = dir.join("l.yaml");
-        std::fs::write(
-            &f,
+        let (_, f) = launch_file(
+            "launch-l",
             "launch:\n  - node:\n      pkg: survfuse\n      exec: recorder\n      param:\n        - {name: end_after, value: [asterix_ingest, track_association]}\n        - {name: qos, value: {depth: 3}}\n",
-        )
-        .unwrap();
-        let nodes = parse(&f, &[], &crate::nodes::Registry::builtin()).unwrap();
+        );
+        let nodes = parse_builtin(&f, &[]).unwrap();
         let mut a = crate::nodes::params::NodeArgs::new("recorder");
         a.apply_ros_args(&nodes[0].ros_args()).unwrap();
         assert_eq!(
