@@ -22,6 +22,27 @@ pub struct LatLon {
     pub lon_deg: f64,
 }
 
+/// The site and identity of sensor configurations, from their `sac`, `sic`, `lat_deg`,
+/// `lon_deg` and `height_m`.
+macro_rules! sensor_site {
+    ($($t:ty),+) => {$(
+        impl $t {
+            /// The site.
+            pub fn position(&self) -> Geodetic {
+                Geodetic::from_degrees(self.lat_deg, self.lon_deg, self.height_m)
+            }
+
+            /// Its data source identifier (I010), from its SAC and SIC.
+            pub fn source_id(&self) -> DataSourceId {
+                DataSourceId {
+                    sac: self.sac,
+                    sic: self.sic,
+                }
+            }
+        }
+    )+};
+}
+
 fn default_max_range_m() -> f64 {
     463_000.0
 }
@@ -117,21 +138,6 @@ impl RadarFormat {
     }
 }
 
-impl RadarConfig {
-    /// The site.
-    pub fn position(&self) -> Geodetic {
-        Geodetic::from_degrees(self.lat_deg, self.lon_deg, self.height_m)
-    }
-
-    /// Its data source identifier (I010), from its SAC and SIC.
-    pub fn source_id(&self) -> DataSourceId {
-        DataSourceId {
-            sac: self.sac,
-            sic: self.sic,
-        }
-    }
-}
-
 /// A simulated ADS-B ground station.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -158,20 +164,7 @@ pub struct AdsbStationConfig {
     pub udp_port: u16,
 }
 
-impl AdsbStationConfig {
-    /// The site.
-    pub fn position(&self) -> Geodetic {
-        Geodetic::from_degrees(self.lat_deg, self.lon_deg, self.height_m)
-    }
-
-    /// Its data source identifier (I010), from its SAC and SIC.
-    pub fn source_id(&self) -> DataSourceId {
-        DataSourceId {
-            sac: self.sac,
-            sic: self.sic,
-        }
-    }
-}
+sensor_site!(RadarConfig, AdsbStationConfig);
 
 /// The ADS-B report model shared by all aircraft.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
