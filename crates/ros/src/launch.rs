@@ -128,77 +128,80 @@ pub enum LaunchError {
     },
 }
 
-fn substitute(
-    text: &str,
-    vars: &BTreeMap<String, String>,
-    dir: &Path,
-    at: &str,
-    path: &str,
-) -> Result<String, LaunchError> {
-    let bad = |reason: String| LaunchError::Bad {
-        path: path.into(),
-        at: at.into(),
-        reason,
-    };
-    let mut out = String::new();
-    let mut rest = text;
-    while let Some(i) = rest.find("$(") {
-        out.push_str(&rest[..i]);
-        let after = &rest[i + 2..];
-        let j = after
-            .find(')')
-            .ok_or_else(|| bad(format!("unterminated substitution in '{text}'")))?;
-        let inner = after[..j].trim();
-        let mut parts = inner.split_whitespace();
-        match (parts.next(), parts.next(), parts.next()) {
-            (Some("var"), Some(name), None) => out.push_str(
-                vars.get(name)
-                    .ok_or_else(|| bad(format!("undefined launch argument '{name}'")))?,
-            ),
-            (Some("env"), Some(name), default) => match std::env::var(name) {
-                Ok(v) => out.push_str(&v),
-                Err(_) => out.push_str(
-                    default
-                        .ok_or_else(|| bad(format!("environment variable {name} is not set")))?,
-                ),
-            },
-            (Some("dirname"), None, None) => out.push_str(&dir.display().to_string()),
-            _ => return Err(bad(format!("unsupported substitution '$({inner})'"))),
-        }
-        rest = &after[j + 1..];
-    }
-    out.push_str(rest);
-    Ok(out)
+/// What `$(…)` substitutions read: the launch arguments so far, the file's directory, and
+/// the file's name for errors.
+struct Substitutions {
+    vars: BTreeMap<String, String>,
+    dir: PathBuf,
+    path: String,
 }
 
-fn subst_value(
-    v: &Value,
-    vars: &BTreeMap<String, String>,
-    dir: &Path,
-    at: &str,
-    path: &str,
-) -> Result<Value, LaunchError> {
-    Ok(match v {
-        Value::String(s) => {
-            let t = substitute(s, vars, dir, at, path)?;
-            // a substituted scalar takes the type it reads as ("1.5" → number), as ROS 2 does
-            if t != *s {
-                serde_yaml_ng::from_str::<Value>(&t)
-                    .ok()
-                    .filter(|v| !matches!(v, Value::Mapping(_)))
-                    .unwrap_or(Value::String(t))
-            } else {
-                Value::String(t)
+impl Substitutions {
+    /// `text` with its substitutions made; `at` says where it stands, for errors.
+    fn text(&self, text: &str, at: &str) -> Result<String, LaunchError> {
+        let bad = |reason: String| LaunchError::Bad {
+            path: self.path.clone(),
+            at: at.into(),
+            reason,
+        };
+        let mut out = String::new();
+        let mut rest = text;
+        while let Some(i) = rest.find("$(") {
+            out.push_str(&rest[..i]);
+            let after = &rest[i + 2..];
+            let j = after
+                .find(')')
+                .ok_or_else(|| bad(format!("unterminated substitution in '{text}'")))?;
+            let inner = after[..j].trim();
+            let mut parts = inner.split_whitespace();
+            match (parts.next(), parts.next(), parts.next()) {
+                (Some("var"), Some(name), None) => out.push_str(
+                    self.vars
+                        .get(name)
+                        .ok_or_else(|| bad(format!("undefined launch argument '{name}'")))?,
+                ),
+                (Some("env"), Some(name), default) => {
+                    match std::env::var(name) {
+                        Ok(v) => out.push_str(&v),
+                        Err(_) => out.push_str(default.ok_or_else(|| {
+                            bad(format!("environment variable {name} is not set"))
+                        })?),
+                    }
+                }
+                (Some("dirname"), None, None) => out.push_str(&self.dir.display().to_string()),
+                _ => return Err(bad(format!("unsupported substitution '$({inner})'"))),
             }
+            rest = &after[j + 1..];
         }
-        Value::Sequence(items) => Value::Sequence(
-            items
-                .iter()
-                .map(|x| subst_value(x, vars, dir, at, path))
-                .collect::<Result<_, _>>()?,
-        ),
-        other => other.clone(),
-    })
+        out.push_str(rest);
+        Ok(out)
+    }
+
+    /// A parameter value with the substitutions made in its strings, each substituted
+    /// scalar read back as the type it reads as.
+    fn value(&self, v: &Value, at: &str) -> Result<Value, LaunchError> {
+        Ok(match v {
+            Value::String(s) => {
+                let t = self.text(s, at)?;
+                // a substituted scalar takes the type it reads as ("1.5" → number), as ROS 2 does
+                if t != *s {
+                    serde_yaml_ng::from_str::<Value>(&t)
+                        .ok()
+                        .filter(|v| !matches!(v, Value::Mapping(_)))
+                        .unwrap_or(Value::String(t))
+                } else {
+                    Value::String(t)
+                }
+            }
+            Value::Sequence(items) => Value::Sequence(
+                items
+                    .iter()
+                    .map(|x| self.value(x, at))
+                    .collect::<Result<_, _>>()?,
+            ),
+            other => other.clone(),
+        })
+    }
 }
 
 /// Parses a launch file; `overrides` are `NAME:=VALUE` arguments from the command line, and
@@ -219,6 +222,11 @@ pub fn parse(
     } else {
         dir
     };
+    let mut subst = Substitutions {
+        vars: BTreeMap::new(),
+        dir,
+        path: p.clone(),
+    };
     let bad = |at: String, reason: String| LaunchError::Bad {
         path: p.clone(),
         at,
@@ -230,7 +238,6 @@ pub fn parse(
         .get("launch")
         .and_then(Value::as_sequence)
         .ok_or_else(|| bad("file".into(), "expected a top-level 'launch:' list".into()))?;
-    let mut vars: BTreeMap<String, String> = BTreeMap::new();
     let given: BTreeMap<&str, &str> = overrides
         .iter()
         .map(|(k, v)| (k.as_str(), v.as_str()))
@@ -246,7 +253,7 @@ pub fn parse(
             let value = match given.get(name) {
                 Some(v) => v.to_string(),
                 None => match arg.get("default") {
-                    Some(Value::String(s)) => substitute(s, &vars, &dir, &at, &p)?,
+                    Some(Value::String(s)) => subst.text(s, &at)?,
                     Some(v) => serde_yaml_ng::to_string(v)
                         .unwrap_or_default()
                         .trim()
@@ -261,13 +268,13 @@ pub fn parse(
                     }
                 },
             };
-            vars.insert(name.to_string(), value);
+            subst.vars.insert(name.to_string(), value);
         } else if let Some(node) = entry.get("node") {
             let at = format!("{at}.node");
             let get = |k: &str| -> Result<Option<String>, LaunchError> {
                 match node.get(k) {
                     None => Ok(None),
-                    Some(Value::String(s)) => substitute(s, &vars, &dir, &at, &p).map(Some),
+                    Some(Value::String(s)) => subst.text(s, &at).map(Some),
                     Some(_) => Err(bad(format!("{at}.{k}"), "expected a string".into())),
                 }
             };
@@ -295,7 +302,7 @@ pub fn parse(
                 for (j, item) in list.iter().enumerate() {
                     let pat = format!("{at}.param[{j}]");
                     if let Some(from) = item.get("from").and_then(Value::as_str) {
-                        param_files.push(PathBuf::from(substitute(from, &vars, &dir, &pat, &p)?));
+                        param_files.push(PathBuf::from(subst.text(from, &pat)?));
                     } else {
                         let name = item.get("name").and_then(Value::as_str).ok_or_else(|| {
                             bad(pat.clone(), "needs name and value, or from".into())
@@ -303,7 +310,7 @@ pub fn parse(
                         let value = item.get("value").ok_or_else(|| {
                             bad(pat.clone(), format!("parameter '{name}' has no value"))
                         })?;
-                        params.push((name.to_string(), subst_value(value, &vars, &dir, &pat, &p)?));
+                        params.push((name.to_string(), subst.value(value, &pat)?));
                     }
                 }
             }
@@ -319,10 +326,8 @@ pub fn parse(
                     ) else {
                         return Err(bad(rat, "needs from and to".into()));
                     };
-                    args.remaps.insert(
-                        substitute(from, &vars, &dir, &rat, &p)?,
-                        substitute(to, &vars, &dir, &rat, &p)?,
-                    );
+                    args.remaps
+                        .insert(subst.text(from, &rat)?, subst.text(to, &rat)?);
                 }
             }
             out.push(NodeSpec {
