@@ -204,6 +204,29 @@ impl Substitutions {
     }
 }
 
+/// The items of the list `key` of the launch entry `node` (none without one), each with
+/// where it stands (`{at}.{key}[j]`); `path` is the file, for errors.
+fn list_items<'v>(
+    node: &'v Value,
+    key: &str,
+    at: &str,
+    path: &str,
+) -> Result<Vec<(String, &'v Value)>, LaunchError> {
+    let Some(list) = node.get(key) else {
+        return Ok(Vec::new());
+    };
+    let list = list.as_sequence().ok_or_else(|| LaunchError::Bad {
+        path: path.into(),
+        at: format!("{at}.{key}"),
+        reason: "expected a list".into(),
+    })?;
+    Ok(list
+        .iter()
+        .enumerate()
+        .map(|(j, item)| (format!("{at}.{key}[{j}]"), item))
+        .collect())
+}
+
 /// Parses a launch file; `overrides` are `NAME:=VALUE` arguments from the command line, and
 /// every node's `exec` must be one of `nodes`.
 pub fn parse(
@@ -295,40 +318,29 @@ pub fn parse(
             }
             let mut param_files = Vec::new();
             let mut params = Vec::new();
-            if let Some(list) = node.get("param") {
-                let list = list
-                    .as_sequence()
-                    .ok_or_else(|| bad(format!("{at}.param"), "expected a list".into()))?;
-                for (j, item) in list.iter().enumerate() {
-                    let pat = format!("{at}.param[{j}]");
-                    if let Some(from) = item.get("from").and_then(Value::as_str) {
-                        param_files.push(PathBuf::from(subst.text(from, &pat)?));
-                    } else {
-                        let name = item.get("name").and_then(Value::as_str).ok_or_else(|| {
-                            bad(pat.clone(), "needs name and value, or from".into())
-                        })?;
-                        let value = item.get("value").ok_or_else(|| {
-                            bad(pat.clone(), format!("parameter '{name}' has no value"))
-                        })?;
-                        params.push((name.to_string(), subst.value(value, &pat)?));
-                    }
+            for (pat, item) in list_items(node, "param", &at, &p)? {
+                if let Some(from) = item.get("from").and_then(Value::as_str) {
+                    param_files.push(PathBuf::from(subst.text(from, &pat)?));
+                } else {
+                    let name = item
+                        .get("name")
+                        .and_then(Value::as_str)
+                        .ok_or_else(|| bad(pat.clone(), "needs name and value, or from".into()))?;
+                    let value = item.get("value").ok_or_else(|| {
+                        bad(pat.clone(), format!("parameter '{name}' has no value"))
+                    })?;
+                    params.push((name.to_string(), subst.value(value, &pat)?));
                 }
             }
-            if let Some(list) = node.get("remap") {
-                let list = list
-                    .as_sequence()
-                    .ok_or_else(|| bad(format!("{at}.remap"), "expected a list".into()))?;
-                for (j, item) in list.iter().enumerate() {
-                    let rat = format!("{at}.remap[{j}]");
-                    let (Some(from), Some(to)) = (
-                        item.get("from").and_then(Value::as_str),
-                        item.get("to").and_then(Value::as_str),
-                    ) else {
-                        return Err(bad(rat, "needs from and to".into()));
-                    };
-                    args.remaps
-                        .insert(subst.text(from, &rat)?, subst.text(to, &rat)?);
-                }
+            for (rat, item) in list_items(node, "remap", &at, &p)? {
+                let (Some(from), Some(to)) = (
+                    item.get("from").and_then(Value::as_str),
+                    item.get("to").and_then(Value::as_str),
+                ) else {
+                    return Err(bad(rat, "needs from and to".into()));
+                };
+                args.remaps
+                    .insert(subst.text(from, &rat)?, subst.text(to, &rat)?);
             }
             out.push(NodeSpec {
                 pkg,
