@@ -128,77 +128,103 @@ pub enum LaunchError {
     },
 }
 
-fn substitute(
-    text: &str,
-    vars: &BTreeMap<String, String>,
-    dir: &Path,
-    at: &str,
-    path: &str,
-) -> Result<String, LaunchError> {
-    let bad = |reason: String| LaunchError::Bad {
-        path: path.into(),
-        at: at.into(),
-        reason,
-    };
-    let mut out = String::new();
-    let mut rest = text;
-    while let Some(i) = rest.find("$(") {
-        out.push_str(&rest[..i]);
-        let after = &rest[i + 2..];
-        let j = after
-            .find(')')
-            .ok_or_else(|| bad(format!("unterminated substitution in '{text}'")))?;
-        let inner = after[..j].trim();
-        let mut parts = inner.split_whitespace();
-        match (parts.next(), parts.next(), parts.next()) {
-            (Some("var"), Some(name), None) => out.push_str(
-                vars.get(name)
-                    .ok_or_else(|| bad(format!("undefined launch argument '{name}'")))?,
-            ),
-            (Some("env"), Some(name), default) => match std::env::var(name) {
-                Ok(v) => out.push_str(&v),
-                Err(_) => out.push_str(
-                    default
-                        .ok_or_else(|| bad(format!("environment variable {name} is not set")))?,
-                ),
-            },
-            (Some("dirname"), None, None) => out.push_str(&dir.display().to_string()),
-            _ => return Err(bad(format!("unsupported substitution '$({inner})'"))),
-        }
-        rest = &after[j + 1..];
-    }
-    out.push_str(rest);
-    Ok(out)
+/// What `$(…)` substitutions read: the launch arguments so far, the file's directory, and
+/// the file's name for errors.
+struct Substitutions {
+    vars: BTreeMap<String, String>,
+    dir: PathBuf,
+    path: String,
 }
 
-fn subst_value(
-    v: &Value,
-    vars: &BTreeMap<String, String>,
-    dir: &Path,
+impl Substitutions {
+    /// `text` with its substitutions made; `at` says where it stands, for errors.
+    fn text(&self, text: &str, at: &str) -> Result<String, LaunchError> {
+        let bad = |reason: String| LaunchError::Bad {
+            path: self.path.clone(),
+            at: at.into(),
+            reason,
+        };
+        let mut out = String::new();
+        let mut rest = text;
+        while let Some(i) = rest.find("$(") {
+            out.push_str(&rest[..i]);
+            let after = &rest[i + 2..];
+            let j = after
+                .find(')')
+                .ok_or_else(|| bad(format!("unterminated substitution in '{text}'")))?;
+            let inner = after[..j].trim();
+            let mut parts = inner.split_whitespace();
+            match (parts.next(), parts.next(), parts.next()) {
+                (Some("var"), Some(name), None) => out.push_str(
+                    self.vars
+                        .get(name)
+                        .ok_or_else(|| bad(format!("undefined launch argument '{name}'")))?,
+                ),
+                (Some("env"), Some(name), default) => {
+                    match std::env::var(name) {
+                        Ok(v) => out.push_str(&v),
+                        Err(_) => out.push_str(default.ok_or_else(|| {
+                            bad(format!("environment variable {name} is not set"))
+                        })?),
+                    }
+                }
+                (Some("dirname"), None, None) => out.push_str(&self.dir.display().to_string()),
+                _ => return Err(bad(format!("unsupported substitution '$({inner})'"))),
+            }
+            rest = &after[j + 1..];
+        }
+        out.push_str(rest);
+        Ok(out)
+    }
+
+    /// A parameter value with the substitutions made in its strings, each substituted
+    /// scalar read back as the type it reads as.
+    fn value(&self, v: &Value, at: &str) -> Result<Value, LaunchError> {
+        Ok(match v {
+            Value::String(s) => {
+                let t = self.text(s, at)?;
+                // a substituted scalar takes the type it reads as ("1.5" → number), as ROS 2 does
+                if t != *s {
+                    serde_yaml_ng::from_str::<Value>(&t)
+                        .ok()
+                        .filter(|v| !matches!(v, Value::Mapping(_)))
+                        .unwrap_or(Value::String(t))
+                } else {
+                    Value::String(t)
+                }
+            }
+            Value::Sequence(items) => Value::Sequence(
+                items
+                    .iter()
+                    .map(|x| self.value(x, at))
+                    .collect::<Result<_, _>>()?,
+            ),
+            other => other.clone(),
+        })
+    }
+}
+
+/// The items of the list `key` of the launch entry `node` (none without one), each with
+/// where it stands (`{at}.{key}[j]`); `path` is the file, for errors.
+fn list_items<'v>(
+    node: &'v Value,
+    key: &str,
     at: &str,
     path: &str,
-) -> Result<Value, LaunchError> {
-    Ok(match v {
-        Value::String(s) => {
-            let t = substitute(s, vars, dir, at, path)?;
-            // a substituted scalar takes the type it reads as ("1.5" → number), as ROS 2 does
-            if t != *s {
-                serde_yaml_ng::from_str::<Value>(&t)
-                    .ok()
-                    .filter(|v| !matches!(v, Value::Mapping(_)))
-                    .unwrap_or(Value::String(t))
-            } else {
-                Value::String(t)
-            }
-        }
-        Value::Sequence(items) => Value::Sequence(
-            items
-                .iter()
-                .map(|x| subst_value(x, vars, dir, at, path))
-                .collect::<Result<_, _>>()?,
-        ),
-        other => other.clone(),
-    })
+) -> Result<Vec<(String, &'v Value)>, LaunchError> {
+    let Some(list) = node.get(key) else {
+        return Ok(Vec::new());
+    };
+    let list = list.as_sequence().ok_or_else(|| LaunchError::Bad {
+        path: path.into(),
+        at: format!("{at}.{key}"),
+        reason: "expected a list".into(),
+    })?;
+    Ok(list
+        .iter()
+        .enumerate()
+        .map(|(j, item)| (format!("{at}.{key}[{j}]"), item))
+        .collect())
 }
 
 /// Parses a launch file; `overrides` are `NAME:=VALUE` arguments from the command line, and
@@ -219,6 +245,11 @@ pub fn parse(
     } else {
         dir
     };
+    let mut subst = Substitutions {
+        vars: BTreeMap::new(),
+        dir,
+        path: p.clone(),
+    };
     let bad = |at: String, reason: String| LaunchError::Bad {
         path: p.clone(),
         at,
@@ -230,7 +261,6 @@ pub fn parse(
         .get("launch")
         .and_then(Value::as_sequence)
         .ok_or_else(|| bad("file".into(), "expected a top-level 'launch:' list".into()))?;
-    let mut vars: BTreeMap<String, String> = BTreeMap::new();
     let given: BTreeMap<&str, &str> = overrides
         .iter()
         .map(|(k, v)| (k.as_str(), v.as_str()))
@@ -246,7 +276,7 @@ pub fn parse(
             let value = match given.get(name) {
                 Some(v) => v.to_string(),
                 None => match arg.get("default") {
-                    Some(Value::String(s)) => substitute(s, &vars, &dir, &at, &p)?,
+                    Some(Value::String(s)) => subst.text(s, &at)?,
                     Some(v) => serde_yaml_ng::to_string(v)
                         .unwrap_or_default()
                         .trim()
@@ -261,13 +291,13 @@ pub fn parse(
                     }
                 },
             };
-            vars.insert(name.to_string(), value);
+            subst.vars.insert(name.to_string(), value);
         } else if let Some(node) = entry.get("node") {
             let at = format!("{at}.node");
             let get = |k: &str| -> Result<Option<String>, LaunchError> {
                 match node.get(k) {
                     None => Ok(None),
-                    Some(Value::String(s)) => substitute(s, &vars, &dir, &at, &p).map(Some),
+                    Some(Value::String(s)) => subst.text(s, &at).map(Some),
                     Some(_) => Err(bad(format!("{at}.{k}"), "expected a string".into())),
                 }
             };
@@ -288,42 +318,29 @@ pub fn parse(
             }
             let mut param_files = Vec::new();
             let mut params = Vec::new();
-            if let Some(list) = node.get("param") {
-                let list = list
-                    .as_sequence()
-                    .ok_or_else(|| bad(format!("{at}.param"), "expected a list".into()))?;
-                for (j, item) in list.iter().enumerate() {
-                    let pat = format!("{at}.param[{j}]");
-                    if let Some(from) = item.get("from").and_then(Value::as_str) {
-                        param_files.push(PathBuf::from(substitute(from, &vars, &dir, &pat, &p)?));
-                    } else {
-                        let name = item.get("name").and_then(Value::as_str).ok_or_else(|| {
-                            bad(pat.clone(), "needs name and value, or from".into())
-                        })?;
-                        let value = item.get("value").ok_or_else(|| {
-                            bad(pat.clone(), format!("parameter '{name}' has no value"))
-                        })?;
-                        params.push((name.to_string(), subst_value(value, &vars, &dir, &pat, &p)?));
-                    }
+            for (pat, item) in list_items(node, "param", &at, &p)? {
+                if let Some(from) = item.get("from").and_then(Value::as_str) {
+                    param_files.push(PathBuf::from(subst.text(from, &pat)?));
+                } else {
+                    let name = item
+                        .get("name")
+                        .and_then(Value::as_str)
+                        .ok_or_else(|| bad(pat.clone(), "needs name and value, or from".into()))?;
+                    let value = item.get("value").ok_or_else(|| {
+                        bad(pat.clone(), format!("parameter '{name}' has no value"))
+                    })?;
+                    params.push((name.to_string(), subst.value(value, &pat)?));
                 }
             }
-            if let Some(list) = node.get("remap") {
-                let list = list
-                    .as_sequence()
-                    .ok_or_else(|| bad(format!("{at}.remap"), "expected a list".into()))?;
-                for (j, item) in list.iter().enumerate() {
-                    let rat = format!("{at}.remap[{j}]");
-                    let (Some(from), Some(to)) = (
-                        item.get("from").and_then(Value::as_str),
-                        item.get("to").and_then(Value::as_str),
-                    ) else {
-                        return Err(bad(rat, "needs from and to".into()));
-                    };
-                    args.remaps.insert(
-                        substitute(from, &vars, &dir, &rat, &p)?,
-                        substitute(to, &vars, &dir, &rat, &p)?,
-                    );
-                }
+            for (rat, item) in list_items(node, "remap", &at, &p)? {
+                let (Some(from), Some(to)) = (
+                    item.get("from").and_then(Value::as_str),
+                    item.get("to").and_then(Value::as_str),
+                ) else {
+                    return Err(bad(rat, "needs from and to".into()));
+                };
+                args.remaps
+                    .insert(subst.text(from, &rat)?, subst.text(to, &rat)?);
             }
             out.push(NodeSpec {
                 pkg,
@@ -352,22 +369,37 @@ pub fn parse(
 mod tests {
     use super::*;
 
-    #[test]
-    fn parses_args_substitutions_and_errors() {
-        let dir = std::env::temp_dir().join(format!("survfuse-launch-{}", std::process::id()));
+    /// Writes `yaml` as `l.yaml` into a fresh directory named after `tag`; returns the
+    /// directory and the file.
+    fn launch_file(tag: &str, yaml: &str) -> (PathBuf, PathBuf) {
+        let dir = std::env::temp_dir().join(format!("survfuse-{tag}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let f = dir.join("l.yaml");
-        std::fs::write(
-            &f,
+        std::fs::write(&f, yaml).unwrap();
+        (dir, f)
+    }
+
+    /// Parses `f` with `overrides` and the built-in nodes.
+    fn parse_builtin(
+        f: &Path,
+        overrides: &[(String, String)],
+    ) -> Result<Vec<NodeSpec>, LaunchError> {
+        parse(f, overrides, &crate::nodes::Registry::builtin())
+    }
+
+    /// The message of the error parsing `yaml`, written over `f`, gives.
+    fn error_of(f: &Path, yaml: &str) -> String {
+        std::fs::write(f, yaml).unwrap();
+        parse_builtin(f, &[]).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn parses_args_substitutions_and_errors() {
+        let (dir, f) = launch_file(
+            "launch",
             "launch:\n  - arg: {name: input, default: a.ast}\n  - arg: {name: rate, default: 2.5}\n  - node:\n      pkg: survfuse\n      exec: asterix_ingest\n      param:\n        - {name: input, value: \"$(var input)\"}\n        - {name: rate, value: \"$(var rate)\"}\n        - {from: \"$(dirname)/p.yaml\"}\n      remap:\n        - {from: /a, to: /b}\n  - node: {pkg: survfuse, exec: track_association, name: assoc, namespace: /x}\n",
-        )
-        .unwrap();
-        let nodes = parse(
-            &f,
-            &[("input".into(), "b.ast".into())],
-            &crate::nodes::Registry::builtin(),
-        )
-        .unwrap();
+        );
+        let nodes = parse_builtin(&f, &[("input".into(), "b.ast".into())]).unwrap();
         assert_eq!(nodes.len(), 2);
         assert_eq!(
             nodes[0].params[0],
@@ -378,35 +410,25 @@ mod tests {
         assert_eq!(nodes[1].args.fqn(), "/x/assoc");
         let ra = nodes[0].ros_args();
         assert!(ra.contains(&"input:=b.ast".to_string()) && ra.contains(&"/a:=/b".to_string()));
-        std::fs::write(&f, "launch:\n  - node: {pkg: other, exec: x}\n").unwrap();
         assert!(
-            parse(&f, &[], &crate::nodes::Registry::builtin())
-                .unwrap_err()
-                .to_string()
+            error_of(&f, "launch:\n  - node: {pkg: other, exec: x}\n")
                 .contains("launch[0].node.pkg")
         );
-        std::fs::write(&f, "launch:\n  - node: {pkg: survfuse, exec: asterix_ingest, param: [{name: x, value: \"$(var nope)\"}]}\n").unwrap();
         assert!(
-            parse(&f, &[], &crate::nodes::Registry::builtin())
-                .unwrap_err()
-                .to_string()
+            error_of(&f, "launch:\n  - node: {pkg: survfuse, exec: asterix_ingest, param: [{name: x, value: \"$(var nope)\"}]}\n")
                 .contains("nope")
         );
         std::fs::write(&f, "nonsense: 1\n").unwrap();
-        assert!(parse(&f, &[], &crate::nodes::Registry::builtin()).is_err());
+        assert!(parse_builtin(&f, &[]).is_err());
     }
 
     #[test]
     fn list_parameters_survive_the_command_line() {
-        let dir = std::env::temp_dir().join(format!("survfuse-launch-l-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let f = dir.join("l.yaml");
-        std::fs::write(
-            &f,
+        let (_, f) = launch_file(
+            "launch-l",
             "launch:\n  - node:\n      pkg: survfuse\n      exec: recorder\n      param:\n        - {name: end_after, value: [asterix_ingest, track_association]}\n        - {name: qos, value: {depth: 3}}\n",
-        )
-        .unwrap();
-        let nodes = parse(&f, &[], &crate::nodes::Registry::builtin()).unwrap();
+        );
+        let nodes = parse_builtin(&f, &[]).unwrap();
         let mut a = crate::nodes::params::NodeArgs::new("recorder");
         a.apply_ros_args(&nodes[0].ros_args()).unwrap();
         assert_eq!(

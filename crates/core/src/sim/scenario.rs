@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::trajectory::{FlightPlan, PlanError, Trajectory};
 use crate::geo::{Geodetic, PlanePoint, SystemPlane};
-use survfuse_asterix::item::{Callsign, Mode3ACode};
+use survfuse_asterix::item::{Callsign, DataSourceId, Mode3ACode};
 
 /// A latitude/longitude pair in degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -20,6 +20,27 @@ pub struct LatLon {
     pub lat_deg: f64,
     /// Longitude, degrees.
     pub lon_deg: f64,
+}
+
+/// The site and identity of sensor configurations, from their `sac`, `sic`, `lat_deg`,
+/// `lon_deg` and `height_m`.
+macro_rules! sensor_site {
+    ($($t:ty),+) => {$(
+        impl $t {
+            /// The site.
+            pub fn position(&self) -> Geodetic {
+                Geodetic::from_degrees(self.lat_deg, self.lon_deg, self.height_m)
+            }
+
+            /// Its data source identifier (I010), from its SAC and SIC.
+            pub fn source_id(&self) -> DataSourceId {
+                DataSourceId {
+                    sac: self.sac,
+                    sic: self.sic,
+                }
+            }
+        }
+    )+};
 }
 
 fn default_max_range_m() -> f64 {
@@ -117,13 +138,6 @@ impl RadarFormat {
     }
 }
 
-impl RadarConfig {
-    /// The site.
-    pub fn position(&self) -> Geodetic {
-        Geodetic::from_degrees(self.lat_deg, self.lon_deg, self.height_m)
-    }
-}
-
 /// A simulated ADS-B ground station.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -150,12 +164,7 @@ pub struct AdsbStationConfig {
     pub udp_port: u16,
 }
 
-impl AdsbStationConfig {
-    /// The site.
-    pub fn position(&self) -> Geodetic {
-        Geodetic::from_degrees(self.lat_deg, self.lon_deg, self.height_m)
-    }
-}
+sensor_site!(RadarConfig, AdsbStationConfig);
 
 /// The ADS-B report model shared by all aircraft.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
