@@ -6,7 +6,7 @@ mod common;
 use std::ops::ControlFlow;
 
 use serde_json::Value;
-use survfuse::asterix::item::{FL_M, FT_M, KT_MPS, NM_M};
+use survfuse::asterix::item::{DataSourceId, FL_M, FT_M, KT_MPS, NM_M};
 use survfuse::asterix::{Decoder, Record};
 use survfuse::source::{SourceOptions, open_file};
 
@@ -46,6 +46,28 @@ fn text<'a>(v: &'a Value, path: &[&str]) -> Option<&'a str> {
     v.as_str()
 }
 
+/// One value of ours to compare: its path under the category in the expectation
+/// (`I040/RHO`), our value in the expectation's unit, the tolerance (one LSB).
+type Row = (&'static str, Option<f64>, f64);
+
+/// SAC and SIC, which CAT048 and CAT034 share.
+fn sac_sic(i010: Option<DataSourceId>) -> [Row; 2] {
+    [
+        ("I010/SAC", i010.map(|s| f64::from(s.sac)), 0.0),
+        ("I010/SIC", i010.map(|s| f64::from(s.sic)), 0.0),
+    ]
+}
+
+/// Checks every row against the expectation `e`; returns how many it had.
+fn compare(e: &Value, rows: &[Row], record: usize) -> usize {
+    rows.iter()
+        .filter(|&&(path, ours, lsb)| {
+            let keys: Vec<&str> = path.split('/').collect();
+            check(path, num(e, &keys), ours, lsb, record)
+        })
+        .count()
+}
+
 /// Checks one expected value against ours; returns whether it was present in the expectation.
 fn check(what: &str, expected: Option<f64>, ours: Option<f64>, lsb: f64, record: usize) -> bool {
     let Some(e) = expected else { return false };
@@ -74,7 +96,7 @@ fn pcap_records_match_independent_decoder() {
     assert_eq!(decoder.stats.records[48], 128);
     assert_eq!(decoder.stats.records[34], 34);
     let mut compared = 0usize;
-    let bds50 = std::cell::Cell::new(0usize);
+    let mut bds50 = 0usize;
     for (i, ((bytes, rec), exp)) in records.iter().zip(&expected).enumerate() {
         let hex = survfuse::asterix::item::hex(bytes);
         assert_eq!(
@@ -86,153 +108,101 @@ fn pcap_records_match_independent_decoder() {
             Record::Cat048(r) => {
                 let e = &exp["CAT048"];
                 let o = |x: Option<u8>| x.map(f64::from);
-                let n = std::cell::Cell::new(0usize);
-                let c = |what, exp_v, ours, lsb| {
-                    if check(what, exp_v, ours, lsb, i) {
-                        n.set(n.get() + 1);
-                    }
-                };
-                c(
-                    "I010/SAC",
-                    num(e, &["I010", "SAC"]),
-                    r.i010.map(|s| f64::from(s.sac)),
-                    0.0,
-                );
-                c(
-                    "I010/SIC",
-                    num(e, &["I010", "SIC"]),
-                    r.i010.map(|s| f64::from(s.sic)),
-                    0.0,
-                );
-                c(
-                    "I140/ToD",
-                    num(e, &["I140", "ToD"]),
-                    r.i140.map(|t| t.time_of_day_s),
-                    1.0 / 128.0,
-                );
-                let i020 = r.i020.as_ref();
-                c(
-                    "I020/TYP",
-                    num(e, &["I020", "TYP"]),
-                    o(i020.map(|x| x.typ)),
-                    0.0,
-                );
-                c(
-                    "I020/SIM",
-                    num(e, &["I020", "SIM"]),
-                    o(i020.map(|x| x.sim)),
-                    0.0,
-                );
-                c(
-                    "I020/RDP",
-                    num(e, &["I020", "RDP"]),
-                    o(i020.map(|x| x.rdp)),
-                    0.0,
-                );
-                c(
-                    "I020/SPI",
-                    num(e, &["I020", "SPI"]),
-                    o(i020.map(|x| x.spi)),
-                    0.0,
-                );
-                c(
-                    "I020/RAB",
-                    num(e, &["I020", "RAB"]),
-                    o(i020.map(|x| x.rab)),
-                    0.0,
-                );
-                c(
-                    "I040/RHO",
-                    num(e, &["I040", "RHO"]),
-                    r.i040.map(|p| p.rho_m / NM_M),
-                    1.0 / 256.0,
-                );
-                c(
-                    "I040/THETA",
-                    num(e, &["I040", "THETA"]),
-                    r.i040.map(|p| p.theta_rad * DEG),
-                    360.0 / 65536.0,
-                );
-                c(
-                    "I070/V",
-                    num(e, &["I070", "V"]),
-                    o(r.i070.map(|x| x.v)),
-                    0.0,
-                );
-                c(
-                    "I070/G",
-                    num(e, &["I070", "G"]),
-                    o(r.i070.map(|x| x.g)),
-                    0.0,
-                );
-                c(
-                    "I070/L",
-                    num(e, &["I070", "L"]),
-                    o(r.i070.map(|x| x.l)),
-                    0.0,
-                );
+                let (i020, i130) = (r.i020.as_ref(), r.i130.as_ref());
+                let (i170, i230) = (r.i170.as_ref(), r.i230.as_ref());
+                let mut rows = sac_sic(r.i010).to_vec();
+                rows.extend([
+                    ("I140/ToD", r.i140.map(|t| t.time_of_day_s), 1.0 / 128.0),
+                    ("I020/TYP", o(i020.map(|x| x.typ)), 0.0),
+                    ("I020/SIM", o(i020.map(|x| x.sim)), 0.0),
+                    ("I020/RDP", o(i020.map(|x| x.rdp)), 0.0),
+                    ("I020/SPI", o(i020.map(|x| x.spi)), 0.0),
+                    ("I020/RAB", o(i020.map(|x| x.rab)), 0.0),
+                    ("I040/RHO", r.i040.map(|p| p.rho_m / NM_M), 1.0 / 256.0),
+                    (
+                        "I040/THETA",
+                        r.i040.map(|p| p.theta_rad * DEG),
+                        360.0 / 65536.0,
+                    ),
+                    ("I070/V", o(r.i070.map(|x| x.v)), 0.0),
+                    ("I070/G", o(r.i070.map(|x| x.g)), 0.0),
+                    ("I070/L", o(r.i070.map(|x| x.l)), 0.0),
+                    ("I090/V", o(r.i090.map(|x| x.v)), 0.0),
+                    ("I090/G", o(r.i090.map(|x| x.g)), 0.0),
+                    (
+                        "I130/SRLP/SRL",
+                        i130.and_then(|x| x.srl_rad).map(|v| v * DEG),
+                        360.0 / 8192.0,
+                    ),
+                    (
+                        "I130/SRRP/SRR",
+                        i130.and_then(|x| x.srr).map(f64::from),
+                        0.0,
+                    ),
+                    (
+                        "I130/SAMP/SAM",
+                        i130.and_then(|x| x.sam_dbm).map(f64::from),
+                        0.0,
+                    ),
+                    (
+                        "I130/PRLP/PRL",
+                        i130.and_then(|x| x.prl_rad).map(|v| v * DEG),
+                        360.0 / 8192.0,
+                    ),
+                    ("I161/Tn", r.i161.map(|t| f64::from(t.track_number)), 0.0),
+                    ("I042/X", r.i042.map(|p| p.x_m / NM_M), 1.0 / 128.0),
+                    ("I042/Y", r.i042.map(|p| p.y_m / NM_M), 1.0 / 128.0),
+                    (
+                        "I200/CGS",
+                        r.i200.map(|v| v.ground_speed_mps / KT_MPS),
+                        3600.0 / 16384.0,
+                    ),
+                    (
+                        "I200/CHdg",
+                        r.i200.map(|v| v.heading_rad * DEG),
+                        360.0 / 65536.0,
+                    ),
+                    ("I170/CNF", o(i170.map(|x| x.cnf)), 0.0),
+                    ("I170/RAD", o(i170.map(|x| x.rad)), 0.0),
+                    ("I170/DOU", o(i170.map(|x| x.dou)), 0.0),
+                    ("I170/MAH", o(i170.map(|x| x.mah)), 0.0),
+                    ("I170/CDM", o(i170.map(|x| x.cdm)), 0.0),
+                    ("I170/TRE", o(i170.map(|x| x.tre)), 0.0),
+                    ("I170/GHO", o(i170.map(|x| x.gho)), 0.0),
+                    ("I170/SUP", o(i170.map(|x| x.sup)), 0.0),
+                    ("I170/TCC", o(i170.map(|x| x.tcc)), 0.0),
+                    ("I230/COM", o(i230.map(|x| x.com)), 0.0),
+                    ("I230/STAT", o(i230.map(|x| x.stat)), 0.0),
+                    ("I230/SI", o(i230.map(|x| x.si)), 0.0),
+                    ("I230/ModeSSSC", o(i230.map(|x| x.mssc)), 0.0),
+                    ("I230/ARC", o(i230.map(|x| x.arc)), 0.0),
+                    ("I230/AIC", o(i230.map(|x| x.aic)), 0.0),
+                    ("I230/BDS16", o(i230.map(|x| x.b1a)), 0.0),
+                    ("I230/BDS37", o(i230.map(|x| x.b1b)), 0.0),
+                    ("I110/3D_Height", r.i110.map(|h| h.height_m / FT_M), 25.0),
+                ]);
+                let mut n = compare(e, &rows, i);
+                // The independent decoder reads I090 unsigned; the README states the two
+                // records with raw 0x3FFC are FL −1 when read as signed, as we do.
+                let fl_expected =
+                    num(e, &["I090", "FL"]).map(|fl| if fl > 4000.0 { fl - 4096.0 } else { fl });
+                let fl = r.i090.map(|x| x.pressure_altitude_m / FL_M);
+                n += usize::from(check("I090/FL", fl_expected, fl, 0.25, i));
                 if let Some(code) = text(e, &["I070", "Mode3A"]) {
                     assert_eq!(
                         r.i070.unwrap().mode_3a.to_string(),
                         code,
                         "record {i}: Mode 3/A"
                     );
-                    n.set(n.get() + 1);
+                    n += 1;
                 }
-                c(
-                    "I090/V",
-                    num(e, &["I090", "V"]),
-                    o(r.i090.map(|x| x.v)),
-                    0.0,
-                );
-                c(
-                    "I090/G",
-                    num(e, &["I090", "G"]),
-                    o(r.i090.map(|x| x.g)),
-                    0.0,
-                );
-                // The independent decoder reads I090 unsigned; the README states the two
-                // records with raw 0x3FFC are FL −1 when read as signed, as we do.
-                let fl_expected =
-                    num(e, &["I090", "FL"]).map(|fl| if fl > 4000.0 { fl - 4096.0 } else { fl });
-                c(
-                    "I090/FL",
-                    fl_expected,
-                    r.i090.map(|x| x.pressure_altitude_m / FL_M),
-                    0.25,
-                );
-                let i130 = r.i130.as_ref();
-                c(
-                    "I130/SRL",
-                    num(e, &["I130", "SRLP", "SRL"]),
-                    i130.and_then(|x| x.srl_rad).map(|v| v * DEG),
-                    360.0 / 8192.0,
-                );
-                c(
-                    "I130/SRR",
-                    num(e, &["I130", "SRRP", "SRR"]),
-                    i130.and_then(|x| x.srr).map(f64::from),
-                    0.0,
-                );
-                c(
-                    "I130/SAM",
-                    num(e, &["I130", "SAMP", "SAM"]),
-                    i130.and_then(|x| x.sam_dbm).map(f64::from),
-                    0.0,
-                );
-                c(
-                    "I130/PRL",
-                    num(e, &["I130", "PRLP", "PRL"]),
-                    i130.and_then(|x| x.prl_rad).map(|v| v * DEG),
-                    360.0 / 8192.0,
-                );
                 if let Some(a) = text(e, &["I220", "ACAddr"]) {
                     assert_eq!(r.i220.unwrap().to_string(), a, "record {i}: address");
-                    n.set(n.get() + 1);
+                    n += 1;
                 }
                 if let Some(t) = text(e, &["I240", "TId"]) {
                     assert_eq!(r.i240.unwrap().to_string(), t, "record {i}: identification");
-                    n.set(n.get() + 1);
+                    n += 1;
                 }
                 if let Some(list) = e.get("I250").and_then(Value::as_array) {
                     let ours = &r.i250.as_ref().unwrap().0;
@@ -258,141 +228,46 @@ fn pcap_records_match_independent_decoder() {
                             ] {
                                 let status = x[format!("{k}_STATUS")].as_u64() == Some(1);
                                 assert_eq!(ours.is_some(), status, "record {i}: BDS 5,0 {k}");
-                                c(k, x[k].as_f64().filter(|_| status), ours, lsb);
+                                let theirs = x[k].as_f64().filter(|_| status);
+                                n += usize::from(check(k, theirs, ours, lsb, i));
                             }
-                            bds50.set(bds50.get() + 1);
+                            bds50 += 1;
                         }
                     }
-                    n.set(n.get() + 1);
+                    n += 1;
                 }
-                c(
-                    "I161/Tn",
-                    num(e, &["I161", "Tn"]),
-                    r.i161.map(|t| f64::from(t.track_number)),
-                    0.0,
-                );
-                c(
-                    "I042/X",
-                    num(e, &["I042", "X"]),
-                    r.i042.map(|p| p.x_m / NM_M),
-                    1.0 / 128.0,
-                );
-                c(
-                    "I042/Y",
-                    num(e, &["I042", "Y"]),
-                    r.i042.map(|p| p.y_m / NM_M),
-                    1.0 / 128.0,
-                );
-                c(
-                    "I200/CGS",
-                    num(e, &["I200", "CGS"]),
-                    r.i200.map(|v| v.ground_speed_mps / KT_MPS),
-                    3600.0 / 16384.0,
-                );
-                c(
-                    "I200/CHdg",
-                    num(e, &["I200", "CHdg"]),
-                    r.i200.map(|v| v.heading_rad * DEG),
-                    360.0 / 65536.0,
-                );
-                let i170 = r.i170.as_ref();
-                for (k, v) in [
-                    ("CNF", i170.map(|x| x.cnf)),
-                    ("RAD", i170.map(|x| x.rad)),
-                    ("DOU", i170.map(|x| x.dou)),
-                    ("MAH", i170.map(|x| x.mah)),
-                    ("CDM", i170.map(|x| x.cdm)),
-                    ("TRE", i170.map(|x| x.tre)),
-                    ("GHO", i170.map(|x| x.gho)),
-                    ("SUP", i170.map(|x| x.sup)),
-                    ("TCC", i170.map(|x| x.tcc)),
-                ] {
-                    c("I170", num(e, &["I170", k]), o(v), 0.0);
-                }
-                let i230 = r.i230.as_ref();
-                for (k, v) in [
-                    ("COM", i230.map(|x| x.com)),
-                    ("STAT", i230.map(|x| x.stat)),
-                    ("SI", i230.map(|x| x.si)),
-                    ("ModeSSSC", i230.map(|x| x.mssc)),
-                    ("ARC", i230.map(|x| x.arc)),
-                    ("AIC", i230.map(|x| x.aic)),
-                    ("BDS16", i230.map(|x| x.b1a)),
-                    ("BDS37", i230.map(|x| x.b1b)),
-                ] {
-                    c("I230", num(e, &["I230", k]), o(v), 0.0);
-                }
-                c(
-                    "I110",
-                    num(e, &["I110", "3D_Height"]),
-                    r.i110.map(|h| h.height_m / FT_M),
-                    25.0,
-                );
-                assert!(n.get() > 0, "record {i}: nothing compared");
-                compared += n.get();
+                assert!(n > 0, "record {i}: nothing compared");
+                compared += n;
             }
             Record::Cat034(r) => {
                 let e = &exp["CAT034"];
-                let n = std::cell::Cell::new(0usize);
-                let c = |what, exp_v, ours, lsb| {
-                    if check(what, exp_v, ours, lsb, i) {
-                        n.set(n.get() + 1);
-                    }
-                };
-                c(
-                    "I010/SAC",
-                    num(e, &["I010", "SAC"]),
-                    r.i010.map(|s| f64::from(s.sac)),
-                    0.0,
-                );
-                c(
-                    "I010/SIC",
-                    num(e, &["I010", "SIC"]),
-                    r.i010.map(|s| f64::from(s.sic)),
-                    0.0,
-                );
-                c(
-                    "I000",
-                    num(e, &["I000", "MsgTyp"]),
-                    r.i000.map(|m| f64::from(m.message_type)),
-                    0.0,
-                );
-                c(
-                    "I030",
-                    num(e, &["I030", "ToD"]),
-                    r.i030.map(|t| t.time_of_day_s),
-                    1.0 / 128.0,
-                );
-                c(
-                    "I020",
-                    num(e, &["I020", "Azi"]),
-                    r.i020.map(|s| s.azimuth_rad * DEG),
-                    360.0 / 256.0,
-                );
-                c(
-                    "I041",
-                    num(e, &["I041", "RotS"]),
-                    r.i041.map(|p| p.period_s),
-                    1.0 / 128.0,
-                );
-                c(
-                    "I120/Height",
-                    num(e, &["I120", "Height"]),
-                    r.i120.map(|p| p.height_m),
-                    1.0,
-                );
-                c(
-                    "I120/LAT",
-                    num(e, &["I120", "LAT"]),
-                    r.i120.map(|p| p.latitude_deg),
-                    180.0 / 8_388_608.0,
-                );
-                c(
-                    "I120/Lon",
-                    num(e, &["I120", "Lon"]),
-                    r.i120.map(|p| p.longitude_deg),
-                    180.0 / 8_388_608.0,
-                );
+                let mut rows = sac_sic(r.i010).to_vec();
+                rows.extend([
+                    (
+                        "I000/MsgTyp",
+                        r.i000.map(|m| f64::from(m.message_type)),
+                        0.0,
+                    ),
+                    ("I030/ToD", r.i030.map(|t| t.time_of_day_s), 1.0 / 128.0),
+                    (
+                        "I020/Azi",
+                        r.i020.map(|s| s.azimuth_rad * DEG),
+                        360.0 / 256.0,
+                    ),
+                    ("I041/RotS", r.i041.map(|p| p.period_s), 1.0 / 128.0),
+                    ("I120/Height", r.i120.map(|p| p.height_m), 1.0),
+                    (
+                        "I120/LAT",
+                        r.i120.map(|p| p.latitude_deg),
+                        180.0 / 8_388_608.0,
+                    ),
+                    (
+                        "I120/Lon",
+                        r.i120.map(|p| p.longitude_deg),
+                        180.0 / 8_388_608.0,
+                    ),
+                ]);
+                let mut n = compare(e, &rows, i);
                 // I050/I060 bits, through our JSON form
                 let ours = serde_json::to_value(r).unwrap();
                 for (item, sub, theirs, mine) in [
@@ -425,24 +300,21 @@ fn pcap_records_match_independent_decoder() {
                     ("I060", "MDS", "CLU", "clu"),
                 ] {
                     let lower = sub.to_lowercase();
-                    c(
-                        item,
-                        num(e, &[item, sub, theirs]),
-                        num(&ours, &[item, lower.as_str(), mine]),
-                        0.0,
-                    );
+                    let theirs = num(e, &[item, sub, theirs]);
+                    let mine = num(&ours, &[item, lower.as_str(), mine]);
+                    n += usize::from(check(item, theirs, mine, 0.0, i));
                 }
-                assert!(n.get() > 0, "record {i}: nothing compared");
-                compared += n.get();
+                assert!(n > 0, "record {i}: nothing compared");
+                compared += n;
             }
             other => panic!("record {i}: unexpected CAT{:03}", other.category()),
         }
     }
     eprintln!(
         "compared {compared} values in 162 records ({} BDS 5,0 registers)",
-        bds50.get()
+        bds50
     );
-    assert!(bds50.get() > 0, "no BDS 5,0 register compared");
+    assert!(bds50 > 0, "no BDS 5,0 register compared");
     assert!(compared > 2500, "only {compared} values compared");
 }
 
