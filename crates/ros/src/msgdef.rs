@@ -126,12 +126,24 @@ pub fn definition(full: &str) -> Option<&'static str> {
     }
 }
 
+/// The package, name and definition text of a known message `pkg/Type`.
+fn known(full: &str) -> Result<(&str, &str, &'static str), MsgError> {
+    let (pkg, name) = full.split_once('/').unwrap_or(("", full));
+    let text = definition(full).ok_or_else(|| MsgError {
+        package: pkg.into(),
+        name: name.into(),
+        line: 0,
+        reason: "unknown message".into(),
+    })?;
+    Ok((pkg, name, text))
+}
+
 /// Whether the message `full` begins with a `std_msgs/Header` (whose stamp and frame the
 /// recorder reads from the serialized bytes).
 pub fn starts_with_header(full: &str) -> bool {
-    let (pkg, name) = full.split_once('/').unwrap_or(("", full));
-    definition(full)
-        .and_then(|text| parse(pkg, name, text).ok())
+    known(full)
+        .ok()
+        .and_then(|(pkg, name, text)| parse(pkg, name, text).ok())
         .and_then(|f| f.into_iter().next())
         .is_some_and(|f| {
             f.base == Base::Message("std_msgs/Header".into()) && f.array == Array::None
@@ -141,13 +153,7 @@ pub fn starts_with_header(full: &str) -> bool {
 /// Every message `full` depends on, depth first, each once (not including itself).
 pub fn dependencies(full: &str) -> Result<Vec<String>, MsgError> {
     fn walk(full: &str, seen: &mut Vec<String>) -> Result<(), MsgError> {
-        let (pkg, name) = full.split_once('/').unwrap_or(("", full));
-        let text = definition(full).ok_or_else(|| MsgError {
-            package: pkg.into(),
-            name: name.into(),
-            line: 0,
-            reason: "unknown message".into(),
-        })?;
+        let (pkg, name, text) = known(full)?;
         for f in parse(pkg, name, text)? {
             if let Base::Message(m) = f.base
                 && !seen.contains(&m)
@@ -166,13 +172,7 @@ pub fn dependencies(full: &str) -> Result<Vec<String>, MsgError> {
 /// The `ros2msg` schema text of `full` as rosbag2 writes it: its definition, then for each
 /// dependency a line of 80 `=`, `MSG: pkg/Type` and the dependency's definition.
 pub fn schema_text(full: &str) -> Result<String, MsgError> {
-    let (pkg, name) = full.split_once('/').unwrap_or(("", full));
-    let text = definition(full).ok_or_else(|| MsgError {
-        package: pkg.into(),
-        name: name.into(),
-        line: 0,
-        reason: "unknown message".into(),
-    })?;
+    let (_, _, text) = known(full)?;
     let mut out = text.trim_end().to_string();
     out.push('\n');
     for dep in dependencies(full)? {
@@ -225,13 +225,7 @@ pub fn type_hash(full: &str) -> Result<String, MsgError> {
     use sha2::{Digest, Sha256};
     use std::fmt::Write as _;
     fn describe(full: &str) -> Result<String, MsgError> {
-        let (pkg, name) = full.split_once('/').unwrap_or(("", full));
-        let text = definition(full).ok_or_else(|| MsgError {
-            package: pkg.into(),
-            name: name.into(),
-            line: 0,
-            reason: "unknown message".into(),
-        })?;
+        let (pkg, name, text) = known(full)?;
         let fields = parse(pkg, name, text)?;
         let mut out = String::new();
         let _ = write!(
