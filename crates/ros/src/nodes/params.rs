@@ -204,39 +204,42 @@ impl NodeArgs {
 
     /// A float parameter (integers accepted).
     pub fn f64(&self, name: &str) -> Result<Option<f64>, ParamError> {
-        match self.params.get(name) {
-            None => Ok(None),
-            Some(Value::Number(n)) => n.as_f64().map(Some).ok_or_else(|| ParamError::Value {
-                name: name.into(),
-                reason: "not a number".into(),
-            }),
-            Some(Value::String(s)) => s.parse().map(Some).map_err(|_| ParamError::Value {
-                name: name.into(),
-                reason: format!("'{s}' is not a number"),
-            }),
-            Some(_) => Err(ParamError::Value {
-                name: name.into(),
-                reason: "not a number".into(),
-            }),
-        }
+        self.number(name, serde_yaml_ng::Number::as_f64, "a number", "a number")
     }
 
     /// An unsigned integer parameter.
     pub fn u64(&self, name: &str) -> Result<Option<u64>, ParamError> {
+        self.number(
+            name,
+            serde_yaml_ng::Number::as_u64,
+            "a non-negative integer",
+            "an integer",
+        )
+    }
+
+    /// A number parameter, from a YAML number (`of_number`, refused as not `number_kind`) or
+    /// a string (parsed, refused as not `kind`).
+    fn number<T: std::str::FromStr>(
+        &self,
+        name: &str,
+        of_number: fn(&serde_yaml_ng::Number) -> Option<T>,
+        number_kind: &str,
+        kind: &str,
+    ) -> Result<Option<T>, ParamError> {
+        let bad = |reason: String| ParamError::Value {
+            name: name.into(),
+            reason,
+        };
         match self.params.get(name) {
             None => Ok(None),
-            Some(Value::Number(n)) => n.as_u64().map(Some).ok_or_else(|| ParamError::Value {
-                name: name.into(),
-                reason: "not a non-negative integer".into(),
-            }),
-            Some(Value::String(s)) => s.parse().map(Some).map_err(|_| ParamError::Value {
-                name: name.into(),
-                reason: format!("'{s}' is not an integer"),
-            }),
-            Some(_) => Err(ParamError::Value {
-                name: name.into(),
-                reason: "not an integer".into(),
-            }),
+            Some(Value::Number(n)) => of_number(n)
+                .map(Some)
+                .ok_or_else(|| bad(format!("not {number_kind}"))),
+            Some(Value::String(s)) => s
+                .parse()
+                .map(Some)
+                .map_err(|_| bad(format!("'{s}' is not {kind}"))),
+            Some(_) => Err(bad(format!("not {kind}"))),
         }
     }
 
