@@ -132,29 +132,28 @@ pub struct FusionTracker {
     name: String,
 }
 
-/// What both corrected streams give the tracker (no address, Mode 3/A code or EHS velocity
-/// yet: the caller sets those of its stream).
-fn measurement(
-    t_s: f64,
-    (sac, sic): (u8, u8),
-    callsign_text: &str,
-    position: [f64; 2],
-    c: [f64; 4],
-    height_m: f64,
-    radar: bool,
-) -> Measurement {
-    Measurement {
-        t_s,
-        sensor: DataSourceId { sac, sic },
-        address: None,
-        mode_3a: None,
-        callsign: callsign(callsign_text),
-        position,
-        covariance_m2: [[c[0], c[1]], [c[2], c[3]]],
-        height_m,
-        radar,
-        velocity: None,
-    }
+/// What a corrected message `$m` (`CorrectedPlot` or `CorrectedAdsbReport`: the same field
+/// names) gives the tracker, but the EHS velocity: `address` and `radar` are its stream's.
+macro_rules! measurement {
+    ($m:expr, address: $address:expr, radar: $radar:expr) => {{
+        let m = $m;
+        let c = m.covariance_m2;
+        Measurement {
+            t_s: m.time_s,
+            sensor: DataSourceId {
+                sac: m.sac,
+                sic: m.sic,
+            },
+            address: $address,
+            mode_3a: m.has_mode_3a.then_some(m.mode_3a),
+            callsign: callsign(&m.callsign),
+            position: [m.x_m, m.y_m],
+            covariance_m2: [[c[0], c[1]], [c[2], c[3]]],
+            height_m: m.height_m,
+            radar: $radar,
+            velocity: None,
+        }
+    }};
 }
 
 fn callsign(s: &str) -> Option<Callsign> {
@@ -459,19 +458,11 @@ impl FusionTracker {
         let (frame, mut m, corrected, received, ehs) = match i {
             Input::Plot(m) => (
                 m.header.frame_id.clone(),
-                Measurement {
+                measurement!(
+                    &m,
                     address: m.has_target_address.then_some(m.target_address),
-                    mode_3a: m.has_mode_3a.then_some(m.mode_3a),
-                    ..measurement(
-                        m.time_s,
-                        (m.sac, m.sic),
-                        &m.callsign,
-                        [m.x_m, m.y_m],
-                        m.covariance_m2,
-                        m.height_m,
-                        true,
-                    )
-                },
+                    radar: true
+                ),
                 m.corrected,
                 m.received,
                 m.has_ground_vector.then_some((
@@ -482,19 +473,7 @@ impl FusionTracker {
             ),
             Input::Adsb(m) => (
                 m.header.frame_id.clone(),
-                Measurement {
-                    address: Some(m.target_address),
-                    mode_3a: m.has_mode_3a.then_some(m.mode_3a),
-                    ..measurement(
-                        m.time_s,
-                        (m.sac, m.sic),
-                        &m.callsign,
-                        [m.x_m, m.y_m],
-                        m.covariance_m2,
-                        m.height_m,
-                        false,
-                    )
-                },
+                measurement!(&m, address: Some(m.target_address), radar: false),
                 m.corrected,
                 m.received,
                 None,
