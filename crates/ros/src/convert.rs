@@ -73,6 +73,59 @@ fn callsign_of(s: &str) -> Option<Callsign> {
     }
 }
 
+/// A report message of type `$msg` (`RadarPlot`, `AdsbReport`): the fields every report
+/// message has, from the report `$r` and how ingest took it (`$ingested`), then the fields
+/// of its kind.
+macro_rules! report_message {
+    ($msg:path, $r:expr, $date_days:expr, $plane:expr, $ingested:expr, {
+        $($field:ident: $value:expr),* $(,)?
+    }) => {{
+        let (r, ingested): (&Report, Ingested) = ($r, $ingested);
+        $msg {
+            header: header_in($date_days, r.t_s, $plane),
+            sequence: ingested.sequence,
+            topic_sequence: ingested.topic_sequence,
+            received: ingested.received,
+            sac: r.sensor.sac,
+            sic: r.sensor.sic,
+            target_address: r.address.unwrap_or(0),
+            has_target_address: r.address.is_some(),
+            mode_3a: r.mode_3a.unwrap_or(0),
+            has_mode_3a: r.mode_3a.is_some(),
+            callsign: callsign_text(&r.callsign),
+            time_s: r.t_s,
+            x_m: r.position.x_m,
+            y_m: r.position.y_m,
+            height_m: r.height_m,
+            $($field: $value,)*
+        }
+    }};
+}
+
+/// The report a report message `$m` (`RadarPlot`, `AdsbReport`) carries: the fields every
+/// report message has, and the observation `$obs` of its kind.
+macro_rules! report_of {
+    ($m:expr, $obs:expr) => {{
+        let m = $m;
+        Report {
+            t_s: m.time_s,
+            sensor: DataSourceId {
+                sac: m.sac,
+                sic: m.sic,
+            },
+            address: m.has_target_address.then_some(m.target_address),
+            mode_3a: m.has_mode_3a.then_some(m.mode_3a),
+            callsign: callsign_of(&m.callsign),
+            position: PlanePoint {
+                x_m: m.x_m,
+                y_m: m.y_m,
+            },
+            height_m: m.height_m,
+            obs: $obs,
+        }
+    }};
+}
+
 /// A radar report as a message (`None` for an ADS-B report).
 pub fn radar_plot(
     r: &Report,
@@ -83,33 +136,20 @@ pub fn radar_plot(
     let Observation::Radar(o) = &r.obs else {
         return None;
     };
-    Some(msg::RadarPlot {
-        header: header_in(date_days, r.t_s, plane),
-        sequence: ingested.sequence,
-        topic_sequence: ingested.topic_sequence,
-        received: ingested.received,
-        sac: r.sensor.sac,
-        sic: r.sensor.sic,
-        target_address: r.address.unwrap_or(0),
-        has_target_address: r.address.is_some(),
-        mode_3a: r.mode_3a.unwrap_or(0),
-        has_mode_3a: r.mode_3a.is_some(),
-        callsign: callsign_text(&r.callsign),
-        time_s: r.t_s,
-        x_m: r.position.x_m,
-        y_m: r.position.y_m,
-        height_m: r.height_m,
-        range_m: o.range_m,
-        azimuth_rad: o.azimuth_rad,
-        d_range: o.d_range,
-        d_azimuth_m: o.d_azimuth,
-        d_height: o.d_height,
-        has_ground_vector: o.ground_vector.is_some(),
-        ground_speed_mps: o.ground_vector.map_or(0.0, |g| g[0]),
-        track_angle_rad: o.ground_vector.map_or(0.0, |g| g[1]),
-        has_track_angle_rate: o.track_rate_rad_s.is_some(),
-        track_angle_rate_rad_s: o.track_rate_rad_s.unwrap_or(0.0),
-    })
+    Some(
+        report_message!(msg::RadarPlot, r, date_days, plane, ingested, {
+            range_m: o.range_m,
+            azimuth_rad: o.azimuth_rad,
+            d_range: o.d_range,
+            d_azimuth_m: o.d_azimuth,
+            d_height: o.d_height,
+            has_ground_vector: o.ground_vector.is_some(),
+            ground_speed_mps: o.ground_vector.map_or(0.0, |g| g[0]),
+            track_angle_rad: o.ground_vector.map_or(0.0, |g| g[1]),
+            has_track_angle_rate: o.track_rate_rad_s.is_some(),
+            track_angle_rate_rad_s: o.track_rate_rad_s.unwrap_or(0.0),
+        }),
+    )
 }
 
 /// An ADS-B report as a message (`None` for a radar report); `plane` gives lat/lon.
@@ -123,31 +163,18 @@ pub fn adsb_report(
         return None;
     };
     let g = plane.unproject(&r.position, r.height_m);
-    Some(msg::AdsbReport {
-        header: header_in(date_days, r.t_s, plane),
-        sequence: ingested.sequence,
-        topic_sequence: ingested.topic_sequence,
-        received: ingested.received,
-        sac: r.sensor.sac,
-        sic: r.sensor.sic,
-        target_address: r.address.unwrap_or(0),
-        has_target_address: r.address.is_some(),
-        mode_3a: r.mode_3a.unwrap_or(0),
-        has_mode_3a: r.mode_3a.is_some(),
-        callsign: callsign_text(&r.callsign),
-        time_s: r.t_s,
-        x_m: r.position.x_m,
-        y_m: r.position.y_m,
-        height_m: r.height_m,
-        latitude_deg: g.lat_deg(),
-        longitude_deg: g.lon_deg(),
-        nacp: o.nacp.unwrap_or(0),
-        has_nacp: o.nacp.is_some(),
-        position_lsb_deg: o.position_lsb_deg,
-        ground_speed_mps: o.ground_speed_mps.unwrap_or(0.0),
-        track_rad: o.track_rad.unwrap_or(0.0),
-        has_ground_vector: o.ground_speed_mps.is_some() && o.track_rad.is_some(),
-    })
+    Some(
+        report_message!(msg::AdsbReport, r, date_days, plane, ingested, {
+            latitude_deg: g.lat_deg(),
+            longitude_deg: g.lon_deg(),
+            nacp: o.nacp.unwrap_or(0),
+            has_nacp: o.nacp.is_some(),
+            position_lsb_deg: o.position_lsb_deg,
+            ground_speed_mps: o.ground_speed_mps.unwrap_or(0.0),
+            track_rad: o.track_rad.unwrap_or(0.0),
+            has_ground_vector: o.ground_speed_mps.is_some() && o.track_rad.is_some(),
+        }),
+    )
 }
 
 /// A radar plot as the corrector publishes it: `c` is what [`Corrections::correct`] made
@@ -237,21 +264,9 @@ pub fn corrected_adsb(
 
 /// A radar plot message back to a report.
 pub fn from_radar_plot(m: &msg::RadarPlot) -> Report {
-    Report {
-        t_s: m.time_s,
-        sensor: DataSourceId {
-            sac: m.sac,
-            sic: m.sic,
-        },
-        address: m.has_target_address.then_some(m.target_address),
-        mode_3a: m.has_mode_3a.then_some(m.mode_3a),
-        callsign: callsign_of(&m.callsign),
-        position: PlanePoint {
-            x_m: m.x_m,
-            y_m: m.y_m,
-        },
-        height_m: m.height_m,
-        obs: Observation::Radar(RadarObs {
+    report_of!(
+        m,
+        Observation::Radar(RadarObs {
             range_m: m.range_m,
             azimuth_rad: m.azimuth_rad,
             d_range: m.d_range,
@@ -261,33 +276,70 @@ pub fn from_radar_plot(m: &msg::RadarPlot) -> Report {
                 .has_ground_vector
                 .then_some([m.ground_speed_mps, m.track_angle_rad]),
             track_rate_rad_s: m.has_track_angle_rate.then_some(m.track_angle_rate_rad_s),
-        }),
-    }
+        })
+    )
 }
 
 /// An ADS-B report message back to a report.
 pub fn from_adsb_report(m: &msg::AdsbReport) -> Report {
-    Report {
-        t_s: m.time_s,
-        sensor: DataSourceId {
-            sac: m.sac,
-            sic: m.sic,
-        },
-        address: m.has_target_address.then_some(m.target_address),
-        mode_3a: m.has_mode_3a.then_some(m.mode_3a),
-        callsign: callsign_of(&m.callsign),
-        position: PlanePoint {
-            x_m: m.x_m,
-            y_m: m.y_m,
-        },
-        height_m: m.height_m,
-        obs: Observation::Adsb(AdsbObs {
+    report_of!(
+        m,
+        Observation::Adsb(AdsbObs {
             nacp: m.has_nacp.then_some(m.nacp),
             position_lsb_deg: m.position_lsb_deg,
             lat_rad: m.latitude_deg.to_radians(),
             ground_speed_mps: m.has_ground_vector.then_some(m.ground_speed_mps),
             track_rad: m.has_ground_vector.then_some(m.track_rad),
-        }),
+        })
+    )
+}
+
+/// A report message (`RadarPlot`, `AdsbReport`) as the corrector takes it: the report it
+/// carries and the message the correction of it makes.
+pub trait ReportMessage {
+    /// The corrected message (`CorrectedPlot`, `CorrectedAdsbReport`).
+    type Corrected: msg::RosMessage;
+    /// The report it carries ([`from_radar_plot`], [`from_adsb_report`]).
+    fn report(&self) -> Report;
+    /// Its corrected message ([`corrected_plot`], [`corrected_adsb`]).
+    fn corrected(
+        &self,
+        c: &Corrected,
+        date_days: i64,
+        plane: &SystemPlane,
+        topic_sequence: u64,
+    ) -> Self::Corrected;
+}
+
+impl ReportMessage for msg::RadarPlot {
+    type Corrected = msg::CorrectedPlot;
+    fn report(&self) -> Report {
+        from_radar_plot(self)
+    }
+    fn corrected(
+        &self,
+        c: &Corrected,
+        date_days: i64,
+        plane: &SystemPlane,
+        topic_sequence: u64,
+    ) -> msg::CorrectedPlot {
+        corrected_plot(self, c, date_days, plane, topic_sequence)
+    }
+}
+
+impl ReportMessage for msg::AdsbReport {
+    type Corrected = msg::CorrectedAdsbReport;
+    fn report(&self) -> Report {
+        from_adsb_report(self)
+    }
+    fn corrected(
+        &self,
+        c: &Corrected,
+        date_days: i64,
+        plane: &SystemPlane,
+        topic_sequence: u64,
+    ) -> msg::CorrectedAdsbReport {
+        corrected_adsb(self, c, date_days, plane, topic_sequence)
     }
 }
 

@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use super::params::{Positive, Seconds};
 use super::runner::{Ending, Node, Pub, Setup};
-use crate::convert::{self, from_adsb_report, from_event, from_radar_plot, from_sensor_bias};
+use crate::convert::{self, ReportMessage, from_event, from_sensor_bias};
 use crate::msg::{
     AdsbReport, AdsbReportArray, CorrectedAdsbReport, CorrectedPlot, LatencyEstimate, RadarPlot,
     RadarPlotArray, ReferenceTrajectory, Segment, SensorBias,
@@ -219,42 +219,31 @@ impl Corrector {
     }
 
     async fn correct_plot(&mut self, m: RadarPlot) -> anyhow::Result<()> {
-        let (Some(out), Some(plane)) = (&self.plots_out, self.plane) else {
-            return Ok(());
-        };
-        let r = from_radar_plot(&m);
-        if !r.is_radar() {
-            return Ok(());
-        }
-        let c = self.corrections.correct(&r);
-        out.send(convert::corrected_plot(
-            &m,
-            &c,
-            self.date_days,
-            &plane,
-            out.count(),
-        ))
-        .await
+        let out = self.plots_out.as_ref();
+        correct(&mut self.corrections, out, self.plane, self.date_days, &m).await
     }
 
     async fn correct_adsb(&mut self, m: AdsbReport) -> anyhow::Result<()> {
-        let (Some(out), Some(plane)) = (&self.adsb_out, self.plane) else {
-            return Ok(());
-        };
-        let r = from_adsb_report(&m);
-        if r.is_radar() {
-            return Ok(());
-        }
-        let c = self.corrections.correct(&r);
-        out.send(convert::corrected_adsb(
-            &m,
-            &c,
-            self.date_days,
-            &plane,
-            out.count(),
-        ))
-        .await
+        let out = self.adsb_out.as_ref();
+        correct(&mut self.corrections, out, self.plane, self.date_days, &m).await
     }
+}
+
+/// Corrects a report message with the estimates as they stand and publishes it on `out`, the
+/// corrected topic of its kind (when the node publishes them and knows the plane).
+async fn correct<M: ReportMessage>(
+    corrections: &mut Corrections,
+    out: Option<&Pub<M::Corrected>>,
+    plane: Option<SystemPlane>,
+    date_days: i64,
+    m: &M,
+) -> anyhow::Result<()> {
+    let (Some(out), Some(plane)) = (out, plane) else {
+        return Ok(());
+    };
+    let c = corrections.correct(&m.report());
+    out.send(m.corrected(&c, date_days, &plane, out.count()))
+        .await
 }
 
 impl Node for Corrector {
