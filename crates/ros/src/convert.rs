@@ -294,53 +294,31 @@ pub fn from_adsb_report(m: &msg::AdsbReport) -> Report {
     )
 }
 
+/// What makes the corrected message `C` of a report message `M` ([`corrected_plot`],
+/// [`corrected_adsb`]).
+pub type CorrectFn<M, C> = fn(&M, &Corrected, i64, &SystemPlane, u64) -> C;
+
 /// A report message (`RadarPlot`, `AdsbReport`) as the corrector takes it: the report it
 /// carries and the message the correction of it makes.
-pub trait ReportMessage {
+pub trait ReportMessage: Sized {
     /// The corrected message (`CorrectedPlot`, `CorrectedAdsbReport`).
     type Corrected: msg::RosMessage;
     /// The report it carries ([`from_radar_plot`], [`from_adsb_report`]).
-    fn report(&self) -> Report;
-    /// Its corrected message ([`corrected_plot`], [`corrected_adsb`]).
-    fn corrected(
-        &self,
-        c: &Corrected,
-        date_days: i64,
-        plane: &SystemPlane,
-        topic_sequence: u64,
-    ) -> Self::Corrected;
+    const REPORT: fn(&Self) -> Report;
+    /// Its corrected message.
+    const CORRECTED: CorrectFn<Self, Self::Corrected>;
 }
 
 impl ReportMessage for msg::RadarPlot {
     type Corrected = msg::CorrectedPlot;
-    fn report(&self) -> Report {
-        from_radar_plot(self)
-    }
-    fn corrected(
-        &self,
-        c: &Corrected,
-        date_days: i64,
-        plane: &SystemPlane,
-        topic_sequence: u64,
-    ) -> msg::CorrectedPlot {
-        corrected_plot(self, c, date_days, plane, topic_sequence)
-    }
+    const REPORT: fn(&Self) -> Report = from_radar_plot;
+    const CORRECTED: CorrectFn<Self, msg::CorrectedPlot> = corrected_plot;
 }
 
 impl ReportMessage for msg::AdsbReport {
     type Corrected = msg::CorrectedAdsbReport;
-    fn report(&self) -> Report {
-        from_adsb_report(self)
-    }
-    fn corrected(
-        &self,
-        c: &Corrected,
-        date_days: i64,
-        plane: &SystemPlane,
-        topic_sequence: u64,
-    ) -> msg::CorrectedAdsbReport {
-        corrected_adsb(self, c, date_days, plane, topic_sequence)
-    }
+    const REPORT: fn(&Self) -> Report = from_adsb_report;
+    const CORRECTED: CorrectFn<Self, msg::CorrectedAdsbReport> = corrected_adsb;
 }
 
 fn split(

@@ -241,8 +241,8 @@ async fn correct<M: ReportMessage>(
     let (Some(out), Some(plane)) = (out, plane) else {
         return Ok(());
     };
-    let c = corrections.correct(&m.report());
-    out.send(m.corrected(&c, date_days, &plane, out.count()))
+    let c = corrections.correct(&M::REPORT(m));
+    out.send(M::CORRECTED(m, &c, date_days, &plane, out.count()))
         .await
 }
 
