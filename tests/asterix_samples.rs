@@ -12,6 +12,11 @@ use survfuse::source::{SourceOptions, open_file};
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
+/// `../shared/asterix-samples`, if the shared fixtures are there.
+fn samples_dir() -> Option<std::path::PathBuf> {
+    common::shared_dir().map(|s| s.join("asterix-samples"))
+}
+
 /// Every record of a file with its bytes.
 fn decode_all(path: &std::path::Path) -> (Vec<(Vec<u8>, Record)>, Decoder) {
     let mut src = open_file(path, &SourceOptions::default()).unwrap();
@@ -81,10 +86,9 @@ fn check(what: &str, expected: Option<f64>, ours: Option<f64>, lsb: f64, record:
 
 #[test]
 fn pcap_records_match_independent_decoder() {
-    let Some(shared) = common::shared_dir() else {
+    let Some(dir) = samples_dir() else {
         return;
     };
-    let dir = shared.join("asterix-samples");
     let (records, decoder) = decode_all(&dir.join("cat_034_048.pcap"));
     let expected: Vec<Value> = std::fs::read_to_string(dir.join("cat_034_048.expected.jsonl"))
         .unwrap()
@@ -320,10 +324,9 @@ fn pcap_records_match_independent_decoder() {
 
 #[test]
 fn real_records_reencode_byte_exact() {
-    let Some(shared) = common::shared_dir() else {
+    let Some(dir) = samples_dir() else {
         return;
     };
-    let dir = shared.join("asterix-samples");
     let mut n = 0;
     for f in [
         "cat_034_048.pcap",
@@ -351,10 +354,9 @@ fn real_records_reencode_byte_exact() {
 
 #[test]
 fn single_record_samples_give_published_values() {
-    let Some(shared) = common::shared_dir() else {
+    let Some(dir) = samples_dir() else {
         return;
     };
-    let dir = shared.join("asterix-samples");
     let (r, _) = decode_all(&dir.join("cat048.raw"));
     let Record::Cat048(c) = &r[0].1 else { panic!() };
     let p = c.i040.unwrap();
@@ -403,19 +405,18 @@ fn single_record_samples_give_published_values() {
 
 #[test]
 fn unknown_categories_are_skipped_by_length() {
-    let Some(shared) = common::shared_dir() else {
+    let Some(dir) = samples_dir() else {
         return;
     };
     // a real French feed with CAT030, CAT032 and CAT255 blocks among CAT001/002/034/048
-    let (r, d) =
-        decode_all(&shared.join("asterix-samples/real/mokhtarimokhtar_goasterix_sample.ast"));
+    let (r, d) = decode_all(&dir.join("real/mokhtarimokhtar_goasterix_sample.ast"));
     assert_eq!(r.len(), 18);
     for cat in [30, 32, 255] {
         assert_eq!(d.stats.unknown_category_blocks[cat], 1, "CAT{cat:03}");
     }
     assert_eq!(d.stats.errors_total(), 0);
     // CAT062/065, once skipped, are decoded now
-    let (r, d) = decode_all(&shared.join("asterix-samples/cat_062_065.pcap"));
+    let (r, d) = decode_all(&dir.join("cat_062_065.pcap"));
     assert_eq!(
         (r.len(), d.stats.records[62], d.stats.records[65]),
         (3, 2, 1)
