@@ -13,7 +13,9 @@ use std::ops::ControlFlow;
 use std::path::Path;
 
 use serde_json::Value;
-use survfuse::asterix::item::{FT_M, NM_M, hex};
+use survfuse::asterix::cat001::{MeasuredPolar, TruncatedTime};
+use survfuse::asterix::cat048::{FlightLevel, Mode3A};
+use survfuse::asterix::item::{DataSourceId, FT_M, NM_M, hex};
 use survfuse::asterix::{CATEGORIES, Decoder, Record};
 use survfuse::source::{self, SourceOptions};
 
@@ -59,6 +61,18 @@ fn ours(path: &Path) -> Ours {
         skipped_bytes: stats.skipped_bytes,
         framing: stats.framing,
     }
+}
+
+/// What survfuse read from a file of one record: read whole, without errors.
+fn one_clean_record(path: &Path) -> Ours {
+    let o = ours(path);
+    assert_eq!(
+        (o.errors, o.skipped_bytes, o.records.len()),
+        (0, 0, 1),
+        "{}",
+        path.display()
+    );
+    o
 }
 
 /// The CLI's records of the categories survfuse decodes: (category, hex, JSON).
@@ -115,6 +129,43 @@ enum V {
     Text(String),
 }
 
+/// I010's SAC and SIC, as values to compare.
+fn sac_sic(i010: Option<DataSourceId>) -> Vec<(&'static str, V)> {
+    i010.map_or_else(Vec::new, |s| {
+        vec![
+            ("I010/SAC", V::Num(s.sac.into(), 0.0)),
+            ("I010/SIC", V::Num(s.sic.into(), 0.0)),
+        ]
+    })
+}
+
+/// The items CAT001 plots and tracks share: measured position, Mode 3/A, Mode C, time.
+fn cat001_position_and_codes(
+    i040: Option<MeasuredPolar>,
+    i070: Option<Mode3A>,
+    i090: Option<FlightLevel>,
+    i141: Option<TruncatedTime>,
+) -> Vec<(&'static str, V)> {
+    let mut v = Vec::new();
+    if let Some(p) = i040 {
+        v.push(("I040/RHO", V::Num(p.rho_m / NM_M, 1.0 / 128.0)));
+        v.push((
+            "I040/THETA",
+            V::Num(p.theta_rad.to_degrees(), 360.0 / 65536.0),
+        ));
+    }
+    if let Some(m) = i070 {
+        v.push(("I070/Mode3A", V::Text(m.mode_3a.to_string())));
+    }
+    if let Some(f) = i090 {
+        v.push(("I090/ModeC", V::Num(f.flight_level(), 0.25)));
+    }
+    if let Some(t) = i141 {
+        v.push(("I141/Time", V::Num(t.truncated_s, 1.0 / 128.0)));
+    }
+    v
+}
+
 /// Values of our record to compare with the CLI's: (path under `CATnnn`, value).
 fn values(rec: &Record) -> Vec<(&'static str, V)> {
     let mut v: Vec<(&'static str, V)> = Vec::new();
@@ -123,44 +174,22 @@ fn values(rec: &Record) -> Vec<(&'static str, V)> {
     let kt = 3600.0 / NM_M;
     match rec {
         Record::Cat001Plot(r) => {
-            if let Some(s) = r.i010 {
-                v.push(("I010/SAC", n(s.sac.into(), 0.0)));
-                v.push(("I010/SIC", n(s.sic.into(), 0.0)));
-            }
+            v.extend(sac_sic(r.i010));
             if let Some(t) = r.i020 {
                 v.push(("I020/TYP", n(t.typ.into(), 0.0)));
                 v.push(("I020/SSRPSR", n(t.ssr_psr.into(), 0.0)));
                 v.push(("I020/SPI", n(t.spi.into(), 0.0)));
             }
-            if let Some(p) = r.i040 {
-                v.push(("I040/RHO", n(p.rho_m / NM_M, 1.0 / 128.0)));
-                v.push(("I040/THETA", n(deg(p.theta_rad), 360.0 / 65536.0)));
-            }
-            if let Some(m) = r.i070 {
-                v.push(("I070/Mode3A", V::Text(m.mode_3a.to_string())));
-            }
-            if let Some(f) = r.i090 {
-                v.push(("I090/ModeC", n(f.flight_level(), 0.25)));
-            }
-            if let Some(t) = r.i141 {
-                v.push(("I141/Time", n(t.truncated_s, 1.0 / 128.0)));
-            }
+            v.extend(cat001_position_and_codes(r.i040, r.i070, r.i090, r.i141));
         }
         Record::Cat001Track(r) => {
-            if let Some(s) = r.i010 {
-                v.push(("I010/SAC", n(s.sac.into(), 0.0)));
-                v.push(("I010/SIC", n(s.sic.into(), 0.0)));
-            }
+            v.extend(sac_sic(r.i010));
             if let Some(t) = r.i020 {
                 v.push(("I020/TYP", n(t.typ.into(), 0.0)));
                 v.push(("I020/SSRPSR", n(t.ssr_psr.into(), 0.0)));
             }
             if let Some(t) = r.i161 {
                 v.push(("I161/tpn", n(t.number.into(), 0.0)));
-            }
-            if let Some(p) = r.i040 {
-                v.push(("I040/RHO", n(p.rho_m / NM_M, 1.0 / 128.0)));
-                v.push(("I040/THETA", n(deg(p.theta_rad), 360.0 / 65536.0)));
             }
             if let Some(s) = r.i200 {
                 let lsb_kt = 3600.0 / 16384.0;
@@ -170,21 +199,10 @@ fn values(rec: &Record) -> Vec<(&'static str, V)> {
                 ));
                 v.push(("I200/CalcHdg", n(deg(s.heading_rad), 360.0 / 65536.0)));
             }
-            if let Some(m) = r.i070 {
-                v.push(("I070/Mode3A", V::Text(m.mode_3a.to_string())));
-            }
-            if let Some(f) = r.i090 {
-                v.push(("I090/ModeC", n(f.flight_level(), 0.25)));
-            }
-            if let Some(t) = r.i141 {
-                v.push(("I141/Time", n(t.truncated_s, 1.0 / 128.0)));
-            }
+            v.extend(cat001_position_and_codes(r.i040, r.i070, r.i090, r.i141));
         }
         Record::Cat002(r) => {
-            if let Some(s) = r.i010 {
-                v.push(("I010/SAC", n(s.sac.into(), 0.0)));
-                v.push(("I010/SIC", n(s.sic.into(), 0.0)));
-            }
+            v.extend(sac_sic(r.i010));
             if let Some(m) = r.i000 {
                 v.push(("I000/type", n(m.message_type.into(), 0.0)));
             }
@@ -193,10 +211,7 @@ fn values(rec: &Record) -> Vec<(&'static str, V)> {
             }
         }
         Record::Cat062(r) => {
-            if let Some(s) = r.i010 {
-                v.push(("I010/SAC", n(s.sac.into(), 0.0)));
-                v.push(("I010/SIC", n(s.sic.into(), 0.0)));
-            }
+            v.extend(sac_sic(r.i010));
             if let Some(s) = r.i015 {
                 v.push(("I015/SID", n(s.service_id.into(), 0.0)));
             }
@@ -526,12 +541,7 @@ fn every_real_recording_matches_the_croatiacontrol_cli() {
             // decodes nothing. The same file is checked against libasterix in
             // tests/asterix_samples.rs; here only that survfuse reads its one record whole.
             "hpuhr_jASTERIX_cat048ed1.23.bin" => {
-                let o = ours(path);
-                assert_eq!(
-                    (o.errors, o.skipped_bytes, o.records.len()),
-                    (0, 0, 1),
-                    "{name}"
-                );
+                one_clean_record(path);
                 records += 1;
                 checked += 1;
                 continue;
@@ -540,12 +550,7 @@ fn every_real_recording_matches_the_croatiacontrol_cli() {
             // two. survfuse's auto edition must read it as one 0.26 record; the values are
             // the ones jASTERIX's test of this file expects (FM012, 496C2E).
             "hpuhr_jASTERIX_cat021ed0.26.bin" => {
-                let o = ours(path);
-                assert_eq!(
-                    (o.errors, o.skipped_bytes, o.records.len()),
-                    (0, 0, 1),
-                    "{name}"
-                );
+                let o = one_clean_record(path);
                 let Record::Cat021Legacy(r) = &o.records[0].2 else {
                     panic!("{name}: not read as edition 0.26")
                 };
