@@ -23,17 +23,7 @@ fn s(p: &Path) -> &str {
 fn peer(args: &[&str]) -> String {
     let py = common::venv("rosbags");
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/interop/bag_peer.py");
-    let out = Command::new(py)
-        .arg(script)
-        .args(args)
-        .current_dir("/")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "bag_peer {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = common::run_ok(Command::new(py).arg(script).args(args).current_dir("/"));
     String::from_utf8(out.stdout).unwrap()
 }
 

@@ -75,24 +75,19 @@ fn thesis_preset_biases_against_truth() {
         for b in est.iter() {
             let t = truth_of(&s, b.sensor);
             let err: Vec<f64> = (0..6).map(|k| b.estimate[k] - t[k]).collect();
-            assert!(
-                err[0].abs() <= 5.0,
-                "{label} {}: range bias error {} m",
-                b.sensor,
-                err[0]
-            );
-            assert!(
-                err[2].abs().to_degrees() <= 0.005,
-                "{label} {}: azimuth error {}°",
-                b.sensor,
-                err[2].to_degrees()
-            );
-            assert!(
-                err[5].abs() <= 0.020,
-                "{label} {}: time offset error {} s",
-                b.sensor,
-                err[5]
-            );
+            // (term, what, its unit, the error allowed in it)
+            for (k, what, unit, limit) in [
+                (0, "range bias", " m", 5.0),
+                (2, "azimuth", "°", 0.005),
+                (5, "time offset", " s", 0.020),
+            ] {
+                let e = if k == 2 { err[k].to_degrees() } else { err[k] };
+                assert!(
+                    e.abs() <= limit,
+                    "{label} {}: {what} error {e}{unit}",
+                    b.sensor
+                );
+            }
             // two radars carry little gain information (its σ is about 19 ppm): within 3σ
             assert!(
                 err[1].abs() <= 3.0 * b.sigma[1],
@@ -314,18 +309,14 @@ fn weighted_mean_by_hand() {
 #[test]
 fn estimate_cli_writes_json_with_truth() {
     let dir = common::scratch("estimate-cli");
-    common::run_ok(
-        std::process::Command::new(common::bin())
-            .args(["simulate", "--scenario", "smoke", "--out"])
-            .arg(&dir),
-    );
+    let sim = common::simulate(&dir, "smoke");
     let json = dir.join("est.json");
     let out = common::run_ok(
         std::process::Command::new(common::bin())
             .args(["estimate", "--input"])
-            .arg(dir.join("asterix.pcap"))
+            .arg(sim.join("asterix.pcap"))
             .arg("--truth")
-            .arg(dir.join("truth.jsonl"))
+            .arg(sim.join("truth.jsonl"))
             .arg("--json")
             .arg(&json),
     );
@@ -376,16 +367,7 @@ fn cat001_radar_end_to_end() {
     let yaml = dir.join("scenario.yaml");
     std::fs::write(&yaml, serde_yaml_ng::to_string(&s).unwrap()).unwrap();
     let run = |args: &[&std::ffi::OsStr]| {
-        let out = std::process::Command::new(common::bin())
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{:?}: {}",
-            args,
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let out = common::run_ok(std::process::Command::new(common::bin()).args(args));
         String::from_utf8_lossy(&out.stdout).to_string()
     };
     let sim = dir.join("sim");

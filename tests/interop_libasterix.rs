@@ -7,7 +7,7 @@ mod common;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::{Value, json};
-use survfuse::asterix::item::{FL_M, FT_M, KT_MPS, NM_M};
+use survfuse::asterix::item::{DataSourceId, FL_M, FT_M, KT_MPS, NM_M};
 use survfuse::asterix::{Record, synth, write_block};
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -26,17 +26,18 @@ fn put(m: &mut serde_json::Map<String, Value>, k: &str, v: Option<Value>) {
     }
 }
 
+/// I010 in libasterix's shape.
+fn source(s: DataSourceId) -> Value {
+    json!({"SAC": s.sac, "SIC": s.sic})
+}
+
 /// Our record in libasterix's shape: item names without the `I`, subitem mnemonics,
 /// quantities in the specification's units.
 fn expected(rec: &Record) -> Value {
     let mut m = serde_json::Map::new();
     match rec {
         Record::Cat048(r) => {
-            put(
-                &mut m,
-                "010",
-                r.i010.map(|s| json!({"SAC": s.sac, "SIC": s.sic})),
-            );
+            put(&mut m, "010", r.i010.map(source));
             put(&mut m, "140", r.i140.map(|t| json!(t.time_of_day_s)));
             put(&mut m, "020", r.i020.as_ref().map(|t| {
                 let mut v = json!({"TYP": t.typ, "SIM": t.sim, "RDP": t.rdp, "SPI": t.spi, "RAB": t.rab, "_extents": t.extents});
@@ -134,11 +135,7 @@ fn expected(rec: &Record) -> Value {
             put(&mut m, "230", r.i230.map(|c| json!({"COM": c.com, "STAT": c.stat, "SI": c.si, "MSSC": c.mssc, "ARC": c.arc, "AIC": c.aic, "B1A": c.b1a, "B1B": c.b1b})));
         }
         Record::Cat021(r) => {
-            put(
-                &mut m,
-                "010",
-                r.i010.map(|s| json!({"SAC": s.sac, "SIC": s.sic})),
-            );
+            put(&mut m, "010", r.i010.map(source));
             put(&mut m, "040", r.i040.as_ref().map(|t| {
                 let mut v = json!({"ATP": t.atp, "ARC": t.arc, "RC": t.rc, "RAB": t.rab, "_extents": t.extents});
                 if t.extents >= 2 {
@@ -276,11 +273,7 @@ fn expected(rec: &Record) -> Value {
             put(&mut m, "008", r.i008.map(|o| json!({"RA": o.ra, "TC": o.tc, "TS": o.ts, "ARV": o.arv, "CDTIA": o.cdtia, "NOTTCAS": o.not_tcas, "SA": o.sa})));
         }
         Record::Cat034(r) => {
-            put(
-                &mut m,
-                "010",
-                r.i010.map(|s| json!({"SAC": s.sac, "SIC": s.sic})),
-            );
+            put(&mut m, "010", r.i010.map(source));
             put(&mut m, "000", r.i000.map(|t| json!(t.message_type)));
             put(&mut m, "030", r.i030.map(|t| json!(t.time_of_day_s)));
             put(&mut m, "020", r.i020.map(|s| json!(deg(s.azimuth_rad))));
@@ -365,38 +358,19 @@ fn expected(rec: &Record) -> Value {
     Value::Object(m)
 }
 
-/// Compares JSON trees, numbers within a relative 1e-9 (both sides are LSB multiples).
-fn same(path: &str, ours: &Value, theirs: &Value, diffs: &mut Vec<String>) {
-    match (ours, theirs) {
-        (Value::Object(a), Value::Object(b)) => {
-            for k in a
-                .keys()
-                .chain(b.keys())
-                .collect::<std::collections::BTreeSet<_>>()
-            {
-                match (a.get(k), b.get(k)) {
-                    (Some(x), Some(y)) => same(&format!("{path}/{k}"), x, y, diffs),
-                    (x, y) => diffs.push(format!("{path}/{k}: ours {x:?}, libasterix {y:?}")),
-                }
-            }
-        }
-        (Value::Array(a), Value::Array(b)) if a.len() == b.len() => {
-            for (i, (x, y)) in a.iter().zip(b).enumerate() {
-                same(&format!("{path}[{i}]"), x, y, diffs);
-            }
-        }
-        (Value::Number(a), Value::Number(b)) => {
-            let (a, b) = (
-                a.as_f64().unwrap_or(f64::NAN),
-                b.as_f64().unwrap_or(f64::NAN),
-            );
-            if (a - b).abs() > 1e-9 * a.abs().max(b.abs()).max(1.0) {
-                diffs.push(format!("{path}: ours {a}, libasterix {b}"));
-            }
-        }
-        (a, b) if a == b => {}
-        (a, b) => diffs.push(format!("{path}: ours {a}, libasterix {b}")),
-    }
+/// What libasterix reads in `file` (`tests/interop/libasterix_dump.py`): a JSON value per
+/// record.
+fn libasterix_dump(python: &std::path::Path, file: &std::path::Path) -> Vec<Value> {
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/interop/libasterix_dump.py"
+    );
+    let out = common::run_ok(std::process::Command::new(python).arg(script).arg(file));
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
 }
 
 #[test]
@@ -424,25 +398,7 @@ fn libasterix_decodes_what_we_encode() {
     }
     let file = dir.join("random.ast");
     std::fs::write(&file, &bytes).unwrap();
-    let script = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/interop/libasterix_dump.py"
-    );
-    let out = std::process::Command::new(&python)
-        .arg(script)
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "libasterix: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let lines: Vec<Value> = String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let lines = libasterix_dump(&python, &file);
     assert_eq!(lines.len(), records.len());
     let mut diffs = Vec::new();
     let mut fields = 0usize;
@@ -451,7 +407,8 @@ fn libasterix_decodes_what_we_encode() {
         let ours = expected(rec);
         fields += ours.to_string().matches(':').count();
         let before = diffs.len();
-        same(
+        // ours on the left of each difference, libasterix's on the right
+        common::same_json(
             &format!("record {i} CAT{:03}", rec.category()),
             &ours,
             &theirs["items"],
@@ -490,25 +447,7 @@ fn libasterix_decodes_the_simulated_feed_as_we_do() {
         |r| ours.push(r.record.clone()),
         |e| panic!("{e}"),
     );
-    let script = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/interop/libasterix_dump.py"
-    );
-    let out = std::process::Command::new(&python)
-        .arg(script)
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "libasterix: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let theirs: Vec<Value> = String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let theirs = libasterix_dump(&python, &file);
     assert_eq!(theirs.len(), ours.len());
     assert_eq!(
         ours.len(),
@@ -516,7 +455,7 @@ fn libasterix_decodes_the_simulated_feed_as_we_do() {
     );
     let mut diffs = Vec::new();
     for (i, (rec, t)) in ours.iter().zip(&theirs).enumerate() {
-        same(
+        common::same_json(
             &format!("record {i}"),
             &expected(rec),
             &t["items"],
