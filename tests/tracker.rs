@@ -214,42 +214,30 @@ fn cat062_decodes_alike_in_both_independent_decoders() {
             if cli { f(&cli_path) } else { f(lib_path) }
         };
         near(&name("070", "ToT"), t, ef("t_s"), 1.0 / 128.0);
-        near(
-            &name("105", "lat"),
-            p(["I105", "Lat"], &["105", "LAT"]),
-            ef("latitude_deg"),
-            180.0 / 2f64.powi(25),
-        );
-        near(
-            &name("105", "lon"),
-            p(["I105", "Lon"], &["105", "LON"]),
-            ef("longitude_deg"),
-            180.0 / 2f64.powi(25),
-        );
-        near(
-            &name("100", "X"),
-            p(["I100", "X"], &["100", "X"]),
-            e["position_m"][0].as_f64().unwrap(),
-            0.5,
-        );
-        near(
-            &name("100", "Y"),
-            p(["I100", "Y"], &["100", "Y"]),
-            e["position_m"][1].as_f64().unwrap(),
-            0.5,
-        );
-        near(
-            &name("185", "Vx"),
-            p(["I185", "Vx"], &["185", "VX"]),
-            e["velocity_mps"][0].as_f64().unwrap(),
-            0.25,
-        );
-        near(
-            &name("185", "Vy"),
-            p(["I185", "Vy"], &["185", "VY"]),
-            e["velocity_mps"][1].as_f64().unwrap(),
-            0.25,
-        );
+        let pos = |k: usize| e["position_m"][k].as_f64().unwrap();
+        let vel = |k: usize| e["velocity_mps"][k].as_f64().unwrap();
+        let lat_lsb = 180.0 / 2f64.powi(25);
+        // (CLI path, libasterix path, expected, tolerance)
+        for (cli_path, lib_path, want, tol) in [
+            (["I105", "Lat"], ["105", "LAT"], ef("latitude_deg"), lat_lsb),
+            (
+                ["I105", "Lon"],
+                ["105", "LON"],
+                ef("longitude_deg"),
+                lat_lsb,
+            ),
+            (["I100", "X"], ["100", "X"], pos(0), 0.5),
+            (["I100", "Y"], ["100", "Y"], pos(1), 0.5),
+            (["I185", "Vx"], ["185", "VX"], vel(0), 0.25),
+            (["I185", "Vy"], ["185", "VY"], vel(1), 0.25),
+        ] {
+            near(
+                &name(lib_path[0], cli_path[1]),
+                p(cli_path, &lib_path),
+                want,
+                tol,
+            );
+        }
         if let Some(c) = e["mode_3a"].as_u64() {
             let got = if cli {
                 g(&["I060", "Mode3A"])
