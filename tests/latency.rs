@@ -193,13 +193,9 @@ fn thesis_preset_latency_and_references_against_truth() {
 #[test]
 fn eval_cli_tables_json_and_plots() {
     let dir = common::scratch("eval-cli");
-    common::run_ok(
-        std::process::Command::new(common::bin())
-            .args(["simulate", "--scenario", "turn", "--out"])
-            .arg(&dir),
-    );
+    let sim = common::simulate(&dir, "turn");
     let out = common::run_ok(
-        common::eval_cmd(&dir, "asterix.ast")
+        common::eval_cmd(&sim, "asterix.ast")
             .arg("--json")
             .arg(dir.join("eval.json"))
             .arg("--plots")
@@ -340,6 +336,23 @@ fn assert_centred_and_honest(l: &survfuse::eval::montecarlo::UlStats) {
     );
 }
 
+/// A UL over the seeds at a Cramér–Rao bound: every aircraft has one (`bound_n` of them)
+/// and the RMS error is 0.85–1.2 times it (`over_bound`; the bound's RMS `bound_rms_s`).
+fn assert_at_bound(
+    l: &survfuse::eval::montecarlo::UlStats,
+    bound_n: usize,
+    over_bound: f64,
+    bound_rms_s: f64,
+) {
+    assert_eq!(bound_n, l.estimated.n);
+    assert!(
+        (0.85..=1.2).contains(&over_bound),
+        "UL RMS error {:.2} ms against a bound of {:.2} ms",
+        1e3 * l.estimated.rms_error,
+        1e3 * bound_rms_s
+    );
+}
+
 /// Over 12 seeds of the thesis preset: the UL errors are centred (the +8.3 ms mean of the
 /// preset's own seed is that seed's draw, not a bias of the method), σ is honest, and the
 /// RMS error is at the Cramér–Rao bound of the method's measurement model.
@@ -348,13 +361,7 @@ fn ul_errors_are_centred_honest_and_at_the_bound_over_seeds() {
     let l = &thesis_monte_carlo().methods[0].latency;
     assert_centred_and_honest(l);
     // at the bound: every aircraft has one, and no estimator does much better than it
-    assert_eq!(l.crlb_n, l.estimated.n);
-    assert!(
-        (0.85..=1.2).contains(&l.rms_error_over_crlb),
-        "RMS error {:.2} ms against a bound of {:.2} ms",
-        1e3 * l.estimated.rms_error,
-        1e3 * l.crlb_rms_s
-    );
+    assert_at_bound(l, l.crlb_n, l.rms_error_over_crlb, l.crlb_rms_s);
     // what the radar biases' estimation error costs: a little, not the bulk
     assert!(l.true_radar_biases.rms_error < l.estimated.rms_error);
     assert!(l.true_radar_biases.rms_error > 0.8 * l.estimated.rms_error);
@@ -370,12 +377,11 @@ fn the_joint_estimate_reaches_its_bounds_over_seeds() {
     let (filter, joint) = (&m.methods[0], &m.methods[1]);
     let l = &joint.latency;
     assert_centred_and_honest(l);
-    assert_eq!(l.crlb_joint_n, l.estimated.n);
-    assert!(
-        (0.85..=1.2).contains(&l.rms_error_over_crlb_joint),
-        "UL RMS error {:.2} ms against a bound of {:.2} ms",
-        1e3 * l.estimated.rms_error,
-        1e3 * l.crlb_joint_rms_s
+    assert_at_bound(
+        l,
+        l.crlb_joint_n,
+        l.rms_error_over_crlb_joint,
+        l.crlb_joint_rms_s,
     );
     // the bound with unknown radar biases is above the one with them known
     assert!(l.crlb_joint_rms_s > l.crlb_joint_known_biases_rms_s);

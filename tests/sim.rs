@@ -13,6 +13,15 @@ use survfuse::sim::scenario::{AircraftConfig, PositionItem};
 use survfuse::sim::trajectory::{FlightPlan, Leg};
 use survfuse::sim::{Scenario, Simulation};
 
+/// The files a simulation writes.
+const SIM_FILES: [&str; 5] = [
+    "asterix.ast",
+    "asterix.pcap",
+    "truth.jsonl",
+    "sensors.json",
+    "manifest.json",
+];
+
 fn quiet(mut s: Scenario) -> Scenario {
     for r in &mut s.radars {
         r.sigma_range_m = 0.0;
@@ -499,13 +508,7 @@ fn same_seed_same_bytes() {
     let (d1, d2) = (common::scratch("sim-det-1"), common::scratch("sim-det-2"));
     Simulation::run(&s).unwrap().write(&d1).unwrap();
     Simulation::run(&s).unwrap().write(&d2).unwrap();
-    for f in [
-        "asterix.ast",
-        "asterix.pcap",
-        "truth.jsonl",
-        "sensors.json",
-        "manifest.json",
-    ] {
+    for f in SIM_FILES {
         assert_eq!(
             std::fs::read(d1.join(f)).unwrap(),
             std::fs::read(d2.join(f)).unwrap(),
@@ -525,21 +528,11 @@ fn same_seed_same_bytes() {
 #[test]
 fn cli_writes_the_files_and_rejects_bad_scenarios() {
     let dir = common::scratch("sim-cli");
-    common::run_ok(
-        std::process::Command::new(common::bin())
-            .args(["simulate", "--scenario", "turn", "--out"])
-            .arg(&dir),
-    );
-    for f in [
-        "asterix.ast",
-        "asterix.pcap",
-        "truth.jsonl",
-        "sensors.json",
-        "manifest.json",
-    ] {
-        assert!(dir.join(f).is_file(), "{f}");
+    let sim = common::simulate(&dir, "turn");
+    for f in SIM_FILES {
+        assert!(sim.join(f).is_file(), "{f}");
     }
-    let truth = survfuse::sim::truth::Truth::load(&dir.join("truth.jsonl")).unwrap();
+    let truth = survfuse::sim::truth::Truth::load(&sim.join("truth.jsonl")).unwrap();
     // one ADS-B aircraft with the turn, forty radar-only ones for the radar biases
     assert_eq!(truth.aircraft.len(), 41);
     assert_eq!(truth.aircraft.iter().filter(|a| a.info.adsb).count(), 1);
