@@ -77,6 +77,14 @@ fn records_by_category(text: &str) -> BTreeMap<String, u64> {
         .collect()
 }
 
+/// Asserts that `address`, read from `line`, is an aircraft of the scenario.
+fn assert_one_of(addresses: &[String], address: &str, line: &str) {
+    assert!(
+        addresses.iter().any(|a| a == address),
+        "{line}: not in {addresses:?}"
+    );
+}
+
 /// The smoke scenario's Mode S addresses, upper-case hex, from its truth file.
 fn smoke_addresses(sim: &Path) -> Vec<String> {
     let truth = survfuse::sim::truth::Truth::load(&sim.join("truth.jsonl")).unwrap();
@@ -119,10 +127,7 @@ fn the_decode_example_counts_what_survfuse_decode_counts() {
                 .split(',')
                 .next()
                 .unwrap();
-            assert!(
-                addresses.iter().any(|a| a == addr),
-                "{l}: not in {addresses:?}"
-            );
+            assert_one_of(&addresses, addr, l);
         }
     }
 }
@@ -293,10 +298,7 @@ fn the_subscriber_example_gets_the_corrected_reports_of_a_launched_node_set() {
         .collect();
     assert_eq!(heard.len(), addresses.len(), "{out}");
     for a in heard {
-        assert!(
-            addresses.iter().any(|x| x == a),
-            "{a}: not in {addresses:?}"
-        );
+        assert_one_of(&addresses, a, a);
     }
 }
 
