@@ -267,12 +267,7 @@ fn check_against_eval(latency: &[Value], bias: &Value, eval: &Results) {
     assert_eq!(radars.len(), rows.radars.len());
     for r in radars {
         let sensor = format!("{}/{}", r["sac"], r["sic"]);
-        let est: Vec<f64> = r["estimate"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
+        let est: Vec<f64> = serde_json::from_value(r["estimate"].clone()).unwrap();
         let mine: Vec<f64> = rows
             .radars
             .iter()
@@ -697,12 +692,7 @@ fn check_standard_outputs(got: &Value) {
     };
     assert_eq!(ids("aircraft"), aircraft);
     assert_eq!(ids("aircraft_label"), aircraft);
-    let tracks: BTreeSet<u64> = got["track_numbers"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_u64().unwrap())
-        .collect();
+    let tracks: BTreeSet<u64> = serde_json::from_value(got["track_numbers"].clone()).unwrap();
     assert_eq!(ids("tracks"), tracks);
     for ns in ["reference_latency", "reference_nacp"] {
         assert!(!ids(ns).is_empty(), "{ns}");
