@@ -26,6 +26,55 @@ fn put(m: &mut serde_json::Map<String, Value>, k: &str, v: Option<Value>) {
     }
 }
 
+/// A bit field's libasterix mnemonic, shift and width.
+type BitField = (&'static str, u32, u32);
+
+/// The bits of I034/050's PSR and SSR subfields (alike).
+const I050_RADAR: &[BitField] = &[("ANT", 7, 1), ("CHAB", 5, 2), ("OVL", 4, 1), ("MSC", 3, 1)];
+/// I034/050's subfields (COM, PSR, SSR, MDS) by their bits, a row a subfield.
+#[rustfmt::skip]
+const I050: [&[BitField]; 4] = [
+    &[("NOGO", 7, 1), ("RDPC", 6, 1), ("RDPR", 5, 1), ("OVLRDP", 4, 1), ("OVLXMT", 3, 1), ("MSC", 2, 1), ("TSV", 1, 1)],
+    I050_RADAR,
+    I050_RADAR,
+    &[("ANT", 15, 1), ("CHAB", 13, 2), ("OVLSUR", 12, 1), ("MSC", 11, 1), ("SCF", 10, 1), ("DLF", 9, 1), ("OVLSCF", 8, 1), ("OVLDLF", 7, 1)],
+];
+/// I034/060's subfields by their bits.
+const I060: [&[BitField]; 4] = [
+    &[("REDRDP", 4, 3), ("REDXMT", 1, 3)],
+    &[("POL", 7, 1), ("REDRAD", 4, 3), ("STC", 2, 2)],
+    &[("REDRAD", 5, 3)],
+    &[("REDRAD", 5, 3), ("CLU", 4, 1)],
+];
+
+/// I034/050 or I034/060 in libasterix's shape: COM, PSR and SSR (`first`) and MDS, each
+/// present one by its bit fields.
+fn com_psr_ssr_mds(
+    first: [Option<u8>; 3],
+    mds: Option<impl Into<u64>>,
+    fields: [&[BitField]; 4],
+) -> Value {
+    let parts = (first.into_iter().map(|x| x.map(u64::from))).chain([mds.map(Into::into)]);
+    let mut v = serde_json::Map::new();
+    for ((k, x), fields) in ["COM", "PSR", "SSR", "MDS"]
+        .into_iter()
+        .zip(parts)
+        .zip(fields)
+    {
+        put(
+            &mut v,
+            k,
+            x.map(|x| {
+                let field = |&(name, shift, width): &BitField| {
+                    (name.to_string(), json!((x >> shift) & ((1 << width) - 1)))
+                };
+                Value::Object(fields.iter().map(field).collect())
+            }),
+        );
+    }
+    Value::Object(v)
+}
+
 /// I010 in libasterix's shape.
 fn source(s: DataSourceId) -> Value {
     json!({"SAC": s.sac, "SIC": s.sic})
@@ -278,56 +327,14 @@ fn expected(rec: &Record) -> Value {
             put(&mut m, "030", r.i030.map(|t| json!(t.time_of_day_s)));
             put(&mut m, "020", r.i020.map(|s| json!(deg(s.azimuth_rad))));
             put(&mut m, "041", r.i041.map(|p| json!(p.period_s)));
-            let b = |v: u64, shift: u32, n: u32| json!((v >> shift) & ((1 << n) - 1));
-            put(&mut m, "050", r.i050.map(|c| {
-                let mut v = serde_json::Map::new();
-                put(&mut v, "COM", c.com.map(|x| { let x = u64::from(x); json!({"NOGO": b(x,7,1), "RDPC": b(x,6,1), "RDPR": b(x,5,1), "OVLRDP": b(x,4,1), "OVLXMT": b(x,3,1), "MSC": b(x,2,1), "TSV": b(x,1,1)}) }));
-                for (k, s) in [("PSR", c.psr), ("SSR", c.ssr)] {
-                    put(&mut v, k, s.map(|x| { let x = u64::from(x); json!({"ANT": b(x,7,1), "CHAB": b(x,5,2), "OVL": b(x,4,1), "MSC": b(x,3,1)}) }));
-                }
-                put(&mut v, "MDS", c.mds.map(|x| { let x = u64::from(x); json!({"ANT": b(x,15,1), "CHAB": b(x,13,2), "OVLSUR": b(x,12,1), "MSC": b(x,11,1), "SCF": b(x,10,1), "DLF": b(x,9,1), "OVLSCF": b(x,8,1), "OVLDLF": b(x,7,1)}) }));
-                Value::Object(v)
-            }));
-            put(
-                &mut m,
-                "060",
-                r.i060.map(|c| {
-                    let mut v = serde_json::Map::new();
-                    put(
-                        &mut v,
-                        "COM",
-                        c.com.map(|x| {
-                            let x = u64::from(x);
-                            json!({"REDRDP": b(x,4,3), "REDXMT": b(x,1,3)})
-                        }),
-                    );
-                    put(
-                        &mut v,
-                        "PSR",
-                        c.psr.map(|x| {
-                            let x = u64::from(x);
-                            json!({"POL": b(x,7,1), "REDRAD": b(x,4,3), "STC": b(x,2,2)})
-                        }),
-                    );
-                    put(
-                        &mut v,
-                        "SSR",
-                        c.ssr.map(|x| {
-                            let x = u64::from(x);
-                            json!({"REDRAD": b(x,5,3)})
-                        }),
-                    );
-                    put(
-                        &mut v,
-                        "MDS",
-                        c.mds.map(|x| {
-                            let x = u64::from(x);
-                            json!({"REDRAD": b(x,5,3), "CLU": b(x,4,1)})
-                        }),
-                    );
-                    Value::Object(v)
-                }),
-            );
+            let i050 = r
+                .i050
+                .map(|c| com_psr_ssr_mds([c.com, c.psr, c.ssr], c.mds, I050));
+            put(&mut m, "050", i050);
+            let i060 = r
+                .i060
+                .map(|c| com_psr_ssr_mds([c.com, c.psr, c.ssr], c.mds, I060));
+            put(&mut m, "060", i060);
             put(
                 &mut m,
                 "070",
