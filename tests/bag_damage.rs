@@ -73,6 +73,11 @@ fn write_bag(dir: &Path, n: usize, seed: u64) -> (PathBuf, PathBuf, Vec<Msg>) {
     (folder, s.file, msgs)
 }
 
+/// The chunk records of an MCAP file, in order.
+fn chunks_of(b: &[u8]) -> Vec<Rec> {
+    layout(b).into_iter().filter(|r| r.opcode == 0x06).collect()
+}
+
 /// The data section's top-level records, from the bytes (magic, then opcode + u64 length +
 /// body, up to the data end record).
 fn layout(b: &[u8]) -> Vec<Rec> {
@@ -373,10 +378,9 @@ fn bag_info_and_recover_skip_a_bad_chunk_and_read_on() {
     let dir = common::scratch("bag-badchunk");
     let (folder, file, msgs) = write_bag(&dir, 100, 11);
     let mut b = std::fs::read(&file).unwrap();
-    let recs = layout(&b);
-    let chunks: Vec<&Rec> = recs.iter().filter(|r| r.opcode == 0x06).collect();
+    let chunks = chunks_of(&b);
     assert!(chunks.len() >= 5, "{} chunks", chunks.len());
-    let bad = chunks[chunks.len() / 2];
+    let bad = &chunks[chunks.len() / 2];
     // a byte of its compressed data
     b[bad.at + 9 + bad.len - 3] ^= 0x40;
     std::fs::write(&file, &b).unwrap();
@@ -440,8 +444,7 @@ fn a_huge_string_length_is_refused_before_it_is_allocated() {
     let dir = common::scratch("bag-longstring");
     let (_, file, msgs) = write_bag(&dir, 60, 5);
     let mut b = std::fs::read(&file).unwrap();
-    let recs = layout(&b);
-    let r = recs.iter().find(|r| r.opcode == 0x06).unwrap().clone();
+    let r = chunks_of(&b).into_iter().next().unwrap();
     b[r.at + 37..r.at + 41].copy_from_slice(&0xe8cd_3c36u32.to_le_bytes());
     let mut n = 0;
     let s = bag::read_mcap(&b, true, |_, _| {
