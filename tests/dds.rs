@@ -1190,7 +1190,7 @@ fn two_ingests_on_one_domain_give_each_report_once_and_killing_one_loses_nothing
         &ingest(a.display().to_string()),
         &dir.join("ingest_a.log"),
     ));
-    let mut nodes = vec![
+    let mut nodes = [
         (
             "ingest_b",
             node(

@@ -218,3 +218,175 @@ fn a_line_that_drops_out_for_a_minute_loses_nothing() {
         );
     }
 }
+
+/// Live: the ingest node on two UDP lines (`input:=[udp://…, udp://…]`, loopback), each
+/// missing datagrams the other has, publishes each report once and counts each line.
+#[test]
+fn the_ingest_node_on_two_udp_lines_publishes_each_report_once() {
+    use serde_yaml_ng::Value;
+    use std::collections::BTreeMap;
+    use std::sync::Arc;
+    use std::time::{Duration, Instant};
+    use survfuse::nodes::{bus, params::NodeArgs, runtime::NodeContext};
+    use survfuse::ros::msg::{AdsbReport, RadarPlot};
+
+    let dir = common::scratch("lines_udp");
+    let sim = Simulation::run(&Scenario::load("smoke").unwrap()).unwrap();
+    sim.write(&dir.join("sim")).unwrap();
+    let missing_on = |k: usize| match k % 13 {
+        4 => Some('A'),
+        9 => Some('B'),
+        _ => None,
+    };
+    // what the single feed gives
+    let mut options = survfuse::report::ReportOptions::for_plane(sim.scenario.plane());
+    options.sensors = sim.sensors();
+    let mut builder = survfuse::report::ReportBuilder::new(options);
+    let mut want = 0u64;
+    for d in &sim.datagrams {
+        builder.push_datagram(&d.bytes, |_| want += 1);
+    }
+    let recs: Vec<u64> = sim.datagrams.iter().map(records).collect();
+    let sum = |f: &dyn Fn(usize) -> bool| {
+        (0..recs.len())
+            .filter(|k| f(*k))
+            .map(|k| recs[k])
+            .sum::<u64>()
+    };
+    let (only_a, only_b, shared) = (
+        sum(&|k| missing_on(k) == Some('B')),
+        sum(&|k| missing_on(k) == Some('A')),
+        sum(&|k| missing_on(k).is_none()),
+    );
+
+    let ports: Vec<u16> = (0..2)
+        .map(|_| {
+            let s = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+            s.local_addr().unwrap().port()
+        })
+        .collect();
+    let lines: Vec<String> = ports
+        .iter()
+        .map(|p| format!("udp://127.0.0.1:{p}"))
+        .collect();
+    let mut args = NodeArgs::new("asterix_ingest");
+    let set = |args: &mut NodeArgs, k: &str, v: Value| args.params.insert(k.into(), v);
+    set(
+        &mut args,
+        "input",
+        Value::Sequence(lines.iter().map(|l| Value::from(l.as_str())).collect()),
+    );
+    set(
+        &mut args,
+        "sensors",
+        Value::from(dir.join("sim/sensors.json").display().to_string()),
+    );
+    // the feed goes in some 500 times faster than real time, and the two sockets are read
+    // side by side: one line may be a few hundred milliseconds ahead, minutes of data time
+    set(&mut args, "duplicate_window_s", Value::from(86_400.0));
+    for k in ["startup_timeout_s", "eos_timeout_s", "linger_s"] {
+        set(&mut args, k, Value::from(0.0));
+    }
+    let local = bus::LocalBus::default();
+    let shutdown = tokio_util::sync::CancellationToken::new();
+    let ready = Arc::new(tokio::sync::Notify::new());
+    let ctx = NodeContext {
+        args,
+        bus: bus::Bus::local(&local, BTreeMap::new()),
+        shutdown: shutdown.clone(),
+        ready: ready.clone(),
+    };
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let report = rt.block_on(async move {
+        let listen = bus::Bus::local(&local, BTreeMap::new());
+        let mut plots = listen
+            .subscriber::<RadarPlot>(survfuse::ros::topics::PLOTS)
+            .unwrap();
+        let mut adsb = listen
+            .subscriber::<AdsbReport>(survfuse::ros::topics::ADSB)
+            .unwrap();
+        let node = tokio::spawn(async move {
+            survfuse::registry()
+                .get("asterix_ingest")
+                .unwrap()
+                .run(ctx)
+                .await
+        });
+        ready.notified().await;
+        let datagrams: Vec<(usize, Vec<u8>)> = sim
+            .datagrams
+            .iter()
+            .enumerate()
+            .map(|(k, d)| (k, d.bytes.clone()))
+            .collect();
+        let sender = std::thread::spawn(move || {
+            let s = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+            for (k, bytes) in datagrams {
+                // line A's copy, then line B's
+                for (line, port) in [('A', ports[0]), ('B', ports[1])] {
+                    if missing_on(k) != Some(line) {
+                        s.send_to(&bytes, ("127.0.0.1", port)).unwrap();
+                    }
+                }
+                // paced (about 5 000 datagrams a second): no socket buffer overflows
+                if k % 10 == 9 {
+                    std::thread::sleep(Duration::from_millis(2));
+                }
+            }
+        });
+        // every report the single feed has, or 60 s
+        let start = Instant::now();
+        let mut got = 0u64;
+        while got < want && start.elapsed() < Duration::from_secs(60) {
+            tokio::select! {
+                m = plots.recv() => got += u64::from(m.is_some()),
+                m = adsb.recv() => got += u64::from(m.is_some()),
+                _ = tokio::time::sleep(Duration::from_secs(1)) => {}
+            }
+        }
+        sender.join().unwrap();
+        // and nothing more than that
+        let extra = tokio::time::timeout(Duration::from_millis(500), async {
+            tokio::select! { _ = plots.recv() => 1, _ = adsb.recv() => 1 }
+        })
+        .await
+        .unwrap_or(0);
+        shutdown.cancel();
+        let report = node.await.unwrap().unwrap();
+        (got + extra, report)
+    });
+    let (got, report) = report;
+    assert_eq!(got, want, "reports published: {}", report.summary);
+    // which line's copy comes first is the sockets' race; every shared record is dropped
+    // once, and what one line alone had is counted there
+    let summary = &report.summary;
+    let count = |line: &str, what: &str| -> u64 {
+        let part = summary
+            .split("; ")
+            .find(|p| p.starts_with(&format!("line {line} ")))
+            .unwrap_or_else(|| panic!("no line {line} in: {summary}"));
+        let before = part.split(what).next().unwrap();
+        before
+            .rsplit(' ')
+            .find(|w| !w.is_empty())
+            .and_then(|w| w.parse().ok())
+            .unwrap_or_else(|| panic!("no '{what}' in {part}"))
+    };
+    assert!(
+        summary.contains(&format!("line A {}:", lines[0])),
+        "{summary}"
+    );
+    assert!(
+        summary.contains(&format!("line B {}:", lines[1])),
+        "{summary}"
+    );
+    assert_eq!(count("A", " records"), shared + only_a, "{summary}");
+    assert_eq!(count("B", " records"), shared + only_b, "{summary}");
+    assert_eq!(count("A", " only on this line"), only_a, "{summary}");
+    assert_eq!(count("B", " only on this line"), only_b, "{summary}");
+    assert_eq!(
+        count("A", " duplicates dropped") + count("B", " duplicates dropped"),
+        shared,
+        "{summary}"
+    );
+}

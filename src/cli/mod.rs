@@ -158,17 +158,6 @@ pub fn positive_seconds(s: &str) -> Result<f64, String> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cli_is_consistent() {
-        use clap::CommandFactory;
-        Cli::command().debug_assert();
-    }
-}
-
 /// The ingest node's `input` for the command's inputs: one path, or the list of lines.
 pub fn inputs_value(paths: &[std::path::PathBuf]) -> serde_yaml_ng::Value {
     use serde_yaml_ng::Value;
@@ -179,5 +168,16 @@ pub fn inputs_value(paths: &[std::path::PathBuf]) -> serde_yaml_ng::Value {
                 .map(|p| Value::from(p.display().to_string()))
                 .collect(),
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cli_is_consistent() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
     }
 }

@@ -17,7 +17,9 @@ use std::time::Instant;
 
 use super::params::{Positive, Seconds};
 use super::runner::{Ending, Node, Pub, Setup};
-use crate::convert::{self, ReportMessage, from_event, from_sensor_bias};
+use crate::convert::{
+    self, ReportMessage, from_adsb_report, from_event, from_radar_plot, from_sensor_bias,
+};
 use crate::msg::{
     AdsbReport, AdsbReportArray, CorrectedAdsbReport, CorrectedPlot, LatencyEstimate, RadarPlot,
     RadarPlotArray, ReferenceTrajectory, Segment, SensorBias,
@@ -106,6 +108,9 @@ pub struct Corrector {
     latest: Option<(u64, Biases, SensorBias)>,
     final_seen: bool,
     corrections: Corrections,
+    /// The reports corrected lately, to leave out the copies a second ingest gives.
+    seen: super::association::SeenReports,
+    copies: u64,
     plane: Option<SystemPlane>,
     date_days: i64,
     lat_out: Pub<LatencyEstimate>,
@@ -219,13 +224,27 @@ impl Corrector {
     }
 
     async fn correct_plot(&mut self, m: RadarPlot) -> anyhow::Result<()> {
+        if !self.first_copy(&from_radar_plot(&m)) {
+            return Ok(());
+        }
         let out = self.plots_out.as_ref();
         correct(&mut self.corrections, out, self.plane, self.date_days, &m).await
     }
 
     async fn correct_adsb(&mut self, m: AdsbReport) -> anyhow::Result<()> {
+        if !self.first_copy(&from_adsb_report(&m)) {
+            return Ok(());
+        }
         let out = self.adsb_out.as_ref();
         correct(&mut self.corrections, out, self.plane, self.date_days, &m).await
+    }
+
+    /// Whether the report is not a copy of one corrected already (another ingest of a hot
+    /// standby pair gave it: see [`super::association::Standby`]).
+    fn first_copy(&mut self, r: &survfuse_core::report::Report) -> bool {
+        let first = self.seen.first(r);
+        self.copies += u64::from(!first);
+        first
     }
 }
 
@@ -315,6 +334,8 @@ impl Node for Corrector {
                 c.set_early_biases(p.early_biases);
                 c
             },
+            seen: super::association::SeenReports::new(super::association::STANDBY_WINDOW_S),
+            copies: 0,
             plane: s.common.plane,
             date_days: s.common.date_days,
             lat_out: s.publisher(topics::LATENCY)?,
@@ -451,13 +472,21 @@ impl Node for Corrector {
         let lost = self.malformed + u64::from(biases.is_none());
         Ok(Ending {
             summary: format!(
-                "{} aircraft with a UL, {} reference pieces ({} waited for their UL), {} corrected plots, {} corrected ADS-B reports; {} events taken with other biases than their own",
+                "{} aircraft with a UL, {} reference pieces ({} waited for their UL), {} corrected plots, {} corrected ADS-B reports; {} events taken with other biases than their own{}",
                 self.finals.len(),
                 self.stage.pieces,
                 self.stage.held_pieces,
                 self.plots_out.as_ref().map_or(0, Pub::count),
                 self.adsb_out.as_ref().map_or(0, Pub::count),
-                self.inexact
+                self.inexact,
+                if self.copies > 0 {
+                    format!(
+                        "; {} copies of a report another ingest had given left out",
+                        self.copies
+                    )
+                } else {
+                    String::new()
+                }
             ),
             lost_data: lost > 0,
             dropped: self.malformed,
