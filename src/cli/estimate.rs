@@ -170,6 +170,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
     if let Some(path) = &args.json {
         let doc = Results {
             input: Some(args.input.name()),
+            lines: read.line_results(),
             convention: TIME_CONVENTION.into(),
             radar_bias: Some(rows),
             radar_bias_other_methods: vec![rows_thesis, rows_ref, rows_joint],

@@ -218,6 +218,7 @@ pub fn evaluate(args: &Args) -> anyhow::Result<Evaluation> {
     let out = ev.finish(other)?;
     let mut results = out.results;
     results.input = Some(args.input.name());
+    results.lines = read.line_results();
     let counts = results.counts.get_or_insert_with(Default::default);
     counts.reports = read.reports;
 

@@ -112,6 +112,19 @@ pub struct Read {
 }
 
 impl Read {
+    /// The lines' counts for the results JSON (empty for a single input).
+    pub fn line_results(&self) -> Vec<survfuse::results::LineSummary> {
+        self.lines
+            .iter()
+            .map(|(name, c)| survfuse::results::LineSummary {
+                input: name.clone(),
+                records: c.records,
+                duplicates: c.duplicates,
+                only_here: c.only_here,
+            })
+            .collect()
+    }
+
     /// One summary line per redundant line (none for a single input): what it delivered,
     /// the copies dropped, and what only it had.
     pub fn line_summary(&self) -> Vec<String> {

@@ -40,6 +40,9 @@ pub struct Results {
     /// The input, as given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub input: Option<String>,
+    /// With several inputs (redundant lines of one feed): what each line delivered.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lines: Vec<LineSummary>,
     /// The frame of time offsets and ULs ([`TIME_CONVENTION`]).
     #[serde(default)]
     pub convention: String,
@@ -67,6 +70,19 @@ pub struct Results {
     /// One sentence on what the latency model gained in turns (with truth).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub verdict: Option<String>,
+}
+
+/// One of several redundant input lines: what it delivered.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LineSummary {
+    /// The input (file or address).
+    pub input: String,
+    /// Records it delivered.
+    pub records: u64,
+    /// Of them, copies of a record another line (or itself) had delivered first: dropped.
+    pub duplicates: u64,
+    /// Records no other line delivered.
+    pub only_here: u64,
 }
 
 impl Results {
