@@ -69,6 +69,21 @@ pub struct Args {
     /// `live`: replay only the first minutes of the feed (default: all of it).
     #[arg(long)]
     pub minutes: Option<f64>,
+    /// Print the figures as one JSON document (scenario, machine, and per figure its text,
+    /// `value` and `unit`) instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `survfuse bench --json`: what was measured, where, and the figures.
+#[derive(Debug, serde::Serialize)]
+struct BenchJson<'a> {
+    scenario: &'a str,
+    seed: u64,
+    datagrams: usize,
+    machine: String,
+    lost_data: bool,
+    figures: &'a [Row],
 }
 
 /// One line of the table.
@@ -155,6 +170,18 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         .max()
         .unwrap_or(0)
         .max(4);
+    if args.json {
+        let doc = BenchJson {
+            scenario: &scenario.name,
+            seed: scenario.seed,
+            datagrams: sim.datagrams.len(),
+            machine: bench::machine(),
+            lost_data: lost,
+            figures: &rows,
+        };
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+        return Ok(if lost { Outcome::LostData } else { Outcome::Ok });
+    }
     println!("{:<fw$} {:<ww$} {:>9}  rate", "figure", "work", "time (s)");
     for r in &rows {
         println!(
@@ -385,6 +412,8 @@ fn cpu_row(figure: &str, cpu: Option<(f64, f64)>, reports: u64) -> Option<Row> {
             "{:.1} µs per report",
             (user + system) / reports.max(1) as f64 * 1e6
         ),
+        value: Some((user + system) / reports.max(1) as f64 * 1e6),
+        unit: "µs CPU per report".into(),
     })
 }
 
@@ -407,6 +436,8 @@ fn drops_row(label: &str, drops: Option<u64>) -> Option<Row> {
         work: format!("{d} (buffers full; DDS repairs them, later)"),
         seconds: 0.0,
         rate: why,
+        value: Some(d as f64),
+        unit: "datagrams dropped".into(),
     })
 }
 
@@ -592,24 +623,32 @@ fn dds(
                     ),
                     seconds: data_span_s / rate,
                     rate: format!("p50 {n50:.2} ms, p99 {n99:.2} ms, max {nmax:.1} ms"),
+                    value: Some(n50),
+                    unit: "ms (p50)".into(),
                 },
                 Row {
                     figure: format!("{label}: ingest → system track published"),
                     work: format!("{n_tracks} track updates (fusion_tracker, on every update)"),
                     seconds: data_span_s / rate,
                     rate: format!("p50 {t50:.2} ms, p99 {t99:.2} ms, max {tmax:.1} ms"),
+                    value: Some(t50),
+                    unit: "ms (p50)".into(),
                 },
                 Row {
                     figure: format!("{label}: ingest → a subscriber"),
                     work: format!("{got} of {sent} packets, {data_span_s:.0} s of data"),
                     seconds: data_span_s / rate,
                     rate: format!("p50 {s50:.2} ms, p99 {s99:.2} ms, max {smax:.1} ms"),
+                    value: Some(s50),
+                    unit: "ms (p50)".into(),
                 },
                 Row {
                     figure: format!("{label}: first SensorBias / first UL"),
                     work: format!("{} / {}", first(w.first_bias_s), first(w.first_ul_s)),
                     seconds: wall,
                     rate: String::new(),
+                    value: None,
+                    unit: String::new(),
                 },
             ],
             lossy,
@@ -640,6 +679,8 @@ fn dds(
                 ),
                 seconds: e2e_s,
                 rate: format!("{:.0}× real time", span_s / e2e_s.max(1e-9)),
+                value: Some(span_s / e2e_s.max(1e-9)),
+                unit: "× real time".into(),
             }],
             lossy,
         ));
@@ -692,12 +733,16 @@ fn dds(
             work: format!("{got} of {sent} {unit}{of_reports} ({loss})"),
             seconds: assoc_s,
             rate: si(reports as f64 / assoc_s.max(1e-9), "reports"),
+            value: Some(reports as f64 / assoc_s.max(1e-9)),
+            unit: "reports/s".into(),
         },
         Row {
             figure: format!("{label}: four processes end to end"),
             work: format!("first report → last result ({wall:.1} s wall)"),
             seconds: e2e_s,
             rate: si(reports as f64 / e2e_s.max(1e-9), "reports"),
+            value: Some(reports as f64 / e2e_s.max(1e-9)),
+            unit: "reports/s".into(),
         },
     ];
     // the four processes' CPU time (start-up and discovery included): steadier on a shared
@@ -777,6 +822,8 @@ fn tracker(scenario: &Scenario, sim: &Simulation, domain: u16) -> anyhow::Result
             si(got as f64 / secs.max(1e-9), "reports"),
             span_s / secs.max(1e-9)
         ),
+        value: Some(got as f64 / secs.max(1e-9)),
+        unit: "reports/s".into(),
     }];
     rows.extend(cpu_row("tracker: CPU of replay and fusion_tracker", cpu, n));
     rows.extend(drops_row("tracker", drops));

@@ -23,6 +23,12 @@ pub struct Figure {
     pub seconds: f64,
     /// The rate, in its unit (`records/s` …), with anything else worth a look.
     pub rate: String,
+    /// The figure's number, for machines: in [`Figure::unit`] (None when it has none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub value: Option<f64>,
+    /// The unit of [`Figure::value`]: `records/s`, `reports/s`, `ms (p50)`, …
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub unit: String,
 }
 
 /// This machine: cores and CPU model.
@@ -85,6 +91,8 @@ pub fn decode(datagrams: &[&[u8]], min_s: f64) -> Figure {
             si(records as f64 / per, "records"),
             bytes as f64 / per / 1e6
         ),
+        value: Some(records as f64 / per),
+        unit: "records/s".into(),
     }
 }
 
@@ -108,5 +116,7 @@ pub fn chain(datagrams: &[&[u8]], options: &ReportOptions, min_s: f64) -> Figure
         work: format!("{n_reports} reports, {n_refs} references, ×{n}"),
         seconds: per,
         rate: si(n_reports as f64 / per, "reports"),
+        value: Some(n_reports as f64 / per),
+        unit: "reports/s".into(),
     }
 }

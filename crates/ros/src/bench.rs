@@ -93,12 +93,16 @@ pub fn bag(
             work: format!("{n} messages, {:.1} MB file", size as f64 / 1e6),
             seconds: write_s,
             rate: si(n as f64 / write_s, "messages"),
+            value: Some(n as f64 / write_s),
+            unit: "messages/s".into(),
         },
         Figure {
             figure: "bag: read back".into(),
             work: format!("{n} messages, CRCs checked"),
             seconds: read_s,
             rate: si(n as f64 / read_s, "messages"),
+            value: Some(n as f64 / read_s),
+            unit: "messages/s".into(),
         },
     ])
 }
