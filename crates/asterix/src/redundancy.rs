@@ -22,6 +22,9 @@ use crate::DecodedRecord;
 /// milliseconds), well short of a radar's scan.
 pub const DEFAULT_WINDOW_S: f64 = 2.0;
 
+/// Records without a time of day (and before the first with one) kept, at most.
+pub const UNTIMED_KEPT: usize = 10_000;
+
 /// One line's counts.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct LineCounts {
@@ -110,7 +113,12 @@ impl Redundancy {
                 self.order.pop_front();
                 continue;
             };
-            let old = age(self.newest_s, seen.time_s) > self.window_s || !seen.time_s.is_finite();
+            // a record without a time of day (CAT001) is kept for as many records as fit
+            let old = if seen.time_s.is_finite() && self.newest_s.is_finite() {
+                age(self.newest_s, seen.time_s) > self.window_s
+            } else {
+                self.order.len() > UNTIMED_KEPT
+            };
             if !(all || old) {
                 break;
             }
@@ -240,5 +248,35 @@ mod tests {
             ],
         );
         assert_eq!(got, [true, true, false, true, true]);
+    }
+
+    #[test]
+    fn records_without_a_time_of_day_are_still_found_twice() {
+        use crate::cat001::Cat001PlotRecord;
+        let plot001 = |rho: f64| {
+            let r = Cat001PlotRecord {
+                i010: Some(DataSourceId { sac: 1, sic: 9 }),
+                i040: Some(crate::cat001::MeasuredPolar {
+                    rho_m: rho,
+                    theta_rad: 0.5,
+                }),
+                ..Default::default()
+            };
+            let mut out = Vec::new();
+            crate::write_block(1, &mut out, |o| r.encode(o)).unwrap();
+            out
+        };
+        let mut red = Redundancy::new(2.0);
+        let got = run(
+            &mut red,
+            &[
+                (0, plot001(10_000.0)),
+                (0, plot001(20_000.0)),
+                (1, plot001(10_000.0)),
+            ],
+        );
+        assert_eq!(got, [true, true, false]);
+        red.finish();
+        assert_eq!(red.lines()[0].only_here, 1);
     }
 }

@@ -286,6 +286,8 @@ fn take_live(
 /// How much of each line the merge reads before it hands anything on, to learn the lines'
 /// delays from the datagrams they have in common, µs of merge time.
 const ALIGN_US: i64 = 2_000_000;
+/// … or at most this many datagrams of a line (a line without times would be read whole).
+const ALIGN_MAX: usize = 20_000;
 /// Copies remembered for learning the delays, µs of merge time.
 const REMEMBER_US: i64 = 10_000_000;
 /// Delay samples a line's delay is the least of.
@@ -360,6 +362,7 @@ fn merge(
     // learn the delays from the start of every line
     for i in 0..n {
         while open[i]
+            && heads[i].len() < ALIGN_MAX
             && heads[i]
                 .back()
                 .zip(heads[i].front())
