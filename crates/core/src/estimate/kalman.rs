@@ -35,7 +35,13 @@ pub struct AugmentedKf {
     pub x: Vec<f64>,
     /// Covariance, row-major n×n.
     pub p: Vec<f64>,
-    m: Vec<f64>,
+    /// The columns of M = P Hᵀ and of the gain K of the last update (scratch, kept so an
+    /// update allocates nothing).
+    m0: Vec<f64>,
+    m1: Vec<f64>,
+    k0: Vec<f64>,
+    k1: Vec<f64>,
+    /// K interleaved, n × 2 row-major, for [`AugmentedKf::gain`].
     k: Vec<f64>,
 }
 
@@ -52,7 +58,10 @@ impl AugmentedKf {
             n,
             x: x0,
             p,
-            m: vec![0.0; 2 * n],
+            m0: vec![0.0; n],
+            m1: vec![0.0; n],
+            k0: vec![0.0; n],
+            k1: vec![0.0; n],
             k: vec![0.0; 2 * n],
         }
     }
@@ -103,29 +112,33 @@ impl AugmentedKf {
 
     /// Updates with `z` (2 values), the sparse rows of H and R (2×2, row-major); rejects the
     /// measurement if its normalised innovation squared exceeds `gate_chi2`.
+    ///
+    /// Every element is computed by the same operations in the same order as the textbook
+    /// loops (so the result does not depend on how the loops are laid out); the columns of
+    /// M and K are kept apart (`m0`, `m1`, `k0`, `k1`) so the n × n correction is a run of
+    /// contiguous rows the compiler vectorises, with no index arithmetic per element.
     pub fn update(&mut self, z: [f64; 2], h: &Row2, r: [[f64; 2]; 2], gate_chi2: f64) -> Update {
         let n = self.n;
-        // M = P Hᵀ (n×2), ν = z − Hx
+        // M = P Hᵀ (n×2) from the non-zero columns of H only, ν = z − Hx
         let mut nu = [z[0], z[1]];
-        for k in 0..2 {
-            for &(j, v) in &h.h[k] {
+        for (k, (hk, mk)) in h.h.iter().zip([&mut self.m0, &mut self.m1]).enumerate() {
+            for &(j, v) in hk {
                 nu[k] -= v * self.x[j];
             }
-            for i in 0..n {
-                let row = &self.p[i * n..(i + 1) * n];
+            for (row, out) in self.p.chunks_exact(n).zip(mk.iter_mut()) {
                 let mut s = 0.0;
-                for &(j, v) in &h.h[k] {
+                for &(j, v) in hk {
                     s += row[j] * v;
                 }
-                self.m[i * 2 + k] = s;
+                *out = s;
             }
         }
         // S = H M + R
         let mut s = r;
-        for k in 0..2 {
-            for l in 0..2 {
-                for &(j, v) in &h.h[k] {
-                    s[k][l] += v * self.m[j * 2 + l];
+        for (k, hk) in h.h.iter().enumerate() {
+            for (l, ml) in [&self.m0, &self.m1].into_iter().enumerate() {
+                for &(j, v) in hk {
+                    s[k][l] += v * ml[j];
                 }
             }
         }
@@ -145,35 +158,40 @@ impl AugmentedKf {
         if d2 > gate_chi2 {
             return Update::Gated(d2);
         }
-        // K = M S⁻¹
-        for i in 0..n {
-            let (m0, m1) = (self.m[i * 2], self.m[i * 2 + 1]);
-            self.k[i * 2] = m0 * si[0][0] + m1 * si[1][0];
-            self.k[i * 2 + 1] = m0 * si[0][1] + m1 * si[1][1];
+        // K = M S⁻¹, x ← x + K ν
+        for ((((x, k), k0), k1), (&m0, &m1)) in self
+            .x
+            .iter_mut()
+            .zip(self.k.chunks_exact_mut(2))
+            .zip(self.k0.iter_mut())
+            .zip(self.k1.iter_mut())
+            .zip(self.m0.iter().zip(&self.m1))
+        {
+            *k0 = m0 * si[0][0] + m1 * si[1][0];
+            *k1 = m0 * si[0][1] + m1 * si[1][1];
+            k[0] = *k0;
+            k[1] = *k1;
+            *x += *k0 * nu[0] + *k1 * nu[1];
         }
-        for i in 0..n {
-            self.x[i] += self.k[i * 2] * nu[0] + self.k[i * 2 + 1] * nu[1];
-        }
-        // Joseph form: P − K Mᵀ − M Kᵀ + K S Kᵀ
-        for i in 0..n {
-            let (ki0, ki1) = (self.k[i * 2], self.k[i * 2 + 1]);
-            let (mi0, mi1) = (self.m[i * 2], self.m[i * 2 + 1]);
+        // Joseph form: P − K Mᵀ − M Kᵀ + K S Kᵀ, row by row
+        let (k0, k1, m0, m1) = (&self.k0, &self.k1, &self.m0, &self.m1);
+        for (((row, &ki0), &ki1), (&mi0, &mi1)) in self
+            .p
+            .chunks_exact_mut(n)
+            .zip(k0)
+            .zip(k1)
+            .zip(m0.iter().zip(m1))
+        {
             let ks0 = ki0 * s[0][0] + ki1 * s[1][0];
             let ks1 = ki0 * s[0][1] + ki1 * s[1][1];
-            for j in 0..n {
-                let (kj0, kj1) = (self.k[j * 2], self.k[j * 2 + 1]);
-                let (mj0, mj1) = (self.m[j * 2], self.m[j * 2 + 1]);
-                self.p[i * n + j] +=
+            for ((pij, (&kj0, &kj1)), (&mj0, &mj1)) in
+                row.iter_mut().zip(k0.iter().zip(k1)).zip(m0.iter().zip(m1))
+            {
+                *pij +=
                     -(ki0 * mj0 + ki1 * mj1) - (mi0 * kj0 + mi1 * kj1) + (ks0 * kj0 + ks1 * kj1);
             }
         }
-        for i in 0..n {
-            for j in i + 1..n {
-                let a = 0.5 * (self.p[i * n + j] + self.p[j * n + i]);
-                self.p[i * n + j] = a;
-                self.p[j * n + i] = a;
-            }
-        }
+        symmetrise(&mut self.p, n);
         Update::Used(d2)
     }
 
@@ -193,6 +211,25 @@ impl AugmentedKf {
             }
         }
         out
+    }
+}
+
+/// Replaces each off-diagonal pair of the row-major n × n `p` by its mean,
+/// `0.5 · (p[i][j] + p[j][i])` (each pair once, so the order does not matter).
+fn symmetrise(p: &mut [f64], n: usize) {
+    for i in 0..n {
+        let (top, below) = p.split_at_mut((i + 1) * n);
+        let upper = top
+            .chunks_exact_mut(n)
+            .last()
+            .map_or(&mut [][..], |r| &mut r[i + 1..]);
+        for (pij, row_j) in upper.iter_mut().zip(below.chunks_exact_mut(n)) {
+            if let Some(pji) = row_j.get_mut(i) {
+                let a = 0.5 * (*pij + *pji);
+                *pij = a;
+                *pji = a;
+            }
+        }
     }
 }
 
