@@ -3,6 +3,7 @@
 //! process for the offline commands.
 
 use std::collections::BTreeMap;
+use std::sync::OnceLock;
 
 use super::{StreamParams, TrackEvent, TrackPiece, TrackStage};
 use crate::associate::TrackKey;
@@ -20,13 +21,15 @@ use survfuse_asterix::item::DataSourceId;
 /// the noise it carries, its estimate added to the information accumulator — or, with
 /// [`Combine::Joint`], the section's information added to the joint estimate. After every
 /// event the sensor biases are those of every section so far, and their version is the
-/// event's sequence number.
+/// event's sequence number. They are solved for when first asked after a change, not at every
+/// section: a consumer that reads them once at the end pays for one solve.
 #[derive(Debug, Clone)]
 pub struct BiasStage {
     params: BiasParams,
     acc: BiasAccumulator,
     joint: Option<JointAccumulator>,
-    set: BiasSet,
+    /// The biases of the accumulator as it is; empty after a change until asked for.
+    set: OnceLock<BiasSet>,
     noise: BTreeMap<DataSourceId, RadarNoise>,
     version: Option<u64>,
     sections: u64,
@@ -42,7 +45,7 @@ impl BiasStage {
             acc: BiasAccumulator::new(combine),
             joint: (combine == Combine::Joint)
                 .then(|| JointAccumulator::new(JointParams::default())),
-            set: BiasSet::default(),
+            set: OnceLock::from(BiasSet::default()),
             noise: BTreeMap::new(),
             version: None,
             sections: 0,
@@ -62,14 +65,14 @@ impl BiasStage {
         self.sections += 1;
         if let Some(j) = &mut self.joint {
             if j.add_segment(segment, noise).is_some() {
-                self.set = j.solve_set();
+                self.set = OnceLock::new();
                 self.changed = true;
             }
             return None;
         }
         let tb = bias::estimate_trajectory(segment, noise, &self.params)?;
         self.acc.add(&tb);
-        self.set = self.acc.solve_set();
+        self.set = OnceLock::new();
         self.changed = true;
         Some(tb)
     }
@@ -81,12 +84,15 @@ impl BiasStage {
 
     /// The current sensor biases.
     pub fn biases(&self) -> &[SensorBias] {
-        &self.set.biases
+        &self.bias_set().biases
     }
 
     /// The current sensor biases with their joint covariance.
     pub fn bias_set(&self) -> &BiasSet {
-        &self.set
+        self.set.get_or_init(|| match &self.joint {
+            Some(j) => j.solve_set(),
+            None => self.acc.solve_set(),
+        })
     }
 
     /// The radar noise they were estimated with.
