@@ -41,6 +41,9 @@ pub struct AugmentedKf {
     m1: Vec<f64>,
     k0: Vec<f64>,
     k1: Vec<f64>,
+    /// The columns of K S.
+    ks0: Vec<f64>,
+    ks1: Vec<f64>,
     /// K interleaved, n × 2 row-major, for [`AugmentedKf::gain`].
     k: Vec<f64>,
 }
@@ -62,6 +65,8 @@ impl AugmentedKf {
             m1: vec![0.0; n],
             k0: vec![0.0; n],
             k1: vec![0.0; n],
+            ks0: vec![0.0; n],
+            ks1: vec![0.0; n],
             k: vec![0.0; 2 * n],
         }
     }
@@ -115,8 +120,9 @@ impl AugmentedKf {
     ///
     /// Every element is computed by the same operations in the same order as the textbook
     /// loops (so the result does not depend on how the loops are laid out); the columns of
-    /// M and K are kept apart (`m0`, `m1`, `k0`, `k1`) so the n × n correction is a run of
-    /// contiguous rows the compiler vectorises, with no index arithmetic per element.
+    /// M and K are kept apart (`m0`, `m1`, `k0`, `k1`), and the n × n correction and the
+    /// symmetrisation are one walk over the upper triangle with no index arithmetic per
+    /// element.
     pub fn update(&mut self, z: [f64; 2], h: &Row2, r: [[f64; 2]; 2], gate_chi2: f64) -> Update {
         let n = self.n;
         // M = P Hᵀ (n×2) from the non-zero columns of H only, ν = z − Hx
@@ -173,25 +179,62 @@ impl AugmentedKf {
             k[1] = *k1;
             *x += *k0 * nu[0] + *k1 * nu[1];
         }
-        // Joseph form: P − K Mᵀ − M Kᵀ + K S Kᵀ, row by row
-        let (k0, k1, m0, m1) = (&self.k0, &self.k1, &self.m0, &self.m1);
-        for (((row, &ki0), &ki1), (&mi0, &mi1)) in self
-            .p
-            .chunks_exact_mut(n)
-            .zip(k0)
-            .zip(k1)
-            .zip(m0.iter().zip(m1))
+        // Joseph form: P − K Mᵀ − M Kᵀ + K S Kᵀ, then each off-diagonal pair replaced by
+        // its mean, in one walk over the upper triangle. With D = −K Mᵀ − M Kᵀ + K S Kᵀ,
+        // D_ij and D_ji share −(Kᵢ·Mⱼ) − (Mᵢ·Kⱼ) bit for bit (negation is exact and rounding
+        // symmetric); they differ only in (KS)ᵢ·Kⱼ against (KS)ⱼ·Kᵢ.
+        for ((((ks0, ks1), &k0), &k1), _) in self
+            .ks0
+            .iter_mut()
+            .zip(self.ks1.iter_mut())
+            .zip(&self.k0)
+            .zip(&self.k1)
+            .zip(0..n)
         {
-            let ks0 = ki0 * s[0][0] + ki1 * s[1][0];
-            let ks1 = ki0 * s[0][1] + ki1 * s[1][1];
-            for ((pij, (&kj0, &kj1)), (&mj0, &mj1)) in
-                row.iter_mut().zip(k0.iter().zip(k1)).zip(m0.iter().zip(m1))
+            *ks0 = k0 * s[0][0] + k1 * s[1][0];
+            *ks1 = k0 * s[0][1] + k1 * s[1][1];
+        }
+        let (k0, k1, m0, m1) = (&self.k0, &self.k1, &self.m0, &self.m1);
+        let (ks0, ks1) = (&self.ks0, &self.ks1);
+        for i in 0..n {
+            let (top, below) = self.p.split_at_mut((i + 1) * n);
+            let Some(row) = top.chunks_exact_mut(n).last() else {
+                break;
+            };
+            let (Some(&ki0), Some(&ki1), Some(&mi0), Some(&mi1), Some(&ksi0), Some(&ksi1)) = (
+                k0.get(i),
+                k1.get(i),
+                m0.get(i),
+                m1.get(i),
+                ks0.get(i),
+                ks1.get(i),
+            ) else {
+                break;
+            };
+            let (diagonal, upper) = row.split_at_mut(i + 1);
+            if let Some(pii) = diagonal.last_mut() {
+                *pii +=
+                    -(ki0 * mi0 + ki1 * mi1) - (mi0 * ki0 + mi1 * ki1) + (ksi0 * ki0 + ksi1 * ki1);
+            }
+            let j0 = i + 1;
+            for ((((pij, row_j), (&kj0, &kj1)), (&mj0, &mj1)), (&ksj0, &ksj1)) in upper
+                .iter_mut()
+                .zip(below.chunks_exact_mut(n))
+                .zip(k0[j0..].iter().zip(&k1[j0..]))
+                .zip(m0[j0..].iter().zip(&m1[j0..]))
+                .zip(ks0[j0..].iter().zip(&ks1[j0..]))
             {
-                *pij +=
-                    -(ki0 * mj0 + ki1 * mj1) - (mi0 * kj0 + mi1 * kj1) + (ks0 * kj0 + ks1 * kj1);
+                let Some(pji) = row_j.get_mut(i) else {
+                    continue;
+                };
+                let e = -(ki0 * mj0 + ki1 * mj1) - (mi0 * kj0 + mi1 * kj1);
+                let dij = e + (ksi0 * kj0 + ksi1 * kj1);
+                let dji = e + (ksj0 * ki0 + ksj1 * ki1);
+                let a = 0.5 * ((*pij + dij) + (*pji + dji));
+                *pij = a;
+                *pji = a;
             }
         }
-        symmetrise(&mut self.p, n);
         Update::Used(d2)
     }
 
@@ -211,25 +254,6 @@ impl AugmentedKf {
             }
         }
         out
-    }
-}
-
-/// Replaces each off-diagonal pair of the row-major n × n `p` by its mean,
-/// `0.5 · (p[i][j] + p[j][i])` (each pair once, so the order does not matter).
-fn symmetrise(p: &mut [f64], n: usize) {
-    for i in 0..n {
-        let (top, below) = p.split_at_mut((i + 1) * n);
-        let upper = top
-            .chunks_exact_mut(n)
-            .last()
-            .map_or(&mut [][..], |r| &mut r[i + 1..]);
-        for (pij, row_j) in upper.iter_mut().zip(below.chunks_exact_mut(n)) {
-            if let Some(pji) = row_j.get_mut(i) {
-                let a = 0.5 * (*pij + *pji);
-                *pij = a;
-                *pji = a;
-            }
-        }
     }
 }
 
