@@ -335,4 +335,109 @@ mod tests {
             Update::Singular
         );
     }
+
+    /// The update as first written: a dense n × n Joseph correction, then a separate
+    /// symmetrisation pass. The structured update must give the same bits.
+    fn dense_update(x: &mut [f64], p: &mut [f64], z: [f64; 2], h: &Row2, r: [[f64; 2]; 2]) {
+        let n = x.len();
+        let mut m = vec![0.0; 2 * n];
+        let mut k = vec![0.0; 2 * n];
+        let mut nu = [z[0], z[1]];
+        for c in 0..2 {
+            for &(j, v) in &h.h[c] {
+                nu[c] -= v * x[j];
+            }
+            for i in 0..n {
+                let mut s = 0.0;
+                for &(j, v) in &h.h[c] {
+                    s += p[i * n + j] * v;
+                }
+                m[i * 2 + c] = s;
+            }
+        }
+        let mut s = r;
+        for c in 0..2 {
+            for l in 0..2 {
+                for &(j, v) in &h.h[c] {
+                    s[c][l] += v * m[j * 2 + l];
+                }
+            }
+        }
+        let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+        let si = [
+            [s[1][1] / det, -s[0][1] / det],
+            [-s[1][0] / det, s[0][0] / det],
+        ];
+        for i in 0..n {
+            let (m0, m1) = (m[i * 2], m[i * 2 + 1]);
+            k[i * 2] = m0 * si[0][0] + m1 * si[1][0];
+            k[i * 2 + 1] = m0 * si[0][1] + m1 * si[1][1];
+        }
+        for i in 0..n {
+            x[i] += k[i * 2] * nu[0] + k[i * 2 + 1] * nu[1];
+        }
+        for i in 0..n {
+            let (ki0, ki1) = (k[i * 2], k[i * 2 + 1]);
+            let (mi0, mi1) = (m[i * 2], m[i * 2 + 1]);
+            let ks0 = ki0 * s[0][0] + ki1 * s[1][0];
+            let ks1 = ki0 * s[0][1] + ki1 * s[1][1];
+            for j in 0..n {
+                let (kj0, kj1) = (k[j * 2], k[j * 2 + 1]);
+                let (mj0, mj1) = (m[j * 2], m[j * 2 + 1]);
+                p[i * n + j] +=
+                    -(ki0 * mj0 + ki1 * mj1) - (mi0 * kj0 + mi1 * kj1) + (ks0 * kj0 + ks1 * kj1);
+            }
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                let a = 0.5 * (p[i * n + j] + p[j * n + i]);
+                p[i * n + j] = a;
+                p[j * n + i] = a;
+            }
+        }
+    }
+
+    #[test]
+    fn gives_the_bits_of_the_dense_update() {
+        // 4 states + 3 radars of 6 terms + 2 ADS-B terms, radar and ADS-B rows in turn
+        let n = 4 + 18 + 2;
+        let x0: Vec<f64> = (0..n).map(|i| 0.1 * i as f64).collect();
+        let var0: Vec<f64> = (0..n).map(|i| 1.0 + 0.37 * i as f64).collect();
+        let mut f = AugmentedKf::new(x0.clone(), &var0);
+        let (mut x, mut p) = (x0, f.p.clone());
+        for step in 0..60 {
+            let t = step as f64;
+            let rows = if step % 3 == 2 {
+                Row2 {
+                    h: [vec![(0, 1.0), (22, 1.0)], vec![(1, 1.0), (23, 1.0)]],
+                }
+            } else {
+                let off = 4 + 6 * (step % 3);
+                let row = |k: usize| {
+                    let mut r = vec![(k, 1.0)];
+                    r.extend((0..6).map(|b| (off + b, (t * 0.3 + (k * 6 + b) as f64).sin())));
+                    r
+                };
+                Row2 {
+                    h: [row(0), row(1)],
+                }
+            };
+            f.predict(1.5, 0.4);
+            let mut g = AugmentedKf::new(x.clone(), &[]);
+            g.p = p.clone();
+            g.predict(1.5, 0.4);
+            p = g.p.clone();
+            x = g.x.clone();
+            let z = [x[0] + (t * 1.7).cos() * 30.0, x[1] + (t * 0.9).sin() * 30.0];
+            let r = [[400.0, 35.0], [35.0, 900.0]];
+            assert!(matches!(
+                f.update(z, &rows, r, f64::INFINITY),
+                Update::Used(_)
+            ));
+            dense_update(&mut x, &mut p, z, &rows, r);
+            for (a, b) in f.x.iter().zip(&x).chain(f.p.iter().zip(&p)) {
+                assert_eq!(a.to_bits(), b.to_bits(), "step {step}");
+            }
+        }
+    }
 }
