@@ -35,7 +35,16 @@ pub struct AugmentedKf {
     pub x: Vec<f64>,
     /// Covariance, row-major n×n.
     pub p: Vec<f64>,
-    m: Vec<f64>,
+    /// The columns of M = P Hᵀ and of the gain K of the last update (scratch, kept so an
+    /// update allocates nothing).
+    m0: Vec<f64>,
+    m1: Vec<f64>,
+    k0: Vec<f64>,
+    k1: Vec<f64>,
+    /// The columns of K S.
+    ks0: Vec<f64>,
+    ks1: Vec<f64>,
+    /// K interleaved, n × 2 row-major, for [`AugmentedKf::gain`].
     k: Vec<f64>,
 }
 
@@ -52,7 +61,12 @@ impl AugmentedKf {
             n,
             x: x0,
             p,
-            m: vec![0.0; 2 * n],
+            m0: vec![0.0; n],
+            m1: vec![0.0; n],
+            k0: vec![0.0; n],
+            k1: vec![0.0; n],
+            ks0: vec![0.0; n],
+            ks1: vec![0.0; n],
             k: vec![0.0; 2 * n],
         }
     }
@@ -103,29 +117,34 @@ impl AugmentedKf {
 
     /// Updates with `z` (2 values), the sparse rows of H and R (2×2, row-major); rejects the
     /// measurement if its normalised innovation squared exceeds `gate_chi2`.
+    ///
+    /// Every element is computed by the same operations in the same order as the textbook
+    /// loops (so the result does not depend on how the loops are laid out); the columns of
+    /// M and K are kept apart (`m0`, `m1`, `k0`, `k1`), and the n × n correction and the
+    /// symmetrisation are one walk over the upper triangle with no index arithmetic per
+    /// element.
     pub fn update(&mut self, z: [f64; 2], h: &Row2, r: [[f64; 2]; 2], gate_chi2: f64) -> Update {
         let n = self.n;
-        // M = P Hᵀ (n×2), ν = z − Hx
+        // M = P Hᵀ (n×2) from the non-zero columns of H only, ν = z − Hx
         let mut nu = [z[0], z[1]];
-        for k in 0..2 {
-            for &(j, v) in &h.h[k] {
+        for (k, (hk, mk)) in h.h.iter().zip([&mut self.m0, &mut self.m1]).enumerate() {
+            for &(j, v) in hk {
                 nu[k] -= v * self.x[j];
             }
-            for i in 0..n {
-                let row = &self.p[i * n..(i + 1) * n];
+            for (row, out) in self.p.chunks_exact(n).zip(mk.iter_mut()) {
                 let mut s = 0.0;
-                for &(j, v) in &h.h[k] {
+                for &(j, v) in hk {
                     s += row[j] * v;
                 }
-                self.m[i * 2 + k] = s;
+                *out = s;
             }
         }
         // S = H M + R
         let mut s = r;
-        for k in 0..2 {
-            for l in 0..2 {
-                for &(j, v) in &h.h[k] {
-                    s[k][l] += v * self.m[j * 2 + l];
+        for (k, hk) in h.h.iter().enumerate() {
+            for (l, ml) in [&self.m0, &self.m1].into_iter().enumerate() {
+                for &(j, v) in hk {
+                    s[k][l] += v * ml[j];
                 }
             }
         }
@@ -145,33 +164,75 @@ impl AugmentedKf {
         if d2 > gate_chi2 {
             return Update::Gated(d2);
         }
-        // K = M S⁻¹
-        for i in 0..n {
-            let (m0, m1) = (self.m[i * 2], self.m[i * 2 + 1]);
-            self.k[i * 2] = m0 * si[0][0] + m1 * si[1][0];
-            self.k[i * 2 + 1] = m0 * si[0][1] + m1 * si[1][1];
+        // K = M S⁻¹, x ← x + K ν
+        for ((((x, k), k0), k1), (&m0, &m1)) in self
+            .x
+            .iter_mut()
+            .zip(self.k.chunks_exact_mut(2))
+            .zip(self.k0.iter_mut())
+            .zip(self.k1.iter_mut())
+            .zip(self.m0.iter().zip(&self.m1))
+        {
+            *k0 = m0 * si[0][0] + m1 * si[1][0];
+            *k1 = m0 * si[0][1] + m1 * si[1][1];
+            k[0] = *k0;
+            k[1] = *k1;
+            *x += *k0 * nu[0] + *k1 * nu[1];
         }
-        for i in 0..n {
-            self.x[i] += self.k[i * 2] * nu[0] + self.k[i * 2 + 1] * nu[1];
+        // Joseph form: P − K Mᵀ − M Kᵀ + K S Kᵀ, then each off-diagonal pair replaced by
+        // its mean, in one walk over the upper triangle. With D = −K Mᵀ − M Kᵀ + K S Kᵀ,
+        // D_ij and D_ji share −(Kᵢ·Mⱼ) − (Mᵢ·Kⱼ) bit for bit (negation is exact and rounding
+        // symmetric); they differ only in (KS)ᵢ·Kⱼ against (KS)ⱼ·Kᵢ.
+        for ((((ks0, ks1), &k0), &k1), _) in self
+            .ks0
+            .iter_mut()
+            .zip(self.ks1.iter_mut())
+            .zip(&self.k0)
+            .zip(&self.k1)
+            .zip(0..n)
+        {
+            *ks0 = k0 * s[0][0] + k1 * s[1][0];
+            *ks1 = k0 * s[0][1] + k1 * s[1][1];
         }
-        // Joseph form: P − K Mᵀ − M Kᵀ + K S Kᵀ
+        let (k0, k1, m0, m1) = (&self.k0, &self.k1, &self.m0, &self.m1);
+        let (ks0, ks1) = (&self.ks0, &self.ks1);
         for i in 0..n {
-            let (ki0, ki1) = (self.k[i * 2], self.k[i * 2 + 1]);
-            let (mi0, mi1) = (self.m[i * 2], self.m[i * 2 + 1]);
-            let ks0 = ki0 * s[0][0] + ki1 * s[1][0];
-            let ks1 = ki0 * s[0][1] + ki1 * s[1][1];
-            for j in 0..n {
-                let (kj0, kj1) = (self.k[j * 2], self.k[j * 2 + 1]);
-                let (mj0, mj1) = (self.m[j * 2], self.m[j * 2 + 1]);
-                self.p[i * n + j] +=
-                    -(ki0 * mj0 + ki1 * mj1) - (mi0 * kj0 + mi1 * kj1) + (ks0 * kj0 + ks1 * kj1);
+            let (top, below) = self.p.split_at_mut((i + 1) * n);
+            let Some(row) = top.chunks_exact_mut(n).last() else {
+                break;
+            };
+            let (Some(&ki0), Some(&ki1), Some(&mi0), Some(&mi1), Some(&ksi0), Some(&ksi1)) = (
+                k0.get(i),
+                k1.get(i),
+                m0.get(i),
+                m1.get(i),
+                ks0.get(i),
+                ks1.get(i),
+            ) else {
+                break;
+            };
+            let (diagonal, upper) = row.split_at_mut(i + 1);
+            if let Some(pii) = diagonal.last_mut() {
+                *pii +=
+                    -(ki0 * mi0 + ki1 * mi1) - (mi0 * ki0 + mi1 * ki1) + (ksi0 * ki0 + ksi1 * ki1);
             }
-        }
-        for i in 0..n {
-            for j in i + 1..n {
-                let a = 0.5 * (self.p[i * n + j] + self.p[j * n + i]);
-                self.p[i * n + j] = a;
-                self.p[j * n + i] = a;
+            let j0 = i + 1;
+            for ((((pij, row_j), (&kj0, &kj1)), (&mj0, &mj1)), (&ksj0, &ksj1)) in upper
+                .iter_mut()
+                .zip(below.chunks_exact_mut(n))
+                .zip(k0[j0..].iter().zip(&k1[j0..]))
+                .zip(m0[j0..].iter().zip(&m1[j0..]))
+                .zip(ks0[j0..].iter().zip(&ks1[j0..]))
+            {
+                let Some(pji) = row_j.get_mut(i) else {
+                    continue;
+                };
+                let e = -(ki0 * mj0 + ki1 * mj1) - (mi0 * kj0 + mi1 * kj1);
+                let dij = e + (ksi0 * kj0 + ksi1 * kj1);
+                let dji = e + (ksj0 * ki0 + ksj1 * ki1);
+                let a = 0.5 * ((*pij + dij) + (*pji + dji));
+                *pij = a;
+                *pji = a;
             }
         }
         Update::Used(d2)
@@ -273,5 +334,110 @@ mod tests {
             f.update([f64::NAN, 0.0], &rows, [[4.0, 0.0], [0.0, 4.0]], 25.0),
             Update::Singular
         );
+    }
+
+    /// The update as first written: a dense n × n Joseph correction, then a separate
+    /// symmetrisation pass. The structured update must give the same bits.
+    fn dense_update(x: &mut [f64], p: &mut [f64], z: [f64; 2], h: &Row2, r: [[f64; 2]; 2]) {
+        let n = x.len();
+        let mut m = vec![0.0; 2 * n];
+        let mut k = vec![0.0; 2 * n];
+        let mut nu = [z[0], z[1]];
+        for c in 0..2 {
+            for &(j, v) in &h.h[c] {
+                nu[c] -= v * x[j];
+            }
+            for i in 0..n {
+                let mut s = 0.0;
+                for &(j, v) in &h.h[c] {
+                    s += p[i * n + j] * v;
+                }
+                m[i * 2 + c] = s;
+            }
+        }
+        let mut s = r;
+        for c in 0..2 {
+            for l in 0..2 {
+                for &(j, v) in &h.h[c] {
+                    s[c][l] += v * m[j * 2 + l];
+                }
+            }
+        }
+        let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+        let si = [
+            [s[1][1] / det, -s[0][1] / det],
+            [-s[1][0] / det, s[0][0] / det],
+        ];
+        for i in 0..n {
+            let (m0, m1) = (m[i * 2], m[i * 2 + 1]);
+            k[i * 2] = m0 * si[0][0] + m1 * si[1][0];
+            k[i * 2 + 1] = m0 * si[0][1] + m1 * si[1][1];
+        }
+        for i in 0..n {
+            x[i] += k[i * 2] * nu[0] + k[i * 2 + 1] * nu[1];
+        }
+        for i in 0..n {
+            let (ki0, ki1) = (k[i * 2], k[i * 2 + 1]);
+            let (mi0, mi1) = (m[i * 2], m[i * 2 + 1]);
+            let ks0 = ki0 * s[0][0] + ki1 * s[1][0];
+            let ks1 = ki0 * s[0][1] + ki1 * s[1][1];
+            for j in 0..n {
+                let (kj0, kj1) = (k[j * 2], k[j * 2 + 1]);
+                let (mj0, mj1) = (m[j * 2], m[j * 2 + 1]);
+                p[i * n + j] +=
+                    -(ki0 * mj0 + ki1 * mj1) - (mi0 * kj0 + mi1 * kj1) + (ks0 * kj0 + ks1 * kj1);
+            }
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                let a = 0.5 * (p[i * n + j] + p[j * n + i]);
+                p[i * n + j] = a;
+                p[j * n + i] = a;
+            }
+        }
+    }
+
+    #[test]
+    fn gives_the_bits_of_the_dense_update() {
+        // 4 states + 3 radars of 6 terms + 2 ADS-B terms, radar and ADS-B rows in turn
+        let n = 4 + 18 + 2;
+        let x0: Vec<f64> = (0..n).map(|i| 0.1 * i as f64).collect();
+        let var0: Vec<f64> = (0..n).map(|i| 1.0 + 0.37 * i as f64).collect();
+        let mut f = AugmentedKf::new(x0.clone(), &var0);
+        let (mut x, mut p) = (x0, f.p.clone());
+        for step in 0..60 {
+            let t = step as f64;
+            let rows = if step % 3 == 2 {
+                Row2 {
+                    h: [vec![(0, 1.0), (22, 1.0)], vec![(1, 1.0), (23, 1.0)]],
+                }
+            } else {
+                let off = 4 + 6 * (step % 3);
+                let row = |k: usize| {
+                    let mut r = vec![(k, 1.0)];
+                    r.extend((0..6).map(|b| (off + b, (t * 0.3 + (k * 6 + b) as f64).sin())));
+                    r
+                };
+                Row2 {
+                    h: [row(0), row(1)],
+                }
+            };
+            f.predict(1.5, 0.4);
+            let mut g = AugmentedKf::new(x.clone(), &[]);
+            g.p = p.clone();
+            g.predict(1.5, 0.4);
+            p = g.p.clone();
+            x = g.x.clone();
+            let z = [x[0] + (t * 1.7).cos() * 30.0, x[1] + (t * 0.9).sin() * 30.0];
+            let r = [[400.0, 35.0], [35.0, 900.0]];
+            assert!(matches!(
+                f.update(z, &rows, r, f64::INFINITY),
+                Update::Used(_)
+            ));
+            dense_update(&mut x, &mut p, z, &rows, r);
+            for (a, b) in f.x.iter().zip(&x).chain(f.p.iter().zip(&p)) {
+                assert_eq!(a.to_bits(), b.to_bits(), "step {step}");
+            }
+        }
     }
 }
