@@ -131,15 +131,7 @@ impl Read {
         self.lines
             .iter()
             .enumerate()
-            .map(|(i, (name, c))| {
-                format!(
-                    "line {} {name}: {} records, {} duplicates dropped, {} only on this line",
-                    source::line_name(i),
-                    c.records,
-                    c.duplicates,
-                    c.only_here
-                )
-            })
+            .map(|(i, (name, c))| c.describe(i, name))
             .collect()
     }
 }
@@ -239,16 +231,12 @@ impl Input {
             options.redundancy_window_s = Some(self.duplicate_window_s);
         }
         let mut b = ReportBuilder::new(options);
-        let mut src: Box<dyn source::DatagramSource> = if several {
-            let lines = self
-                .paths
+        let mut src = source::Lines::or_single(
+            self.paths
                 .iter()
                 .map(|p| source::open_file(p, &self.options))
-                .collect::<Result<Vec<_>, _>>()?;
-            Box::new(source::Lines::new(lines))
-        } else {
-            source::open_file(&self.paths[0], &self.options)?
-        };
+                .collect::<Result<Vec<_>, _>>()?,
+        );
         let pb = progress_bar(src.size_hint().unwrap_or(0));
         let (mut n, mut radar) = (0u64, 0u64);
         let mut count = |r: Report| {

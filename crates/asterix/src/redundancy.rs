@@ -36,6 +36,20 @@ pub struct LineCounts {
     pub only_here: u64,
 }
 
+impl LineCounts {
+    /// The summary of line `line` (its input `name`):
+    /// `line B b.pcap: 81308 records, 79049 duplicates dropped, 2259 only on this line`.
+    pub fn describe(&self, line: usize, name: &str) -> String {
+        format!(
+            "line {} {name}: {} records, {} duplicates dropped, {} only on this line",
+            crate::source::line_name(line),
+            self.records,
+            self.duplicates,
+            self.only_here
+        )
+    }
+}
+
 #[derive(Debug)]
 struct Seen {
     time_s: f64,

@@ -51,9 +51,13 @@ impl Lines {
         &self.stats
     }
 
-    /// Each line's name (file or address).
-    pub fn line_names(&self) -> Vec<String> {
-        self.lines.iter().map(|l| l.name().to_string()).collect()
+    /// The one source itself, or several read as lines.
+    pub fn or_single(mut sources: Vec<Box<dyn DatagramSource>>) -> Box<dyn DatagramSource> {
+        if sources.len() == 1 {
+            sources.remove(0)
+        } else {
+            Box::new(Lines::new(sources))
+        }
     }
 }
 
@@ -124,8 +128,13 @@ impl Clock {
     }
 }
 
-fn own(d: DatagramRef<'_>, key: f64) -> Owned {
-    let hash = payload_hash(d.payload);
+/// An owned copy of `d`; with the line's merge `clock`, its merge time and payload hash
+/// too (a live line is taken as it comes and needs neither).
+fn own(d: DatagramRef<'_>, clock: Option<&mut Clock>) -> Owned {
+    let (key, hash) = match clock {
+        Some(c) => (c.key(&d), payload_hash(d.payload)),
+        None => (0.0, 0),
+    };
     Owned {
         index: d.index,
         file_offset: d.file_offset,
@@ -245,14 +254,13 @@ fn read_line(
         if stop.load(Ordering::Relaxed) {
             return ControlFlow::Break(());
         }
-        let key = clock.key(&d);
         if live {
-            return match tx.send(Sent::Live(i, own(d, key))) {
+            return match tx.send(Sent::Live(i, own(d, None))) {
                 Ok(()) => ControlFlow::Continue(()),
                 Err(_) => ControlFlow::Break(()),
             };
         }
-        batch.push(own(d, key));
+        batch.push(own(d, Some(&mut clock)));
         if batch.len() == BATCH {
             let full = std::mem::replace(&mut batch, Vec::with_capacity(BATCH));
             if tx.send(Sent::Batch(full)).is_err() {

@@ -338,16 +338,12 @@ fn spawn_reader(
     feed: Feed<Input>,
     stop: tokio_util::sync::CancellationToken,
 ) -> anyhow::Result<tokio::task::JoinHandle<()>> {
-    let mut sources = inputs
+    let sources = inputs
         .iter()
         .map(|i| source::open(i, &options).with_context(|| format!("opening {i}")))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let names: Vec<String> = sources.iter().map(|s| s.name().to_string()).collect();
-    let mut src = if sources.len() == 1 {
-        sources.remove(0)
-    } else {
-        Box::new(source::Lines::new(sources))
-    };
+    let mut src = source::Lines::or_single(sources);
     Ok(tokio::task::spawn_blocking(move || {
         let size = src.size_hint().unwrap_or(0) as f64;
         let r = src.run(&mut |d| {
@@ -575,14 +571,8 @@ impl Node for Ingest {
                 .iter()
                 .enumerate()
                 .map(|(i, c)| {
-                    format!(
-                        "; line {} {}: {} records, {} duplicates dropped, {} only on this line",
-                        survfuse_asterix::source::line_name(i),
-                        self.lines.get(i).map_or("?", |s| s.as_str()),
-                        c.records,
-                        c.duplicates,
-                        c.only_here
-                    )
+                    let name = self.lines.get(i).map_or("?", |s| s.as_str());
+                    format!("; {}", c.describe(i, name))
                 })
                 .collect::<String>(),
             _ => String::new(),
